@@ -1,0 +1,23 @@
+# Every third-party package, found once. Targets are linked by the modules that need them.
+find_package(Simbody 3.7 REQUIRED CONFIG)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# urdfdom: no version (Debian ships no version file).
+find_package(urdfdom REQUIRED CONFIG)
+find_package(console_bridge REQUIRED CONFIG)
+find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode ida arkode)
+find_package(nlohmann_json 3.10 REQUIRED CONFIG)
+find_package(CLI11 2.0 REQUIRED CONFIG)
+find_package(tinyxml2 REQUIRED CONFIG)
+find_package(tomlplusplus 3 REQUIRED CONFIG)
+
+# Simbody's exported targets carry no include directory of their own on Debian.
+add_library(opspace_simbody INTERFACE)
+target_include_directories(opspace_simbody SYSTEM INTERFACE ${Simbody_INCLUDE_DIR})
+target_link_libraries(opspace_simbody INTERFACE SimTKsimbody SimTKmath SimTKcommon)
+
+# P2: libSimTKmath exports an old bundled SUNDIALS. Link SUNDIALS statically and hide its
+# symbols so both CVODE and Simbody's own integrators bind to their own code.
+add_library(opspace_sundials INTERFACE)
+target_link_libraries(opspace_sundials INTERFACE
+  SUNDIALS::cvode_static SUNDIALS::ida_static SUNDIALS::arkode_static)
+target_link_options(opspace_sundials INTERFACE "LINKER:--exclude-libs,ALL")

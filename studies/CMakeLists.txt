@@ -1,0 +1,22 @@
+# studies: the command line and (later) the parametric studies. Sits on top of everything.
+find_package(Git QUIET)
+set(OPSPACE_GIT_DESCRIBE "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE OPSPACE_GIT_DESCRIBE
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT OPSPACE_GIT_DESCRIBE)
+    set(OPSPACE_GIT_DESCRIBE "unknown")
+  endif()
+endif()
+
+add_executable(opspace cli/main.cpp cli/inspect_command.cpp cli/summary_command.cpp)
+target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
+  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}")
+target_link_libraries(opspace PRIVATE opspace::analysis opspace::systems CLI11::CLI11
+  opspace_compile_options)
+
+if(OPSPACE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

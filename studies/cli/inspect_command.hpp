@@ -1,0 +1,12 @@
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace opspace::cli {
+/// Registers `opspace inspect`; returns the action that runs it after parsing.
+std::function<int()> addInspectCommand(CLI::App& app);
+/// Registers `opspace summary` (the main job for now).
+std::function<int()> addSummaryCommand(CLI::App& app);
+/// Registers `opspace robots`.
+std::function<int()> addRobotsCommand(CLI::App& app);
+}  // namespace opspace::cli

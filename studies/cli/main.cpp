@@ -1,0 +1,38 @@
+// opspace: the command line. Subcommands live in their own files.
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "inspect_command.hpp"
+#include "model/model_error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"opspace - Khatib's operational space framework, verified"};
+  app.require_subcommand(1);
+  const auto inspect = opspace::cli::addInspectCommand(app);
+  const auto summary = opspace::cli::addSummaryCommand(app);
+  const auto robots = opspace::cli::addRobotsCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "opspace: error: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    for (const auto& run : {inspect, summary, robots}) {
+      const int rc = run();
+      if (rc >= 0) return rc;
+    }
+  } catch (const opspace::ModelError& e) {
+    std::cerr << "opspace: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "opspace: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "opspace: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

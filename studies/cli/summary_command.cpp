@@ -1,0 +1,174 @@
+// `opspace summary`: the main job for now. For every shipped robot at its nominal
+// configuration: the operational-space model, its identity residuals, and eq. (22) checked
+// against Simbody's forward dynamics. Optionally writes CSV + manifest to a run folder.
+
+#include <Simbody.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "consistency_checks.hpp"
+#include "inspect_command.hpp"
+#include "io/json_eigen.hpp"
+#include "model/robot_model.hpp"
+#include "opspace/operational_space_model.hpp"
+#include "shipped_robots.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+namespace {
+
+struct SummaryArgs {
+  std::string out;  ///< run folder to create; empty: print only
+};
+
+struct Row {
+  std::string robot;
+  int n = 0, m = 0;
+  double cond = 0, lambda_min = 0, lambda_max = 0;
+  bool singular = false;
+  IdentityResiduals id;
+  double eq22 = 0;
+};
+
+std::string fileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  char c;
+  while (in.get(c)) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  std::ostringstream s;
+  s << std::hex << std::setw(16) << std::setfill('0') << h;
+  return s.str();
+}
+
+int runSummary(const SummaryArgs& a) {
+  const auto robots = loadShippedRobots();
+  std::vector<Row> rows;
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& r : robots) {
+    const RobotModel model = RobotModel::fromUrdfFile(r.urdf_path);
+    OperationalPoint point;
+    point.link = r.tip;
+    point.p_L = r.point;
+    point.task = TaskSelection::parse(r.task);
+    SimTK::State state = model.defaultState();
+    // A fixed, non-zero velocity so that mu exercises the Coriolis terms.
+    Eigen::VectorXd qdot(model.nv());
+    for (int i = 0; i < model.nv(); ++i) qdot(i) = (i % 2 ? -0.5 : 0.5);
+    model.setState(state, r.nominal_q, qdot);
+    OperationalSpaceModel osm;
+    computeOperationalSpaceModel(model, state, point, {}, osm);
+    Row row;
+    row.robot = r.name;
+    row.n = model.nv();
+    row.m = point.task.size();
+    row.cond = osm.cond_Lambda_inv;
+    row.singular = osm.singular;
+    if (osm.Lambda) {
+      row.lambda_min = (*osm.Lambda_eigenvalues)(0);
+      row.lambda_max = (*osm.Lambda_eigenvalues)(row.m - 1);
+      row.id = checkIdentities(osm);
+      row.eq22 = checkTaskDynamics(model, state, osm, Eigen::VectorXd::Ones(row.m));
+    }
+    rows.push_back(row);
+    inputs.push_back({{"robot", r.name}, {"urdf", r.urdf_path}, {"fnv1a64", fileHash(r.urdf_path)},
+                      {"tip", r.tip}, {"task", r.task}, {"q", toJson(r.nominal_q)},
+                      {"qdot", toJson(qdot)}});
+  }
+
+  std::cout << "opspace summary: operational-space model of every shipped robot at its nominal "
+               "configuration\n";
+  std::cout << std::left << std::setw(14) << "robot" << std::right << std::setw(3) << "n"
+            << std::setw(3) << "m" << std::setw(12) << "cond(L^-1)" << std::setw(12)
+            << "eig(L)min" << std::setw(12) << "eig(L)max" << std::setw(11) << "|JJbar-I|"
+            << std::setw(11) << "|N^2-N|" << std::setw(11) << "|JA^-1N^T|" << std::setw(11)
+            << "eq.22 res" << "\n";
+  for (const auto& r : rows) {
+    std::cout << std::left << std::setw(14) << r.robot << std::right << std::setw(3) << r.n
+              << std::setw(3) << r.m << std::setprecision(4) << std::setw(12) << r.cond;
+    if (r.singular) {
+      std::cout << "  singular\n";
+      continue;
+    }
+    std::cout << std::setw(12) << r.lambda_min << std::setw(12) << r.lambda_max
+              << std::setprecision(2) << std::setw(11) << r.id.J_Jbar_minus_I << std::setw(11)
+              << r.id.NT_squared_minus_NT << std::setw(11) << r.id.J_Ainv_N << std::setw(11)
+              << r.eq22 << "\n";
+  }
+
+  if (a.out.empty()) return 0;
+  namespace fs = std::filesystem;
+  const fs::path final_dir(a.out);
+  if (fs::exists(final_dir)) throw UsageError("--out: '" + a.out + "' already exists");
+  fs::path tmp = final_dir;
+  tmp += ".partial";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  try {
+    std::ofstream csv(tmp / "summary.csv");
+    csv << std::setprecision(17)
+        << "robot,n,m,singular,cond_Lambda_inv,Lambda_eig_min,Lambda_eig_max,J_Jbar_minus_I,"
+           "NT2_minus_NT,J_Ainv_NT,eq22_residual\n";
+    for (const auto& r : rows) {
+      csv << r.robot << "," << r.n << "," << r.m << "," << (r.singular ? 1 : 0) << ","
+          << r.cond << ",";
+      if (r.singular) {
+        csv << ",,,,,\n";
+        continue;
+      }
+      csv << r.lambda_min << "," << r.lambda_max << "," << r.id.J_Jbar_minus_I << ","
+          << r.id.NT_squared_minus_NT << "," << r.id.J_Ainv_N << "," << r.eq22 << "\n";
+    }
+    csv.close();
+    const std::time_t now = std::time(nullptr);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    nlohmann::json manifest = {{"study", "summary"},
+                               {"opspace_version", OPSPACE_VERSION},
+                               {"git", OPSPACE_GIT_DESCRIBE},
+                               {"created_utc", stamp},
+                               {"seed", nullptr},
+                               {"inputs", inputs},
+                               {"outputs", {"summary.csv"}}};
+    std::ofstream(tmp / "manifest.json") << manifest.dump(2) << "\n";
+    fs::create_directories(final_dir.parent_path().empty() ? fs::path(".") : final_dir.parent_path());
+    fs::rename(tmp, final_dir);
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  std::cout << "wrote " << (final_dir / "summary.csv").string() << " and manifest.json\n";
+  return 0;
+}
+
+}  // namespace
+
+std::function<int()> addSummaryCommand(CLI::App& app) {
+  auto args = std::make_shared<SummaryArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "summary", "Operational-space model and its checks for every shipped robot (main job)");
+  sub->add_option("--out", args->out, "Run folder to create (CSV + manifest.json)");
+  return [sub, args]() { return sub->parsed() ? runSummary(*args) : -1; };
+}
+
+std::function<int()> addRobotsCommand(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand("robots", "List the shipped robots");
+  return [sub]() {
+    if (!sub->parsed()) return -1;
+    for (const auto& r : loadShippedRobots())
+      std::cout << std::left << std::setw(14) << r.name << " tip " << std::setw(12) << r.tip
+                << " " << r.urdf_path << "\n";
+    return 0;
+  };
+}
+
+}  // namespace opspace::cli
