@@ -42,8 +42,9 @@ void printVector(std::ostream& os, const std::string& name, const Eigen::VectorX
 
 int runInspect(const InspectArgs& a) {
   ModelOptions options;
-  options.gravity = parseNumberList(a.gravity, "--gravity");
-  if (options.gravity.size() != 3) throw UsageError("--gravity needs 3 values");
+  const Eigen::VectorXd gravity = parseNumberList(a.gravity, "--gravity");
+  if (gravity.size() != 3) throw UsageError("--gravity needs 3 values");
+  options.gravity = gravity;
   if (a.fixed == "merge") options.fixed_joints = FixedJointPolicy::Merge;
   else if (a.fixed == "weld") options.fixed_joints = FixedJointPolicy::Weld;
   else throw UsageError("--fixed-joints: expected merge or weld, got '" + a.fixed + "'");

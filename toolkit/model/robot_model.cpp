@@ -85,6 +85,7 @@ struct MassSum {
     const Eigen::Vector3d c = X_BL * X_LI.translation();
     Eigen::Matrix3d I_I;
     I_I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    I_I = nearestPhysicalInertia(I_I);  // the outline warned if this changes anything
     // Re-express the central inertia from the <inertial><origin> frame into the body frame,
     // then shift it from the COM to the body origin (parallel-axis theorem).
     const Eigen::Matrix3d I_c = R_BI * I_I * R_BI.transpose();

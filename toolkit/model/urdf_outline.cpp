@@ -100,11 +100,14 @@ class Checker {
     if (mass > 0 && ev(0) <= tol)
       warn(in, "inertia is only semi-definite (a point or a line); A may be singular");
     // Principal moments must satisfy the triangle inequality for a real body.
-    const double slack = 64 * std::numeric_limits<double>::epsilon() * scale;
-    if (ev(0) + ev(1) < ev(2) - slack) {
+    double shift = 0;
+    nearestPhysicalInertia(I, &shift);
+    if (shift > 0) {
       std::ostringstream s;
       s << "principal moments " << ev(0) << ", " << ev(1) << ", " << ev(2)
-        << " break the triangle inequality";
+        << " break the triangle inequality; Simbody cannot represent that, so the model uses "
+           "the nearest physical tensor (moments moved by "
+        << shift << " kg m^2)";
       warn(in, s.str());
     }
   }
@@ -115,6 +118,17 @@ class Checker {
 };
 
 }  // namespace
+
+Eigen::Matrix3d nearestPhysicalInertia(const Eigen::Matrix3d& I, double* shift) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+  Eigen::Vector3d e = eig.eigenvalues();  // ascending
+  const double slack = 64 * std::numeric_limits<double>::epsilon() * std::max(e.sum(), 1e-300);
+  const double d = (e(2) - e(0) - e(1)) / 3.0;
+  if (shift) *shift = d > slack ? d : 0.0;
+  if (d <= slack) return I;
+  e += Eigen::Vector3d(d, d, -d);
+  return eig.eigenvectors() * e.asDiagonal() * eig.eigenvectors().transpose();
+}
 
 UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
                         std::vector<ModelWarning>* warnings) {
@@ -182,9 +196,9 @@ UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
       if (!lim) check.fail(j, "a " + t + " joint needs a <limit> element");
       const double lo = check.number(lim, "lower", false, 0.0);
       const double hi = check.number(lim, "upper", false, 0.0);
-      check.number(lim, "effort", false);
-      check.number(lim, "velocity", false);
       if (lo > hi) check.fail(lim, "lower limit is above the upper limit");
+      check.number(lim, "effort", true);    // required by the URDF specification
+      check.number(lim, "velocity", true);
     }
     joints[name] = {j, t, parent, child};
     out.joint_order.push_back(name);

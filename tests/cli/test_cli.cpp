@@ -1,0 +1,195 @@
+// The `opspace` command line, run as a separate process: JSON keys, option forms, singular
+// output, the summary run folder, and every bad input (exit code 2, clear message, no files).
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <Eigen/LU>
+#include <string>
+
+#include "support/matrix_compare.hpp"
+
+namespace opspace::test {
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result run(const std::string& args) {
+  const std::string err_file = std::filesystem::temp_directory_path() /
+                               ("opspace_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(OPSPACE_CLI) + " " + args + " 2>" + err_file;
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  std::filesystem::remove(err_file);
+  return r;
+}
+
+Eigen::MatrixXd matrix(const nlohmann::json& j) {
+  Eigen::MatrixXd m(j.size(), j[0].size());
+  for (size_t i = 0; i < j.size(); ++i)
+    for (size_t k = 0; k < j[i].size(); ++k) m(i, k) = j[i][k].get<double>();
+  return m;
+}
+
+TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
+  const Result r = run("inspect puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --qdot 0.1,0.2,0.3,0.4,0.5,0.6 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  std::vector<std::string> expected = {"joint_names", "q", "qdot", "A", "b", "g", "J", "Jdot_qdot",
+                                       "Lambda_inv", "Lambda_inv_eigenvalues", "Lambda",
+                                       "Lambda_eigenvalues", "Jbar", "mu", "p", "det_JJT",
+                                       "cond_Lambda_inv", "singular"};
+  std::sort(keys.begin(), keys.end());
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(keys, expected);
+  EXPECT_EQ(j["singular"], false);
+  EXPECT_EQ(j["A"].size(), 6u);
+  EXPECT_EQ(j["J"][0].size(), 6u);
+  // Lambda printed is the inverse of Lambda_inv printed (17 significant digits).
+  const Eigen::MatrixXd L = matrix(j["Lambda"]), Linv = matrix(j["Lambda_inv"]);
+  EXPECT_TRUE(matricesNear(L * Linv, Eigen::MatrixXd::Identity(6, 6), 0, 1e-9));
+}
+
+TEST(Cli, PlanarTwoRJsonMatchesClosedForm) {
+  const Result r = run("inspect planar_2r --tip tip --q=0.4,1.2 --task vx,vy --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double l1 = 1.0, l2 = 0.8, m1 = 2.0, m2 = 1.5, w = 0.05, q1 = 0.4, q2 = 1.2;
+  const double I1 = m1 * (l1 * l1 + w * w) / 12, I2 = m2 * (l2 * l2 + w * w) / 12;
+  Eigen::Matrix2d A, J;
+  A(0, 0) = I1 + m1 * l1 * l1 / 4 + I2 + m2 * (l1 * l1 + l2 * l2 / 4 + l1 * l2 * std::cos(q2));
+  A(0, 1) = A(1, 0) = I2 + m2 * (l2 * l2 / 4 + l1 * l2 / 2 * std::cos(q2));
+  A(1, 1) = I2 + m2 * l2 * l2 / 4;
+  J << -l1 * std::sin(q1) - l2 * std::sin(q1 + q2), -l2 * std::sin(q1 + q2),
+      l1 * std::cos(q1) + l2 * std::cos(q1 + q2), l2 * std::cos(q1 + q2);
+  const Eigen::Matrix2d Lambda = J.inverse().transpose() * A * J.inverse();
+  EXPECT_TRUE(matricesNear(matrix(j["Lambda"]), Lambda, 1e-13));
+}
+
+TEST(Cli, NegativeNumbersInBothOptionForms) {
+  const Result a = run("inspect planar_3r --tip tip --q=-0.5,0.2,-1e-1 --task planar --json");
+  const Result b = run("inspect planar_3r --tip tip --q -0.5,0.2,-1e-1 --task planar --json");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(a.out)["q"][0].get<double>(), -0.5);
+}
+
+TEST(Cli, SingularConfigurationPrintsNullsNeverNaN) {
+  const Result r = run("inspect puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0,-0.2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  EXPECT_EQ(r.out.find("NaN"), std::string::npos);
+  EXPECT_EQ(r.out.find("inf"), std::string::npos);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["singular"], true);
+  for (const char* k : {"Lambda", "Lambda_eigenvalues", "Jbar", "mu", "p"}) EXPECT_TRUE(j[k].is_null()) << k;
+  EXPECT_EQ(j["Lambda_inv_eigenvalues"].size(), 6u);
+  const Result text = run("inspect puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0,-0.2");
+  EXPECT_EQ(text.code, 0);
+  EXPECT_NE(text.out.find("singular: yes"), std::string::npos);
+  EXPECT_EQ(text.out.find("nan"), std::string::npos);
+}
+
+TEST(Cli, ExternalUrdfPath) {
+  const Result r = run(std::string("inspect ") + OPSPACE_SYSTEMS_DIR +
+                       "/models/panda.urdf --tip panda_link8 --point 0,0,0.1 --q 0,-0.785,0,-2.356,0,1.571,0.785 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["J"].size(), 6u);
+}
+
+struct BadInput {
+  const char* name;
+  std::string args;
+  std::string message;
+};
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.args; }
+
+class CliBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CliBadInput, ExitsTwoWithAClearMessage) {
+  const BadInput c = GetParam();
+  const Result r = run(c.args);
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, CliBadInput,
+    ::testing::Values(
+        BadInput{"WrongQLength", "inspect puma560 --tip link6 --q 0,0,0", "--q has 3 values; puma560 has 6"},
+        BadInput{"WrongQdotLength", "inspect planar_2r --tip tip --q 0,1 --qdot 1", "--qdot has 1 values"},
+        BadInput{"UnknownLink", "inspect puma560 --tip hand --q 0,0,0,0,0,0", "--tip: unknown link 'hand'"},
+        BadInput{"NaN", "inspect planar_2r --tip tip --q 0,nan", "--q: value 2 ('nan') is not finite"},
+        BadInput{"Unparsable", "inspect planar_2r --tip tip --q 0,1x", "--q: value 2 ('1x') is not a number"},
+        BadInput{"EmptyValue", "inspect planar_2r --tip tip --q 0,,1", "--q: value 2 ('') is not a number"},
+        BadInput{"BadPoint", "inspect planar_2r --tip tip --q 0,1 --point 1,2", "--point needs 3 values"},
+        BadInput{"BadGravity", "inspect planar_2r --tip tip --q 0,1 --gravity 0,0", "--gravity needs 3 values"},
+        BadInput{"BadTask", "inspect planar_2r --tip tip --q 0,1 --task sideways", "unknown task 'sideways'"},
+        BadInput{"BadPolicy", "inspect planar_2r --tip tip --q 0,1 --singular-policy ignore", "unknown singularity policy"},
+        BadInput{"UnknownRobot", "inspect r2d2 --tip tip --q 0", "'r2d2' is neither a shipped robot"},
+        BadInput{"MissingTip", "inspect planar_2r --q 0,1", "--tip is required"},
+        BadInput{"UnknownOption", "inspect planar_2r --tip tip --q 0,1 --speed 3", "--speed"},
+        BadInput{"NoSubcommand", "", "subcommand"}),
+    [](const auto& p) { return std::string(p.param.name); });
+
+TEST(Cli, BadUrdfFileIsNamed) {
+  const auto dir = std::filesystem::temp_directory_path() / ("opspace_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "broken.urdf";
+  std::ofstream(path) << "<robot name=\"r\"><link name=\"a\"><joint></robot>";
+  const Result r = run("inspect " + path.string() + " --tip a --q 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(path.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("malformed XML"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, SummaryWritesCsvAndManifestAndRefusesToOverwrite) {
+  const auto dir = std::filesystem::temp_directory_path() / ("opspace_summary_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const auto out = dir / "run1";
+  const Result r = run("summary --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(std::filesystem::exists(out / "summary.csv"));
+  ASSERT_TRUE(std::filesystem::exists(out / "manifest.json"));
+  std::ifstream csv(out / "summary.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+  }
+  EXPECT_EQ(rows, 5);
+  const auto manifest = nlohmann::json::parse(std::ifstream(out / "manifest.json"));
+  EXPECT_EQ(manifest["inputs"].size(), 5u);
+  EXPECT_TRUE(manifest.contains("opspace_version"));
+  const Result again = run("summary --out " + out.string());
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.err.find("already exists"), std::string::npos) << again.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "run1.partial"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace opspace::test
