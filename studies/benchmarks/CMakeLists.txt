@@ -1,1 +1,5 @@
-
+# Benchmarks are separate targets; they never run as tests (speed is not asserted in tests).
+find_package(benchmark REQUIRED CONFIG)
+add_executable(bench_opspace bench_opspace.cpp)
+target_link_libraries(bench_opspace PRIVATE opspace::systems benchmark::benchmark
+  opspace_compile_options)

@@ -1,0 +1,81 @@
+// bench_opspace: the full operational-space model update (item 4 of issue #2) for the 7-DOF
+// Panda (6-D task) and the PUMA 560, next to baselines measured in the same run:
+//  * Simbody's own realize(Velocity) of the state (unavoidable part of any update),
+//  * Simbody's full forward dynamics (realize(Acceleration)),
+// so the figures can be quoted as ratios on this shared, noisy machine.
+
+#include <benchmark/benchmark.h>
+
+#include <Simbody.h>
+
+#include "model/robot_model.hpp"
+#include "opspace/operational_space_model.hpp"
+#include "shipped_robots.hpp"
+
+namespace {
+
+struct Fixture {
+  explicit Fixture(const std::string& name) : model(load(name)) {
+    for (const auto& r : opspace::loadShippedRobots())
+      if (r.name == name) {
+        q = r.nominal_q;
+        point.link = r.tip;
+        point.p_L = r.point;
+      }
+    qdot = Eigen::VectorXd::Constant(model.nv(), 0.3);
+    state = model.defaultState();
+    model.setState(state, q, qdot);
+  }
+  static opspace::RobotModel load(const std::string& name) {
+    return opspace::RobotModel::fromUrdfFile(opspace::systemsDirectory() + "/models/" + name + ".urdf");
+  }
+  opspace::RobotModel model;
+  Eigen::VectorXd q, qdot;
+  opspace::OperationalPoint point;
+  SimTK::State state;
+};
+
+void touchQ(Fixture& f, benchmark::State& st) {
+  // Invalidate the cached kinematics as a new sample would, without changing the numbers.
+  f.state.updQ()[0] = f.q(0) + 1e-12 * static_cast<double>(st.iterations() & 1);
+}
+
+void BM_OpspaceModel(benchmark::State& st, const std::string& robot) {
+  Fixture f(robot);
+  opspace::OperationalSpaceModel osm;
+  for (auto _ : st) {
+    touchQ(f, st);
+    f.model.system().realize(f.state, SimTK::Stage::Velocity);
+    opspace::computeOperationalSpaceModel(f.model, f.state, f.point, {}, osm);
+    benchmark::DoNotOptimize(osm.Lambda);
+  }
+}
+
+void BM_RealizeVelocity(benchmark::State& st, const std::string& robot) {
+  Fixture f(robot);
+  for (auto _ : st) {
+    touchQ(f, st);
+    f.model.system().realize(f.state, SimTK::Stage::Velocity);
+    benchmark::DoNotOptimize(f.state.getU());
+  }
+}
+
+void BM_ForwardDynamics(benchmark::State& st, const std::string& robot) {
+  Fixture f(robot);
+  for (auto _ : st) {
+    touchQ(f, st);
+    f.model.system().realize(f.state, SimTK::Stage::Acceleration);
+    benchmark::DoNotOptimize(f.state.getUDot());
+  }
+}
+
+BENCHMARK_CAPTURE(BM_RealizeVelocity, panda, std::string("panda"));
+BENCHMARK_CAPTURE(BM_ForwardDynamics, panda, std::string("panda"));
+BENCHMARK_CAPTURE(BM_OpspaceModel, panda, std::string("panda"));
+BENCHMARK_CAPTURE(BM_RealizeVelocity, puma560, std::string("puma560"));
+BENCHMARK_CAPTURE(BM_ForwardDynamics, puma560, std::string("puma560"));
+BENCHMARK_CAPTURE(BM_OpspaceModel, puma560, std::string("puma560"));
+
+}  // namespace
+
+BENCHMARK_MAIN();
