@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <fstream>
 
 #include "model/robot_model.hpp"
 #include "opspace/joint_space_dynamics.hpp"
@@ -237,6 +238,18 @@ TEST(UrdfLoading, PlanarJointLoads) {
   const RobotModel model = RobotModel::fromUrdfString(xml, "planar");
   EXPECT_EQ(model.nq(), 3);
   EXPECT_EQ(model.speedNames()[1], "slide/x");
+}
+
+TEST(UrdfLoading, RosStyleDescriptionMatchesReference) {
+  // Visuals, meshes, materials, transmissions, gazebo tags, a world link and fixed chains.
+  std::ifstream in(std::string(OPSPACE_TEST_DATA) + "/ros_style_arm.urdf");
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(xml.empty());
+  const RobotModel model = RobotModel::fromUrdfString(xml, "ros_style_arm.urdf");
+  EXPECT_TRUE(model.warnings().empty());
+  EXPECT_EQ(model.speedNames(), (std::vector<std::string>{"shoulder_pan_joint", "shoulder_lift_joint",
+                                                          "elbow_joint", "wrist_joint"}));
+  expectMatchesReference(xml, "tool0", {0.0, 0.0, 0.02});
 }
 
 TEST(UrdfLoading, StateSizeAndFiniteChecks) {

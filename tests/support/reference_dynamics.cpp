@@ -8,21 +8,33 @@
 #include <stdexcept>
 #include <tinyxml2.h>
 
+#include <cstdio>
+
 namespace opspace::test {
 namespace {
 
-Eigen::Matrix4d pose(const urdf::Pose& p) {
+// The <origin> of an element, read from the XML text itself (not through urdfdom's quaternion,
+// whose roll-pitch-yaw round trip loses ~1e-9 near pitch = pi/2): R = Rz(y) Ry(p) Rx(r).
+Eigen::Matrix4d originOf(const tinyxml2::XMLElement* parent) {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  // Rebuild the rotation from roll-pitch-yaw ourselves: R = Rz(y) Ry(p) Rx(r).
-  double r, pi, y;
-  p.rotation.getRPY(r, pi, y);
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(y, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(pi, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(r, Eigen::Vector3d::UnitX()))
+  const tinyxml2::XMLElement* o = parent ? parent->FirstChildElement("origin") : nullptr;
+  if (!o) return T;
+  double xyz[3] = {0, 0, 0}, rpy[3] = {0, 0, 0};
+  if (const char* t = o->Attribute("xyz")) std::sscanf(t, "%lf %lf %lf", &xyz[0], &xyz[1], &xyz[2]);
+  if (const char* t = o->Attribute("rpy")) std::sscanf(t, "%lf %lf %lf", &rpy[0], &rpy[1], &rpy[2]);
+  T.topLeftCorner<3, 3>() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
-  T.topLeftCorner<3, 3>() = R;
-  T.topRightCorner<3, 1>() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
   return T;
+}
+
+const tinyxml2::XMLElement* findNamed(const tinyxml2::XMLElement* robot, const char* tag,
+                                      const std::string& name) {
+  for (auto* e = robot->FirstChildElement(tag); e; e = e->NextSiblingElement(tag))
+    if (name == e->Attribute("name")) return e;
+  return nullptr;
 }
 
 Eigen::Matrix4d motion(int kind, const Eigen::Vector3d& axis, double q) {
@@ -42,7 +54,8 @@ ReferenceDynamics::ReferenceDynamics(const std::string& xml, const Eigen::Vector
   tinyxml2::XMLDocument doc;
   doc.Parse(xml.c_str());
   std::vector<std::string> order;
-  for (auto* j = doc.FirstChildElement("robot")->FirstChildElement("joint"); j;
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  for (auto* j = robot->FirstChildElement("joint"); j;
        j = j->NextSiblingElement("joint"))
     order.push_back(j->Attribute("name"));
 
@@ -80,7 +93,7 @@ ReferenceDynamics::ReferenceDynamics(const std::string& xml, const Eigen::Vector
     b.X_PJ = Eigen::Matrix4d::Identity();
     b.axis = Eigen::Vector3d::UnitX();
     if (auto j = link->parent_joint) {
-      b.X_PJ = pose(j->parent_to_joint_origin_transform);
+      b.X_PJ = originOf(findNamed(robot, "joint", j->name));
       b.axis = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
       if (b.axis.norm() > 0) b.axis.normalize();
       if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) b.kind = kRevolute;
@@ -90,7 +103,8 @@ ReferenceDynamics::ReferenceDynamics(const std::string& xml, const Eigen::Vector
     b.com.setZero();
     b.I_c.setZero();
     if (link->inertial) {
-      const Eigen::Matrix4d X_LI = pose(link->inertial->origin);
+      const auto* link_xml = findNamed(robot, "link", link->name);
+      const Eigen::Matrix4d X_LI = originOf(link_xml->FirstChildElement("inertial"));
       const auto& in = *link->inertial;
       Eigen::Matrix3d I;
       I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
