@@ -140,7 +140,6 @@ int runSummary(const SummaryArgs& a) {
                                {"inputs", inputs},
                                {"outputs", {"summary.csv"}}};
     std::ofstream(tmp / "manifest.json") << manifest.dump(2) << "\n";
-    fs::create_directories(final_dir.parent_path().empty() ? fs::path(".") : final_dir.parent_path());
     fs::rename(tmp, final_dir);
   } catch (...) {
     fs::remove_all(tmp);
