@@ -2,11 +2,12 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
-add_library(opspace_test_support STATIC support/reference_dynamics.cpp)
+add_library(opspace_test_support STATIC support/reference_dynamics.cpp support/cli_runner.cpp)
 target_include_directories(opspace_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(opspace_test_support
   PUBLIC opspace::toolkit GTest::gtest
-  PRIVATE opspace_compile_options urdfdom::urdfdom_model tinyxml2::tinyxml2)
+  PRIVATE opspace_compile_options urdfdom::urdfdom_model tinyxml2::tinyxml2
+  PUBLIC nlohmann_json::nlohmann_json)
 
 function(opspace_test name)
   add_executable(${name} ${ARGN})
@@ -30,3 +31,23 @@ add_executable(test_platform test_p2_sundials_and_simbody.cpp)
 target_link_libraries(test_platform PRIVATE opspace_sundials opspace_simbody GTest::gtest_main
   opspace_compile_options)
 gtest_discover_tests(test_platform DISCOVERY_TIMEOUT 60)
+
+# Cross-check against a third-party implementation (Orocos KDL) on URDFs written by someone
+# else: DART's example models, shipped by Debian's dart-doc package (.ci/install-deps).
+find_package(orocos_kdl REQUIRED CONFIG)
+# kdl_parser's own CMake config drags in ROS 2's ament tooling, so locate it directly.
+find_library(OPSPACE_KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+find_path(OPSPACE_KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+set(OPSPACE_THIRD_PARTY_URDF_DIR "/usr/share/doc/dart/data/urdf" CACHE PATH
+  "DART's example URDFs (Debian package dart-doc), used by test_crosscheck")
+if(NOT EXISTS "${OPSPACE_THIRD_PARTY_URDF_DIR}/wam/wam.urdf")
+  message(FATAL_ERROR "test_crosscheck needs DART's example URDFs in ${OPSPACE_THIRD_PARTY_URDF_DIR}: "
+    "run .ci/install-deps (it installs dart-doc), or set OPSPACE_THIRD_PARTY_URDF_DIR")
+endif()
+opspace_test(test_crosscheck crosscheck/test_kdl_crosscheck.cpp)
+target_include_directories(test_crosscheck SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${OPSPACE_KDL_PARSER_INCLUDE_DIR})
+target_link_libraries(test_crosscheck PRIVATE ${OPSPACE_KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
+target_compile_definitions(test_crosscheck PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
+  OPSPACE_SYSTEMS_DIR="${PROJECT_SOURCE_DIR}/systems"
+  OPSPACE_THIRD_PARTY_URDF_DIR="${OPSPACE_THIRD_PARTY_URDF_DIR}")
+add_dependencies(test_crosscheck opspace)

@@ -2,50 +2,25 @@
 // output, the summary run folder, and every bad input (exit code 2, clear message, no files).
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <Eigen/LU>
 #include <string>
 
+#include "support/cli_runner.hpp"
 #include "support/matrix_compare.hpp"
 
 namespace opspace::test {
 namespace {
 
-struct Result {
-  int code;
-  std::string out, err;
-};
+using Result = CliResult;
 
-Result run(const std::string& args) {
-  const std::string err_file = std::filesystem::temp_directory_path() /
-                               ("opspace_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(OPSPACE_CLI) + " " + args + " 2>" + err_file;
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  std::filesystem::remove(err_file);
-  return r;
-}
+Result run(const std::string& args) { return runCli(OPSPACE_CLI, args); }
 
-Eigen::MatrixXd matrix(const nlohmann::json& j) {
-  Eigen::MatrixXd m(j.size(), j[0].size());
-  for (size_t i = 0; i < j.size(); ++i)
-    for (size_t k = 0; k < j[i].size(); ++k) m(i, k) = j[i][k].get<double>();
-  return m;
-}
+Eigen::MatrixXd matrix(const nlohmann::json& j) { return jsonMatrix(j); }
 
 TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
   const Result r = run("inspect puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --qdot 0.1,0.2,0.3,0.4,0.5,0.6 --json");

@@ -1,0 +1,30 @@
+#pragma once
+// Runs the `opspace` executable as a separate process (the way a user does) and reads its
+// JSON output. Shared by the CLI tests and the cross-checks against third-party libraries.
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+#include <string>
+
+namespace opspace::test {
+
+struct CliResult {
+  int code = -1;     ///< exit code (-1 if the process did not exit normally)
+  std::string out;   ///< stdout
+  std::string err;   ///< stderr
+};
+
+/// Runs `<cli> <args>` through the shell; `args` must be shell-quoted by the caller.
+CliResult runCli(const std::string& cli, const std::string& args);
+
+/// Single-quotes a string for the shell (file names with spaces, as in third-party packages).
+std::string shellQuote(const std::string& s);
+
+/// A JSON list of rows as a matrix, or a flat list as a column vector.
+Eigen::MatrixXd jsonMatrix(const nlohmann::json& j);
+
+/// Comma-separated, 17 significant digits: the form `--q=` expects.
+std::string csv(const Eigen::VectorXd& v);
+
+}  // namespace opspace::test
