@@ -7,6 +7,8 @@ add_library(opspace_toolkit
   opspace/joint_space_dynamics.cpp
   opspace/task_jacobian.cpp
   opspace/operational_space_model.cpp
+  opspace/orientation_representation.cpp
+  opspace/task_coordinates.cpp
   io/number_list.cpp
 )
 add_library(opspace::toolkit ALIAS opspace_toolkit)
