@@ -97,34 +97,39 @@ InvarianceReport checkRepresentationInvariance(const OperationalSpaceModel& basi
     const Eigen::MatrixXd& L = *tc.Lambda;
     const Eigen::MatrixXd& Lo = *basic.Lambda;
     const int m = static_cast<int>(basic.task.J.rows()), mx = static_cast<int>(E.rows());
-    const double tol = 64.0 * mx * kEps * basic.cond_Lambda_inv / (tc.margin * tc.margin);
-    auto check = [tol](double residual) { return InvarianceCheck{residual, tol}; };
+    // Routes that invert Lambda^-1 lose cond(Lambda_x^-1) ~ cond(Lambda_o^-1) / margin^2 digits;
+    // pure changes of coordinates lose 1 / margin^2 (E^+ E = I is exact only to eps cond(E)).
+    const double tol_inverse = 64.0 * mx * kEps * basic.cond_Lambda_inv / (tc.margin * tc.margin);
+    const double tol_map = 64.0 * mx * kEps / (tc.margin * tc.margin);
+    auto inverse = [tol_inverse](double residual) { return InvarianceCheck{residual, tol_inverse}; };
+    auto map = [tol_map](double residual) { return InvarianceCheck{residual, tol_map}; };
 
     // (a) the direct route from J = E J_o.
     const Eigen::MatrixXd AinvJt = lu_A.solve(tc.J->transpose());
     const Eigen::MatrixXd Linv_x = *tc.J * AinvJt;
     const Eigen::MatrixXd L_direct = rep.minimal() ? Eigen::MatrixXd(Linv_x.fullPivLu().inverse())
                                                    : pseudoInverse(Linv_x, m);
-    row.eq7_vs_direct = check(relative(L, L_direct));
+    row.eq7_vs_direct = inverse(relative(L, L_direct));
     // (b) back to the basic model.
-    row.back_to_basic = check(relative(E.transpose() * L * E, Lo));
+    row.back_to_basic = map(relative(E.transpose() * L * E, Lo));
     // (c) kinetic energy.
     const double ke_x = 0.5 * tc.xdot.dot(L * tc.xdot);
-    row.kinetic_energy = check(std::abs(ke_x - report.basic_kinetic_energy) /
-                               std::max(report.basic_kinetic_energy, std::numeric_limits<double>::min()));
+    // Relative to the largest energy this speed could carry, 1/2 |theta|^2 lambda_max(Lambda_o).
+    const double ke_scale = 0.5 * theta.squaredNorm() * basic.Lambda_eigenvalues->maxCoeff();
+    row.kinetic_energy = map(ke_scale > 0 ? std::abs(ke_x - report.basic_kinetic_energy) / ke_scale : 0.0);
     // mu and p from the direct route.
     const Eigen::MatrixXd Jbar_x = AinvJt * L_direct;
     const Eigen::VectorXd mu_direct = Jbar_x.transpose() * basic.joint.b - L_direct * *tc.Jdot_qdot;
     const Eigen::VectorXd p_direct = Jbar_x.transpose() * basic.joint.g;
     const double mu_scale = std::max({maxAbs(Ep.transpose() * *basic.mu), maxAbs(L * (*tc.E_dot * theta)),
                                       maxAbs(Jbar_x.transpose() * basic.joint.b), maxAbs(L_direct * *tc.Jdot_qdot)});
-    row.mu_vs_direct = check(relative(*tc.mu, mu_direct, mu_scale));
-    row.p_vs_direct = check(relative(*tc.p, p_direct, maxAbs(Ep.transpose() * *basic.p)));
+    row.mu_vs_direct = inverse(relative(*tc.mu, mu_direct, mu_scale));
+    row.p_vs_direct = inverse(relative(*tc.p, p_direct, maxAbs(Ep.transpose() * *basic.p)));
     // eq. (8) both ways, and the power.
     const Eigen::VectorXd F_o = Lo * theta + *basic.p;
     const Eigen::VectorXd F = coordinateForceFromBasicForce(Ep, F_o);
     const double power_scale = std::max(F.norm() * tc.xdot.norm(), F_o.norm() * theta.norm());
-    row.force_round_trip = check(std::max(relative(basicForceFromCoordinateForce(E, F), F_o),
+    row.force_round_trip = map(std::max(relative(basicForceFromCoordinateForce(E, F), F_o),
                                           power_scale > 0 ? std::abs(F.dot(tc.xdot) - F_o.dot(theta)) / power_scale : 0.0));
     report.rows.push_back(row);
   }

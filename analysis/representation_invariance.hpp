@@ -15,7 +15,10 @@
 //   (d) at a representation singularity the row says `representation-singular` and none of
 //       the above is computed; that is not a failure. A singular basic model (a kinematic
 //       singularity) says `dynamics-singular`.
-// Tolerances are derived: 64 m_x eps kappa, kappa = cond(Lambda_o^-1) / margin^2.
+// Tolerances are derived: 64 m_x eps cond(Lambda_o^-1) / margin^2 for the comparisons with a
+// route that inverts Lambda^-1 (eq7_vs_direct, mu_vs_direct, p_vs_direct), and 64 m_x eps /
+// margin^2 for pure changes of coordinates (back_to_basic, kinetic_energy relative to
+// 1/2 |theta|^2 lambda_max(Lambda_o), force_round_trip).
 
 #include <functional>
 #include <string>

@@ -10,7 +10,8 @@ if(GIT_FOUND)
   endif()
 endif()
 
-add_executable(opspace cli/main.cpp cli/inspect_command.cpp cli/summary_command.cpp)
+add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/inspect_command.cpp cli/invariance_command.cpp
+  cli/summary_command.cpp)
 target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
   OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}")

@@ -4,72 +4,111 @@
 
 #include <Simbody.h>
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include "cli_common.hpp"
 #include "io/json_eigen.hpp"
 #include "io/number_list.hpp"
 #include "model/robot_model.hpp"
 #include "opspace/operational_space_model.hpp"
-#include "shipped_robots.hpp"
+#include "opspace/task_coordinates.hpp"
+#include "representation_invariance.hpp"
 #include "usage_error.hpp"
 
 namespace opspace::cli {
 namespace {
 
 struct InspectArgs {
-  std::string robot, tip, point = "0,0,0", q, qdot, task = "full", gravity = "0,0,-9.81";
-  std::string policy = "report", fixed = "merge";
+  RobotArgs robot;
+  PointArgs point;
+  std::string q, qdot, orientation;
+  std::string policy = "report";
   double tolerance = 1e-8;
   bool json = false;
 };
 
-void printMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& m) {
-  os << name << " (" << m.rows() << "x" << m.cols() << "):\n";
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    os << "  ";
-    for (Eigen::Index j = 0; j < m.cols(); ++j) os << std::setw(14) << m(i, j);
-    os << "\n";
-  }
+constexpr int kRotationRows[] = {3, 4, 5};
+
+nlohmann::json coordinatesJson(const TaskCoordinates& tc, const RepresentationInvariance& inv) {
+  nlohmann::json c;
+  c["representation"] = tc.representation;
+  c["names"] = tc.names;
+  c["x"] = toJson(tc.x);
+  c["xdot"] = tc.xdot.size() ? toJson(tc.xdot) : nlohmann::json(nullptr);
+  c["E"] = toJson(tc.E);
+  c["E_plus"] = toJson(tc.E_plus);
+  c["E_dot"] = toJson(tc.E_dot);
+  c["J"] = toJson(tc.J);
+  c["Jdot_qdot"] = toJson(tc.Jdot_qdot);
+  c["Lambda"] = toJson(tc.Lambda);
+  c["mu"] = toJson(tc.mu);
+  c["p"] = toJson(tc.p);
+  c["margin"] = toJson(tc.margin);
+  c["representation_singular"] = tc.representation_singular;
+  c["invariance"] = invarianceJson(inv);
+  return c;
 }
-void printVector(std::ostream& os, const std::string& name, const Eigen::VectorXd& v) {
-  os << name << ":";
-  for (Eigen::Index i = 0; i < v.size(); ++i) os << " " << v(i);
-  os << "\n";
+
+void printCoordinates(std::ostream& os, const TaskCoordinates& tc, const RepresentationInvariance& inv) {
+  os << "\noperational coordinates x (--orientation " << tc.representation << "; paper section 3.2):\n";
+  std::string names;
+  for (const auto& n : tc.names) names += (names.empty() ? "" : " ") + n;
+  os << "coordinates: " << names << "\n";
+  printVector(os, "x", tc.x);
+  os << "representation margin (sigma_min/sigma_max of E^+): " << tc.margin
+     << (tc.representation_singular ? "  -> representation singular" : "") << "\n";
+  printMatrix(os, "E^+ (theta = E^+ x_dot)", tc.E_plus);
+  if (tc.representation_singular) {
+    os << "E, x_dot, J = E J_o, Lambda(x), mu(x), p(x): not defined at this representation singularity "
+          "(the robot's dynamics are unaffected; choose another --orientation)\n";
+  } else {
+    printVector(os, "x_dot = E theta", tc.xdot);
+    printMatrix(os, "E (x_dot = E theta)", *tc.E);
+    printMatrix(os, "E_dot", *tc.E_dot);
+    printMatrix(os, "J = E J_o (eq. 4)", *tc.J);
+    printVector(os, "Jdot_qdot = E_dot theta + E J_o_dot qdot", *tc.Jdot_qdot);
+    if (tc.Lambda) {
+      printMatrix(os, "Lambda(x) = E^+T Lambda_o E^+ (eq. 7)", *tc.Lambda);
+      printVector(os, "mu(x) = E^+T mu_o - Lambda E_dot theta", *tc.mu);
+      printVector(os, "p(x) = E^+T p_o", *tc.p);
+    } else {
+      os << "Lambda(x), mu(x), p(x): not defined (the basic model is singular)\n";
+    }
+  }
+  os << "invariance (analysis/representation_invariance): " << inv.status() << "\n";
+  if (inv.status() == "ok" || inv.status() == "FAILED")
+    for (const auto& [name, c] : inv.checks())
+      os << "  " << std::left << std::setw(18) << name << std::right << " residual " << std::setw(12) << c.residual
+         << "  tolerance " << std::setw(12) << c.tolerance << (c.passed() ? "  ok" : "  FAILED") << "\n";
 }
 
 int runInspect(const InspectArgs& a) {
-  ModelOptions options;
-  const Eigen::VectorXd gravity = parseNumberList(a.gravity, "--gravity");
-  if (gravity.size() != 3) throw UsageError("--gravity needs 3 values");
-  options.gravity = gravity;
-  if (a.fixed == "merge") options.fixed_joints = FixedJointPolicy::Merge;
-  else if (a.fixed == "weld") options.fixed_joints = FixedJointPolicy::Weld;
-  else throw UsageError("--fixed-joints: expected merge or weld, got '" + a.fixed + "'");
-
-  OperationalPoint point;
-  point.link = a.tip;
-  const Eigen::VectorXd p = parseNumberList(a.point, "--point");
-  if (p.size() != 3) throw UsageError("--point needs 3 values, got " + std::to_string(p.size()));
-  point.p_L = p;
-  point.task = TaskSelection::parse(a.task);
+  std::string path;
+  const RobotModel model = loadRobot(a.robot, path);
+  const OperationalPoint point = parsePoint(model, path, a.point);
+  const Eigen::VectorXd p = point.p_L;
+  std::optional<OrientationRepresentation> rep;
+  if (!a.orientation.empty()) {
+    try {
+      rep = OrientationRepresentation::parse(a.orientation);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--orientation: ") + e.what());
+    }
+    const auto& r = point.task.rows;
+    if (std::search(r.begin(), r.end(), std::begin(kRotationRows), std::end(kRotationRows)) == r.end())
+      throw UsageError("--orientation needs a task with the rotation rows wx,wy,wz in order (full or orientation); "
+                       "--task is " + point.task.describe());
+  }
 
   OperationalSpaceOptions os_options;
   os_options.policy = parseSingularityPolicy(a.policy);
   if (!(a.tolerance > 0 && a.tolerance < 1)) throw UsageError("--singular-tol must be in (0, 1)");
   os_options.relative_tolerance = a.tolerance;
 
-  const std::string path = resolveRobot(a.robot);
-  const RobotModel model = RobotModel::fromUrdfFile(path, options);
-  for (const auto& w : model.warnings()) std::cerr << "opspace: warning: " << w.message() << "\n";
-  if (!model.hasLink(point.link)) {
-    std::string links;
-    for (const auto& l : model.linkNames()) links += (links.empty() ? "" : ", ") + l;
-    throw UsageError("--tip: unknown link '" + point.link + "' in " + path + " (links: " + links +
-                     ")");
-  }
   const Eigen::VectorXd q = parseNumberList(a.q, "--q");
   if (q.size() != model.nq())
     throw UsageError("--q has " + std::to_string(q.size()) + " values; " + model.name() +
@@ -84,6 +123,12 @@ int runInspect(const InspectArgs& a) {
   model.setState(state, q, qdot);
   OperationalSpaceModel osm;
   computeOperationalSpaceModel(model, state, point, os_options, osm);
+  TaskCoordinates tc;
+  RepresentationInvariance inv;
+  if (rep) {
+    computeTaskCoordinates(osm, point, qdot, *rep, tc);
+    inv = checkRepresentationInvariance(osm, point, qdot, {*rep}).rows.front();
+  }
 
   if (a.json) {
     nlohmann::json j;
@@ -105,6 +150,7 @@ int runInspect(const InspectArgs& a) {
     j["det_JJT"] = toJson(osm.det_JJT);
     j["cond_Lambda_inv"] = toJson(osm.cond_Lambda_inv);
     j["singular"] = osm.singular;
+    if (rep) j["coordinates"] = coordinatesJson(tc, inv);
     std::cout << std::setprecision(17) << j.dump(2) << "\n";
     return 0;
   }
@@ -144,6 +190,7 @@ int runInspect(const InspectArgs& a) {
     os << "Lambda, Jbar, N^T, mu, p: not defined at this singular configuration "
           "(use --singular-policy truncate|damp)\n";
   }
+  if (rep) printCoordinates(os, tc, inv);
   return 0;
 }
 
@@ -152,18 +199,21 @@ int runInspect(const InspectArgs& a) {
 std::function<int()> addInspectCommand(CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
   CLI::App* sub = app.add_subcommand("inspect", "Operational-space model of a robot at a state");
-  sub->add_option("robot", args->robot, "Shipped robot name or URDF path")->required();
-  sub->add_option("--tip", args->tip, "Link carrying the operational point")->required();
-  sub->add_option("--point", args->point, "Point in the tip link frame: x,y,z (m)");
+  sub->add_option("robot", args->robot.robot, "Shipped robot name or URDF path")->required();
+  sub->add_option("--tip", args->point.tip, "Link carrying the operational point")->required();
+  sub->add_option("--point", args->point.point, "Point in the tip link frame: x,y,z (m)");
   sub->add_option("--q", args->q, "Joint coordinates v1,...,vn")->required();
   sub->add_option("--qdot", args->qdot, "Joint speeds (default zeros)");
-  sub->add_option("--task", args->task,
+  sub->add_option("--task", args->point.task,
                   "full | position | orientation | planar | rows such as vx,vy,wz");
-  sub->add_option("--gravity", args->gravity, "Gravity gx,gy,gz in the base frame (m/s^2)");
+  sub->add_option("--gravity", args->robot.gravity, "Gravity gx,gy,gz in the base frame (m/s^2)");
   sub->add_option("--singular-policy", args->policy, "report | truncate | damp");
   sub->add_option("--singular-tol", args->tolerance,
                   "Relative eigenvalue threshold for rank(Lambda_inv)");
-  sub->add_option("--fixed-joints", args->fixed, "merge | weld");
+  sub->add_option("--fixed-joints", args->robot.fixed, "merge | weld");
+  sub->add_option("--orientation", args->orientation,
+                  "Also print x, E and the task quantities in x-coordinates: "
+                  "euler-zyz | euler-zyx | dcm | quaternion | rotvec");
   sub->add_flag("--json", args->json, "Print JSON");
   return [sub, args]() { return sub->parsed() ? runInspect(*args) : -1; };
 }

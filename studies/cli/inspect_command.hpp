@@ -7,6 +7,8 @@ namespace opspace::cli {
 std::function<int()> addInspectCommand(CLI::App& app);
 /// Registers `opspace summary` (the main job for now).
 std::function<int()> addSummaryCommand(CLI::App& app);
+/// Registers `opspace invariance`.
+std::function<int()> addInvarianceCommand(CLI::App& app);
 /// Registers `opspace robots`.
 std::function<int()> addRobotsCommand(CLI::App& app);
 }  // namespace opspace::cli

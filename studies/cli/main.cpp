@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   const auto inspect = opspace::cli::addInspectCommand(app);
   const auto summary = opspace::cli::addSummaryCommand(app);
   const auto robots = opspace::cli::addRobotsCommand(app);
+  const auto invariance = opspace::cli::addInvarianceCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -20,7 +21,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots}) {
+    for (const auto& run : {inspect, summary, robots, invariance}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

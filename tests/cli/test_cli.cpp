@@ -91,6 +91,66 @@ TEST(Cli, ExternalUrdfPath) {
   EXPECT_EQ(nlohmann::json::parse(r.out)["J"].size(), 6u);
 }
 
+TEST(Cli, InspectOrientationPrintsCoordinatesThatAgreeWithADirectRoute) {
+  for (const char* rep : {"euler-zyz", "euler-zyx", "dcm", "quaternion", "rotvec"}) {
+    const Result r = run(std::string("inspect panda --tip panda_link8 --point 0,0,0.1 ") +
+                         "--q 0.1,-0.5,0.2,-2.0,0.3,1.9,0.5 --qdot 0.3,-0.2,0.1,0.4,-0.5,0.2,0.6 --json --orientation " + rep);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.out.find("nan"), std::string::npos);
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.contains("coordinates")) << rep;
+    const auto& c = j["coordinates"];
+    EXPECT_EQ(c["representation"], rep);
+    EXPECT_EQ(c["representation_singular"], false) << rep;
+    EXPECT_EQ(c["invariance"]["status"], "ok") << rep;
+    // Independently of eq. (7): from the printed A and J = E J_o, Lambda = (J A^-1 J^T)^-1 for
+    // the minimal sets; for the others Lambda (J A^-1 J^T) Lambda = Lambda (pseudo-inverse).
+    const Eigen::MatrixXd A = matrix(j["A"]), Jx = matrix(c["J"]), L = matrix(c["Lambda"]);
+    const Eigen::MatrixXd Linv = Jx * A.inverse() * Jx.transpose();
+    if (Jx.rows() == 6) {
+      EXPECT_TRUE(matricesNear(L, Linv.inverse(), 1e-9)) << rep;
+    } else {
+      EXPECT_TRUE(matricesNear(L * Linv * L, L, 1e-9)) << rep;
+    }
+    // And J = E J_o with the printed E and basic J.
+    EXPECT_TRUE(matricesNear(Jx, matrix(c["E"]) * matrix(j["J"]), 1e-14)) << rep;
+  }
+}
+
+TEST(Cli, InspectOrientationAtGimbalLockSaysSoWithoutNaN) {
+  // The Panda's nominal pose points the flange straight down: ZYZ beta = pi.
+  const Result r = run("inspect panda --tip panda_link8 --q 0,-0.785,0,-2.356,0,1.571,0.785 --json --orientation euler-zyz");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["singular"], false);
+  EXPECT_EQ(j["coordinates"]["representation_singular"], true);
+  EXPECT_EQ(j["coordinates"]["invariance"]["status"], "representation-singular");
+  for (const char* k : {"E", "J", "Lambda", "mu", "p", "xdot"}) EXPECT_TRUE(j["coordinates"][k].is_null()) << k;
+  const Result text = run("inspect panda --tip panda_link8 --q 0,-0.785,0,-2.356,0,1.571,0.785 --orientation euler-zyz");
+  EXPECT_NE(text.out.find("not defined at this representation singularity"), std::string::npos);
+}
+
+TEST(Cli, InvarianceSweepPassesOnTheSixAndSevenDofArms) {
+  for (const char* args : {"invariance puma560 --tip link6 --samples 40",
+                           "invariance panda --tip panda_link8 --point 0,0,0.1 --samples 40 --seed 7"}) {
+    const Result text = run(args);
+    ASSERT_EQ(text.code, 0) << text.out << text.err;
+    EXPECT_NE(text.out.find("result: PASSED"), std::string::npos) << text.out;
+    const Result r = run(std::string(args) + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["passed"], true);
+    EXPECT_EQ(j["configurations"], 45);
+    ASSERT_EQ(j["representations"].size(), 5u);
+    for (const auto& row : j["representations"]) {
+      EXPECT_EQ(row["failed"], 0) << row["representation"];
+      for (const auto& [name, check] : row["checks"].items())
+        EXPECT_LE(check["worst_residual_over_tolerance"].get<double>(), 1.0) << row["representation"] << " " << name;
+    }
+  }
+}
+
 struct BadInput {
   const char* name;
   std::string args;
@@ -124,7 +184,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownRobot", "inspect r2d2 --tip tip --q 0", "'r2d2' is neither a shipped robot"},
         BadInput{"MissingTip", "inspect planar_2r --q 0,1", "--tip is required"},
         BadInput{"UnknownOption", "inspect planar_2r --tip tip --q 0,1 --speed 3", "--speed"},
-        BadInput{"NoSubcommand", "", "subcommand"}),
+        BadInput{"NoSubcommand", "", "subcommand"},
+        BadInput{"BadOrientation", "inspect puma560 --tip link6 --q 0,0,0,0,0,0 --orientation euler-xyz",
+                 "--orientation: unknown orientation representation 'euler-xyz'"},
+        BadInput{"OrientationWithoutRotationRows",
+                 "inspect puma560 --tip link6 --q 0,0,0,0,0,0 --task position --orientation quaternion",
+                 "--orientation needs a task with the rotation rows wx,wy,wz"},
+        BadInput{"InvarianceZeroSamples", "invariance puma560 --tip link6 --samples 0", "--samples must be in"},
+        BadInput{"InvarianceBadSeed", "invariance puma560 --tip link6 --seed -3", "--seed must be in"},
+        BadInput{"InvariancePositionTask", "invariance puma560 --tip link6 --task position",
+                 "invariance needs a task with the rotation rows"},
+        BadInput{"InvarianceUnknownTip", "invariance puma560 --tip hand", "--tip: unknown link 'hand'"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST(Cli, BadUrdfFileIsNamed) {

@@ -33,7 +33,11 @@ void computeTaskCoordinates(const OperationalSpaceModel& basic, const Operationa
   const Eigen::Matrix3d R_TL = point.R_BT.transpose() * basic.task.R_BL;
   const Eigen::VectorXd theta = basic.task.J * qdot;  // selected rows of [v; w]
 
-  const Eigen::VectorXd xr = rep.fromRotation(R_TL, reference);
+  if (reference && reference->size() != mx)
+    throw std::invalid_argument("computeTaskCoordinates: the reference has " + std::to_string(reference->size()) +
+                                " coordinates, this task has " + std::to_string(mx));
+  const Eigen::VectorXd ref_r = reference ? Eigen::VectorXd(reference->segment(k, mr)) : Eigen::VectorXd();
+  const Eigen::VectorXd xr = rep.fromRotation(R_TL, reference ? &ref_r : nullptr);
   out.x.resize(mx);
   out.names.clear();
   for (int i = 0, j = 0; i < m; ++i) {

@@ -41,7 +41,8 @@ struct TaskCoordinates {
 /// The task's orientation rows wx, wy, wz must be present, consecutive and in that order (the
 /// "full" and "orientation" tasks); any other rows are linear and keep E = 1. Positions are
 /// those of the point in the task frame, the orientation is R_TL = R_BT^T R_BL. `reference`
-/// (the previous x, optional) selects the continuous branch of x(R). Throws
+/// (optional: a previous x of the same task, e.g. the last sample of a trajectory) selects
+/// the continuous branch of x(R). Throws
 /// std::invalid_argument for a task without its three rotation rows.
 void computeTaskCoordinates(const OperationalSpaceModel& basic, const OperationalPoint& point,
                             const Eigen::VectorXd& qdot, const OrientationRepresentation& rep,

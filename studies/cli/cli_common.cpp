@@ -1,0 +1,67 @@
+#include "cli_common.hpp"
+
+#include <iomanip>
+#include <iostream>
+
+#include "io/json_eigen.hpp"
+#include "io/number_list.hpp"
+#include "shipped_robots.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+
+RobotModel loadRobot(const RobotArgs& a, std::string& path) {
+  ModelOptions options;
+  const Eigen::VectorXd gravity = parseNumberList(a.gravity, "--gravity");
+  if (gravity.size() != 3) throw UsageError("--gravity needs 3 values");
+  options.gravity = gravity;
+  if (a.fixed == "merge") options.fixed_joints = FixedJointPolicy::Merge;
+  else if (a.fixed == "weld") options.fixed_joints = FixedJointPolicy::Weld;
+  else throw UsageError("--fixed-joints: expected merge or weld, got '" + a.fixed + "'");
+  path = resolveRobot(a.robot);
+  RobotModel model = RobotModel::fromUrdfFile(path, options);
+  for (const auto& w : model.warnings()) std::cerr << "opspace: warning: " << w.message() << "\n";
+  return model;
+}
+
+OperationalPoint parsePoint(const RobotModel& model, const std::string& path, const PointArgs& a) {
+  OperationalPoint point;
+  point.link = a.tip;
+  const Eigen::VectorXd p = parseNumberList(a.point, "--point");
+  if (p.size() != 3) throw UsageError("--point needs 3 values, got " + std::to_string(p.size()));
+  point.p_L = p;
+  point.task = TaskSelection::parse(a.task);
+  if (!model.hasLink(point.link)) {
+    std::string links;
+    for (const auto& l : model.linkNames()) links += (links.empty() ? "" : ", ") + l;
+    throw UsageError("--tip: unknown link '" + point.link + "' in " + path + " (links: " + links + ")");
+  }
+  return point;
+}
+
+void printMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& m) {
+  os << name << " (" << m.rows() << "x" << m.cols() << "):\n";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    os << "  ";
+    for (Eigen::Index j = 0; j < m.cols(); ++j) os << std::setw(16) << m(i, j);
+    os << "\n";
+  }
+}
+
+void printVector(std::ostream& os, const std::string& name, const Eigen::VectorXd& v) {
+  os << name << ":";
+  for (Eigen::Index i = 0; i < v.size(); ++i) os << " " << v(i);
+  os << "\n";
+}
+
+nlohmann::json invarianceJson(const RepresentationInvariance& r) {
+  nlohmann::json j;
+  j["status"] = r.status();
+  j["margin"] = toJson(r.margin);
+  if (r.status() == "ok" || r.status() == "FAILED")
+    for (const auto& [name, c] : r.checks())
+      j[name] = {{"residual", toJson(c.residual)}, {"tolerance", toJson(c.tolerance)}, {"passed", c.passed()}};
+  return j;
+}
+
+}  // namespace opspace::cli

@@ -1,0 +1,38 @@
+#pragma once
+// Pieces shared by the subcommands: loading a robot named on the command line, the
+// operational point options, and plain-text printing of matrices.
+
+#include <Eigen/Core>
+#include <iosfwd>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "model/robot_model.hpp"
+#include "opspace/operational_point.hpp"
+#include "representation_invariance.hpp"
+
+namespace opspace::cli {
+
+struct RobotArgs {
+  std::string robot;                 ///< shipped name or URDF path
+  std::string gravity = "0,0,-9.81";
+  std::string fixed = "merge";
+};
+struct PointArgs {
+  std::string tip, point = "0,0,0", task = "full";
+};
+
+/// Loads the robot (warnings to stderr); `path` receives the resolved file. Throws UsageError or
+/// ModelError naming the option or the file.
+RobotModel loadRobot(const RobotArgs& a, std::string& path);
+/// Throws UsageError for an unknown link (listing the links) or a bad --point / --task.
+OperationalPoint parsePoint(const RobotModel& model, const std::string& path, const PointArgs& a);
+
+void printMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& m);
+void printVector(std::ostream& os, const std::string& name, const Eigen::VectorXd& v);
+
+/// {"status", and per check {"residual", "tolerance", "passed"}} (checks only when computed).
+nlohmann::json invarianceJson(const RepresentationInvariance& r);
+
+}  // namespace opspace::cli
