@@ -52,3 +52,5 @@ target_compile_definitions(test_crosscheck PRIVATE OPSPACE_CLI="$<TARGET_FILE:op
   OPSPACE_SYSTEMS_DIR="${PROJECT_SOURCE_DIR}/systems"
   OPSPACE_THIRD_PARTY_URDF_DIR="${OPSPACE_THIRD_PARTY_URDF_DIR}")
 add_dependencies(test_crosscheck opspace)
+
+opspace_test(test_sim sim/test_simulation.cpp)

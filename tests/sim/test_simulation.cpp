@@ -1,0 +1,245 @@
+// toolkit/sim: every integrator conserves the passive energy within a tolerance-derived bound,
+// CVODE and Simbody's RKM agree on one trajectory, sampled controllers tick at exact times
+// with zero-order hold, failures are reported with the time and the flag, and (platform note
+// P2) SUNDIALS' CVODE and a Simbody integrator run in this one binary.
+
+#include <Simbody.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <vector>
+
+#include "model/robot_model.hpp"
+#include "opspace/joint_space_dynamics.hpp"
+#include "shipped_robots.hpp"
+#include "sim/controller.hpp"
+#include "sim/integrator.hpp"
+#include "sim/simulation.hpp"
+#include "support/matrix_compare.hpp"
+#include "support/random_configurations.hpp"
+
+namespace opspace::test {
+namespace {
+
+RobotModel shippedModel(const std::string& name) {
+  for (const auto& r : loadShippedRobots())
+    if (r.name == name) return RobotModel::fromUrdfFile(r.urdf_path);
+  throw std::runtime_error("no shipped robot " + name);
+}
+
+const std::vector<IntegratorKind> kAll = {IntegratorKind::CvodeAdams, IntegratorKind::CvodeBdf,
+                                          IntegratorKind::ArkodeErk, IntegratorKind::Ida,
+                                          IntegratorKind::SimbodyRkm};
+
+struct EnergyTrace {
+  std::vector<double> t, e;
+};
+
+EnergyTrace passiveRun(const RobotModel& model, IntegratorKind kind, double rtol, double duration) {
+  RandomConfigurations rnd;
+  const Eigen::VectorXd q0 = rnd.q(model), qd0 = rnd.qdot(model, 1.0);
+  SimulationOptions options;
+  options.duration = duration;
+  options.output_period = 0.05;
+  options.integrator.kind = kind;
+  options.integrator.rtol = rtol;
+  options.integrator.atol = rtol * 1e-2;
+  Simulation sim(model, q0, qd0, options);
+  EnergyTrace trace;
+  sim.setRecorder([&](const Sample& s) {
+    trace.t.push_back(s.t);
+    trace.e.push_back(model.system().calcEnergy(s.state));
+  });
+  const SimulationResult r = sim.run();
+  EXPECT_TRUE(r.completed) << r.message;
+  return trace;
+}
+
+class PassiveEnergy : public ::testing::TestWithParam<IntegratorKind> {};
+
+// Energy is not an invariant the integrators enforce, so its drift measures the global error:
+// with local errors ~ rtol |y| per unit time, |E(t) - E(0)| <= C rtol t E_scale, where E_scale is
+// the largest |E| along the motion. The constant C covers the
+// error-control slack of all five methods (measured worst: see the test output).
+TEST_P(PassiveEnergy, DriftIsBoundedByTheTolerance) {
+  const RobotModel model = shippedModel("puma560");
+  for (double rtol : {1e-6, 1e-9}) {
+    const EnergyTrace tr = passiveRun(model, GetParam(), rtol, 1.0);
+    ASSERT_GT(tr.e.size(), 10u);
+    double worst = 0;
+    for (size_t i = 0; i < tr.e.size(); ++i) worst = std::max(worst, std::abs(tr.e[i] - tr.e[0]));
+    // Scale: the largest |E| seen (kinetic + potential, both O(J) here).
+    double scale = 0;
+    for (double e : tr.e) scale = std::max(scale, std::abs(e));
+    const double bound = 20 * rtol * 1.0 * std::max(scale, 1.0);
+    EXPECT_LE(worst, bound) << toString(GetParam()) << " rtol " << rtol;
+    std::cout << "[ " << toString(GetParam()) << " rtol " << rtol << ": max |E - E0| = " << worst
+              << " J, bound " << bound << " J, ratio " << worst / bound << " ]\n";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllIntegrators, PassiveEnergy, ::testing::ValuesIn(kAll),
+                         [](const auto& p) {
+                           std::string n = toString(p.param);
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(Integrators, CvodeAndSimbodyRkmAgreeOnOneTrajectory) {
+  const RobotModel model = shippedModel("panda");
+  RandomConfigurations rnd;
+  const Eigen::VectorXd q0 = rnd.q(model), qd0 = rnd.qdot(model, 1.0);
+  std::vector<Eigen::VectorXd> finals;
+  for (IntegratorKind kind : {IntegratorKind::CvodeBdf, IntegratorKind::CvodeAdams, IntegratorKind::SimbodyRkm}) {
+    SimulationOptions options;
+    options.duration = 0.5;
+    options.output_period = 0.0;
+    options.integrator.kind = kind;
+    options.integrator.rtol = 1e-10;
+    options.integrator.atol = 1e-12;
+    Simulation sim(model, q0, qd0, options);
+    Eigen::VectorXd q_end;
+    sim.setRecorder([&](const Sample& s) { q_end = model.q(s.state); });
+    const SimulationResult r = sim.run();
+    ASSERT_TRUE(r.completed) << r.message;
+    EXPECT_DOUBLE_EQ(r.t_end, 0.5);
+    finals.push_back(q_end);
+  }
+  // Each is within ~1e-8 of the truth at rtol 1e-10 over 0.5 s; allow 1e-6.
+  EXPECT_TRUE(matricesNear(finals[0], finals[2], 0, 1e-6));
+  EXPECT_TRUE(matricesNear(finals[1], finals[2], 0, 1e-6));
+  // And the motion is not trivial (the comparison could not pass by standing still).
+  EXPECT_GT((finals[0] - q0).norm(), 0.1);
+}
+
+// Records its tick times; the servo output is the tick time itself (to check the hold).
+class TickRecorder final : public Controller {
+ public:
+  std::string name() const override { return "tick-recorder"; }
+  void updateParameters(const ControllerContext& ctx) override {
+    slow.push_back(ctx.t);
+    order.push_back('s');
+  }
+  void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override {
+    fast.push_back(ctx.t);
+    order.push_back('f');
+    tau = Eigen::VectorXd::Constant(ctx.model.nv(), ctx.t * 1e-3);  // small: a ramp of held values
+  }
+  std::vector<double> slow, fast;
+  std::string order;
+};
+
+TEST(SampledController, TicksAtExactTimesWithZeroOrderHold) {
+  const RobotModel model = shippedModel("planar_2r");
+  SimulationOptions options;
+  options.duration = 0.1;
+  options.output_period = 0.00025;  // four samples per servo period
+  options.integrator.kind = IntegratorKind::CvodeBdf;
+  Simulation sim(model, Eigen::Vector2d(0.3, 0.5), Eigen::Vector2d::Zero(), options);
+  auto ctrl = std::make_shared<TickRecorder>();
+  ctrl->setRates(1e-3, 1e-2);
+  sim.setController(ctrl);
+  std::vector<std::pair<double, double>> held;  // (t, tau_0)
+  sim.setRecorder([&](const Sample& s) { held.emplace_back(s.t, s.tau(0)); });
+  const SimulationResult r = sim.run();
+  ASSERT_TRUE(r.completed) << r.message;
+  // Ticks at 0, 1 ms, ..., 99 ms (the tick at the end time is not taken: nothing follows it).
+  ASSERT_EQ(ctrl->fast.size(), 100u);
+  for (size_t k = 0; k < ctrl->fast.size(); ++k) EXPECT_NEAR(ctrl->fast[k], k * 1e-3, 1e-15) << k;
+  ASSERT_EQ(ctrl->slow.size(), 10u);
+  for (size_t k = 0; k < ctrl->slow.size(); ++k) EXPECT_NEAR(ctrl->slow[k], k * 1e-2, 1e-15) << k;
+  // Where both tick, the slow layer runs first.
+  EXPECT_EQ(ctrl->order.substr(0, 2), "sf");
+  EXPECT_EQ(r.servo_ticks, 100);
+  EXPECT_EQ(r.parameter_ticks, 10);
+  // Zero-order hold: the torque recorded at t is the one computed at the last tick <= t.
+  ASSERT_EQ(held.size(), 401u);
+  for (const auto& [t, tau] : held) {
+    const double last_tick = std::min(std::floor(t / 1e-3 + 1e-9) * 1e-3, 0.099);
+    EXPECT_NEAR(tau, last_tick * 1e-3, 1e-15) << "t = " << t;
+  }
+}
+
+TEST(Integrators, FailureNamesTheFlagAndTimeAndKeepsThePartialTrajectory) {
+  const RobotModel model = shippedModel("puma560");
+  SimulationOptions options;
+  options.duration = 5.0;
+  options.output_period = 0.01;
+  options.integrator.kind = IntegratorKind::CvodeBdf;
+  options.integrator.rtol = 1e-12;
+  options.integrator.atol = 1e-14;
+  options.integrator.max_steps = 20;  // far too few for 0.01 s at this tolerance
+  Eigen::VectorXd qd(6);
+  qd << 3, -2, 4, 5, -6, 7;
+  Simulation sim(model, Eigen::VectorXd::Constant(6, 0.3), qd, options);
+  long samples = 0;
+  double last_t = -1;
+  sim.setRecorder([&](const Sample& s) {
+    ++samples;
+    last_t = s.t;
+  });
+  const SimulationResult r = sim.run();
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("cvode-bdf failed at t = "), std::string::npos) << r.message;
+  EXPECT_GE(samples, 2);
+  EXPECT_LT(r.t_end, 5.0);
+  EXPECT_DOUBLE_EQ(last_t, r.t_end);
+}
+
+TEST(Integrators, BadOptionsAreRejected) {
+  const RobotModel model = shippedModel("planar_2r");
+  IntegratorOptions bad;
+  bad.rtol = 0;
+  EXPECT_THROW(Integrator::create(model.system(), bad), std::invalid_argument);
+  IntegratorOptions rkm;
+  rkm.kind = IntegratorKind::SimbodyRkm;
+  rkm.project = false;
+  EXPECT_THROW(Integrator::create(model.system(), rkm), std::invalid_argument);
+  EXPECT_THROW(parseIntegratorKind("euler"), std::invalid_argument);
+  SimulationOptions options;
+  options.duration = -1;
+  EXPECT_THROW(Simulation(model, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), options), std::invalid_argument);
+  auto c = std::make_shared<ZeroTorqueController>();
+  EXPECT_THROW(c->setRates(0.0), std::invalid_argument);
+}
+
+TEST(JointPd, HoldsTheArmAtTheTargetWithGravityCompensation) {
+  const RobotModel model = shippedModel("puma560");
+  Eigen::VectorXd qd(6), q0(6);
+  qd << 0.3, -0.6, 0.9, 0.4, 0.7, -0.2;
+  q0 = qd + Eigen::VectorXd::Constant(6, 0.1);
+  // Gains from the joint inertias at the target: omega = 20 rad/s, critically damped. (Equal
+  // gains on every joint would make the light wrist's sampled loop unstable at 1 kHz:
+  // kd T / A_ii must stay well below 2.)
+  SimTK::State at_target = model.defaultState();
+  model.setState(at_target, qd, Eigen::VectorXd::Zero(6));
+  JointSpaceDynamics jsd;
+  computeJointSpaceDynamics(model, at_target, jsd);
+  const Eigen::VectorXd Aii = jsd.A.diagonal();
+  const double w = 20.0;
+  const Eigen::VectorXd kp = w * w * Aii, kd = 2 * w * Aii;
+  for (IntegratorKind kind : kAll) {
+    SimulationOptions options;
+    options.duration = 1.5;
+    options.output_period = 0.1;
+    options.integrator.kind = kind;
+    options.integrator.rtol = 1e-7;
+    options.integrator.atol = 1e-9;
+    Simulation sim(model, q0, Eigen::VectorXd::Zero(6), options);
+    sim.setController(std::make_shared<JointPdController>(qd, kp, kd, true));
+    Eigen::VectorXd q_end;
+    sim.setRecorder([&](const Sample& s) { q_end = model.q(s.state); });
+    const SimulationResult r = sim.run();
+    ASSERT_TRUE(r.completed) << toString(kind) << ": " << r.message;
+    std::cout << "[ joint-pd " << toString(kind) << ": " << r.stats.rhs_evaluations << " rhs, " << r.stats.steps
+              << " steps, " << r.servo_ticks << " ticks, " << r.wall_seconds << " s wall ]\n";
+    // Gravity is compensated exactly at q_d, so the PD loop converges to q_d (the 1 kHz hold
+    // adds no steady-state error): after 1.5 s the error is far below the 0.1 rad start.
+    EXPECT_LT((q_end - qd).cwiseAbs().maxCoeff(), 1e-3) << toString(kind);
+  }
+}
+
+}  // namespace
+}  // namespace opspace::test

@@ -1,0 +1,69 @@
+#pragma once
+// Sampled controllers (paper §4's two-rate scheme). A controller has a fast servo layer that
+// runs every `servo_period` seconds and writes the joint torques Gamma, held constant (zero-
+// order hold) until its next tick, and optionally a slow layer that runs every
+// `parameter_period` seconds to update the dynamic parameters (Lambda, mu, p, Jbar, N^T) the
+// servo uses. At a time where both tick, the slow layer runs first. The simulation stops the
+// integrator at every tick, so the right-hand side is smooth between ticks.
+
+#include <Eigen/Core>
+#include <string>
+
+#include "model/robot_model.hpp"
+
+namespace SimTK {
+class State;
+}
+
+namespace opspace {
+
+struct ControllerContext {
+  const RobotModel& model;
+  const SimTK::State& state;   ///< realized to Stage::Acceleration at the tick
+  double t;
+  Eigen::VectorXd q, qdot;     ///< independent coordinates and speeds
+  /// Latest filtered force/torque sensor reading [f; m] in the sensor's frame (empty if none).
+  Eigen::VectorXd wrench;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual std::string name() const = 0;
+
+  /// Slow layer (optional): update the dynamic parameters.
+  virtual void updateParameters(const ControllerContext& /*ctx*/) {}
+  /// Fast layer: the torques to hold until the next servo tick (size model.nv()).
+  virtual void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) = 0;
+
+  double servoPeriod() const { return servo_period_; }
+  double parameterPeriod() const { return parameter_period_; }  ///< 0: no slow layer
+  /// Throws std::invalid_argument unless 0 < servo; 0 <= parameter (0 = none).
+  void setRates(double servo_period, double parameter_period = 0.0);
+
+ private:
+  double servo_period_ = 1e-3;
+  double parameter_period_ = 0.0;
+};
+
+/// Gamma = 0: passive motion.
+class ZeroTorqueController final : public Controller {
+ public:
+  std::string name() const override { return "none"; }
+  void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override;
+};
+
+/// Joint-space PD with gravity compensation: Gamma = Kp (q_d - q) - Kd qdot + g(q), with g
+/// from toolkit/opspace/joint_space_dynamics (eq. 1's gravity torque).
+class JointPdController final : public Controller {
+ public:
+  JointPdController(Eigen::VectorXd q_desired, Eigen::VectorXd kp, Eigen::VectorXd kd, bool gravity_compensation);
+  std::string name() const override { return "joint-pd"; }
+  void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override;
+
+ private:
+  Eigen::VectorXd q_desired_, kp_, kd_;
+  bool gravity_compensation_;
+};
+
+}  // namespace opspace
