@@ -10,14 +10,14 @@ find_package(CLI11 2.0 REQUIRED CONFIG)
 find_package(tinyxml2 REQUIRED CONFIG)
 find_package(tomlplusplus 3 REQUIRED CONFIG)
 
-# Simbody's exported targets carry no include directory of their own on Debian.
-add_library(opspace_simbody INTERFACE)
-target_include_directories(opspace_simbody SYSTEM INTERFACE ${Simbody_INCLUDE_DIR})
-target_link_libraries(opspace_simbody INTERFACE SimTKsimbody SimTKmath SimTKcommon)
-
 # P2: libSimTKmath exports an old bundled SUNDIALS. Link SUNDIALS statically and hide its
 # symbols so both CVODE and Simbody's own integrators bind to their own code.
 add_library(opspace_sundials INTERFACE)
 target_link_libraries(opspace_sundials INTERFACE
   SUNDIALS::cvode_static SUNDIALS::ida_static SUNDIALS::arkode_static)
 target_link_options(opspace_sundials INTERFACE "LINKER:--exclude-libs,ALL")
+
+# Simbody's exported targets carry no include directory of their own on Debian.
+add_library(opspace_simbody INTERFACE)
+target_include_directories(opspace_simbody SYSTEM INTERFACE ${Simbody_INCLUDE_DIR})
+target_link_libraries(opspace_simbody INTERFACE SimTKsimbody SimTKmath SimTKcommon)

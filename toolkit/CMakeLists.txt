@@ -1,3 +1,15 @@
+# P2: the SUNDIALS solvers live in their own shared library, linked against the static
+# SUNDIALS archives (listed before Simbody) with --exclude-libs,ALL and -Bsymbolic. Every
+# SUNDIALS symbol it uses is then resolved and hidden inside it at its own link time, so no
+# executable's link order can bind N_VNew_Serial & co. to libSimTKmath's bundled copy (a
+# static toolkit would leave that to each executable's link line, and CMake may order the
+# archives after Simbody: a crash inside CVodeInit).
+add_library(opspace_integrators SHARED sim/integrator.cpp)
+target_include_directories(opspace_integrators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(opspace_integrators PRIVATE opspace_sundials PUBLIC Eigen3::Eigen opspace_simbody
+  PRIVATE opspace_compile_options)
+target_link_options(opspace_integrators PRIVATE "LINKER:-Bsymbolic" "LINKER:--no-undefined")
+
 # toolkit: the robot model (URDF -> Simbody) and the operational-space quantities.
 add_library(opspace_toolkit
   model/model_error.cpp
@@ -10,15 +22,12 @@ add_library(opspace_toolkit
   opspace/orientation_representation.cpp
   opspace/task_coordinates.cpp
   io/number_list.cpp
-  sim/integrator.cpp
   sim/controller.cpp
   sim/simulation.cpp
 )
 add_library(opspace::toolkit ALIAS opspace_toolkit)
 target_include_directories(opspace_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# P2: the static SUNDIALS libraries come before Simbody on every link line.
 target_link_libraries(opspace_toolkit
-  PRIVATE opspace_sundials
-  PUBLIC Eigen3::Eigen opspace_simbody nlohmann_json::nlohmann_json
+  PUBLIC opspace_integrators Eigen3::Eigen opspace_simbody nlohmann_json::nlohmann_json
   PRIVATE opspace_compile_options urdfdom::urdfdom_model console_bridge::console_bridge
           tinyxml2::tinyxml2)

@@ -60,8 +60,9 @@ class PassiveEnergy : public ::testing::TestWithParam<IntegratorKind> {};
 
 // Energy is not an invariant the integrators enforce, so its drift measures the global error:
 // with local errors ~ rtol |y| per unit time, |E(t) - E(0)| <= C rtol t E_scale, where E_scale is
-// the largest |E| along the motion. The constant C covers the
-// error-control slack of all five methods (measured worst: see the test output).
+// the largest |E| along the motion. C = 20 covers the error-control slack of all five methods
+// (measured on the seeded PUMA motion: worst drift / bound = 0.32 for cvode-bdf; each run prints
+// its ratio).
 TEST_P(PassiveEnergy, DriftIsBoundedByTheTolerance) {
   const RobotModel model = shippedModel("puma560");
   for (double rtol : {1e-6, 1e-9}) {
@@ -203,6 +204,29 @@ TEST(Integrators, BadOptionsAreRejected) {
   EXPECT_THROW(Simulation(model, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), options), std::invalid_argument);
   auto c = std::make_shared<ZeroTorqueController>();
   EXPECT_THROW(c->setRates(0.0), std::invalid_argument);
+}
+
+// Platform note P2 through the toolkit: our CVODE (libopspace_integrators, SUNDIALS 6 hidden
+// inside it) and Simbody's CPodes (libSimTKmath's bundled SUNDIALS) in one process, on one system.
+TEST(PlatformP2, ToolkitCvodeAndSimbodyCpodesInOneBinary) {
+  const RobotModel model = shippedModel("puma560");
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Constant(6, 0.4), qd0 = Eigen::VectorXd::Constant(6, 0.5);
+  SimulationOptions options;
+  options.duration = 0.3;
+  options.output_period = 0.0;
+  options.integrator.kind = IntegratorKind::CvodeBdf;
+  options.integrator.rtol = 1e-10;
+  options.integrator.atol = 1e-12;
+  Simulation sim(model, q0, qd0, options);
+  Eigen::VectorXd q_cvode;
+  sim.setRecorder([&](const Sample& s) { q_cvode = model.q(s.state); });
+  ASSERT_TRUE(sim.run().completed);
+  SimTK::CPodesIntegrator cpodes(model.system());
+  cpodes.setAccuracy(1e-10);
+  SimTK::TimeStepper ts(model.system(), cpodes);
+  ts.initialize(sim.initialState());
+  ts.stepTo(0.3);
+  EXPECT_TRUE(matricesNear(model.q(cpodes.getState()), q_cvode, 0, 1e-6));
 }
 
 TEST(JointPd, HoldsTheArmAtTheTargetWithGravityCompensation) {

@@ -125,6 +125,7 @@ struct RobotModel::Impl {
   std::vector<std::pair<int, int>> quaternions;  // (independent q index of qw, 4) per free joint
   Eigen::MatrixXd S;
   SimTK::State default_state;
+  int loop_welds = 0;
 };
 
 RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -278,6 +279,32 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
                                          coords);
   }
 
+  // Loop closures and extensions (force elements) need the link frames, which exist now.
+  auto link_frame = [&M](const std::string& link) {
+    auto it = M.links.find(link);
+    if (it == M.links.end()) throw std::invalid_argument("unknown link '" + link + "'");
+    return it->second;
+  };
+  for (const auto& w : options.loop_welds) {
+    LinkFrame a, b;
+    try {
+      a = link_frame(w.link_a);
+      b = link_frame(w.link_b);
+    } catch (const std::invalid_argument& e) {
+      throw ModelError(source, 0, "loop weld '" + w.name + "'", e.what());
+    }
+    if (a.body == b.body)
+      throw ModelError(source, 0, "loop weld '" + w.name + "'", "both frames are on one rigid body");
+    const SimTK::Transform X_BA(SimTK::Rotation(toSimTK(Eigen::Matrix3d(a.R_BL * w.R_a)), true),
+                                toSimTK(Eigen::Vector3d(a.p_BL + a.R_BL * w.p_a)));
+    const SimTK::Transform X_BB(SimTK::Rotation(toSimTK(Eigen::Matrix3d(b.R_BL * w.R_b)), true),
+                                toSimTK(Eigen::Vector3d(b.p_BL + b.R_BL * w.p_b)));
+    SimTK::Constraint::Weld(M.matter.updMobilizedBody(SimTK::MobilizedBodyIndex(a.body)), X_BA,
+                            M.matter.updMobilizedBody(SimTK::MobilizedBodyIndex(b.body)), X_BB);
+  }
+  M.loop_welds = static_cast<int>(options.loop_welds.size());
+  for (const auto& extend : options.extensions) extend(ModelBuild{M.matter, M.forces, link_frame});
+
   M.system.realizeTopology();
   M.default_state = M.system.getDefaultState();
   M.system.realizeModel(M.default_state);
@@ -389,6 +416,7 @@ const Eigen::MatrixXd& RobotModel::speedMap() const { return impl_->S; }
 bool RobotModel::hasMimicJoints() const { return !impl_->mimics.empty(); }
 const SimTK::MultibodySystem& RobotModel::system() const { return impl_->system; }
 const SimTK::SimbodyMatterSubsystem& RobotModel::matter() const { return impl_->matter; }
+int RobotModel::loopWeldCount() const { return impl_->loop_welds; }
 SimTK::State RobotModel::defaultState() const { return impl_->default_state; }
 
 void RobotModel::setState(SimTK::State& s, const Eigen::VectorXd& q,

@@ -11,6 +11,7 @@
 //  * Gravity defaults to (0, 0, -9.81) m/s^2 in the base frame.
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@
 namespace SimTK {
 class MultibodySystem;
 class SimbodyMatterSubsystem;
+class GeneralForceSubsystem;
 class State;
 class MobilizedBodyIndex;
 }  // namespace SimTK
@@ -35,9 +37,33 @@ enum class FixedJointPolicy {
   Weld,   ///< a fixed child becomes its own Simbody body on a Weld mobilizer
 };
 
+/// A loop closure URDF cannot express: frame F_a on link_a and frame F_b on link_b are welded
+/// together (SimTK::Constraint::Weld, 6 constraint equations). Frames are given by their
+/// orientation and origin in the link frame.
+struct LoopWeld {
+  std::string name;
+  std::string link_a;
+  Eigen::Matrix3d R_a = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_a = Eigen::Vector3d::Zero();
+  std::string link_b;
+  Eigen::Matrix3d R_b = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_b = Eigen::Vector3d::Zero();
+};
+
+struct LinkFrame;
+/// What a model extension may add to the system before its topology is fixed.
+struct ModelBuild {
+  SimTK::SimbodyMatterSubsystem& matter;
+  SimTK::GeneralForceSubsystem& forces;
+  std::function<LinkFrame(const std::string&)> link;  ///< throws std::invalid_argument
+};
+
 struct ModelOptions {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< in the base (root link) frame, m/s^2
   FixedJointPolicy fixed_joints = FixedJointPolicy::Merge;
+  std::vector<LoopWeld> loop_welds;          ///< closed chains
+  /// Extra force elements (e.g. toolkit/sim/contact), added before realizeTopology().
+  std::vector<std::function<void(const ModelBuild&)>> extensions;
 };
 
 struct JointInfo {
@@ -104,6 +130,8 @@ class RobotModel {
 
   const SimTK::MultibodySystem& system() const;
   const SimTK::SimbodyMatterSubsystem& matter() const;
+  /// Number of loop welds (ModelOptions::loop_welds), each 6 constraint equations.
+  int loopWeldCount() const;
 
   /// A default state (q = 0 with unit quaternions), realized to Stage::Model.
   SimTK::State defaultState() const;

@@ -1,0 +1,152 @@
+#include "dual_arm.hpp"
+
+#include <Simbody.h>
+#include <tinyxml2.h>
+
+#include <Eigen/Geometry>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "opspace/task_jacobian.hpp"
+
+namespace opspace {
+namespace {
+
+std::string numbers(std::initializer_list<double> v) {
+  std::ostringstream os;
+  os.precision(17);
+  bool first = true;
+  for (double x : v) {
+    os << (first ? "" : " ") << x;
+    first = false;
+  }
+  return os.str();
+}
+
+// Copies the arm's <link> and <joint> elements into `robot`, every name prefixed.
+void appendPrefixed(tinyxml2::XMLDocument& out, tinyxml2::XMLElement* robot, const tinyxml2::XMLElement* arm,
+                    const std::string& prefix) {
+  for (const tinyxml2::XMLElement* e = arm->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string tag = e->Name();
+    if (tag != "link" && tag != "joint") continue;
+    auto* copy = e->DeepClone(&out)->ToElement();
+    copy->SetAttribute("name", (prefix + e->Attribute("name")).c_str());
+    if (tag == "joint") {
+      for (const char* child : {"parent", "child"})
+        if (auto* c = copy->FirstChildElement(child)) c->SetAttribute("link", (prefix + c->Attribute("link")).c_str());
+      if (auto* m = copy->FirstChildElement("mimic")) m->SetAttribute("joint", (prefix + m->Attribute("joint")).c_str());
+    }
+    robot->InsertEndChild(copy);
+  }
+}
+
+std::string rootLink(const tinyxml2::XMLElement* arm) {
+  std::set<std::string> links, children;
+  for (const auto* l = arm->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) links.insert(l->Attribute("name"));
+  for (const auto* j = arm->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
+    if (const auto* c = j->FirstChildElement("child")) children.insert(c->Attribute("link"));
+  for (const auto& l : links)
+    if (!children.count(l)) return l;
+  throw std::invalid_argument("the arm URDF has no root link");
+}
+
+}  // namespace
+
+DualArmSystem makeDualArm(const DualArmSpec& spec) {
+  if (!(spec.separation > 0) || !(spec.object_mass > 0) || !(spec.object_height > 0))
+    throw std::invalid_argument("dual arm: separation, object mass and height must be positive");
+  // Where the tip is when an arm sits at the origin in q_arm.
+  const RobotModel arm = RobotModel::fromUrdfFile(spec.arm_urdf);
+  if (spec.q_arm.size() != arm.nq())
+    throw std::invalid_argument("dual arm: q_arm has " + std::to_string(spec.q_arm.size()) + " values, the arm has " +
+                                std::to_string(arm.nq()));
+  SimTK::State s = arm.defaultState();
+  arm.setState(s, spec.q_arm, Eigen::VectorXd::Zero(arm.nv()));
+  OperationalPoint tip;
+  tip.link = spec.tip_link;
+  TaskKinematics tk;
+  computeTaskKinematics(arm, s, tip, tk);
+
+  const Eigen::Vector3d offset(0, spec.separation / 2, 0);
+  const Eigen::Vector3d p_l = tk.p_BP + offset, p_r = tk.p_BP - offset;
+  const Eigen::Matrix3d R_WF = tk.R_BL;
+  // The object frame: y from the right tip to the left tip, z towards world z.
+  Eigen::Matrix3d R_WO;
+  const Eigen::Vector3d y = (p_l - p_r).normalized();
+  Eigen::Vector3d z = Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ().dot(y) * y;
+  if (z.norm() < 1e-6) throw std::invalid_argument("dual arm: the tips are aligned with world z");
+  z.normalize();
+  R_WO << y.cross(z), y, z;
+  const Eigen::Vector3d p_O = 0.5 * (p_l + p_r) - R_WO * Eigen::Vector3d(0, 0, spec.object_height / 2);
+
+  tinyxml2::XMLDocument in;
+  if (in.LoadFile(spec.arm_urdf.c_str()) != tinyxml2::XML_SUCCESS)
+    throw std::invalid_argument("dual arm: cannot read " + spec.arm_urdf);
+  const tinyxml2::XMLElement* arm_robot = in.FirstChildElement("robot");
+  const std::string root = rootLink(arm_robot);
+
+  tinyxml2::XMLDocument out;
+  auto* robot = out.NewElement("robot");
+  robot->SetAttribute("name", (std::string("dual_") + arm_robot->Attribute("name")).c_str());
+  out.InsertEndChild(robot);
+  auto* world = out.NewElement("link");
+  world->SetAttribute("name", "world");
+  robot->InsertEndChild(world);
+  const struct { const char* prefix; double y; } sides[] = {{"left/", spec.separation / 2}, {"right/", -spec.separation / 2}};
+  for (const auto& side : sides) {
+    appendPrefixed(out, robot, arm_robot, side.prefix);
+    auto* j = out.NewElement("joint");
+    j->SetAttribute("name", (std::string(side.prefix) + "base_weld").c_str());
+    j->SetAttribute("type", "fixed");
+    j->InsertNewChildElement("parent")->SetAttribute("link", "world");
+    j->InsertNewChildElement("child")->SetAttribute("link", (side.prefix + root).c_str());
+    auto* o = j->InsertNewChildElement("origin");
+    o->SetAttribute("xyz", numbers({0, side.y, 0}).c_str());
+    o->SetAttribute("rpy", "0 0 0");
+    robot->InsertEndChild(j);
+  }
+  // The object: a uniform box, 0.1 m x (tip distance) x height.
+  const double m = spec.object_mass, a = 0.1, b = (p_l - p_r).norm(), c = spec.object_height;
+  auto* obj = out.NewElement("link");
+  obj->SetAttribute("name", "object");
+  auto* inertial = obj->InsertNewChildElement("inertial");
+  inertial->InsertNewChildElement("origin")->SetAttribute("xyz", "0 0 0");
+  inertial->InsertNewChildElement("mass")->SetAttribute("value", m);
+  auto* I = inertial->InsertNewChildElement("inertia");
+  I->SetAttribute("ixx", m * (b * b + c * c) / 12);
+  I->SetAttribute("iyy", m * (a * a + c * c) / 12);
+  I->SetAttribute("izz", m * (a * a + b * b) / 12);
+  I->SetAttribute("ixy", 0.0);
+  I->SetAttribute("ixz", 0.0);
+  I->SetAttribute("iyz", 0.0);
+  robot->InsertEndChild(obj);
+  auto* free = out.NewElement("joint");
+  free->SetAttribute("name", "object_free");
+  free->SetAttribute("type", "floating");
+  free->InsertNewChildElement("parent")->SetAttribute("link", "world");
+  free->InsertNewChildElement("child")->SetAttribute("link", "object");
+  robot->InsertEndChild(free);
+
+  tinyxml2::XMLPrinter printer;
+  out.Print(&printer);
+  DualArmSystem sys;
+  sys.urdf_xml = printer.CStr();
+  sys.left_tip = "left/" + spec.tip_link;
+  sys.right_tip = "right/" + spec.tip_link;
+  for (const auto& [tip_name, p_F] : {std::pair{sys.left_tip, p_l}, std::pair{sys.right_tip, p_r}}) {
+    LoopWeld w;
+    w.name = tip_name + "_grasp";
+    w.link_a = tip_name;  // the tip's own frame
+    w.link_b = "object";
+    w.R_b = R_WO.transpose() * R_WF;
+    w.p_b = R_WO.transpose() * (p_F - p_O);
+    sys.options.loop_welds.push_back(w);
+  }
+  const Eigen::Quaterniond q_O(R_WO);
+  sys.q0.resize(2 * arm.nq() + 7);
+  sys.q0 << spec.q_arm, spec.q_arm, q_O.w(), q_O.x(), q_O.y(), q_O.z(), p_O;
+  return sys;
+}
+
+}  // namespace opspace
