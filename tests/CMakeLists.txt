@@ -53,4 +53,4 @@ target_compile_definitions(test_crosscheck PRIVATE OPSPACE_CLI="$<TARGET_FILE:op
   OPSPACE_THIRD_PARTY_URDF_DIR="${OPSPACE_THIRD_PARTY_URDF_DIR}")
 add_dependencies(test_crosscheck opspace)
 
-opspace_test(test_sim sim/test_simulation.cpp sim/test_closed_chain.cpp)
+opspace_test(test_sim sim/test_simulation.cpp sim/test_closed_chain.cpp sim/test_contact.cpp)

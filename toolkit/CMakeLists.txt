@@ -24,6 +24,7 @@ add_library(opspace_toolkit
   io/number_list.cpp
   sim/controller.cpp
   sim/simulation.cpp
+  sim/contact.cpp
 )
 add_library(opspace::toolkit ALIAS opspace_toolkit)
 target_include_directories(opspace_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
