@@ -10,12 +10,13 @@ if(GIT_FOUND)
   endif()
 endif()
 
-add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/inspect_command.cpp cli/invariance_command.cpp
+add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/run_folder.cpp cli/inspect_command.cpp
+  cli/invariance_command.cpp cli/simulate_command.cpp cli/scenario.cpp
   cli/summary_command.cpp)
 target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
   OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}")
-target_link_libraries(opspace PRIVATE opspace::analysis opspace::systems CLI11::CLI11
+target_link_libraries(opspace PRIVATE opspace::analysis opspace::systems CLI11::CLI11 tomlplusplus::tomlplusplus
   opspace_compile_options)
 
 if(OPSPACE_BUILD_BENCHMARKS)

@@ -25,6 +25,7 @@ add_library(opspace_toolkit
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp
+  sim/trajectory_recorder.cpp
 )
 add_library(opspace::toolkit ALIAS opspace_toolkit)
 target_include_directories(opspace_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

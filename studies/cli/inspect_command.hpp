@@ -9,6 +9,8 @@ std::function<int()> addInspectCommand(CLI::App& app);
 std::function<int()> addSummaryCommand(CLI::App& app);
 /// Registers `opspace invariance`.
 std::function<int()> addInvarianceCommand(CLI::App& app);
+/// Registers `opspace simulate`.
+std::function<int()> addSimulateCommand(CLI::App& app);
 /// Registers `opspace robots`.
 std::function<int()> addRobotsCommand(CLI::App& app);
 }  // namespace opspace::cli

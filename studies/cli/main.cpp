@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   const auto summary = opspace::cli::addSummaryCommand(app);
   const auto robots = opspace::cli::addRobotsCommand(app);
   const auto invariance = opspace::cli::addInvarianceCommand(app);
+  const auto simulate = opspace::cli::addSimulateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots, invariance}) {
+    for (const auto& run : {inspect, summary, robots, invariance, simulate}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

@@ -19,6 +19,7 @@
 #include "model/robot_model.hpp"
 #include "opspace/operational_space_model.hpp"
 #include "shipped_robots.hpp"
+#include "run_folder.hpp"
 #include "usage_error.hpp"
 
 namespace opspace::cli {
@@ -36,19 +37,6 @@ struct Row {
   IdentityResiduals id;
   double eq22 = 0;
 };
-
-std::string fileHash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
-  char c;
-  while (in.get(c)) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
-  }
-  std::ostringstream s;
-  s << std::hex << std::setw(16) << std::setfill('0') << h;
-  return s.str();
-}
 
 int runSummary(const SummaryArgs& a) {
   const auto robots = loadShippedRobots();
@@ -106,15 +94,9 @@ int runSummary(const SummaryArgs& a) {
   }
 
   if (a.out.empty()) return 0;
-  namespace fs = std::filesystem;
-  const fs::path final_dir(a.out);
-  if (fs::exists(final_dir)) throw UsageError("--out: '" + a.out + "' already exists");
-  fs::path tmp = final_dir;
-  tmp += ".partial";
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
-    std::ofstream csv(tmp / "summary.csv");
+  RunFolder folder(a.out);
+  {
+    std::ofstream csv(folder.staging() / "summary.csv");
     csv << std::setprecision(17)
         << "robot,n,m,singular,cond_Lambda_inv,Lambda_eig_min,Lambda_eig_max,J_Jbar_minus_I,"
            "NT2_minus_NT,J_Ainv_NT,eq22_residual\n";
@@ -128,23 +110,15 @@ int runSummary(const SummaryArgs& a) {
       csv << r.lambda_min << "," << r.lambda_max << "," << r.id.J_Jbar_minus_I << ","
           << r.id.NT_squared_minus_NT << "," << r.id.J_Ainv_N << "," << r.eq22 << "\n";
     }
-    csv.close();
-    const std::time_t now = std::time(nullptr);
-    char stamp[32];
-    std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-    nlohmann::json manifest = {{"study", "summary"},
-                               {"opspace_version", OPSPACE_VERSION},
-                               {"git", OPSPACE_GIT_DESCRIBE},
-                               {"created_utc", stamp},
-                               {"seed", nullptr},
-                               {"inputs", inputs},
-                               {"outputs", {"summary.csv"}}};
-    std::ofstream(tmp / "manifest.json") << manifest.dump(2) << "\n";
-    fs::rename(tmp, final_dir);
-  } catch (...) {
-    fs::remove_all(tmp);
-    throw;
   }
+  nlohmann::json manifest = provenance();
+  manifest["study"] = "summary";
+  manifest["seed"] = nullptr;
+  manifest["inputs"] = inputs;
+  manifest["outputs"] = {"summary.csv"};
+  std::ofstream(folder.staging() / "manifest.json") << manifest.dump(2) << "\n";
+  folder.commit();
+  const std::filesystem::path final_dir = folder.final();
   std::cout << "wrote " << (final_dir / "summary.csv").string() << " and manifest.json\n";
   return 0;
 }

@@ -252,7 +252,7 @@ TEST(JointPd, HoldsTheArmAtTheTargetWithGravityCompensation) {
     options.integrator.rtol = 1e-7;
     options.integrator.atol = 1e-9;
     Simulation sim(model, q0, Eigen::VectorXd::Zero(6), options);
-    sim.setController(std::make_shared<JointPdController>(qd, kp, kd, true));
+    sim.setController(std::make_shared<JointPdController>(model, qd, kp, kd, true));
     Eigen::VectorXd q_end;
     sim.setRecorder([&](const Sample& s) { q_end = model.q(s.state); });
     const SimulationResult r = sim.run();

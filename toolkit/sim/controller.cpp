@@ -20,21 +20,33 @@ void ZeroTorqueController::servo(const ControllerContext& ctx, Eigen::VectorXd& 
   tau = Eigen::VectorXd::Zero(ctx.model.nv());
 }
 
-JointPdController::JointPdController(Eigen::VectorXd q_desired, Eigen::VectorXd kp, Eigen::VectorXd kd,
-                                     bool gravity_compensation)
-    : q_desired_(std::move(q_desired)), kp_(std::move(kp)), kd_(std::move(kd)),
+std::vector<std::pair<int, int>> JointPdController::actuatedJoints(const RobotModel& model) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& j : model.joints())
+    if (j.nq == 1 && j.nu == 1 && j.q_index >= 0 && !j.mimic_of) out.emplace_back(j.q_index, j.u_index);
+  return out;
+}
+
+JointPdController::JointPdController(const RobotModel& model, Eigen::VectorXd q_desired, Eigen::VectorXd kp,
+                                     Eigen::VectorXd kd, bool gravity_compensation)
+    : joints_(actuatedJoints(model)), q_desired_(std::move(q_desired)), kp_(std::move(kp)), kd_(std::move(kd)),
       gravity_compensation_(gravity_compensation) {
-  if (kp_.size() != q_desired_.size() || kd_.size() != q_desired_.size())
-    throw std::invalid_argument("joint-pd: q_desired, kp and kd must have the same length");
+  const auto n = static_cast<Eigen::Index>(joints_.size());
+  if (q_desired_.size() != n || kp_.size() != n || kd_.size() != n)
+    throw std::invalid_argument("joint-pd: q_desired, kp and kd need " + std::to_string(n) +
+                                " entries (one per actuated joint), got " + std::to_string(q_desired_.size()) + ", " +
+                                std::to_string(kp_.size()) + ", " + std::to_string(kd_.size()));
 }
 
 void JointPdController::servo(const ControllerContext& ctx, Eigen::VectorXd& tau) {
-  if (q_desired_.size() != ctx.q.size() || ctx.q.size() != ctx.qdot.size())
-    throw std::invalid_argument("joint-pd: q_desired has " + std::to_string(q_desired_.size()) +
-                                " entries, the robot has " + std::to_string(ctx.q.size()) +
-                                " coordinates (joint-pd needs nq = nv, no floating joint)");
-  tau = kp_.cwiseProduct(q_desired_ - ctx.q) - kd_.cwiseProduct(ctx.qdot);
-  if (gravity_compensation_) tau += computeGravityForces(ctx.model, ctx.state);
+  tau = Eigen::VectorXd::Zero(ctx.model.nv());
+  const Eigen::VectorXd g =
+      gravity_compensation_ ? computeGravityForces(ctx.model, ctx.state) : Eigen::VectorXd::Zero(ctx.model.nv());
+  for (size_t k = 0; k < joints_.size(); ++k) {
+    const auto [qi, ui] = joints_[k];
+    const auto i = static_cast<Eigen::Index>(k);
+    tau(ui) = kp_(i) * (q_desired_(i) - ctx.q(qi)) - kd_(i) * ctx.qdot(ui) + g(ui);
+  }
 }
 
 }  // namespace opspace

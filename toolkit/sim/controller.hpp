@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "model/robot_model.hpp"
 
@@ -53,15 +55,23 @@ class ZeroTorqueController final : public Controller {
   void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override;
 };
 
-/// Joint-space PD with gravity compensation: Gamma = Kp (q_d - q) - Kd qdot + g(q), with g
-/// from toolkit/opspace/joint_space_dynamics (eq. 1's gravity torque).
+/// Joint-space PD with gravity compensation on the actuated joints:
+///   Gamma_j = Kp_j (q_d,j - q_j) - Kd_j qdot_j + g_j(q)   for each actuated joint j, 0 elsewhere,
+/// with g from toolkit/opspace/joint_space_dynamics (eq. 1's gravity torque). By default every
+/// one-coordinate joint (revolute, continuous, prismatic) is actuated; floating and planar
+/// joints (e.g. a held object) are not.
 class JointPdController final : public Controller {
  public:
-  JointPdController(Eigen::VectorXd q_desired, Eigen::VectorXd kp, Eigen::VectorXd kd, bool gravity_compensation);
+  /// q_desired, kp, kd: one entry per actuated joint, in model order.
+  JointPdController(const RobotModel& model, Eigen::VectorXd q_desired, Eigen::VectorXd kp, Eigen::VectorXd kd,
+                    bool gravity_compensation);
   std::string name() const override { return "joint-pd"; }
   void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override;
+  /// The actuated joints' (coordinate index, speed index), in model order.
+  static std::vector<std::pair<int, int>> actuatedJoints(const RobotModel& model);
 
  private:
+  std::vector<std::pair<int, int>> joints_;
   Eigen::VectorXd q_desired_, kp_, kd_;
   bool gravity_compensation_;
 };

@@ -1,0 +1,327 @@
+#include "scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <toml++/toml.h>
+
+#include "shipped_robots.hpp"
+
+namespace opspace::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Reader {
+ public:
+  explicit Reader(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& problem) const {
+    const int line = node ? static_cast<int>(node->source().begin.line) : 0;
+    throw UsageError(path_ + (line > 0 ? ":" + std::to_string(line) : "") + ": " + key + ": " + problem);
+  }
+  int line(const toml::node* node) const { return node ? static_cast<int>(node->source().begin.line) : 0; }
+
+  const toml::table* table(const toml::table& root, const std::string& name, bool required) const {
+    const toml::node* n = root.get(name);
+    if (!n) {
+      if (required) fail(&root, "[" + name + "]", "missing table");
+      return nullptr;
+    }
+    if (!n->is_table()) fail(n, "[" + name + "]", "expected a table");
+    return n->as_table();
+  }
+  void onlyKeys(const toml::table& t, const std::string& section, const std::set<std::string>& known) const {
+    for (const auto& [k, v] : t)
+      if (!known.count(std::string(k.str()))) {
+        std::string list;
+        for (const auto& s : known) list += (list.empty() ? "" : ", ") + s;
+        fail(&v, section + " " + std::string(k.str()), "unknown key (known: " + list + ")");
+      }
+  }
+  std::optional<double> number(const toml::table& t, const std::string& section, const std::string& key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_number()) fail(n, section + " " + key, "expected a number");
+    const double v = n->value<double>().value();
+    if (!std::isfinite(v)) fail(n, section + " " + key, "must be finite");
+    return v;
+  }
+  double positive(const toml::table& t, const std::string& section, const std::string& key, double fallback) const {
+    const auto v = number(t, section, key);
+    if (v && !(*v > 0)) fail(t.get(key), section + " " + key, "must be positive, got " + std::to_string(*v));
+    return v.value_or(fallback);
+  }
+  double nonNegative(const toml::table& t, const std::string& section, const std::string& key, double fallback) const {
+    const auto v = number(t, section, key);
+    if (v && !(*v >= 0)) fail(t.get(key), section + " " + key, "must be >= 0, got " + std::to_string(*v));
+    return v.value_or(fallback);
+  }
+  std::optional<std::string> string(const toml::table& t, const std::string& section, const std::string& key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) fail(n, section + " " + key, "expected a string");
+    return n->value<std::string>().value();
+  }
+  std::optional<bool> boolean(const toml::table& t, const std::string& section, const std::string& key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_boolean()) fail(n, section + " " + key, "expected true or false");
+    return n->value<bool>().value();
+  }
+  /// A list of numbers (or, with `scalar_ok`, one number: returned as a 1-vector).
+  std::optional<Eigen::VectorXd> numbers(const toml::table& t, const std::string& section, const std::string& key,
+                                         int expected = -1, bool scalar_ok = false) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (scalar_ok && n->is_number()) return Eigen::VectorXd::Constant(1, *number(t, section, key));
+    if (!n->is_array()) fail(n, section + " " + key, scalar_ok ? "expected a number or a list of numbers" : "expected a list of numbers");
+    const toml::array& a = *n->as_array();
+    Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (!a[i].is_number()) fail(&a[i], section + " " + key, "entry " + std::to_string(i + 1) + " is not a number");
+      v(static_cast<Eigen::Index>(i)) = a[i].value<double>().value();
+      if (!std::isfinite(v(static_cast<Eigen::Index>(i))))
+        fail(&a[i], section + " " + key, "entry " + std::to_string(i + 1) + " is not finite");
+    }
+    if (expected >= 0 && v.size() != expected)
+      fail(n, section + " " + key, "expected " + std::to_string(expected) + " numbers, got " + std::to_string(v.size()));
+    return v;
+  }
+  Eigen::Vector3d vec3(const toml::table& t, const std::string& section, const std::string& key, const Eigen::Vector3d& fallback) const {
+    const auto v = numbers(t, section, key, 3);
+    return v ? Eigen::Vector3d(*v) : fallback;
+  }
+
+ private:
+  std::string path_;
+};
+
+ContactSurface parseSurface(const Reader& r, const toml::table& t, const std::string& section) {
+  r.onlyKeys(t, section, {"name", "shape", "normal", "offset", "center", "radius", "stiffness", "damping", "friction",
+                          "tangential_damping"});
+  ContactSurface s;
+  s.name = r.string(t, section, "name").value_or("surface");
+  const std::string shape = r.string(t, section, "shape").value_or("plane");
+  if (shape == "plane") {
+    s.shape = ContactSurface::Shape::Plane;
+    s.normal = r.vec3(t, section, "normal", Eigen::Vector3d::UnitZ());
+    if (s.normal.norm() == 0) r.fail(t.get("normal"), section + " normal", "the zero vector");
+    s.normal.normalize();
+    s.offset = r.number(t, section, "offset").value_or(0.0);
+  } else if (shape == "sphere") {
+    s.shape = ContactSurface::Shape::Sphere;
+    s.center = r.vec3(t, section, "center", Eigen::Vector3d::Zero());
+    if (!t.get("radius")) r.fail(&t, section + " radius", "required for a sphere");
+    s.radius = r.positive(t, section, "radius", 1.0);
+  } else {
+    r.fail(t.get("shape"), section + " shape", "expected \"plane\" or \"sphere\", got \"" + shape + "\"");
+  }
+  s.stiffness = r.nonNegative(t, section, "stiffness", s.stiffness);
+  s.damping = r.nonNegative(t, section, "damping", s.damping);
+  s.friction = r.nonNegative(t, section, "friction", 0.0);
+  s.tangential_damping = r.nonNegative(t, section, "tangential_damping", 0.0);
+  return s;
+}
+
+template <class F>
+void forEachTable(const Reader& r, const toml::table& parent, const std::string& key, const std::string& section, F f) {
+  const toml::node* n = parent.get(key);
+  if (!n) return;
+  if (n->is_table()) {
+    f(*n->as_table());
+    return;
+  }
+  if (!n->is_array_of_tables()) r.fail(n, section, "expected a table or an array of tables [[...]]");
+  for (const auto& e : *n->as_array()) f(*e.as_table());
+}
+
+}  // namespace
+
+std::string Scenario::where(const std::string& key) const {
+  auto it = lines.find(key);
+  return path + (it != lines.end() && it->second > 0 ? ":" + std::to_string(it->second) : "");
+}
+
+Scenario loadScenario(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw UsageError("scenario file '" + path + "' does not exist or is not a file");
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw UsageError(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax: " + std::string(e.description()));
+  }
+  const Reader r(path);
+  r.onlyKeys(root, "top level", {"scenario", "robot", "controller", "environment", "sensor", "integrator", "run"});
+  Scenario sc;
+  sc.path = path;
+  const fs::path base = fs::path(path).parent_path();
+
+  const toml::table* s = r.table(root, "scenario", true);
+  r.onlyKeys(*s, "[scenario]", {"name", "description"});
+  sc.name = r.string(*s, "[scenario]", "name").value_or("");
+  if (sc.name.empty() || sc.name.find_first_of("/\\. ") == 0 || sc.name.find('/') != std::string::npos)
+    r.fail(s->get("name") ? s->get("name") : s, "[scenario] name", "required: a folder name without '/'");
+  sc.description = r.string(*s, "[scenario]", "description").value_or("");
+
+  const toml::table* rb = r.table(root, "robot", true);
+  r.onlyKeys(*rb, "[robot]", {"name", "urdf", "type", "arm", "tip", "q_arm", "separation", "object_mass", "q0",
+                              "qdot0", "gravity"});
+  const std::string type = r.string(*rb, "[robot]", "type").value_or("arm");
+  if (type == "arm") {
+    const auto name = r.string(*rb, "[robot]", "name");
+    const auto urdf = r.string(*rb, "[robot]", "urdf");
+    if (name.has_value() == urdf.has_value())
+      r.fail(rb, "[robot]", "give exactly one of name (a shipped robot) or urdf (a path)");
+    try {
+      sc.robot = name ? resolveRobot(*name) : resolveRobot((base / *urdf).string());
+    } catch (const std::invalid_argument& e) {
+      r.fail(rb->get(name ? "name" : "urdf"), std::string("[robot] ") + (name ? "name" : "urdf"), e.what());
+    }
+  } else if (type == "dual-arm") {
+    sc.dual_arm = true;
+    const auto arm = r.string(*rb, "[robot]", "arm");
+    if (!arm) r.fail(rb, "[robot] arm", "required for type = \"dual-arm\"");
+    try {
+      sc.robot = resolveRobot(*arm);
+    } catch (const std::invalid_argument& e) {
+      r.fail(rb->get("arm"), "[robot] arm", e.what());
+    }
+    sc.dual.arm_urdf = sc.robot;
+    const auto tip = r.string(*rb, "[robot]", "tip");
+    if (!tip) r.fail(rb, "[robot] tip", "required for type = \"dual-arm\"");
+    sc.dual.tip_link = *tip;
+    const auto q_arm = r.numbers(*rb, "[robot]", "q_arm");
+    if (!q_arm) r.fail(rb, "[robot] q_arm", "required for type = \"dual-arm\"");
+    sc.dual.q_arm = *q_arm;
+    sc.lines["robot.q_arm"] = r.line(rb->get("q_arm"));
+    sc.dual.separation = r.positive(*rb, "[robot]", "separation", sc.dual.separation);
+    sc.dual.object_mass = r.positive(*rb, "[robot]", "object_mass", sc.dual.object_mass);
+  } else {
+    r.fail(rb->get("type"), "[robot] type", "expected \"arm\" or \"dual-arm\", got \"" + type + "\"");
+  }
+  sc.q0 = r.numbers(*rb, "[robot]", "q0");
+  sc.lines["robot.q0"] = r.line(rb->get("q0"));
+  sc.qdot0 = r.numbers(*rb, "[robot]", "qdot0");
+  sc.lines["robot.qdot0"] = r.line(rb->get("qdot0"));
+  if (!sc.dual_arm && !sc.q0) r.fail(rb, "[robot] q0", "required");
+  sc.gravity = r.vec3(*rb, "[robot]", "gravity", sc.gravity);
+
+  if (const toml::table* c = r.table(root, "controller", false)) {
+    r.onlyKeys(*c, "[controller]", {"type", "q_desired", "kp", "kd", "gravity_compensation", "servo_rate", "parameter_rate"});
+    sc.controller = r.string(*c, "[controller]", "type").value_or("none");
+    if (sc.controller != "none" && sc.controller != "joint-pd")
+      r.fail(c->get("type"), "[controller] type", "expected \"none\" or \"joint-pd\", got \"" + sc.controller + "\"");
+    sc.q_desired = r.numbers(*c, "[controller]", "q_desired");
+    sc.lines["controller.q_desired"] = r.line(c->get("q_desired"));
+    if (sc.controller == "joint-pd") {
+      const auto kp = r.numbers(*c, "[controller]", "kp", -1, true), kd = r.numbers(*c, "[controller]", "kd", -1, true);
+      if (!kp) r.fail(c, "[controller] kp", "required for joint-pd");
+      if (!kd) r.fail(c, "[controller] kd", "required for joint-pd");
+      for (const auto& [key, v] : {std::pair{"kp", *kp}, std::pair{"kd", *kd}})
+        if ((v.array() < 0).any()) r.fail(c->get(key), std::string("[controller] ") + key, "gains must be >= 0");
+      sc.kp = *kp;
+      sc.kd = *kd;
+      sc.lines["controller.kp"] = r.line(c->get("kp"));
+      sc.lines["controller.kd"] = r.line(c->get("kd"));
+    }
+    sc.gravity_compensation = r.boolean(*c, "[controller]", "gravity_compensation").value_or(true);
+    sc.servo_rate = r.positive(*c, "[controller]", "servo_rate", sc.servo_rate);
+    sc.parameter_rate = r.nonNegative(*c, "[controller]", "parameter_rate", 0.0);
+  }
+
+  if (const toml::table* env = r.table(root, "environment", false)) {
+    r.onlyKeys(*env, "[environment]", {"surface", "contact"});
+    forEachTable(r, *env, "surface", "[[environment.surface]]",
+                 [&](const toml::table& t) { sc.surfaces.push_back(parseSurface(r, t, "[[environment.surface]]")); });
+    forEachTable(r, *env, "contact", "[[environment.contact]]", [&](const toml::table& t) {
+      const std::string sec = "[[environment.contact]]";
+      r.onlyKeys(t, sec, {"link", "points"});
+      ContactPoints cp;
+      const auto link = r.string(t, sec, "link");
+      if (!link) r.fail(&t, sec + " link", "required");
+      cp.link = *link;
+      const toml::node* pts = t.get("points");
+      if (!pts || !pts->is_array() || pts->as_array()->empty())
+        r.fail(pts ? pts : &t, sec + " points", "required: a list of [x, y, z] points in the link frame");
+      for (const auto& p : *pts->as_array()) {
+        if (!p.is_array() || p.as_array()->size() != 3) r.fail(&p, sec + " points", "each point is [x, y, z]");
+        Eigen::Vector3d v;
+        for (int i = 0; i < 3; ++i) {
+          const auto& e = (*p.as_array())[static_cast<size_t>(i)];
+          if (!e.is_number()) r.fail(&e, sec + " points", "coordinates must be numbers");
+          v(i) = e.value<double>().value();
+        }
+        cp.points.push_back(v);
+      }
+      sc.lines["contact." + cp.link] = r.line(t.get("link"));
+      sc.contacts.push_back(cp);
+    });
+    if (sc.surfaces.empty() != sc.contacts.empty())
+      r.fail(env, "[environment]", "surfaces and contact points come together: give both [[environment.surface]] and "
+                                   "[[environment.contact]]");
+  }
+
+  if (const toml::table* t = r.table(root, "sensor", false)) {
+    const std::string sec = "[sensor]";
+    r.onlyKeys(*t, sec, {"link", "point", "frame", "force_noise", "torque_noise", "cutoff_hz"});
+    if (sc.contacts.empty()) r.fail(t, sec, "a force sensor needs an [environment] with contact points");
+    ForceSensorSpec spec;
+    const auto link = r.string(*t, sec, "link");
+    if (!link) r.fail(t, sec + " link", "required");
+    spec.link = *link;
+    bool on_contact_link = false;
+    for (const auto& cp : sc.contacts) on_contact_link |= cp.link == spec.link;
+    if (!on_contact_link) r.fail(t->get("link"), sec + " link", "'" + spec.link + "' carries no contact points");
+    spec.point = r.vec3(*t, sec, "point", Eigen::Vector3d::Zero());
+    const std::string frame = r.string(*t, sec, "frame").value_or("link");
+    if (frame != "link" && frame != "base") r.fail(t->get("frame"), sec + " frame", "expected \"link\" or \"base\"");
+    spec.in_link_frame = frame == "link";
+    spec.force_noise = r.nonNegative(*t, sec, "force_noise", 0.0);
+    spec.torque_noise = r.nonNegative(*t, sec, "torque_noise", 0.0);
+    spec.cutoff_hz = r.nonNegative(*t, sec, "cutoff_hz", 0.0);
+    sc.sensor = spec;
+  }
+
+  if (const toml::table* t = r.table(root, "integrator", false)) {
+    const std::string sec = "[integrator]";
+    r.onlyKeys(*t, sec, {"type", "rtol", "atol", "projection_accuracy", "project", "max_step", "max_steps"});
+    if (const auto type_name = r.string(*t, sec, "type")) {
+      try {
+        sc.integrator.kind = parseIntegratorKind(*type_name);
+      } catch (const std::invalid_argument& e) {
+        r.fail(t->get("type"), sec + " type", e.what());
+      }
+    }
+    sc.integrator.rtol = r.positive(*t, sec, "rtol", sc.integrator.rtol);
+    sc.integrator.atol = r.positive(*t, sec, "atol", sc.integrator.atol);
+    sc.integrator.projection_accuracy = r.positive(*t, sec, "projection_accuracy", sc.integrator.projection_accuracy);
+    sc.integrator.project = r.boolean(*t, sec, "project").value_or(true);
+    sc.integrator.max_step = r.nonNegative(*t, sec, "max_step", 0.0);
+    sc.integrator.max_steps = static_cast<long>(r.positive(*t, sec, "max_steps", static_cast<double>(sc.integrator.max_steps)));
+    if (sc.integrator.kind == IntegratorKind::SimbodyRkm && !sc.integrator.project)
+      r.fail(t->get("project"), sec + " project", "simbody-rkm always projects");
+  }
+
+  const toml::table* run = r.table(root, "run", true);
+  const std::string sec = "[run]";
+  r.onlyKeys(*run, sec, {"duration", "output_rate", "seed", "record_link", "record_point"});
+  if (!run->get("duration")) r.fail(run, sec + " duration", "required");
+  sc.duration = r.positive(*run, sec, "duration", 1.0);
+  sc.output_rate = r.positive(*run, sec, "output_rate", 100.0);
+  const auto seed = r.number(*run, sec, "seed");
+  if (seed && (*seed < 0 || *seed > 4294967295.0 || *seed != std::floor(*seed)))
+    r.fail(run->get("seed"), sec + " seed", "expected an integer in [0, 4294967295]");
+  sc.seed = static_cast<unsigned>(seed.value_or(1));
+  if (const auto link = r.string(*run, sec, "record_link")) {
+    OperationalPoint p;
+    p.link = *link;
+    p.p_L = r.vec3(*run, sec, "record_point", Eigen::Vector3d::Zero());
+    sc.record_point = p;
+    sc.lines["run.record_link"] = r.line(run->get("record_link"));
+  }
+  if (sc.sensor) sc.sensor->seed = sc.seed;
+  return sc;
+}
+
+}  // namespace opspace::cli

@@ -1,0 +1,53 @@
+#pragma once
+// Scenario files for `opspace simulate` (TOML). The format is in docs/simulation.md; the
+// shipped examples are in studies/scenarios/. Every error names the file, the line and the key:
+//   "studies/scenarios/puma_pd.toml:14: [controller] kp: expected 6 numbers, got 5"
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dual_arm.hpp"
+#include "opspace/operational_point.hpp"
+#include "sim/contact.hpp"
+#include "sim/integrator.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+
+struct Scenario {
+  std::string path, name, description;
+  // [robot]
+  std::string robot;            ///< shipped name or URDF path (resolved), or the arm of a dual-arm system
+  bool dual_arm = false;
+  DualArmSpec dual;             ///< when dual_arm
+  std::optional<Eigen::VectorXd> q0, qdot0;
+  Eigen::Vector3d gravity{0, 0, -9.81};
+  // [controller]
+  std::string controller = "none";  ///< "none" | "joint-pd"
+  std::optional<Eigen::VectorXd> q_desired;  ///< default: q0's actuated joints
+  Eigen::VectorXd kp, kd;       ///< one value (all joints) or one per actuated joint
+  bool gravity_compensation = true;
+  double servo_rate = 1000.0, parameter_rate = 0.0;
+  // [environment], [sensor]
+  std::vector<ContactSurface> surfaces;
+  std::vector<ContactPoints> contacts;
+  std::optional<ForceSensorSpec> sensor;
+  // [integrator]
+  IntegratorOptions integrator;
+  // [run]
+  double duration = 1.0, output_rate = 100.0;
+  unsigned seed = 1;
+  std::optional<OperationalPoint> record_point;
+
+  /// file:line for a key ("robot.q0"), for errors found after loading the robot.
+  std::map<std::string, int> lines;
+  std::string where(const std::string& key) const;
+};
+
+/// Throws UsageError naming the file, the line and the key.
+Scenario loadScenario(const std::string& path);
+
+}  // namespace opspace::cli

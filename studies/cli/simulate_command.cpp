@@ -1,0 +1,220 @@
+// `opspace simulate SCENARIO.toml`: runs a scenario (docs/simulation.md) and writes
+// trajectory.csv and manifest.json to notebooks-data/<scenario>/<run-id>/ (or --out).
+// Exit codes: 0 complete, 1 the integrator failed (the partial trajectory is kept and the
+// manifest says "complete": false), 2 bad input (nothing is written).
+
+#include <Simbody.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "inspect_command.hpp"
+#include "io/json_eigen.hpp"
+#include "run_folder.hpp"
+#include "scenario.hpp"
+#include "sim/contact.hpp"
+#include "sim/simulation.hpp"
+#include "sim/trajectory_recorder.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimulateArgs {
+  std::string scenario, out, integrator, run_id;
+  bool quiet = false;
+};
+
+nlohmann::json integratorJson(const IntegratorOptions& o) {
+  return {{"type", toString(o.kind)},       {"rtol", o.rtol},         {"atol", o.atol},
+          {"projection_accuracy", o.projection_accuracy}, {"project", o.project},
+          {"max_step", o.max_step},         {"max_steps", o.max_steps}};
+}
+
+int runSimulate(const SimulateArgs& a) {
+  Scenario sc = loadScenario(a.scenario);
+  if (!a.integrator.empty()) {
+    try {
+      sc.integrator.kind = parseIntegratorKind(a.integrator);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--integrator: ") + e.what());
+    }
+    if (sc.integrator.kind == IntegratorKind::SimbodyRkm) sc.integrator.project = true;
+  }
+
+  // The system.
+  ModelOptions options;
+  options.gravity = sc.gravity;
+  std::string urdf_xml, label = sc.robot;
+  Eigen::VectorXd q0;
+  if (sc.dual_arm) {
+    DualArmSystem sys;
+    try {
+      sys = makeDualArm(sc.dual);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(sc.where("robot.q_arm") + ": [robot] " + e.what());
+    }
+    urdf_xml = sys.urdf_xml;
+    options.loop_welds = sys.options.loop_welds;
+    q0 = sys.q0;
+    label = "dual-arm(" + sc.robot + ")";
+  } else {
+    std::ifstream in(sc.robot);
+    urdf_xml.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::shared_ptr<ContactModel> contact;
+  if (!sc.surfaces.empty()) {
+    try {
+      contact = ContactModel::create(sc.surfaces, sc.contacts);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(sc.path + ": [environment] " + e.what());
+    }
+    options.extensions.push_back(contact->extension());
+  }
+  std::unique_ptr<RobotModel> model;
+  try {
+    model = std::make_unique<RobotModel>(RobotModel::fromUrdfString(urdf_xml, sc.dual_arm ? label : sc.robot, options));
+  } catch (const std::invalid_argument& e) {  // an unknown contact link
+    std::string where = sc.path;
+    for (const auto& cp : sc.contacts)
+      if (!cp.link.empty() && std::string(e.what()).find("'" + cp.link + "'") != std::string::npos) where = sc.where("contact." + cp.link);
+    throw UsageError(where + ": [[environment.contact]] " + e.what());
+  }
+  for (const auto& w : model->warnings()) std::cerr << "opspace: warning: " << w.message() << "\n";
+  if (sc.q0) q0 = *sc.q0;
+  if (q0.size() != model->nq())
+    throw UsageError(sc.where("robot.q0") + ": [robot] q0: has " + std::to_string(q0.size()) + " values; " +
+                     model->name() + " has " + std::to_string(model->nq()) + " coordinates");
+  const Eigen::VectorXd qdot0 = sc.qdot0 ? *sc.qdot0 : Eigen::VectorXd::Zero(model->nv());
+  if (qdot0.size() != model->nv())
+    throw UsageError(sc.where("robot.qdot0") + ": [robot] qdot0: has " + std::to_string(qdot0.size()) + " values; " +
+                     model->name() + " has " + std::to_string(model->nv()) + " speeds");
+  if (sc.record_point && !model->hasLink(sc.record_point->link))
+    throw UsageError(sc.where("run.record_link") + ": [run] record_link: unknown link '" + sc.record_point->link + "'");
+
+  // The controller.
+  std::shared_ptr<Controller> controller;
+  if (sc.controller == "joint-pd") {
+    const auto joints = JointPdController::actuatedJoints(*model);
+    const auto na = static_cast<Eigen::Index>(joints.size());
+    auto sized = [&](const Eigen::VectorXd& v, const char* key) {
+      if (v.size() == 1) return Eigen::VectorXd(Eigen::VectorXd::Constant(na, v(0)));
+      if (v.size() != na)
+        throw UsageError(sc.where(std::string("controller.") + key) + ": [controller] " + key + ": has " +
+                         std::to_string(v.size()) + " values; expected 1 or " + std::to_string(na) +
+                         " (one per actuated joint)");
+      return v;
+    };
+    Eigen::VectorXd qd(na);
+    for (Eigen::Index i = 0; i < na; ++i) qd(i) = q0(joints[static_cast<size_t>(i)].first);
+    if (sc.q_desired) qd = sized(*sc.q_desired, "q_desired");
+    controller = std::make_shared<JointPdController>(*model, qd, sized(sc.kp, "kp"), sized(sc.kd, "kd"),
+                                                     sc.gravity_compensation);
+  } else if (sc.sensor) {
+    controller = std::make_shared<ZeroTorqueController>();  // ticks for the sensor's samples
+  }
+  if (controller)
+    controller->setRates(1.0 / sc.servo_rate, sc.parameter_rate > 0 ? 1.0 / sc.parameter_rate : 0.0);
+
+  SimulationOptions sim_options;
+  sim_options.duration = sc.duration;
+  sim_options.output_period = 1.0 / sc.output_rate;
+  sim_options.integrator = sc.integrator;
+  std::unique_ptr<Simulation> sim;
+  try {
+    sim = std::make_unique<Simulation>(*model, q0, qdot0, sim_options);
+  } catch (const std::exception& e) {
+    throw UsageError(sc.path + ": the initial state: " + e.what());
+  }
+  if (controller) sim->setController(controller);
+  std::shared_ptr<ForceSensor> sensor;
+  if (sc.sensor) {
+    sensor = std::make_shared<ForceSensor>(contact, *sc.sensor);
+    const double dt = 1.0 / sc.servo_rate;
+    sim->setSensor([sensor, dt](const SimTK::State& s) { return sensor->read(s, dt); });
+  }
+
+  // The run folder (nothing exists until the input has been accepted).
+  std::string run_id = a.run_id;
+  if (run_id.empty()) {
+    std::string stamp = utcStamp();
+    for (char& c : stamp)
+      if (c == ':') c = '-';
+    run_id = stamp + "_" + toString(sc.integrator.kind);
+  }
+  const fs::path out = a.out.empty() ? fs::path("notebooks-data") / sc.name / run_id : fs::path(a.out);
+  RunFolder folder(out);
+  std::ofstream csv(folder.staging() / "trajectory.csv");
+  TrajectoryRecorder recorder(*model, csv, sc.record_point, sensor != nullptr);
+  sim->setRecorder([&recorder](const Sample& s) { recorder.record(s); });
+  auto last = std::chrono::steady_clock::now();
+  if (!a.quiet)
+    sim->setProgress([&last](double t, double T) {
+      const auto now = std::chrono::steady_clock::now();
+      if (t < T && now - last < std::chrono::seconds(1)) return;
+      last = now;
+      std::cerr << "opspace simulate: t = " << std::fixed << std::setprecision(3) << t << " / " << T << " s ("
+                << std::setprecision(0) << 100.0 * t / T << "%)\n";
+      std::cerr.unsetf(std::ios::fixed);
+    });
+  const SimulationResult result = sim->run();
+  csv.close();
+
+  std::ifstream scenario_text(sc.path);
+  nlohmann::json manifest = provenance();
+  manifest["study"] = "simulate";
+  manifest["scenario"] = {{"name", sc.name},
+                          {"description", sc.description},
+                          {"file", fs::absolute(sc.path).string()},
+                          {"fnv1a64", fileHash(sc.path)},
+                          {"text", std::string(std::istreambuf_iterator<char>(scenario_text), {})}};
+  manifest["system"] = {{"label", label}, {"urdf", sc.robot}, {"urdf_fnv1a64", fileHash(sc.robot)},
+                        {"nq", model->nq()}, {"nv", model->nv()}, {"loop_welds", model->loopWeldCount()}};
+  manifest["integrator"] = integratorJson(sc.integrator);
+  manifest["seed"] = sc.seed;
+  manifest["controller"] = {{"type", sc.controller}, {"servo_rate_hz", sc.servo_rate},
+                            {"parameter_rate_hz", sc.parameter_rate}};
+  manifest["complete"] = result.completed;
+  manifest["failure"] = result.completed ? nlohmann::json(nullptr) : nlohmann::json(result.message);
+  manifest["t_end"] = result.t_end;
+  manifest["statistics"] = {{"rhs_evaluations", result.stats.rhs_evaluations}, {"steps", result.stats.steps},
+                            {"projections", result.stats.projections},
+                            {"reinitializations", result.stats.reinitializations},
+                            {"servo_ticks", result.servo_ticks}, {"parameter_ticks", result.parameter_ticks},
+                            {"samples", result.samples}, {"wall_seconds", result.wall_seconds}};
+  manifest["outputs"] = {"trajectory.csv"};
+  std::ofstream(folder.staging() / "manifest.json") << std::setprecision(17) << manifest.dump(2) << "\n";
+  folder.commit();
+  std::cout << "wrote " << (folder.final() / "trajectory.csv").string() << " (" << recorder.rows() << " rows) and "
+            << "manifest.json; " << toString(sc.integrator.kind) << ": " << result.stats.rhs_evaluations
+            << " right-hand-side evaluations, " << result.stats.steps << " steps, " << std::setprecision(3)
+            << result.wall_seconds << " s wall\n";
+  if (!result.completed) {
+    std::cerr << "opspace: error: " << result.message << " (partial trajectory kept, manifest says complete: false)\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::function<int()> addSimulateCommand(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* sub = app.add_subcommand("simulate", "Run a scenario file (robot, controller, environment, integrator)");
+  sub->add_option("scenario", args->scenario, "Scenario TOML file")->required();
+  sub->add_option("--out", args->out, "Run folder to create (default notebooks-data/<scenario>/<run-id>)");
+  sub->add_option("--integrator", args->integrator,
+                  "Override the scenario's integrator: cvode-adams | cvode-bdf | arkode-erk | ida | simbody-rkm");
+  sub->add_option("--run-id", args->run_id, "Name of the run folder (default: UTC time and integrator)");
+  sub->add_flag("--quiet", args->quiet, "No progress on stderr");
+  return [sub, args]() { return sub->parsed() ? runSimulate(*args) : -1; };
+}
+
+}  // namespace opspace::cli

@@ -1,0 +1,33 @@
+#pragma once
+// A tidy CSV of a simulation, one row per output sample:
+//   t, q_<coordinate>..., qdot_<speed>..., tau_<speed>...,
+//   [x, y, z, qw, qx, qy, qz]            the operational point and its link's orientation (base frame)
+//   [fx, fy, fz, mx, my, mz]             the force/torque sensor reading
+//   kinetic_energy, potential_energy,    Simbody's, contact springs included
+//   position_constraint_error, velocity_constraint_error   (max |.|; 0 without constraints)
+// Numbers have 17 significant digits; a non-finite value is written as an empty cell.
+
+#include <iosfwd>
+#include <optional>
+
+#include "model/robot_model.hpp"
+#include "opspace/operational_point.hpp"
+#include "sim/simulation.hpp"
+
+namespace opspace {
+
+class TrajectoryRecorder {
+ public:
+  TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point, bool wrench);
+  void record(const Sample& sample);
+  long rows() const { return rows_; }
+
+ private:
+  const RobotModel& model_;
+  std::ostream& out_;
+  std::optional<OperationalPoint> point_;
+  bool wrench_;
+  long rows_ = 0;
+};
+
+}  // namespace opspace
