@@ -54,3 +54,8 @@ target_compile_definitions(test_crosscheck PRIVATE OPSPACE_CLI="$<TARGET_FILE:op
 add_dependencies(test_crosscheck opspace)
 
 opspace_test(test_sim sim/test_simulation.cpp sim/test_closed_chain.cpp sim/test_contact.cpp)
+
+opspace_test(test_simulate cli/test_simulate.cpp)
+target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
+  OPSPACE_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/studies/scenarios")
+add_dependencies(test_simulate opspace)

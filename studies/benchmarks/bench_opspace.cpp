@@ -10,6 +10,7 @@
 
 #include "model/robot_model.hpp"
 #include "opspace/operational_space_model.hpp"
+#include "opspace/task_jacobian.hpp"
 #include "shipped_robots.hpp"
 
 namespace {
@@ -69,10 +70,37 @@ void BM_ForwardDynamics(benchmark::State& st, const std::string& robot) {
   }
 }
 
+// The two-rate scheme of paper section 4 (toolkit/sim/controller.hpp): the slow layer is the
+// full model update above; the fast servo layer only needs the current kinematics (x, J, via
+// realize(Velocity) and the task Jacobian) and the latest Lambda, mu, p:
+//   F = Lambda F* + mu + p,  F* = -kp (x - x_d) - kv xdot,  Gamma = J^T F.
+void BM_FastServoLayer(benchmark::State& st, const std::string& robot) {
+  Fixture f(robot);
+  opspace::OperationalSpaceModel osm;
+  opspace::computeOperationalSpaceModel(f.model, f.state, f.point, {}, osm);  // the slow layer, once
+  const Eigen::MatrixXd Lambda = *osm.Lambda;
+  const Eigen::VectorXd mu = *osm.mu, p = *osm.p;
+  const Eigen::Vector3d x_d = osm.task.p_BP + Eigen::Vector3d(0.01, 0, 0);
+  opspace::TaskKinematics tk;
+  Eigen::VectorXd tau;
+  for (auto _ : st) {
+    touchQ(f, st);
+    f.model.system().realize(f.state, SimTK::Stage::Velocity);
+    opspace::computeTaskKinematics(f.model, f.state, f.point, tk);
+    const Eigen::VectorXd xdot = tk.J * f.qdot;
+    Eigen::VectorXd Fstar = -10.0 * xdot;
+    Fstar.head<3>() += -100.0 * (tk.p_BP - x_d);
+    tau = tk.J.transpose() * (Lambda * Fstar + mu + p);
+    benchmark::DoNotOptimize(tau);
+  }
+}
+
 BENCHMARK_CAPTURE(BM_RealizeVelocity, panda, std::string("panda"));
+BENCHMARK_CAPTURE(BM_FastServoLayer, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_OpspaceModel, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_RealizeVelocity, puma560, std::string("puma560"));
+BENCHMARK_CAPTURE(BM_FastServoLayer, puma560, std::string("puma560"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, puma560, std::string("puma560"));
 BENCHMARK_CAPTURE(BM_OpspaceModel, puma560, std::string("puma560"));
 

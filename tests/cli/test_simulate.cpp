@@ -1,0 +1,206 @@
+// `opspace simulate` as a process: the shipped scenarios run with every integrator and agree,
+// the run folder holds a tidy CSV and a manifest, integration failures keep a partial
+// trajectory marked incomplete, and every bad scenario names the file, the line and the key,
+// exits with code 2 and writes nothing.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <vector>
+
+#include "support/cli_runner.hpp"
+#include "support/matrix_compare.hpp"
+
+namespace opspace::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  double at(size_t row, const std::string& col) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == col) return rows.at(row).at(i);
+    throw std::runtime_error("no column " + col);
+  }
+};
+
+Csv readCsv(const fs::path& p) {
+  std::ifstream in(p);
+  Csv c;
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ',');) c.header.push_back(cell);
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::vector<double> r;
+    for (std::string cell; std::getline(ls, cell, ',');) r.push_back(std::stod(cell));
+    c.rows.push_back(r);
+  }
+  return c;
+}
+
+class Simulate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("opspace_simulate_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  /// The shipped scenario with `key = value` lines replaced (or added to their table).
+  fs::path variant(const std::string& shipped, const std::map<std::string, std::string>& replace,
+                   const std::string& name = "s.toml") {
+    std::string text = readText(fs::path(OPSPACE_SCENARIOS_DIR) / shipped);
+    for (const auto& [key, value] : replace) {
+      // `key` may carry a lookahead to pick one of several lines, e.g. type(?= = "cvode).
+      const std::string bare = key.substr(0, key.find('('));
+      const std::regex line("(^|\n)" + key + " = [^\n]*");
+      text = std::regex_replace(text, line, "$1" + bare + " = " + value);
+    }
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  CliResult simulate(const fs::path& scenario, const std::string& extra = "") {
+    return runCli(OPSPACE_CLI, "simulate " + shellQuote(scenario.string()) + " --quiet --out " +
+                                   shellQuote((dir_ / "run").string()) + " " + extra);
+  }
+  fs::path dir_;
+};
+
+TEST_F(Simulate, PumaJointPdRunsWithEveryIntegratorAndTheyAgree) {
+  const fs::path sc = variant("puma_joint_pd.toml", {{"duration", "0.3"}, {"rtol", "1e-10"}, {"atol", "1e-12"}});
+  std::map<std::string, std::vector<double>> finals;
+  for (const char* integ : {"cvode-adams", "cvode-bdf", "arkode-erk", "ida", "simbody-rkm"}) {
+    fs::remove_all(dir_ / "run");
+    const CliResult r = simulate(sc, std::string("--integrator ") + integ);
+    ASSERT_EQ(r.code, 0) << integ << ": " << r.err;
+    const Csv csv = readCsv(dir_ / "run" / "trajectory.csv");
+    ASSERT_EQ(csv.rows.size(), 31u) << integ;  // 0, 0.01, ..., 0.3
+    EXPECT_NEAR(csv.rows.back()[0], 0.3, 1e-12);
+    for (const char* col : {"q_joint1", "qdot_joint6", "tau_joint2", "x", "qw", "kinetic_energy", "potential_energy",
+                            "position_constraint_error"})
+      EXPECT_NO_THROW(csv.at(0, col)) << col;
+    std::vector<double> q;
+    for (int j = 1; j <= 6; ++j) q.push_back(csv.at(csv.rows.size() - 1, "q_joint" + std::to_string(j)));
+    finals[integ] = q;
+    const auto manifest = nlohmann::json::parse(readText(dir_ / "run" / "manifest.json"));
+    EXPECT_EQ(manifest["complete"], true);
+    EXPECT_EQ(manifest["integrator"]["type"], integ);
+    EXPECT_EQ(manifest["seed"], 1);
+    EXPECT_GT(manifest["statistics"]["rhs_evaluations"].get<long>(), 0);
+    EXPECT_EQ(manifest["statistics"]["servo_ticks"], 300);
+    for (const char* k : {"simbody", "sundials", "eigen"}) EXPECT_TRUE(manifest["libraries"].contains(k)) << k;
+    EXPECT_NE(manifest["scenario"]["text"].get<std::string>().find("[controller]"), std::string::npos);
+  }
+  // Same trajectory from five integrators (each ~1e-8 accurate at rtol 1e-10).
+  for (const auto& [name, q] : finals)
+    for (size_t j = 0; j < q.size(); ++j) EXPECT_NEAR(q[j], finals["simbody-rkm"][j], 1e-6) << name << " joint " << j + 1;
+}
+
+TEST_F(Simulate, DualArmScenarioHoldsItsConstraints) {
+  const fs::path sc = variant("dual_arm_hold.toml", {{"duration", "0.2"}});
+  const CliResult r = simulate(sc);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv csv = readCsv(dir_ / "run" / "trajectory.csv");
+  double worst = 0;
+  for (size_t i = 0; i < csv.rows.size(); ++i)
+    worst = std::max({worst, csv.at(i, "position_constraint_error"), csv.at(i, "velocity_constraint_error")});
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_EQ(nlohmann::json::parse(readText(dir_ / "run" / "manifest.json"))["system"]["loop_welds"], 2);
+}
+
+TEST_F(Simulate, ContactScenarioRecordsTheSensor) {
+  const fs::path sc = variant("puma_press_plane.toml", {{"duration", "0.5"}});
+  const CliResult r = simulate(sc);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv csv = readCsv(dir_ / "run" / "trajectory.csv");
+  // At the end the tool rests on the table (z = 0.715 m, within the penetration) and pushes.
+  const size_t last = csv.rows.size() - 1;
+  EXPECT_NEAR(csv.at(last, "z"), 0.715, 2e-3);
+  const double f = std::sqrt(std::pow(csv.at(last, "fx"), 2) + std::pow(csv.at(last, "fy"), 2) + std::pow(csv.at(last, "fz"), 2));
+  EXPECT_GT(f, 0.5);
+}
+
+TEST_F(Simulate, IntegratorFailureKeepsThePartialTrajectoryMarkedIncomplete) {
+  const fs::path sc = variant("puma_joint_pd.toml", {{"rtol", "1e-12\nmax_steps = 3"}});
+  const CliResult r = simulate(sc);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.err;
+  const auto manifest = nlohmann::json::parse(readText(dir_ / "run" / "manifest.json"));
+  EXPECT_EQ(manifest["complete"], false);
+  EXPECT_NE(manifest["failure"].get<std::string>().find("failed at t = "), std::string::npos);
+  EXPECT_GE(readCsv(dir_ / "run" / "trajectory.csv").rows.size(), 1u);
+}
+
+struct BadScenario {
+  const char* name;
+  const char* shipped;
+  std::map<std::string, std::string> replace;
+  std::string message;  // must appear in stderr (after the file name and line)
+};
+void PrintTo(const BadScenario& b, std::ostream* os) { *os << b.name; }
+
+class SimulateBad : public Simulate, public ::testing::WithParamInterface<BadScenario> {};
+
+TEST_P(SimulateBad, NamesFileLineAndKeyAndWritesNothing) {
+  const BadScenario& b = GetParam();
+  const fs::path sc = variant(b.shipped, b.replace);
+  const CliResult r = simulate(sc);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(sc.string() + ":"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+  EXPECT_FALSE(fs::exists(dir_ / "run.partial"));
+  EXPECT_EQ(r.err.find("nan"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, SimulateBad,
+    ::testing::Values(
+        BadScenario{"KpWrongLength", "puma_joint_pd.toml", {{"kp", "[1, 2, 3]"}},
+                    ":17: [controller] kp: has 3 values; expected 1 or 6"},
+        BadScenario{"Q0WrongLength", "puma_joint_pd.toml", {{"q0", "[0, 0]"}}, ":11: [robot] q0: has 2 values"},
+        BadScenario{"UnknownKey", "puma_joint_pd.toml", {{"servo_rate", "1000.0\nservo_rat = 3"}},
+                    "[controller] servo_rat: unknown key"},
+        BadScenario{"BadIntegrator", "puma_joint_pd.toml", {{"type(?= = \"cvode)", "\"rk4\""}},
+                    "[integrator] type: unknown integrator 'rk4'"},
+        BadScenario{"NegativeTolerance", "puma_joint_pd.toml", {{"rtol", "-1e-8"}}, "[integrator] rtol: must be positive"},
+        BadScenario{"NotANumber", "puma_joint_pd.toml", {{"duration", "\"long\""}}, "[run] duration: expected a number"},
+        BadScenario{"TomlSyntax", "puma_joint_pd.toml", {{"duration", "2.0 2.0"}}, "TOML syntax"},
+        BadScenario{"UnknownRobot", "puma_joint_pd.toml", {{"name", "\"r2d2\""}}, "[robot] name:"},
+        BadScenario{"UnknownRecordLink", "puma_joint_pd.toml", {{"record_link", "\"hand\""}},
+                    "[run] record_link: unknown link 'hand'"},
+        BadScenario{"UnknownContactLink", "puma_press_plane.toml", {{"link", "\"hand\""}}, "unknown link 'hand'"},
+        BadScenario{"NonFiniteQ0", "puma_joint_pd.toml", {{"q0", "[nan, 0, 0, 0, 0, 0]"}}, "[robot] q0: entry 1 is not finite"},
+        BadScenario{"BadShape", "puma_press_plane.toml", {{"shape", "\"cube\""}}, "shape: expected \"plane\" or \"sphere\""},
+        BadScenario{"SphereWithoutRadius", "puma_press_plane.toml", {{"shape", "\"sphere\""}}, "radius: required"}),
+    [](const auto& p) { return std::string(p.param.name); });
+
+TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {
+  const CliResult missing = runCli(OPSPACE_CLI, "simulate " + shellQuote((dir_ / "nope.toml").string()) + " --quiet");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("does not exist"), std::string::npos) << missing.err;
+  const fs::path sc = variant("puma_joint_pd.toml", {{"duration", "0.01"}});
+  fs::create_directories(dir_ / "run");
+  const CliResult exists = simulate(sc);
+  EXPECT_EQ(exists.code, 2);
+  EXPECT_NE(exists.err.find("already exists"), std::string::npos) << exists.err;
+}
+
+}  // namespace
+}  // namespace opspace::test
