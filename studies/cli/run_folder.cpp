@@ -64,7 +64,11 @@ nlohmann::json provenance() {
   return {{"opspace_version", OPSPACE_VERSION},
           {"git", OPSPACE_GIT_DESCRIBE},
           {"created_utc", utcStamp()},
-          {"libraries", {{"simbody", simbody.str()}, {"sundials", SUNDIALS_VERSION}, {"eigen", eigen.str()}}}};
+          {"libraries",
+           {{"simbody", simbody.str()},
+            {"sundials", SUNDIALS_VERSION},
+            {"eigen", eigen.str()},
+            {"urdfdom", OPSPACE_URDFDOM_VERSION}}}};
 }
 
 }  // namespace opspace::cli

@@ -104,7 +104,7 @@ TEST_F(Simulate, PumaJointPdRunsWithEveryIntegratorAndTheyAgree) {
     EXPECT_EQ(manifest["seed"], 1);
     EXPECT_GT(manifest["statistics"]["rhs_evaluations"].get<long>(), 0);
     EXPECT_EQ(manifest["statistics"]["servo_ticks"], 300);
-    for (const char* k : {"simbody", "sundials", "eigen"}) EXPECT_TRUE(manifest["libraries"].contains(k)) << k;
+    for (const char* k : {"simbody", "sundials", "eigen", "urdfdom"}) EXPECT_TRUE(manifest["libraries"].contains(k)) << k;
     EXPECT_NE(manifest["scenario"]["text"].get<std::string>().find("[controller]"), std::string::npos);
   }
   // Same trajectory from five integrators (each ~1e-8 accurate at rtol 1e-10).
