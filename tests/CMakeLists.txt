@@ -59,3 +59,5 @@ opspace_test(test_simulate cli/test_simulate.cpp)
 target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
   OPSPACE_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/studies/scenarios")
 add_dependencies(test_simulate opspace)
+
+opspace_test(test_analysis analysis/test_dynamic_consistency.cpp)

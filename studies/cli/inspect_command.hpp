@@ -11,6 +11,8 @@ std::function<int()> addSummaryCommand(CLI::App& app);
 std::function<int()> addInvarianceCommand(CLI::App& app);
 /// Registers `opspace simulate`.
 std::function<int()> addSimulateCommand(CLI::App& app);
+/// Registers `opspace theorem1`.
+std::function<int()> addTheorem1Command(CLI::App& app);
 /// Registers `opspace robots`.
 std::function<int()> addRobotsCommand(CLI::App& app);
 }  // namespace opspace::cli

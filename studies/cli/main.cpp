@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   const auto robots = opspace::cli::addRobotsCommand(app);
   const auto invariance = opspace::cli::addInvarianceCommand(app);
   const auto simulate = opspace::cli::addSimulateCommand(app);
+  const auto theorem1 = opspace::cli::addTheorem1Command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots, invariance, simulate}) {
+    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

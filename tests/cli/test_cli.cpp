@@ -151,6 +151,27 @@ TEST(Cli, InvarianceSweepPassesOnTheSixAndSevenDofArms) {
   }
 }
 
+TEST(Cli, Theorem1SweepWritesCsvAndPasses) {
+  const auto dir = std::filesystem::temp_directory_path() / ("opspace_theorem1_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const Result r = run("theorem1 --samples 10 --seed 3 --out " + (dir / "run").string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("result: PASSED"), std::string::npos);
+  std::ifstream csv(dir / "run" / "theorem1.csv");
+  std::string line;
+  int rows = 0;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("robot,sample,kind,n,m,", 0), 0u) << line;
+  while (std::getline(csv, line)) {
+    ++rows;
+    EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+  }
+  EXPECT_EQ(rows, 5 * 12);  // 5 robots x (10 random + 2 limit configurations)
+  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "uniqueness.csv"));
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "run" / "manifest.json"))["passed"], true);
+  std::filesystem::remove_all(dir);
+}
+
 struct BadInput {
   const char* name;
   std::string args;
@@ -194,7 +215,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"InvarianceBadSeed", "invariance puma560 --tip link6 --seed -3", "--seed must be in"},
         BadInput{"InvariancePositionTask", "invariance puma560 --tip link6 --task position",
                  "invariance needs a task with the rotation rows"},
-        BadInput{"InvarianceUnknownTip", "invariance puma560 --tip hand", "--tip: unknown link 'hand'"}),
+        BadInput{"InvarianceUnknownTip", "invariance puma560 --tip hand", "--tip: unknown link 'hand'"},
+        BadInput{"Theorem1ZeroSamples", "theorem1 --samples 0", "--samples must be in"},
+        BadInput{"Theorem1BadSeed", "theorem1 --seed -1", "--seed must be in"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST(Cli, BadUrdfFileIsNamed) {

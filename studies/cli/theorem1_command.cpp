@@ -1,0 +1,149 @@
+// `opspace theorem1`: Theorem 1 (dynamic consistency) verified over seeded sweeps of every
+// shipped robot (analysis/dynamic_consistency). Prints a summary per robot; with --out writes
+// theorem1.csv (one row per configuration), uniqueness.csv (residual against the distance of a
+// generalized inverse from Jbar) and manifest.json. Exit code 1 if any check fails.
+
+#include <Simbody.h>
+
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include "dynamic_consistency.hpp"
+#include "inspect_command.hpp"
+#include "run_folder.hpp"
+#include "shipped_robots.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+namespace {
+
+struct Theorem1Args {
+  int samples = 50;
+  long long seed = 20261213;
+  std::string out;
+};
+
+int runTheorem1(const Theorem1Args& a) {
+  if (a.samples < 1 || a.samples > 1000000) throw UsageError("--samples must be in [1, 1000000], got " + std::to_string(a.samples));
+  if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
+  std::unique_ptr<RunFolder> folder;
+  std::ofstream rows_csv, unique_csv;
+  if (!a.out.empty()) {
+    folder = std::make_unique<RunFolder>(a.out);
+    rows_csv.open(folder->staging() / "theorem1.csv");
+    unique_csv.open(folder->staging() / "uniqueness.csv");
+    rows_csv << std::setprecision(17)
+             << "robot,sample,kind,n,m,cond_A,cond_Lambda_inv,J_Jbar_minus_I,eq20_Jbar,eq20_pseudo_inverse,"
+                "eq20_damped_least_squares,minimum_energy,tolerance,energy_tolerance,passed\n";
+    unique_csv << std::setprecision(17) << "robot,sample,distance,eq20_residual,lower_bound\n";
+  }
+  std::cout << "Theorem 1 (dynamic consistency, eqs. 19-21) over " << a.samples
+            << " random configurations per robot, plus every joint at its lower and at its upper limit (seed "
+            << a.seed << ")\n\n"
+            << std::left << std::setw(14) << "robot" << std::right << std::setw(6) << "n x m" << std::setw(8) << "ok"
+            << std::setw(8) << "sing." << std::setw(14) << "|JJbar-I|" << std::setw(14) << "eq20 Jbar" << std::setw(14)
+            << "eq20 J+ min" << std::setw(14) << "eq20 DLS min" << std::setw(14) << "min-energy" << "\n";
+  bool all = true;
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& robot : loadShippedRobots()) {
+    const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+    inputs.push_back({{"robot", robot.name}, {"urdf", robot.urdf_path}, {"fnv1a64", fileHash(robot.urdf_path)},
+                      {"tip", robot.tip}, {"task", robot.task}});
+    OperationalPoint point;
+    point.link = robot.tip;
+    point.p_L = robot.point;
+    point.task = TaskSelection::parse(robot.task);
+    std::mt19937 rng(static_cast<unsigned>(a.seed));
+    const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+    auto pick = [&](int i, int mode) {
+      const double l = std::isfinite(lo(i)) ? lo(i) : -M_PI, h = std::isfinite(hi(i)) ? hi(i) : M_PI;
+      if (mode == 1) return l;
+      if (mode == 2) return h;
+      return std::uniform_real_distribution<double>(l, h)(rng);
+    };
+    int ok = 0, singular = 0;
+    double worst_gen = 0, worst_eq20 = 0, worst_energy = 0, min_pinv = INFINITY, min_dls = INFINITY;
+    int nn = 0, mm = 0;
+    SimTK::State s = model.defaultState();
+    for (int k = 0; k < a.samples + 2; ++k) {
+      const int mode = k < a.samples ? 0 : k - a.samples + 1;
+      Eigen::VectorXd q(model.nq());
+      for (int i = 0; i < model.nq(); ++i) q(i) = pick(i, mode);
+      model.setState(s, q, Eigen::VectorXd::Zero(model.nv()));
+      OperationalSpaceModel osm;
+      computeOperationalSpaceModel(model, s, point, {}, osm);
+      const char* kind = mode == 0 ? "random" : (mode == 1 ? "lower_limits" : "upper_limits");
+      if (osm.singular) {
+        ++singular;
+        if (rows_csv.is_open()) rows_csv << robot.name << "," << k << "," << kind << ",,,,,,,,,,,,singular\n";
+        continue;
+      }
+      DynamicConsistencyOptions opt;
+      opt.seed = static_cast<unsigned>(a.seed) + static_cast<unsigned>(k);
+      const DynamicConsistencyReport r = checkDynamicConsistency(osm, opt);
+      nn = r.n;
+      mm = r.m;
+      ok += r.passed();
+      all = all && r.passed();
+      worst_gen = std::max(worst_gen, r.generalized_inverse);
+      worst_eq20 = std::max(worst_eq20, r.eq20);
+      worst_energy = std::max(worst_energy, r.minimum_energy);
+      if (r.n > r.m) {
+        min_pinv = std::min(min_pinv, r.eq20_pseudo_inverse);
+        min_dls = std::min(min_dls, r.eq20_damped);
+      }
+      if (rows_csv.is_open()) {
+        rows_csv << robot.name << "," << k << "," << kind << "," << r.n << "," << r.m << "," << r.cond_A << ","
+                 << r.cond_Lambda_inv << "," << r.generalized_inverse << "," << r.eq20 << "," << r.eq20_pseudo_inverse
+                 << "," << r.eq20_damped << "," << r.minimum_energy << "," << r.tolerance << "," << r.energy_tolerance << ","
+                 << (r.passed() ? "yes" : "no") << "\n";
+        for (const auto& u : r.uniqueness)
+          unique_csv << robot.name << "," << k << "," << u.distance << "," << u.eq20_residual << ","
+                     << r.uniqueness_slope * u.distance << "\n";
+      }
+    }
+    std::cout << std::left << std::setw(14) << robot.name << std::right << std::setw(6)
+              << (std::to_string(nn) + "x" + std::to_string(mm)) << std::setw(8) << ok << std::setw(8) << singular
+              << std::setprecision(3) << std::setw(14) << worst_gen << std::setw(14) << worst_eq20;
+    if (std::isfinite(min_pinv))
+      std::cout << std::setw(14) << min_pinv << std::setw(14) << min_dls;
+    else
+      std::cout << std::setw(14) << "(n = m)" << std::setw(14) << "(n = m)";
+    std::cout << std::setw(14) << worst_energy << "\n";
+  }
+  std::cout << "\neq20: ||J A^-1 (I - J^T J#^T)|| / ||J A^-1|| for J# = Jbar (must be round-off), the pseudo-inverse\n"
+               "J+ and damped least squares (smallest over the sweep: they leak). With n = m the generalized\n"
+               "inverse is unique (J^-1), so there is nothing to compare. result: "
+            << (all ? "PASSED" : "FAILED") << "\n";
+  if (folder) {
+    rows_csv.close();
+    unique_csv.close();
+    nlohmann::json manifest = provenance();
+    manifest["study"] = "theorem1";
+    manifest["seed"] = a.seed;
+    manifest["samples_per_robot"] = a.samples;
+    manifest["inputs"] = inputs;
+    manifest["passed"] = all;
+    manifest["outputs"] = {"theorem1.csv", "uniqueness.csv"};
+    std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
+    folder->commit();
+    std::cout << "wrote " << (folder->final() / "theorem1.csv").string() << ", uniqueness.csv and manifest.json\n";
+  }
+  return all ? 0 : 1;
+}
+
+}  // namespace
+
+std::function<int()> addTheorem1Command(CLI::App& app) {
+  auto args = std::make_shared<Theorem1Args>();
+  CLI::App* sub = app.add_subcommand("theorem1", "Theorem 1 (dynamic consistency) over seeded sweeps of every shipped robot");
+  sub->add_option("--samples", args->samples, "Random configurations per robot (default 50)");
+  sub->add_option("--seed", args->seed, "Seed (default 20261213)");
+  sub->add_option("--out", args->out, "Run folder to create (theorem1.csv, uniqueness.csv, manifest.json)");
+  return [sub, args]() { return sub->parsed() ? runTheorem1(*args) : -1; };
+}
+
+}  // namespace opspace::cli
