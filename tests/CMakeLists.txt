@@ -61,3 +61,5 @@ target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opsp
 add_dependencies(test_simulate opspace)
 
 opspace_test(test_analysis analysis/test_dynamic_consistency.cpp)
+
+opspace_test(test_control control/test_motion_force.cpp)

@@ -22,6 +22,7 @@ add_library(opspace_toolkit
   opspace/orientation_representation.cpp
   opspace/task_coordinates.cpp
   io/number_list.cpp
+  control/motion_force.cpp
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp
