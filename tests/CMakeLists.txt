@@ -62,4 +62,4 @@ add_dependencies(test_simulate opspace)
 
 opspace_test(test_analysis analysis/test_dynamic_consistency.cpp)
 
-opspace_test(test_control control/test_motion_force.cpp)
+opspace_test(test_control control/test_motion_force.cpp control/test_operational_space_controller.cpp)

@@ -23,6 +23,7 @@ add_library(opspace_toolkit
   opspace/task_coordinates.cpp
   io/number_list.cpp
   control/motion_force.cpp
+  control/operational_space_controller.cpp
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp

@@ -1,0 +1,132 @@
+// The operational-space controller in closed loop (toolkit/sim): with perfect estimates the
+// task error obeys the unit-mass dynamics of eq. 15 (e'' + kv e' + kp e = 0), up to the
+// effect of the sampling, which shrinks in proportion to the servo period; and a posture task
+// projected with Jbar leaves the end-effector task alone, while J+ and DLS disturb it.
+
+#include <Simbody.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "control/operational_space_controller.hpp"
+#include "opspace/task_jacobian.hpp"
+#include "shipped_robots.hpp"
+#include "sim/simulation.hpp"
+#include "support/model_state.hpp"
+
+namespace opspace::test {
+namespace {
+
+opspace::ShippedRobot shipped(const std::string& name) {
+  for (const auto& r : loadShippedRobots())
+    if (r.name == name) return r;
+  throw std::runtime_error(name);
+}
+
+// Worst deviation of the measured position error from the ideal critically damped response
+// e(t) = e0 (1 + w t) exp(-w t), over 0.5 s, at servo period T.
+double deviationFromEq15(double T) {
+  const auto robot = shipped("puma560");
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
+  SimTK::State s = stateAt(model, robot.nominal_q);
+  TaskKinematics tk;
+  computeTaskKinematics(model, s, point, tk);
+  const Eigen::Vector3d e0(0.02, -0.01, 0.015);
+  const double w = 20.0;
+  OperationalSpaceGains gains;
+  gains.kp = w * w;
+  gains.kv = 2 * w;
+  auto ctrl = std::make_shared<OperationalSpaceController>(point, holdTrajectory(tk.p_BP + e0, tk.R_BL), gains);
+  ctrl->setRates(T, 0.0);  // parameters at every tick
+  SimulationOptions options;
+  options.duration = 0.5;
+  options.output_period = 0.01;
+  options.integrator.kind = IntegratorKind::CvodeAdams;
+  options.integrator.rtol = 1e-10;
+  options.integrator.atol = 1e-12;
+  Simulation sim(model, robot.nominal_q, Eigen::VectorXd::Zero(6), options);
+  sim.setController(ctrl);
+  double worst = 0;
+  const Eigen::Vector3d target = tk.p_BP + e0;
+  sim.setRecorder([&](const Sample& smp) {
+    TaskKinematics k;
+    computeTaskKinematics(model, smp.state, point, k);
+    const Eigen::Vector3d e = target - k.p_BP;
+    const Eigen::Vector3d ideal = e0 * (1 + w * smp.t) * std::exp(-w * smp.t);
+    worst = std::max(worst, (e - ideal).norm() / e0.norm());
+  });
+  EXPECT_TRUE(sim.run().completed);
+  return worst;
+}
+
+TEST(OperationalSpaceController, ClosedLoopIsTheUnitMassSystemOfEquation15) {
+  const double d1 = deviationFromEq15(1e-3), d2 = deviationFromEq15(2.5e-4);
+  std::cout << "[ eq. 15: worst |e - e_ideal| / |e0| = " << d1 << " at 1 kHz, " << d2 << " at 4 kHz ]\n";
+  EXPECT_LT(d1, 0.01);
+  // The remaining deviation is the zero-order hold's: first order in the period.
+  EXPECT_NEAR(d1 / d2, 4.0, 0.5);
+}
+
+// Scenario (c) in closed loop: the Panda holds its end-effector pose while a posture task
+// pulls joints 1, 3 and 5 by 0.4 rad (a self-motion). The worst task error over 1 s measures
+// how much the null-space torques leak into the task.
+double taskErrorUnderPostureMotion(NullSpaceInverse kind, double* posture_progress) {
+  const auto robot = shipped("panda");
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
+  const Eigen::VectorXd q0 = robot.nominal_q + Eigen::VectorXd::LinSpaced(7, 0.05, 0.35);
+  SimTK::State s = stateAt(model, q0);
+  TaskKinematics tk;
+  computeTaskKinematics(model, s, point, tk);
+  OperationalSpaceGains gains;
+  gains.kp = 400;
+  gains.kv = 40;
+  gains.kp_posture = 20;
+  gains.kd_posture = 4;
+  auto ctrl = std::make_shared<OperationalSpaceController>(point, holdTrajectory(tk.p_BP, tk.R_BL), gains,
+                                                           GeneralizedSelection::parse("all-motion"),
+                                                           Eigen::Matrix<double, 6, 1>::Zero(), kind);
+  Eigen::VectorXd q_post = q0;
+  q_post(0) += 0.4;
+  q_post(2) += 0.4;
+  q_post(4) += 0.4;
+  ctrl->setPosture(q_post);
+  ctrl->setRates(1e-3, 0.0);
+  SimulationOptions options;
+  options.duration = 1.0;
+  options.output_period = 0.01;
+  options.integrator.kind = IntegratorKind::CvodeAdams;
+  options.integrator.rtol = 1e-9;
+  options.integrator.atol = 1e-11;
+  Simulation sim(model, q0, Eigen::VectorXd::Zero(7), options);
+  sim.setController(ctrl);
+  double worst = 0;
+  Eigen::VectorXd q_end = q0;
+  sim.setRecorder([&](const Sample& smp) {
+    TaskKinematics k;
+    computeTaskKinematics(model, smp.state, point, k);
+    worst = std::max(worst, (k.p_BP - tk.p_BP).norm());
+    q_end = model.q(smp.state);
+  });
+  EXPECT_TRUE(sim.run().completed);
+  *posture_progress = (q_end - q0).norm() / (q_post - q0).norm();
+  return worst;
+}
+
+TEST(OperationalSpaceController, PostureTaskDoesNotDisturbTheTaskOnlyWithJbar) {
+  double moved_bar = 0, moved_pinv = 0, moved_dls = 0;
+  const double e_bar = taskErrorUnderPostureMotion(NullSpaceInverse::DynamicallyConsistent, &moved_bar);
+  const double e_pinv = taskErrorUnderPostureMotion(NullSpaceInverse::PseudoInverse, &moved_pinv);
+  const double e_dls = taskErrorUnderPostureMotion(NullSpaceInverse::DampedLeastSquares, &moved_dls);
+  std::cout << "[ worst end-effector position error while the posture moves: Jbar " << e_bar << " m, J+ " << e_pinv
+            << " m, DLS " << e_dls << " m; posture progress " << moved_bar << ", " << moved_pinv << ", " << moved_dls
+            << " ]\n";
+  EXPECT_GT(moved_bar, 0.1) << "the posture task must actually move the arm";
+  EXPECT_GT(e_pinv, 1e3 * e_bar);
+  EXPECT_GT(e_dls, 1e3 * e_bar);
+}
+
+}  // namespace
+}  // namespace opspace::test

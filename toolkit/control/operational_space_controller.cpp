@@ -1,0 +1,116 @@
+#include "control/operational_space_controller.hpp"
+
+#include <Simbody.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <stdexcept>
+
+#include "opspace/orientation_representation.hpp"
+#include "opspace/task_jacobian.hpp"
+
+namespace opspace {
+
+TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vector3d& axis_in,
+                                const Eigen::Vector3d& start_direction, double radius, double period,
+                                const Eigen::Matrix3d& R0, double amplitude) {
+  if (!(period > 0) || !(radius >= 0)) throw std::invalid_argument("circle trajectory: period > 0 and radius >= 0 needed");
+  const Eigen::Vector3d axis = axis_in.normalized();
+  Eigen::Vector3d u = start_direction - start_direction.dot(axis) * axis;
+  if (u.norm() < 1e-9) throw std::invalid_argument("circle trajectory: the start direction is along the axis");
+  u.normalize();
+  const Eigen::Vector3d w = axis.cross(u);
+  const double rate = 2.0 * M_PI / period;
+  return [=](double t) {
+    const double phi = rate * t, c = std::cos(phi), s = std::sin(phi);
+    TaskReference ref;
+    ref.position = center + radius * (c * u + s * w);
+    ref.velocity.head<3>() = radius * rate * (-s * u + c * w);
+    ref.acceleration.head<3>() = -radius * rate * rate * (c * u + s * w);
+    ref.rotation = Eigen::AngleAxisd(amplitude * s, axis).toRotationMatrix() * R0;
+    ref.velocity.tail<3>() = axis * amplitude * c * rate;
+    ref.acceleration.tail<3>() = -axis * amplitude * s * rate * rate;
+    return ref;
+  };
+}
+
+TaskTrajectory holdTrajectory(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation) {
+  return [=](double) {
+    TaskReference ref;
+    ref.position = position;
+    ref.rotation = rotation;
+    return ref;
+  };
+}
+
+void OperationalSpaceGains::validate() const {
+  for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}, std::pair{"kf", kf}, std::pair{"ki", ki},
+                                std::pair{"kvf", kvf}, std::pair{"integral_limit", integral_limit},
+                                std::pair{"kp_posture", kp_posture}, std::pair{"kd_posture", kd_posture}})
+    if (!std::isfinite(v) || v < 0)
+      throw std::invalid_argument(std::string("operational-space gain ") + name + " must be finite and >= 0, got " +
+                                  std::to_string(v));
+}
+
+OperationalSpaceController::OperationalSpaceController(OperationalPoint point, TaskTrajectory trajectory,
+                                                       OperationalSpaceGains gains, GeneralizedSelection selection,
+                                                       Eigen::Matrix<double, 6, 1> F_desired,
+                                                       NullSpaceInverse null_space)
+    : point_(std::move(point)), trajectory_(std::move(trajectory)), gains_(gains), selection_(selection),
+      F_desired_(F_desired), null_space_(null_space) {
+  gains_.validate();
+  if (point_.task.size() != 6) throw std::invalid_argument("operational-space controller: the task must be full (6-D)");
+  if (!point_.R_BT.isIdentity(0.0)) throw std::invalid_argument("operational-space controller: the task frame must be the base frame");
+  if (!F_desired_.allFinite()) throw std::invalid_argument("operational-space controller: non-finite desired force");
+  if (!trajectory_) throw std::invalid_argument("operational-space controller: no trajectory");
+}
+
+void OperationalSpaceController::updateParameters(const ControllerContext& ctx) {
+  OperationalSpaceModel osm;
+  OperationalSpaceOptions options;
+  options.policy = SingularityPolicy::Damp;  // never NaN near a singularity
+  if (estimate_model_) {
+    SimTK::State s = estimate_model_->defaultState();
+    estimate_model_->setState(s, ctx.q, ctx.qdot);
+    computeOperationalSpaceModel(*estimate_model_, s, point_, options, osm);
+  } else {
+    computeOperationalSpaceModel(ctx.model, ctx.state, point_, options, osm);
+  }
+  estimate_.Lambda = *osm.Lambda;
+  estimate_.mu = *osm.mu;
+  estimate_.p = *osm.p;
+  N_T_ = null_space_ == NullSpaceInverse::DynamicallyConsistent
+             ? *osm.N_T
+             : nullSpaceProjector(osm.task.J, osm.joint.A, null_space_, 1e-2 * osm.task.J.norm());
+  have_parameters_ = true;
+}
+
+void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::VectorXd& tau) {
+  if (!have_parameters_ || parameterPeriod() == 0.0) updateParameters(ctx);  // single-rate use
+  if (!q_posture_) q_posture_ = ctx.q;
+  TaskKinematics tk;
+  computeTaskKinematics(ctx.model, ctx.state, point_, tk);
+  const TaskReference ref = trajectory_(ctx.t);
+  const Eigen::Matrix<double, 6, 1> theta = tk.J * ctx.qdot;
+  error_.head<3>() = ref.position - tk.p_BP;
+  error_.tail<3>() = rotationVectorError(ref.rotation, tk.R_BL);
+  const Eigen::Matrix<double, 6, 1> F_motion_star = ref.acceleration + gains_.kv * (ref.velocity - theta) + gains_.kp * error_;
+  // Force servo, in the force directions (Omega_bar projects it in the composition).
+  Eigen::Matrix<double, 6, 1> F_sensed = Eigen::Matrix<double, 6, 1>::Zero();
+  if (ctx.wrench.size() == 6) F_sensed = -ctx.wrench;
+  const double dt = std::max(0.0, ctx.t - last_t_);
+  last_t_ = ctx.t;
+  const Eigen::Matrix<double, 6, 1> force_error = selection_.omegaBar() * (F_desired_ - F_sensed);
+  integral_ = (integral_ + dt * force_error).cwiseMax(-gains_.integral_limit).cwiseMin(gains_.integral_limit);
+  const Eigen::Matrix<double, 6, 1> F_force_star = gains_.kf * force_error + gains_.ki * integral_ - gains_.kvf * theta;
+  const Eigen::Matrix<double, 6, 1> F = composeMotionForce(estimate_, selection_, F_motion_star, F_force_star, F_desired_);
+  tau = tk.J.transpose() * F;
+  null_torque_ = Eigen::VectorXd::Zero(ctx.model.nv());
+  if ((gains_.kp_posture > 0 || gains_.kd_posture > 0) && ctx.q.size() == ctx.qdot.size()) {
+    const Eigen::VectorXd gamma0 = gains_.kp_posture * (*q_posture_ - ctx.q) - gains_.kd_posture * ctx.qdot;
+    null_torque_ = N_T_ * gamma0;
+    tau += null_torque_;
+  }
+}
+
+}  // namespace opspace

@@ -1,0 +1,93 @@
+#pragma once
+// The paper's unified controller as a sampled, two-rate controller (sections 4 and 5):
+//   slow layer (every parameter period): the operational-space model at the current state:
+//       Lambda^, mu^, p^ (eqs. 17, 23, 24) and the null-space projector N^T (eq. 26, or J+ /
+//       DLS for comparison);
+//   fast layer (every servo period): the current x, theta = J_o qdot and
+//       F*_motion = a_d + kv (theta_d - theta) + kp e,   e = [x_d - x; rotation-vector error]
+//       F*_af     = kf (F_d - F_s) + ki int (F_d - F_s) - kvf theta   (force directions; the
+//                   integral is clamped, anti-windup)
+//       F_o = eqs. (11)-(13);  Gamma = J_o^T F_o + N^T Gamma_0  (eq. 26)
+//       Gamma_0 = kp_posture (q_posture - q) - kd_posture qdot  (a posture and damping task)
+// The sensed force F_s is the force the effector applies to the environment, i.e. minus the
+// contact wrench the sensor reads on the link (expressed in the base frame at the point).
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <optional>
+
+#include "control/motion_force.hpp"
+#include "opspace/operational_point.hpp"
+#include "opspace/operational_space_model.hpp"
+#include "sim/controller.hpp"
+
+namespace opspace {
+
+/// The desired motion of the operational point at time t (base frame).
+struct TaskReference {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Matrix<double, 6, 1> velocity = Eigen::Matrix<double, 6, 1>::Zero();      ///< [v; w]
+  Eigen::Matrix<double, 6, 1> acceleration = Eigen::Matrix<double, 6, 1>::Zero();  ///< [a; alpha]
+};
+using TaskTrajectory = std::function<TaskReference(double t)>;
+
+/// A circle of radius r about `center` in the plane normal to `axis`, period T, starting at
+/// center + r * start_direction; the orientation rotates about `axis` by amplitude * sin(2 pi t / T)
+/// from R0. Exact velocities and accelerations.
+TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
+                                const Eigen::Vector3d& start_direction, double radius, double period,
+                                const Eigen::Matrix3d& R0, double orientation_amplitude);
+/// A constant pose.
+TaskTrajectory holdTrajectory(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation);
+
+struct OperationalSpaceGains {
+  double kp = 400.0, kv = 40.0;            ///< motion servo (unit-mass: omega^2, 2 zeta omega)
+  double kf = 1.0, ki = 0.0, kvf = 20.0;   ///< force servo
+  double integral_limit = 50.0;            ///< anti-windup: |int (F_d - F_s)| <= limit (N s)
+  double kp_posture = 0.0, kd_posture = 0.0;
+  /// Throws std::invalid_argument for a negative or non-finite gain.
+  void validate() const;
+};
+
+class OperationalSpaceController final : public Controller {
+ public:
+  OperationalSpaceController(OperationalPoint point, TaskTrajectory trajectory, OperationalSpaceGains gains,
+                             GeneralizedSelection selection = GeneralizedSelection::parse("all-motion"),
+                             Eigen::Matrix<double, 6, 1> F_desired = Eigen::Matrix<double, 6, 1>::Zero(),
+                             NullSpaceInverse null_space = NullSpaceInverse::DynamicallyConsistent);
+  std::string name() const override { return "operational-space"; }
+
+  void updateParameters(const ControllerContext& ctx) override;
+  void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override;
+
+  /// The posture target of the null-space task (default: the first configuration seen).
+  void setPosture(Eigen::VectorXd q_posture) { q_posture_ = std::move(q_posture); }
+  /// Optionally, the model whose dynamics are used for the estimates (a perturbed copy of the
+  /// simulated robot, same coordinates); by default the simulated robot itself.
+  void setEstimateModel(std::shared_ptr<const RobotModel> model) { estimate_model_ = std::move(model); }
+
+  /// The last servo tick's task error e and the null-space torque actually applied.
+  const Eigen::Matrix<double, 6, 1>& lastError() const { return error_; }
+  const Eigen::VectorXd& lastNullSpaceTorque() const { return null_torque_; }
+
+ private:
+  OperationalPoint point_;
+  TaskTrajectory trajectory_;
+  OperationalSpaceGains gains_;
+  GeneralizedSelection selection_;
+  Eigen::Matrix<double, 6, 1> F_desired_;
+  NullSpaceInverse null_space_;
+  std::shared_ptr<const RobotModel> estimate_model_;
+  std::optional<Eigen::VectorXd> q_posture_;
+  bool have_parameters_ = false;
+  TaskDynamicsEstimate estimate_;
+  Eigen::MatrixXd N_T_;
+  Eigen::Matrix<double, 6, 1> integral_ = Eigen::Matrix<double, 6, 1>::Zero();
+  double last_t_ = 0;
+  Eigen::Matrix<double, 6, 1> error_ = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::VectorXd null_torque_;
+};
+
+}  // namespace opspace
