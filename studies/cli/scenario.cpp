@@ -208,26 +208,88 @@ Scenario loadScenario(const std::string& path) {
   sc.gravity = r.vec3(*rb, "[robot]", "gravity", sc.gravity);
 
   if (const toml::table* c = r.table(root, "controller", false)) {
-    r.onlyKeys(*c, "[controller]", {"type", "q_desired", "kp", "kd", "gravity_compensation", "servo_rate", "parameter_rate"});
-    sc.controller = r.string(*c, "[controller]", "type").value_or("none");
-    if (sc.controller != "none" && sc.controller != "joint-pd")
-      r.fail(c->get("type"), "[controller] type", "expected \"none\" or \"joint-pd\", got \"" + sc.controller + "\"");
-    sc.q_desired = r.numbers(*c, "[controller]", "q_desired");
-    sc.lines["controller.q_desired"] = r.line(c->get("q_desired"));
+    const std::string sec = "[controller]";
+    sc.controller = r.string(*c, sec, "type").value_or("none");
+    if (sc.controller == "none" || sc.controller == "joint-pd") {
+      r.onlyKeys(*c, sec, {"type", "q_desired", "kp", "kd", "gravity_compensation", "servo_rate", "parameter_rate"});
+    } else if (sc.controller == "operational-space") {
+      r.onlyKeys(*c, sec, {"type", "tip", "point", "kp", "kv", "kf", "ki", "kvf", "integral_limit", "kp_posture",
+                           "kd_posture", "force_axes", "force_frame_rpy", "desired_force", "null_space", "posture",
+                           "servo_rate", "parameter_rate", "trajectory"});
+    } else {
+      r.fail(c->get("type"), sec + " type",
+             "expected \"none\", \"joint-pd\" or \"operational-space\", got \"" + sc.controller + "\"");
+    }
     if (sc.controller == "joint-pd") {
-      const auto kp = r.numbers(*c, "[controller]", "kp", -1, true), kd = r.numbers(*c, "[controller]", "kd", -1, true);
-      if (!kp) r.fail(c, "[controller] kp", "required for joint-pd");
-      if (!kd) r.fail(c, "[controller] kd", "required for joint-pd");
+      sc.q_desired = r.numbers(*c, sec, "q_desired");
+      sc.lines["controller.q_desired"] = r.line(c->get("q_desired"));
+      const auto kp = r.numbers(*c, sec, "kp", -1, true), kd = r.numbers(*c, sec, "kd", -1, true);
+      if (!kp) r.fail(c, sec + " kp", "required for joint-pd");
+      if (!kd) r.fail(c, sec + " kd", "required for joint-pd");
       for (const auto& [key, v] : {std::pair{"kp", *kp}, std::pair{"kd", *kd}})
-        if ((v.array() < 0).any()) r.fail(c->get(key), std::string("[controller] ") + key, "gains must be >= 0");
+        if ((v.array() < 0).any()) r.fail(c->get(key), sec + " " + key, "gains must be >= 0");
       sc.kp = *kp;
       sc.kd = *kd;
       sc.lines["controller.kp"] = r.line(c->get("kp"));
       sc.lines["controller.kd"] = r.line(c->get("kd"));
+      sc.gravity_compensation = r.boolean(*c, sec, "gravity_compensation").value_or(true);
     }
-    sc.gravity_compensation = r.boolean(*c, "[controller]", "gravity_compensation").value_or(true);
-    sc.servo_rate = r.positive(*c, "[controller]", "servo_rate", sc.servo_rate);
-    sc.parameter_rate = r.nonNegative(*c, "[controller]", "parameter_rate", 0.0);
+    if (sc.controller == "operational-space") {
+      OscScenario o;
+      const auto tip = r.string(*c, sec, "tip");
+      if (!tip) r.fail(c, sec + " tip", "required for operational-space");
+      o.tip = *tip;
+      sc.lines["controller.tip"] = r.line(c->get("tip"));
+      o.point = r.vec3(*c, sec, "point", o.point);
+      OperationalSpaceGains& g = o.gains;
+      g.kp = r.nonNegative(*c, sec, "kp", g.kp);
+      g.kv = r.nonNegative(*c, sec, "kv", g.kv);
+      g.kf = r.nonNegative(*c, sec, "kf", g.kf);
+      g.ki = r.nonNegative(*c, sec, "ki", g.ki);
+      g.kvf = r.nonNegative(*c, sec, "kvf", g.kvf);
+      g.integral_limit = r.nonNegative(*c, sec, "integral_limit", g.integral_limit);
+      g.kp_posture = r.nonNegative(*c, sec, "kp_posture", 0.0);
+      g.kd_posture = r.nonNegative(*c, sec, "kd_posture", 0.0);
+      o.force_axes = r.string(*c, sec, "force_axes").value_or("all-motion");
+      o.force_frame_rpy = r.vec3(*c, sec, "force_frame_rpy", o.force_frame_rpy);
+      try {
+        GeneralizedSelection::parse(o.force_axes);
+      } catch (const std::invalid_argument& e) {
+        r.fail(c->get("force_axes"), sec + " force_axes", e.what());
+      }
+      if (const auto f = r.numbers(*c, sec, "desired_force", 6)) o.desired_force = *f;
+      if (const auto ns = r.string(*c, sec, "null_space")) {
+        try {
+          o.null_space = parseNullSpaceInverse(*ns);
+        } catch (const std::invalid_argument& e) {
+          r.fail(c->get("null_space"), sec + " null_space", e.what());
+        }
+      }
+      o.posture = r.numbers(*c, sec, "posture");
+      sc.lines["controller.posture"] = r.line(c->get("posture"));
+      if (const toml::table* t = r.table(*c, "trajectory", false)) {
+        const std::string ts = "[controller.trajectory]";
+        r.onlyKeys(*t, ts, {"type", "position", "rpy", "center", "axis", "start_direction", "radius", "period", "amplitude"});
+        o.trajectory = r.string(*t, ts, "type").value_or("hold");
+        if (o.trajectory != "hold" && o.trajectory != "circle")
+          r.fail(t->get("type"), ts + " type", "expected \"hold\" or \"circle\", got \"" + o.trajectory + "\"");
+        if (t->get("position")) o.position = r.vec3(*t, ts, "position", Eigen::Vector3d::Zero());
+        if (t->get("rpy")) o.rpy = r.vec3(*t, ts, "rpy", Eigen::Vector3d::Zero());
+        if (t->get("center")) o.center = r.vec3(*t, ts, "center", Eigen::Vector3d::Zero());
+        o.axis = r.vec3(*t, ts, "axis", o.axis);
+        if (o.axis.norm() == 0) r.fail(t->get("axis"), ts + " axis", "the zero vector");
+        o.start_direction = r.vec3(*t, ts, "start_direction", o.start_direction);
+        if ((o.start_direction - o.start_direction.dot(o.axis.normalized()) * o.axis.normalized()).norm() < 1e-9)
+          r.fail(t->get("start_direction") ? t->get("start_direction") : t, ts + " start_direction",
+                 "must not be parallel to the axis");
+        o.radius = r.nonNegative(*t, ts, "radius", o.radius);
+        o.period = r.positive(*t, ts, "period", o.period);
+        o.amplitude = r.number(*t, ts, "amplitude").value_or(0.0);
+      }
+      sc.osc = o;
+    }
+    sc.servo_rate = r.positive(*c, sec, "servo_rate", sc.servo_rate);
+    sc.parameter_rate = r.nonNegative(*c, sec, "parameter_rate", 0.0);
   }
 
   if (const toml::table* env = r.table(root, "environment", false)) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "control/operational_space_controller.hpp"
 #include "dual_arm.hpp"
 #include "opspace/operational_point.hpp"
 #include "sim/contact.hpp"
@@ -16,6 +17,22 @@
 #include "usage_error.hpp"
 
 namespace opspace::cli {
+
+/// [controller] type = "operational-space" (docs/simulation.md).
+struct OscScenario {
+  std::string tip;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  OperationalSpaceGains gains;
+  std::string force_axes = "all-motion";
+  Eigen::Vector3d force_frame_rpy = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 1> desired_force = Eigen::Matrix<double, 6, 1>::Zero();
+  NullSpaceInverse null_space = NullSpaceInverse::DynamicallyConsistent;
+  std::optional<Eigen::VectorXd> posture;
+  std::string trajectory = "hold";  ///< "hold" | "circle"
+  std::optional<Eigen::Vector3d> position, rpy, center;  ///< default: the initial pose
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
+  double radius = 0.05, period = 2.0, amplitude = 0.0;
+};
 
 struct Scenario {
   std::string path, name, description;
@@ -26,7 +43,8 @@ struct Scenario {
   std::optional<Eigen::VectorXd> q0, qdot0;
   Eigen::Vector3d gravity{0, 0, -9.81};
   // [controller]
-  std::string controller = "none";  ///< "none" | "joint-pd"
+  std::string controller = "none";  ///< "none" | "joint-pd" | "operational-space"
+  std::optional<OscScenario> osc;
   std::optional<Eigen::VectorXd> q_desired;  ///< default: q0's actuated joints
   Eigen::VectorXd kp, kd;       ///< one value (all joints) or one per actuated joint
   bool gravity_compensation = true;

@@ -13,7 +13,10 @@
 #include <memory>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 #include "inspect_command.hpp"
+#include "opspace/task_jacobian.hpp"
 #include "io/json_eigen.hpp"
 #include "run_folder.hpp"
 #include "scenario.hpp"
@@ -28,7 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SimulateArgs {
-  std::string scenario, out, integrator, run_id;
+  std::string scenario, out, integrator, run_id, null_space;
   bool quiet = false;
 };
 
@@ -47,6 +50,14 @@ int runSimulate(const SimulateArgs& a) {
       throw UsageError(std::string("--integrator: ") + e.what());
     }
     if (sc.integrator.kind == IntegratorKind::SimbodyRkm) sc.integrator.project = true;
+  }
+  if (!a.null_space.empty()) {
+    if (!sc.osc) throw UsageError("--null-space: the scenario's controller is not operational-space");
+    try {
+      sc.osc->null_space = parseNullSpaceInverse(a.null_space);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--null-space: ") + e.what());
+    }
   }
 
   // The system.
@@ -117,6 +128,43 @@ int runSimulate(const SimulateArgs& a) {
     if (sc.q_desired) qd = sized(*sc.q_desired, "q_desired");
     controller = std::make_shared<JointPdController>(*model, qd, sized(sc.kp, "kp"), sized(sc.kd, "kd"),
                                                      sc.gravity_compensation);
+  } else if (sc.controller == "operational-space") {
+    const OscScenario& o = *sc.osc;
+    OperationalPoint point;
+    point.link = o.tip;
+    point.p_L = o.point;
+    if (!model->hasLink(o.tip))
+      throw UsageError(sc.where("controller.tip") + ": [controller] tip: unknown link '" + o.tip + "'");
+    SimTK::State s0 = model->defaultState();
+    model->setState(s0, q0, qdot0);
+    TaskKinematics tk;
+    computeTaskKinematics(*model, s0, point, tk);
+    auto rpy = [](const Eigen::Vector3d& angles) {
+      return Eigen::Matrix3d(Eigen::AngleAxisd(angles(2), Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(angles(1), Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(angles(0), Eigen::Vector3d::UnitX()));
+    };
+    const Eigen::Matrix3d R0 = o.rpy ? rpy(*o.rpy) : tk.R_BL;
+    TaskTrajectory trajectory;
+    if (o.trajectory == "hold") {
+      trajectory = holdTrajectory(o.position.value_or(tk.p_BP), R0);
+    } else {
+      const Eigen::Vector3d axis = o.axis.normalized();
+      Eigen::Vector3d u = o.start_direction - o.start_direction.dot(axis) * axis;
+      u.normalize();
+      const Eigen::Vector3d center = o.center.value_or(tk.p_BP - o.radius * u);
+      trajectory = circleTrajectory(center, axis, u, o.radius, o.period, R0, o.amplitude);
+    }
+    auto osc = std::make_shared<OperationalSpaceController>(point, trajectory, o.gains,
+                                                            GeneralizedSelection::parse(o.force_axes, rpy(o.force_frame_rpy)),
+                                                            o.desired_force, o.null_space);
+    if (o.posture) {
+      if (o.posture->size() != model->nq())
+        throw UsageError(sc.where("controller.posture") + ": [controller] posture: has " +
+                         std::to_string(o.posture->size()) + " values; expected " + std::to_string(model->nq()));
+      osc->setPosture(*o.posture);
+    }
+    controller = osc;
   } else if (sc.sensor) {
     controller = std::make_shared<ZeroTorqueController>();  // ticks for the sensor's samples
   }
@@ -148,11 +196,12 @@ int runSimulate(const SimulateArgs& a) {
     for (char& c : stamp)
       if (c == ':') c = '-';
     run_id = stamp + "_" + toString(sc.integrator.kind);
+    if (sc.osc) run_id += std::string("_") + toString(sc.osc->null_space);
   }
   const fs::path out = a.out.empty() ? fs::path("notebooks-data") / sc.name / run_id : fs::path(a.out);
   RunFolder folder(out);
   std::ofstream csv(folder.staging() / "trajectory.csv");
-  TrajectoryRecorder recorder(*model, csv, sc.record_point, sensor != nullptr);
+  TrajectoryRecorder recorder(*model, csv, sc.record_point, sensor != nullptr, controller.get());
   sim->setRecorder([&recorder](const Sample& s) { recorder.record(s); });
   auto last = std::chrono::steady_clock::now();
   if (!a.quiet)
@@ -181,6 +230,7 @@ int runSimulate(const SimulateArgs& a) {
   manifest["seed"] = sc.seed;
   manifest["controller"] = {{"type", sc.controller}, {"servo_rate_hz", sc.servo_rate},
                             {"parameter_rate_hz", sc.parameter_rate}};
+  if (sc.osc) manifest["controller"]["null_space"] = toString(sc.osc->null_space);
   manifest["complete"] = result.completed;
   manifest["failure"] = result.completed ? nlohmann::json(nullptr) : nlohmann::json(result.message);
   manifest["t_end"] = result.t_end;
@@ -212,6 +262,9 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
   sub->add_option("--out", args->out, "Run folder to create (default notebooks-data/<scenario>/<run-id>)");
   sub->add_option("--integrator", args->integrator,
                   "Override the scenario's integrator: cvode-adams | cvode-bdf | arkode-erk | ida | simbody-rkm");
+  sub->add_option("--null-space", args->null_space,
+                  "Override an operational-space controller's null-space inverse: dynamically-consistent | "
+                  "pseudo-inverse | damped-least-squares");
   sub->add_option("--run-id", args->run_id, "Name of the run folder (default: UTC time and integrator)");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
   return [sub, args]() { return sub->parsed() ? runSimulate(*args) : -1; };

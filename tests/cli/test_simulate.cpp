@@ -136,6 +136,42 @@ TEST_F(Simulate, ContactScenarioRecordsTheSensor) {
   EXPECT_GT(f, 0.5);
 }
 
+// Scenario (c) of issue #5 from the command line: the same posture task through the three
+// null-space inverses; only Jbar keeps the end-effector where it was.
+TEST_F(Simulate, PostureScenarioLeaksOnlyWithoutJbar) {
+  const fs::path sc = variant("panda_posture_null_space.toml", {{"duration", "0.5"}});
+  std::map<std::string, double> worst;
+  for (const char* ns : {"dynamically-consistent", "pseudo-inverse", "damped-least-squares"}) {
+    fs::remove_all(dir_ / "run");
+    const CliResult r = simulate(sc, std::string("--null-space ") + ns);
+    ASSERT_EQ(r.code, 0) << ns << ": " << r.err;
+    const Csv csv = readCsv(dir_ / "run" / "trajectory.csv");
+    double w = 0;
+    for (size_t i = 0; i < csv.rows.size(); ++i)
+      w = std::max(w, std::hypot(csv.at(i, "ctrl_e_x"), csv.at(i, "ctrl_e_y"), csv.at(i, "ctrl_e_z")));
+    worst[ns] = w;
+    EXPECT_EQ(nlohmann::json::parse(readText(dir_ / "run" / "manifest.json"))["controller"]["null_space"], ns);
+  }
+  EXPECT_LT(worst["dynamically-consistent"], 1e-5);
+  EXPECT_GT(worst["pseudo-inverse"], 1e3 * worst["dynamically-consistent"]);
+  EXPECT_GT(worst["damped-least-squares"], 1e3 * worst["dynamically-consistent"]);
+  const CliResult bad = simulate(variant("puma_joint_pd.toml", {}, "pd.toml"), "--null-space pseudo-inverse");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--null-space: the scenario's controller is not operational-space"), std::string::npos);
+}
+
+TEST_F(Simulate, CircleTrackingSettlesToTheSamplingFloor) {
+  const CliResult r = simulate(variant("puma_track_circle.toml", {{"duration", "2.0"}}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv csv = readCsv(dir_ / "run" / "trajectory.csv");
+  // After the start-up transient (zero initial speed against a moving reference, time
+  // constant 1/20 s), the error is the 1 kHz hold's: micrometres on a 5 cm circle.
+  double late = 0;
+  for (size_t i = csv.rows.size() / 2; i < csv.rows.size(); ++i)
+    late = std::max(late, std::hypot(csv.at(i, "ctrl_e_x"), csv.at(i, "ctrl_e_y"), csv.at(i, "ctrl_e_z")));
+  EXPECT_LT(late, 5e-5);
+}
+
 TEST_F(Simulate, IntegratorFailureKeepsThePartialTrajectoryMarkedIncomplete) {
   const fs::path sc = variant("puma_joint_pd.toml", {{"rtol", "1e-12\nmax_steps = 3"}});
   const CliResult r = simulate(sc);
@@ -188,7 +224,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"UnknownContactLink", "puma_press_plane.toml", {{"link", "\"hand\""}}, "unknown link 'hand'"},
         BadScenario{"NonFiniteQ0", "puma_joint_pd.toml", {{"q0", "[nan, 0, 0, 0, 0, 0]"}}, "[robot] q0: entry 1 is not finite"},
         BadScenario{"BadShape", "puma_press_plane.toml", {{"shape", "\"cube\""}}, "shape: expected \"plane\" or \"sphere\""},
-        BadScenario{"SphereWithoutRadius", "puma_press_plane.toml", {{"shape", "\"sphere\""}}, "radius: required"}),
+        BadScenario{"SphereWithoutRadius", "puma_press_plane.toml", {{"shape", "\"sphere\""}}, "radius: required"},
+        BadScenario{"NegativeOscGain", "puma_track_circle.toml", {{"kv", "-1.0"}}, "[controller] kv: must be >= 0"},
+        BadScenario{"BadNullSpace", "panda_posture_null_space.toml", {{"null_space", "\"transpose\""}},
+                    "[controller] null_space: unknown null-space inverse 'transpose'"},
+        BadScenario{"BadForceAxes", "puma_track_circle.toml", {{"kv", "40.0\nforce_axes = \"fq\""}},
+                    "[controller] force_axes: force axes: unknown axis 'fq'"},
+        BadScenario{"OscUnknownTip", "puma_track_circle.toml", {{"tip", "\"hand\""}}, "[controller] tip: unknown link 'hand'"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {

@@ -101,6 +101,8 @@ void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::Vect
   const double dt = std::max(0.0, ctx.t - last_t_);
   last_t_ = ctx.t;
   const Eigen::Matrix<double, 6, 1> force_error = selection_.omegaBar() * (F_desired_ - F_sensed);
+  force_error_norm_ = force_error.norm();
+  x_desired_ = ref.position;
   integral_ = (integral_ + dt * force_error).cwiseMax(-gains_.integral_limit).cwiseMin(gains_.integral_limit);
   const Eigen::Matrix<double, 6, 1> F_force_star = gains_.kf * force_error + gains_.ki * integral_ - gains_.kvf * theta;
   const Eigen::Matrix<double, 6, 1> F = composeMotionForce(estimate_, selection_, F_motion_star, F_force_star, F_desired_);
@@ -111,6 +113,16 @@ void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::Vect
     null_torque_ = N_T_ * gamma0;
     tau += null_torque_;
   }
+}
+
+std::vector<std::string> OperationalSpaceController::diagnosticNames() const {
+  return {"e_x", "e_y", "e_z", "e_rx", "e_ry", "e_rz", "force_error", "null_space_torque", "x_d", "y_d", "z_d"};
+}
+
+Eigen::VectorXd OperationalSpaceController::diagnostics() const {
+  Eigen::VectorXd d(11);
+  d << error_, force_error_norm_, null_torque_.size() ? null_torque_.norm() : 0.0, x_desired_;
+  return d;
 }
 
 }  // namespace opspace

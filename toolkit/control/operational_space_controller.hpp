@@ -68,6 +68,10 @@ class OperationalSpaceController final : public Controller {
   /// simulated robot, same coordinates); by default the simulated robot itself.
   void setEstimateModel(std::shared_ptr<const RobotModel> model) { estimate_model_ = std::move(model); }
 
+  /// e (6), |F_desired - F_s| in the force directions, |N^T Gamma_0|, and x_d (3).
+  std::vector<std::string> diagnosticNames() const override;
+  Eigen::VectorXd diagnostics() const override;
+
   /// The last servo tick's task error e and the null-space torque actually applied.
   const Eigen::Matrix<double, 6, 1>& lastError() const { return error_; }
   const Eigen::VectorXd& lastNullSpaceTorque() const { return null_torque_; }
@@ -88,6 +92,8 @@ class OperationalSpaceController final : public Controller {
   double last_t_ = 0;
   Eigen::Matrix<double, 6, 1> error_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::VectorXd null_torque_;
+  double force_error_norm_ = 0;
+  Eigen::Vector3d x_desired_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace opspace

@@ -38,6 +38,11 @@ class Controller {
   /// Fast layer: the torques to hold until the next servo tick (size model.nv()).
   virtual void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) = 0;
 
+  /// Optional named values the controller computed at its last tick (task errors, ...); the
+  /// trajectory recorder writes them as ctrl_<name> columns.
+  virtual std::vector<std::string> diagnosticNames() const { return {}; }
+  virtual Eigen::VectorXd diagnostics() const { return {}; }
+
   double servoPeriod() const { return servo_period_; }
   double parameterPeriod() const { return parameter_period_; }  ///< 0: no slow layer
   /// Throws std::invalid_argument unless 0 < servo; 0 <= parameter (0 = none).

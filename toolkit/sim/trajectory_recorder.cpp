@@ -12,8 +12,8 @@
 namespace opspace {
 
 TrajectoryRecorder::TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point,
-                                       bool wrench)
-    : model_(model), out_(out), point_(std::move(point)), wrench_(wrench) {
+                                       bool wrench, const Controller* controller)
+    : model_(model), out_(out), point_(std::move(point)), wrench_(wrench), controller_(controller) {
   if (point_ && !model_.hasLink(point_->link))
     throw std::invalid_argument("recorder: unknown link '" + point_->link + "'");
   out_ << "t";
@@ -22,6 +22,8 @@ TrajectoryRecorder::TrajectoryRecorder(const RobotModel& model, std::ostream& ou
   for (const auto& n : model_.speedNames()) out_ << ",tau_" << n;
   if (point_) out_ << ",x,y,z,qw,qx,qy,qz";
   if (wrench_) out_ << ",fx,fy,fz,mx,my,mz";
+  if (controller_)
+    for (const auto& n : controller_->diagnosticNames()) out_ << ",ctrl_" << n;
   out_ << ",kinetic_energy,potential_energy,position_constraint_error,velocity_constraint_error\n";
   out_.precision(17);
 }
@@ -49,6 +51,12 @@ void TrajectoryRecorder::record(const Sample& s) {
   }
   if (wrench_) {
     for (int i = 0; i < 6; ++i) cell(s.wrench.size() == 6 ? s.wrench(i) : std::numeric_limits<double>::quiet_NaN());
+  }
+  if (controller_) {
+    const Eigen::VectorXd d = controller_->diagnostics();
+    const size_t names = controller_->diagnosticNames().size();
+    for (size_t i = 0; i < names; ++i)
+      cell(static_cast<Eigen::Index>(i) < d.size() ? d(static_cast<Eigen::Index>(i)) : std::numeric_limits<double>::quiet_NaN());
   }
   const auto& system = model_.system();
   cell(system.calcKineticEnergy(s.state));

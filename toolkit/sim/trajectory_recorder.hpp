@@ -3,6 +3,7 @@
 //   t, q_<coordinate>..., qdot_<speed>..., tau_<speed>...,
 //   [x, y, z, qw, qx, qy, qz]            the operational point and its link's orientation (base frame)
 //   [fx, fy, fz, mx, my, mz]             the force/torque sensor reading
+//   [ctrl_<name>...]                     the controller's diagnostics at its last tick
 //   kinetic_energy, potential_energy,    Simbody's, contact springs included
 //   position_constraint_error, velocity_constraint_error   (max |.|; 0 without constraints)
 // Numbers have 17 significant digits; a non-finite value is written as an empty cell.
@@ -18,7 +19,9 @@ namespace opspace {
 
 class TrajectoryRecorder {
  public:
-  TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point, bool wrench);
+  /// `controller` (optional) adds its diagnostics as ctrl_<name> columns.
+  TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point, bool wrench,
+                     const Controller* controller = nullptr);
   void record(const Sample& sample);
   long rows() const { return rows_; }
 
@@ -27,6 +30,7 @@ class TrajectoryRecorder {
   std::ostream& out_;
   std::optional<OperationalPoint> point_;
   bool wrench_;
+  const Controller* controller_;
   long rows_ = 0;
 };
 
