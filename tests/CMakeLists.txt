@@ -16,7 +16,7 @@ function(opspace_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp)
+opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp model/test_urdf_perturbation.cpp)
 target_compile_definitions(test_model PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operational_space_model.cpp
   opspace/test_orientation_representation.cpp opspace/test_task_coordinates.cpp)

@@ -15,6 +15,7 @@ add_library(opspace_toolkit
   model/model_error.cpp
   model/urdf_outline.cpp
   model/robot_model.cpp
+  model/urdf_perturbation.cpp
   opspace/operational_point.cpp
   opspace/joint_space_dynamics.cpp
   opspace/task_jacobian.cpp

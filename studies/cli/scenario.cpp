@@ -215,7 +215,8 @@ Scenario loadScenario(const std::string& path) {
     } else if (sc.controller == "operational-space") {
       r.onlyKeys(*c, sec, {"type", "tip", "point", "kp", "kv", "kf", "ki", "kvf", "integral_limit", "kp_posture",
                            "kd_posture", "force_axes", "force_frame_rpy", "desired_force", "null_space", "posture",
-                           "servo_rate", "parameter_rate", "trajectory"});
+                           "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale",
+                           "estimate_payload_link", "estimate_payload_mass", "estimate_payload_point"});
     } else {
       r.fail(c->get("type"), sec + " type",
              "expected \"none\", \"joint-pd\" or \"operational-space\", got \"" + sc.controller + "\"");
@@ -265,6 +266,11 @@ Scenario loadScenario(const std::string& path) {
           r.fail(c->get("null_space"), sec + " null_space", e.what());
         }
       }
+      o.estimate.mass_scale = r.positive(*c, sec, "estimate_mass_scale", 1.0);
+      o.estimate.payload_link = r.string(*c, sec, "estimate_payload_link").value_or("");
+      o.estimate.payload_mass = r.nonNegative(*c, sec, "estimate_payload_mass", 0.0);
+      o.estimate.payload_point = r.vec3(*c, sec, "estimate_payload_point", Eigen::Vector3d::Zero());
+      sc.lines["controller.estimate"] = r.line(c->get("estimate_mass_scale") ? c->get("estimate_mass_scale") : c->get("estimate_payload_link"));
       o.posture = r.numbers(*c, sec, "posture");
       sc.lines["controller.posture"] = r.line(c->get("posture"));
       if (const toml::table* t = r.table(*c, "trajectory", false)) {

@@ -11,6 +11,7 @@
 
 #include "control/operational_space_controller.hpp"
 #include "dual_arm.hpp"
+#include "model/urdf_perturbation.hpp"
 #include "opspace/operational_point.hpp"
 #include "sim/contact.hpp"
 #include "sim/integrator.hpp"
@@ -32,6 +33,7 @@ struct OscScenario {
   std::optional<Eigen::Vector3d> position, rpy, center;  ///< default: the initial pose
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
   double radius = 0.05, period = 2.0, amplitude = 0.0;
+  InertialPerturbation estimate;  ///< the controller's model error (mass_scale 1: exact)
 };
 
 struct Scenario {

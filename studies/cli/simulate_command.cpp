@@ -32,6 +32,7 @@ namespace fs = std::filesystem;
 
 struct SimulateArgs {
   std::string scenario, out, integrator, run_id, null_space;
+  double estimate_mass_scale = 0.0;  ///< 0: as in the scenario
   bool quiet = false;
 };
 
@@ -50,6 +51,12 @@ int runSimulate(const SimulateArgs& a) {
       throw UsageError(std::string("--integrator: ") + e.what());
     }
     if (sc.integrator.kind == IntegratorKind::SimbodyRkm) sc.integrator.project = true;
+  }
+  if (a.estimate_mass_scale != 0.0) {
+    if (!sc.osc) throw UsageError("--estimate-mass-scale: the scenario's controller is not operational-space");
+    if (!(a.estimate_mass_scale > 0) || !std::isfinite(a.estimate_mass_scale))
+      throw UsageError("--estimate-mass-scale must be positive, got " + std::to_string(a.estimate_mass_scale));
+    sc.osc->estimate.mass_scale = a.estimate_mass_scale;
   }
   if (!a.null_space.empty()) {
     if (!sc.osc) throw UsageError("--null-space: the scenario's controller is not operational-space");
@@ -164,6 +171,18 @@ int runSimulate(const SimulateArgs& a) {
                          std::to_string(o.posture->size()) + " values; expected " + std::to_string(model->nq()));
       osc->setPosture(*o.posture);
     }
+    const InertialPerturbation& pert = o.estimate;
+    if (pert.mass_scale != 1.0 || (!pert.payload_link.empty() && pert.payload_mass > 0)) {
+      if (sc.dual_arm) throw UsageError(sc.where("controller.estimate") + ": [controller] estimate_*: not available for a dual-arm system");
+      try {
+        ModelOptions est_options;
+        est_options.gravity = sc.gravity;
+        osc->setEstimateModel(std::make_shared<RobotModel>(RobotModel::fromUrdfString(
+            perturbInertialParameters(urdf_xml, sc.robot, pert), sc.robot + " (perturbed estimate)", est_options)));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(sc.where("controller.estimate") + ": [controller] estimate_*: " + e.what());
+      }
+    }
     controller = osc;
   } else if (sc.sensor) {
     controller = std::make_shared<ZeroTorqueController>();  // ticks for the sensor's samples
@@ -230,7 +249,12 @@ int runSimulate(const SimulateArgs& a) {
   manifest["seed"] = sc.seed;
   manifest["controller"] = {{"type", sc.controller}, {"servo_rate_hz", sc.servo_rate},
                             {"parameter_rate_hz", sc.parameter_rate}};
-  if (sc.osc) manifest["controller"]["null_space"] = toString(sc.osc->null_space);
+  if (sc.osc) {
+    manifest["controller"]["null_space"] = toString(sc.osc->null_space);
+    manifest["controller"]["estimate_mass_scale"] = sc.osc->estimate.mass_scale;
+    manifest["controller"]["estimate_payload"] = {{"link", sc.osc->estimate.payload_link},
+                                                  {"mass", sc.osc->estimate.payload_mass}};
+  }
   manifest["complete"] = result.completed;
   manifest["failure"] = result.completed ? nlohmann::json(nullptr) : nlohmann::json(result.message);
   manifest["t_end"] = result.t_end;
@@ -265,6 +289,9 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
   sub->add_option("--null-space", args->null_space,
                   "Override an operational-space controller's null-space inverse: dynamically-consistent | "
                   "pseudo-inverse | damped-least-squares");
+  sub->add_option("--estimate-mass-scale", args->estimate_mass_scale,
+                  "Override an operational-space controller's model error: every mass and inertia of its "
+                  "estimate scaled by this");
   sub->add_option("--run-id", args->run_id, "Name of the run folder (default: UTC time and integrator)");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
   return [sub, args]() { return sub->parsed() ? runSimulate(*args) : -1; };
