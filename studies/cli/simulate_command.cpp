@@ -33,6 +33,7 @@ namespace fs = std::filesystem;
 struct SimulateArgs {
   std::string scenario, out, integrator, run_id, null_space;
   double estimate_mass_scale = 0.0;  ///< 0: as in the scenario
+  double duration = 0.0;             ///< 0: as in the scenario
   bool quiet = false;
 };
 
@@ -51,6 +52,11 @@ int runSimulate(const SimulateArgs& a) {
       throw UsageError(std::string("--integrator: ") + e.what());
     }
     if (sc.integrator.kind == IntegratorKind::SimbodyRkm) sc.integrator.project = true;
+  }
+  if (a.duration != 0.0) {
+    if (!(a.duration > 0) || !std::isfinite(a.duration))
+      throw UsageError("--duration must be positive, got " + std::to_string(a.duration));
+    sc.duration = a.duration;
   }
   if (a.estimate_mass_scale != 0.0) {
     if (!sc.osc) throw UsageError("--estimate-mass-scale: the scenario's controller is not operational-space");
@@ -247,6 +253,7 @@ int runSimulate(const SimulateArgs& a) {
                         {"nq", model->nq()}, {"nv", model->nv()}, {"loop_welds", model->loopWeldCount()}};
   manifest["integrator"] = integratorJson(sc.integrator);
   manifest["seed"] = sc.seed;
+  manifest["duration"] = sc.duration;
   manifest["controller"] = {{"type", sc.controller}, {"servo_rate_hz", sc.servo_rate},
                             {"parameter_rate_hz", sc.parameter_rate}};
   if (sc.osc) {
@@ -289,6 +296,7 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
   sub->add_option("--null-space", args->null_space,
                   "Override an operational-space controller's null-space inverse: dynamically-consistent | "
                   "pseudo-inverse | damped-least-squares");
+  sub->add_option("--duration", args->duration, "Override the scenario's duration (s)");
   sub->add_option("--estimate-mass-scale", args->estimate_mass_scale,
                   "Override an operational-space controller's model error: every mass and inertia of its "
                   "estimate scaled by this");

@@ -1,0 +1,178 @@
+#!/usr/bin/python3
+"""Runs one of the issue-#5 studies with `opspace simulate`, then writes a summary CSV, plots
+(PNG) and a manifest into notebooks-data/<study>/<run-id>/ (or --out).
+
+  track-circle   scenario (a): PUMA tracking a circle (eq. 15); position and orientation
+                 errors against time, and the ideal unit-mass transient for reference
+  null-space     scenario (c): the Panda's posture task through Jbar, J+ and DLS; the task
+                 error each one causes
+  model-error    scenario (d): tracking error against the mass-estimate error, -30 % .. +30 %
+
+Uses Debian's python3-matplotlib (Agg backend, no display). The simulations' own run folders
+(trajectory.csv + manifest.json) are kept under runs/ inside the study folder.
+
+  /usr/bin/python3 studies/plots/run_study.py null-space [--opspace build/studies/opspace]
+      [--out DIR] [--duration S]
+"""
+
+import argparse
+import csv
+import datetime
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCENARIOS = os.path.join(os.path.dirname(HERE), "scenarios")
+
+
+def fail(message):
+    sys.stderr.write("run_study: error: " + message + "\n")
+    sys.exit(2)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        fail(path + ": no rows")
+    return rows
+
+
+def norm3(row, keys):
+    return math.sqrt(sum(float(row[k]) ** 2 for k in keys))
+
+
+POS = ["ctrl_e_x", "ctrl_e_y", "ctrl_e_z"]
+ROT = ["ctrl_e_rx", "ctrl_e_ry", "ctrl_e_rz"]
+
+
+class Study:
+    def __init__(self, args, name):
+        self.args = args
+        self.name = name
+        stamp = datetime.datetime.utcnow().strftime("%Y-%m-%dT%H-%M-%SZ")
+        self.final = args.out or os.path.join("notebooks-data", name, stamp)
+        if os.path.exists(self.final):
+            fail("--out: '%s' already exists" % self.final)
+        self.staging = self.final + ".partial"
+        shutil.rmtree(self.staging, ignore_errors=True)
+        os.makedirs(os.path.join(self.staging, "runs"))
+        self.runs = []
+
+    def simulate(self, scenario, label, extra):
+        out = os.path.join(self.staging, "runs", label)
+        cmd = [self.args.opspace, "simulate", os.path.join(SCENARIOS, scenario), "--out", out, "--quiet"] + extra
+        if self.args.duration:
+            cmd += ["--duration", str(self.args.duration)]
+        sys.stderr.write("run_study: %s\n" % " ".join(cmd))
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode != 0:
+            shutil.rmtree(self.staging, ignore_errors=True)
+            fail("%s failed (exit %d): %s" % (" ".join(cmd), done.returncode, done.stderr.strip()))
+        self.runs.append({"label": label, "command": cmd})
+        return read_csv(os.path.join(out, "trajectory.csv"))
+
+    def finish(self, summary_header, summary_rows, figures):
+        with open(os.path.join(self.staging, "summary.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(summary_header)
+            for r in summary_rows:
+                w.writerow(r)
+        manifest = {
+            "study": self.name,
+            "created_utc": datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "runs": self.runs,
+            "outputs": ["summary.csv"] + figures,
+            "duration_override": self.args.duration,
+        }
+        with open(os.path.join(self.staging, "manifest.json"), "w") as f:
+            json.dump(manifest, f, indent=2)
+        os.rename(self.staging, self.final)
+        print("wrote %s (summary.csv, %s, manifest.json, runs/)" % (self.final, ", ".join(figures)))
+
+
+def track_circle(args):
+    st = Study(args, "track_circle")
+    rows = st.simulate("puma_track_circle.toml", "jbar", [])
+    t = [float(r["t"]) for r in rows]
+    ep = [norm3(r, POS) for r in rows]
+    er = [norm3(r, ROT) for r in rows]
+    fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    ax[0].semilogy(t[1:], ep[1:])
+    ax[0].set_ylabel("|position error| (m)")
+    ax[1].semilogy(t[1:], er[1:])
+    ax[1].set_ylabel("|orientation error| (rad)")
+    ax[1].set_xlabel("t (s)")
+    ax[0].set_title("PUMA 560 tracking a 5 cm circle (operational-space control, 1 kHz)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "tracking_error.png"), dpi=120)
+    half = len(rows) // 2
+    summary = [["max", max(ep[1:]), max(er[1:])], ["second_half_max", max(ep[half:]), max(er[half:])]]
+    st.finish(["statistic", "position_error_m", "orientation_error_rad"], summary, ["tracking_error.png"])
+
+
+def null_space(args):
+    st = Study(args, "null_space")
+    fig, ax = plt.subplots(figsize=(7, 4))
+    summary = []
+    for ns in ["dynamically-consistent", "pseudo-inverse", "damped-least-squares"]:
+        rows = st.simulate("panda_posture_null_space.toml", ns, ["--null-space", ns])
+        t = [float(r["t"]) for r in rows]
+        ep = [max(norm3(r, POS), 1e-16) for r in rows]
+        ax.semilogy(t, ep, label=ns)
+        summary.append([ns, max(ep), max(float(r["ctrl_null_space_torque"]) for r in rows)])
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("|end-effector position error| (m)")
+    ax.set_title("Posture task in the null space: Jbar vs J+ vs DLS (Panda)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "null_space_leak.png"), dpi=120)
+    st.finish(["null_space", "max_position_error_m", "max_null_space_torque_Nm"], summary, ["null_space_leak.png"])
+
+
+def model_error(args):
+    st = Study(args, "model_error")
+    summary = []
+    for pct in [-30, -20, -10, 0, 10, 20, 30]:
+        scale = 1.0 + pct / 100.0
+        rows = st.simulate("puma_track_circle.toml", "mass_%+d" % pct, ["--estimate-mass-scale", repr(scale)])
+        half = len(rows) // 2
+        late = [norm3(r, POS) for r in rows[half:]]
+        rms = math.sqrt(sum(x * x for x in late) / len(late))
+        summary.append([pct, scale, rms, max(late)])
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.semilogy([s[0] for s in summary], [max(s[2], 1e-16) for s in summary], "o-")
+    ax.set_xlabel("mass and inertia estimate error (%)")
+    ax.set_ylabel("RMS position error, second half (m)")
+    ax.set_title("Tracking error against model error (PUMA 560, circle)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "model_error.png"), dpi=120)
+    st.finish(["mass_error_percent", "mass_scale", "rms_position_error_m", "max_position_error_m"], summary,
+              ["model_error.png"])
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("study", choices=["track-circle", "null-space", "model-error"])
+    p.add_argument("--opspace", default=os.path.join("build", "studies", "opspace"))
+    p.add_argument("--out", default="")
+    p.add_argument("--duration", type=float, default=0.0)
+    args = p.parse_args()
+    if not os.access(args.opspace, os.X_OK):
+        fail("--opspace: '%s' is not an executable (build first)" % args.opspace)
+    if args.duration < 0 or (args.duration != args.duration):
+        fail("--duration must be positive")
+    {"track-circle": track_circle, "null-space": null_space, "model-error": model_error}[args.study](args)
+
+
+if __name__ == "__main__":
+    main()
