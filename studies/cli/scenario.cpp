@@ -215,7 +215,8 @@ Scenario loadScenario(const std::string& path) {
     } else if (sc.controller == "operational-space") {
       r.onlyKeys(*c, sec, {"type", "tip", "point", "kp", "kv", "kf", "ki", "kvf", "integral_limit", "kp_posture",
                            "kd_posture", "force_axes", "force_frame_rpy", "desired_force", "null_space", "posture",
-                           "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale",
+                           "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale", "decoupling",
+                           "desired_force_step", "force_step_time",
                            "estimate_payload_link", "estimate_payload_mass", "estimate_payload_point"});
     } else {
       r.fail(c->get("type"), sec + " type",
@@ -259,6 +260,12 @@ Scenario loadScenario(const std::string& path) {
         r.fail(c->get("force_axes"), sec + " force_axes", e.what());
       }
       if (const auto f = r.numbers(*c, sec, "desired_force", 6)) o.desired_force = *f;
+      if (const auto f = r.numbers(*c, sec, "desired_force_step", 6)) o.force_step = Eigen::Matrix<double, 6, 1>(*f);
+      o.force_step_time = r.nonNegative(*c, sec, "force_step_time", 0.0);
+      const std::string decoupling = r.string(*c, sec, "decoupling").value_or("full");
+      if (decoupling != "full" && decoupling != "none")
+        r.fail(c->get("decoupling"), sec + " decoupling", "expected \"full\" or \"none\", got \"" + decoupling + "\"");
+      g.decoupled = decoupling == "full";
       if (const auto ns = r.string(*c, sec, "null_space")) {
         try {
           o.null_space = parseNullSpaceInverse(*ns);

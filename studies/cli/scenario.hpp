@@ -34,6 +34,8 @@ struct OscScenario {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
   double radius = 0.05, period = 2.0, amplitude = 0.0;
   InertialPerturbation estimate;  ///< the controller's model error (mass_scale 1: exact)
+  std::optional<Eigen::Matrix<double, 6, 1>> force_step;  ///< desired force after force_step_time
+  double force_step_time = 0.0;
 };
 
 struct Scenario {

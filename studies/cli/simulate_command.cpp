@@ -31,7 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SimulateArgs {
-  std::string scenario, out, integrator, run_id, null_space;
+  std::string scenario, out, integrator, run_id, null_space, decoupling;
   double estimate_mass_scale = 0.0;  ///< 0: as in the scenario
   double duration = 0.0;             ///< 0: as in the scenario
   bool quiet = false;
@@ -63,6 +63,12 @@ int runSimulate(const SimulateArgs& a) {
     if (!(a.estimate_mass_scale > 0) || !std::isfinite(a.estimate_mass_scale))
       throw UsageError("--estimate-mass-scale must be positive, got " + std::to_string(a.estimate_mass_scale));
     sc.osc->estimate.mass_scale = a.estimate_mass_scale;
+  }
+  if (!a.decoupling.empty()) {
+    if (!sc.osc) throw UsageError("--decoupling: the scenario's controller is not operational-space");
+    if (a.decoupling != "full" && a.decoupling != "none")
+      throw UsageError("--decoupling: expected full or none, got '" + a.decoupling + "'");
+    sc.osc->gains.decoupled = a.decoupling == "full";
   }
   if (!a.null_space.empty()) {
     if (!sc.osc) throw UsageError("--null-space: the scenario's controller is not operational-space");
@@ -171,6 +177,11 @@ int runSimulate(const SimulateArgs& a) {
     auto osc = std::make_shared<OperationalSpaceController>(point, trajectory, o.gains,
                                                             GeneralizedSelection::parse(o.force_axes, rpy(o.force_frame_rpy)),
                                                             o.desired_force, o.null_space);
+    if (o.force_step) {
+      const Eigen::Matrix<double, 6, 1> before = o.desired_force, after = *o.force_step;
+      const double t_step = o.force_step_time;
+      osc->setForceProfile([before, after, t_step](double t) { return t < t_step ? before : after; });
+    }
     if (o.posture) {
       if (o.posture->size() != model->nq())
         throw UsageError(sc.where("controller.posture") + ": [controller] posture: has " +
@@ -258,6 +269,7 @@ int runSimulate(const SimulateArgs& a) {
                             {"parameter_rate_hz", sc.parameter_rate}};
   if (sc.osc) {
     manifest["controller"]["null_space"] = toString(sc.osc->null_space);
+    manifest["controller"]["decoupling"] = sc.osc->gains.decoupled ? "full" : "none";
     manifest["controller"]["estimate_mass_scale"] = sc.osc->estimate.mass_scale;
     manifest["controller"]["estimate_payload"] = {{"link", sc.osc->estimate.payload_link},
                                                   {"mass", sc.osc->estimate.payload_mass}};
@@ -297,6 +309,9 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
                   "Override an operational-space controller's null-space inverse: dynamically-consistent | "
                   "pseudo-inverse | damped-least-squares");
   sub->add_option("--duration", args->duration, "Override the scenario's duration (s)");
+  sub->add_option("--decoupling", args->decoupling,
+                  "Override an operational-space controller's decoupling: full (Lambda^, mu^) | none "
+                  "(the comparison controller: constant Lambda^, no mu^)");
   sub->add_option("--estimate-mass-scale", args->estimate_mass_scale,
                   "Override an operational-space controller's model error: every mass and inertia of its "
                   "estimate scaled by this");

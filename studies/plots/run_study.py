@@ -7,6 +7,8 @@
   null-space     scenario (c): the Panda's posture task through Jbar, J+ and DLS; the task
                  error each one causes
   model-error    scenario (d): tracking error against the mass-estimate error, -30 % .. +30 %
+  press-slide    scenario (b): the Panda pressing a table (force step 10 -> 20 N) while it
+                 slides, with and without dynamic decoupling; force against time
 
 Uses Debian's python3-matplotlib (Agg backend, no display). The simulations' own run folders
 (trajectory.csv + manifest.json) are kept under runs/ inside the study folder.
@@ -160,9 +162,35 @@ def model_error(args):
               ["model_error.png"])
 
 
+def press_slide(args):
+    st = Study(args, "press_slide")
+    fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    summary = []
+    for d in ["full", "none"]:
+        rows = st.simulate("panda_press_slide.toml", "decoupling_" + d, ["--decoupling", d])
+        t = [float(r["t"]) for r in rows]
+        fz = [float(r["fz"]) for r in rows]
+        et = [math.hypot(float(r["ctrl_e_x"]), float(r["ctrl_e_y"])) for r in rows]
+        ax[0].plot(t, fz, label="decoupling " + d)
+        ax[1].semilogy(t, [max(e, 1e-12) for e in et], label="decoupling " + d)
+        for lo, hi, target in [(1.0, 1.5, 10.0), (2.5, 3.0, 20.0)]:
+            w = [f for tt, f in zip(t, fz) if lo <= tt <= hi]
+            if w:
+                summary.append([d, lo, hi, target, sum(w) / len(w), max(w) - min(w)])
+    ax[0].set_ylabel("contact force f_z (N)")
+    ax[0].legend()
+    ax[1].set_ylabel("|tangential position error| (m)")
+    ax[1].set_xlabel("t (s)")
+    ax[0].set_title("Force step while sliding (Panda, eqs. 11-16)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "press_slide.png"), dpi=120)
+    st.finish(["decoupling", "t_from", "t_to", "target_N", "mean_force_N", "ripple_peak_to_peak_N"], summary,
+              ["press_slide.png"])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("study", choices=["track-circle", "null-space", "model-error"])
+    p.add_argument("study", choices=["track-circle", "null-space", "model-error", "press-slide"])
     p.add_argument("--opspace", default=os.path.join("build", "studies", "opspace"))
     p.add_argument("--out", default="")
     p.add_argument("--duration", type=float, default=0.0)
@@ -171,7 +199,8 @@ def main():
         fail("--opspace: '%s' is not an executable (build first)" % args.opspace)
     if args.duration < 0 or (args.duration != args.duration):
         fail("--duration must be positive")
-    {"track-circle": track_circle, "null-space": null_space, "model-error": model_error}[args.study](args)
+    {"track-circle": track_circle, "null-space": null_space, "model-error": model_error,
+     "press-slide": press_slide}[args.study](args)
 
 
 if __name__ == "__main__":

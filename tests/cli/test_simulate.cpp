@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -170,6 +171,45 @@ TEST_F(Simulate, CircleTrackingSettlesToTheSamplingFloor) {
   for (size_t i = csv.rows.size() / 2; i < csv.rows.size(); ++i)
     late = std::max(late, std::hypot(csv.at(i, "ctrl_e_x"), csv.at(i, "ctrl_e_y"), csv.at(i, "ctrl_e_z")));
   EXPECT_LT(late, 5e-5);
+}
+
+// Scenario (b) of issue #5: force control along z on a compliant table while sliding. With
+// the dynamic decoupling the force converges to its step and barely notices the sliding; the
+// comparison controller (constant Lambda^, no mu^) lets the motion shake the force.
+TEST_F(Simulate, PressAndSlideForceLoopIsDecoupledFromTheMotion) {
+  const fs::path sc = variant("panda_press_slide.toml", {});
+  std::map<std::string, std::pair<double, double>> ripple, mean_after;
+  for (const char* d : {"full", "none"}) {
+    fs::remove_all(dir_ / "run");
+    const CliResult r = simulate(sc, std::string("--decoupling ") + d);
+    ASSERT_EQ(r.code, 0) << d << ": " << r.err;
+    const Csv csv = readCsv(dir_ / "run" / "trajectory.csv");
+    auto window = [&](double t0, double t1) {
+      double lo = 1e300, hi = -1e300, sum = 0;
+      int n = 0;
+      for (size_t i = 0; i < csv.rows.size(); ++i) {
+        const double t = csv.at(i, "t");
+        if (t < t0 || t > t1) continue;
+        const double f = csv.at(i, "fz");  // the table's force on the tool, +z
+        lo = std::min(lo, f);
+        hi = std::max(hi, f);
+        sum += f;
+        ++n;
+      }
+      return std::pair{hi - lo, sum / n};
+    };
+    const auto before = window(1.0, 1.5), after = window(2.5, 3.0);
+    ripple[d] = {before.first, after.first};
+    mean_after[d] = {before.second, after.second};
+  }
+  // Full decoupling: the force sits on its targets (10 N, then 20 N) within 2 %.
+  EXPECT_NEAR(mean_after["full"].first, 10.0, 0.2);
+  EXPECT_NEAR(mean_after["full"].second, 20.0, 0.4);
+  // And the sliding disturbs it several times less than without decoupling.
+  EXPECT_LT(ripple["full"].first, 0.3 * ripple["none"].first);
+  EXPECT_LT(ripple["full"].second, 0.3 * ripple["none"].second);
+  std::cout << "[ force ripple while sliding (N, peak to peak), 10 N / 20 N: full " << ripple["full"].first << " / "
+            << ripple["full"].second << ", none " << ripple["none"].first << " / " << ripple["none"].second << " ]\n";
 }
 
 TEST_F(Simulate, IntegratorFailureKeepsThePartialTrajectoryMarkedIncomplete) {

@@ -76,8 +76,9 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
   } else {
     computeOperationalSpaceModel(ctx.model, ctx.state, point_, options, osm);
   }
-  estimate_.Lambda = *osm.Lambda;
-  estimate_.mu = *osm.mu;
+  if (gains_.decoupled || !frozen_) estimate_.Lambda = *osm.Lambda;
+  frozen_ = true;
+  estimate_.mu = gains_.decoupled ? Eigen::Matrix<double, 6, 1>(*osm.mu) : Eigen::Matrix<double, 6, 1>::Zero();
   estimate_.p = *osm.p;
   N_T_ = null_space_ == NullSpaceInverse::DynamicallyConsistent
              ? *osm.N_T
@@ -100,12 +101,14 @@ void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::Vect
   if (ctx.wrench.size() == 6) F_sensed = -ctx.wrench;
   const double dt = std::max(0.0, ctx.t - last_t_);
   last_t_ = ctx.t;
-  const Eigen::Matrix<double, 6, 1> force_error = selection_.omegaBar() * (F_desired_ - F_sensed);
+  const Eigen::Matrix<double, 6, 1> F_desired = force_profile_ ? force_profile_(ctx.t) : F_desired_;
+  if (!F_desired.allFinite()) throw std::invalid_argument("operational-space controller: non-finite desired force");
+  const Eigen::Matrix<double, 6, 1> force_error = selection_.omegaBar() * (F_desired - F_sensed);
   force_error_norm_ = force_error.norm();
   x_desired_ = ref.position;
   integral_ = (integral_ + dt * force_error).cwiseMax(-gains_.integral_limit).cwiseMin(gains_.integral_limit);
   const Eigen::Matrix<double, 6, 1> F_force_star = gains_.kf * force_error + gains_.ki * integral_ - gains_.kvf * theta;
-  const Eigen::Matrix<double, 6, 1> F = composeMotionForce(estimate_, selection_, F_motion_star, F_force_star, F_desired_);
+  const Eigen::Matrix<double, 6, 1> F = composeMotionForce(estimate_, selection_, F_motion_star, F_force_star, F_desired);
   tau = tk.J.transpose() * F;
   null_torque_ = Eigen::VectorXd::Zero(ctx.model.nv());
   if ((gains_.kp_posture > 0 || gains_.kd_posture > 0) && ctx.q.size() == ctx.qdot.size()) {

@@ -9,6 +9,8 @@
 //                   integral is clamped, anti-windup)
 //       F_o = eqs. (11)-(13);  Gamma = J_o^T F_o + N^T Gamma_0  (eq. 26)
 //       Gamma_0 = kp_posture (q_posture - q) - kd_posture qdot  (a posture and damping task)
+// With gains.decoupled = false it becomes the comparison controller of scenario (b): Lambda^
+// frozen at its first value and mu^ = 0 (no dynamic decoupling), gravity still compensated.
 // The sensed force F_s is the force the effector applies to the environment, i.e. minus the
 // contact wrench the sensor reads on the link (expressed in the base frame at the point).
 
@@ -47,6 +49,9 @@ struct OperationalSpaceGains {
   double kf = 1.0, ki = 0.0, kvf = 20.0;   ///< force servo
   double integral_limit = 50.0;            ///< anti-windup: |int (F_d - F_s)| <= limit (N s)
   double kp_posture = 0.0, kd_posture = 0.0;
+  /// false: the comparison controller without dynamic decoupling (a hybrid position/force
+  /// controller "without dynamics"): Lambda^ frozen at its first value, mu^ = 0, only p^ kept.
+  bool decoupled = true;
   /// Throws std::invalid_argument for a negative or non-finite gain.
   void validate() const;
 };
@@ -61,6 +66,9 @@ class OperationalSpaceController final : public Controller {
 
   void updateParameters(const ControllerContext& ctx) override;
   void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override;
+
+  /// A desired force that changes with time (replaces the constant one): e.g. a step.
+  void setForceProfile(std::function<Eigen::Matrix<double, 6, 1>(double)> profile) { force_profile_ = std::move(profile); }
 
   /// The posture target of the null-space task (default: the first configuration seen).
   void setPosture(Eigen::VectorXd q_posture) { q_posture_ = std::move(q_posture); }
@@ -82,6 +90,8 @@ class OperationalSpaceController final : public Controller {
   OperationalSpaceGains gains_;
   GeneralizedSelection selection_;
   Eigen::Matrix<double, 6, 1> F_desired_;
+  std::function<Eigen::Matrix<double, 6, 1>(double)> force_profile_;
+  bool frozen_ = false;
   NullSpaceInverse null_space_;
   std::shared_ptr<const RobotModel> estimate_model_;
   std::optional<Eigen::VectorXd> q_posture_;
