@@ -25,6 +25,7 @@ add_library(opspace_toolkit
   io/number_list.cpp
   control/motion_force.cpp
   control/operational_space_controller.cpp
+  control/task_hierarchy.cpp
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp
