@@ -215,7 +215,7 @@ Scenario loadScenario(const std::string& path) {
     } else if (sc.controller == "operational-space") {
       r.onlyKeys(*c, sec, {"type", "tip", "point", "kp", "kv", "kf", "ki", "kvf", "integral_limit", "kp_posture",
                            "kd_posture", "force_axes", "force_frame_rpy", "desired_force", "null_space", "posture",
-                           "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale", "decoupling",
+                           "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale", "decoupling", "k_limit", "limit_margin",
                            "desired_force_step", "force_step_time",
                            "estimate_payload_link", "estimate_payload_mass", "estimate_payload_point"});
     } else {
@@ -252,6 +252,8 @@ Scenario loadScenario(const std::string& path) {
       g.integral_limit = r.nonNegative(*c, sec, "integral_limit", g.integral_limit);
       g.kp_posture = r.nonNegative(*c, sec, "kp_posture", 0.0);
       g.kd_posture = r.nonNegative(*c, sec, "kd_posture", 0.0);
+      g.k_limit = r.nonNegative(*c, sec, "k_limit", 0.0);
+      g.limit_margin = r.positive(*c, sec, "limit_margin", g.limit_margin);
       o.force_axes = r.string(*c, sec, "force_axes").value_or("all-motion");
       o.force_frame_rpy = r.vec3(*c, sec, "force_frame_rpy", o.force_frame_rpy);
       try {

@@ -128,5 +128,79 @@ TEST(OperationalSpaceController, PostureTaskDoesNotDisturbTheTaskOnlyWithJbar) {
   EXPECT_GT(e_dls, 1e3 * e_bar);
 }
 
+TEST(JointLimitPotential, GradientPushesAwayFromTheNearerLimit) {
+  const auto robot = shipped("panda");
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  Eigen::VectorXd q = robot.nominal_q;
+  q(0) = 2.8973 - 0.05;   // 0.05 inside the upper limit, margin 0.2: pushed down by k * 0.15
+  q(1) = -1.7628 + 0.1;   // 0.1 inside the lower limit: pushed up by k * 0.1
+  const Eigen::VectorXd tau = jointLimitTorque(model, q, 100.0, 0.2);
+  EXPECT_NEAR(tau(0), -100.0 * 0.15, 1e-9);
+  EXPECT_NEAR(tau(1), 100.0 * 0.1, 1e-9);
+  for (int j = 2; j < 7; ++j) EXPECT_EQ(tau(j), 0.0) << j;
+  // It is -dU/dq: compare with central differences of U.
+  auto U = [&](const Eigen::VectorXd& x) {
+    double u = 0;
+    const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+    for (int j = 0; j < 7; ++j) {
+      const double rho = std::min(x(j) - lo(j), hi(j) - x(j));
+      if (rho < 0.2) u += 0.5 * 100.0 * (0.2 - rho) * (0.2 - rho);
+    }
+    return u;
+  };
+  for (int j = 0; j < 2; ++j) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(7);
+    e(j) = 1e-6;
+    EXPECT_NEAR(tau(j), -(U(q + e) - U(q - e)) / 2e-6, 1e-6);
+  }
+}
+
+TEST(JointLimitPotential, KeepsAPostureTaskOffTheLimitInClosedLoop) {
+  // A posture task pulls joint 1 beyond its upper limit (the model has no limit stops): with
+  // the potential in Gamma_0 the joint stays inside, and the end-effector task is not disturbed.
+  const auto robot = shipped("panda");
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
+  Eigen::VectorXd q0 = robot.nominal_q;
+  q0(0) = 2.5;
+  SimTK::State s = stateAt(model, q0);
+  TaskKinematics tk;
+  computeTaskKinematics(model, s, point, tk);
+  auto run = [&](double k_limit, double* max_q1, double* max_task_error) {
+    OperationalSpaceGains g;
+    g.kp_posture = 30;
+    g.kd_posture = 6;
+    g.k_limit = k_limit;
+    g.limit_margin = 0.3;
+    auto ctrl = std::make_shared<OperationalSpaceController>(point, holdTrajectory(tk.p_BP, tk.R_BL), g);
+    Eigen::VectorXd post = q0;
+    post(0) = 3.4;
+    ctrl->setPosture(post);
+    SimulationOptions o;
+    o.duration = 2.0;
+    o.output_period = 0.01;
+    o.integrator.kind = IntegratorKind::CvodeAdams;
+    Simulation sim(model, q0, Eigen::VectorXd::Zero(7), o);
+    sim.setController(ctrl);
+    *max_q1 = -1e9;
+    *max_task_error = 0;
+    sim.setRecorder([&](const Sample& smp) {
+      *max_q1 = std::max(*max_q1, model.q(smp.state)(0));
+      TaskKinematics k;
+      computeTaskKinematics(model, smp.state, point, k);
+      *max_task_error = std::max(*max_task_error, (k.p_BP - tk.p_BP).norm());
+    });
+    EXPECT_TRUE(sim.run().completed);
+  };
+  double q1_free, e_free, q1_limited, e_limited;
+  run(0.0, &q1_free, &e_free);
+  run(400.0, &q1_limited, &e_limited);
+  std::cout << "[ joint 1 maximum: " << q1_free << " rad without the potential, " << q1_limited
+            << " rad with it (limit 2.8973); task error " << e_free << ", " << e_limited << " m ]\n";
+  EXPECT_GT(q1_free, 2.8973);
+  EXPECT_LT(q1_limited, 2.8973);
+  EXPECT_LT(e_limited, 1e-5);
+}
+
 }  // namespace
 }  // namespace opspace::test

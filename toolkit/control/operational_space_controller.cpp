@@ -43,10 +43,22 @@ TaskTrajectory holdTrajectory(const Eigen::Vector3d& position, const Eigen::Matr
   };
 }
 
+Eigen::VectorXd jointLimitTorque(const RobotModel& model, const Eigen::VectorXd& q, double k, double margin) {
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(model.nv());
+  if (k <= 0 || model.nq() != model.nv()) return tau;
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    if (std::isfinite(lo(j)) && q(j) - lo(j) < margin) tau(j) += k * (margin - (q(j) - lo(j)));  // push up
+    if (std::isfinite(hi(j)) && hi(j) - q(j) < margin) tau(j) -= k * (margin - (hi(j) - q(j)));  // push down
+  }
+  return tau;
+}
+
 void OperationalSpaceGains::validate() const {
   for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}, std::pair{"kf", kf}, std::pair{"ki", ki},
                                 std::pair{"kvf", kvf}, std::pair{"integral_limit", integral_limit},
-                                std::pair{"kp_posture", kp_posture}, std::pair{"kd_posture", kd_posture}})
+                                std::pair{"kp_posture", kp_posture}, std::pair{"kd_posture", kd_posture},
+                                std::pair{"k_limit", k_limit}, std::pair{"limit_margin", limit_margin}})
     if (!std::isfinite(v) || v < 0)
       throw std::invalid_argument(std::string("operational-space gain ") + name + " must be finite and >= 0, got " +
                                   std::to_string(v));
@@ -111,8 +123,9 @@ void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::Vect
   const Eigen::Matrix<double, 6, 1> F = composeMotionForce(estimate_, selection_, F_motion_star, F_force_star, F_desired);
   tau = tk.J.transpose() * F;
   null_torque_ = Eigen::VectorXd::Zero(ctx.model.nv());
-  if ((gains_.kp_posture > 0 || gains_.kd_posture > 0) && ctx.q.size() == ctx.qdot.size()) {
-    const Eigen::VectorXd gamma0 = gains_.kp_posture * (*q_posture_ - ctx.q) - gains_.kd_posture * ctx.qdot;
+  if ((gains_.kp_posture > 0 || gains_.kd_posture > 0 || gains_.k_limit > 0) && ctx.q.size() == ctx.qdot.size()) {
+    const Eigen::VectorXd gamma0 = gains_.kp_posture * (*q_posture_ - ctx.q) - gains_.kd_posture * ctx.qdot +
+                                   jointLimitTorque(ctx.model, ctx.q, gains_.k_limit, gains_.limit_margin);
     null_torque_ = N_T_ * gamma0;
     tau += null_torque_;
   }

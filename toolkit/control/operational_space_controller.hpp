@@ -9,6 +9,7 @@
 //                   integral is clamped, anti-windup)
 //       F_o = eqs. (11)-(13);  Gamma = J_o^T F_o + N^T Gamma_0  (eq. 26)
 //       Gamma_0 = kp_posture (q_posture - q) - kd_posture qdot  (a posture and damping task)
+//                 - grad U_limits(q)                             (joint-limit potential)
 // With gains.decoupled = false it becomes the comparison controller of scenario (b): Lambda^
 // frozen at its first value and mu^ = 0 (no dynamic decoupling), gravity still compensated.
 // The sensed force F_s is the force the effector applies to the environment, i.e. minus the
@@ -41,6 +42,10 @@ using TaskTrajectory = std::function<TaskReference(double t)>;
 TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
                                 const Eigen::Vector3d& start_direction, double radius, double period,
                                 const Eigen::Matrix3d& R0, double orientation_amplitude);
+/// -grad of the joint-limit potential (see OperationalSpaceGains::k_limit), size nv; zero for
+/// joints without finite limits and for models whose q and speeds differ (floating joints).
+Eigen::VectorXd jointLimitTorque(const RobotModel& model, const Eigen::VectorXd& q, double k_limit, double margin);
+
 /// A constant pose.
 TaskTrajectory holdTrajectory(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation);
 
@@ -49,6 +54,10 @@ struct OperationalSpaceGains {
   double kf = 1.0, ki = 0.0, kvf = 20.0;   ///< force servo
   double integral_limit = 50.0;            ///< anti-windup: |int (F_d - F_s)| <= limit (N s)
   double kp_posture = 0.0, kd_posture = 0.0;
+  /// Joint-limit avoidance (added to Gamma_0): the artificial potential
+  ///   U = 1/2 k_limit sum_j (rho0 - rho_j)^2 over joints with rho_j < rho0,
+  /// rho_j the distance of q_j to its nearer limit; Gamma_0 += -dU/dq.
+  double k_limit = 0.0, limit_margin = 0.1;
   /// false: the comparison controller without dynamic decoupling (a hybrid position/force
   /// controller "without dynamics"): Lambda^ frozen at its first value, mu^ = 0, only p^ kept.
   bool decoupled = true;
