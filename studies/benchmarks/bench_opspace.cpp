@@ -10,6 +10,7 @@
 
 #include "model/robot_model.hpp"
 #include "opspace/operational_space_model.hpp"
+#include "control/operational_space_controller.hpp"
 #include "opspace/task_jacobian.hpp"
 #include "shipped_robots.hpp"
 
@@ -95,6 +96,32 @@ void BM_FastServoLayer(benchmark::State& st, const std::string& robot) {
   }
 }
 
+// The controller class itself (toolkit/control/operational_space_controller): the servo step
+// with cached dynamics (the slow layer ran once) and the full step (slow + fast layer), with a
+// posture task in the null space, for the 7-DOF arm.
+void BM_ControllerStep(benchmark::State& st, bool full) {
+  Fixture f("panda");
+  opspace::OperationalSpaceGains gains;
+  gains.kp_posture = 10;
+  gains.kd_posture = 2;
+  opspace::OperationalSpaceModel osm;
+  opspace::computeOperationalSpaceModel(f.model, f.state, f.point, {}, osm);
+  opspace::OperationalSpaceController ctrl(f.point, opspace::holdTrajectory(osm.task.p_BP, osm.task.R_BL), gains);
+  ctrl.setRates(1e-3, 1e-2);
+  Eigen::VectorXd tau;
+  opspace::ControllerContext ctx{f.model, f.state, 0.0, f.q, f.qdot, Eigen::VectorXd()};
+  ctrl.updateParameters(ctx);
+  for (auto _ : st) {
+    touchQ(f, st);
+    f.model.system().realize(f.state, SimTK::Stage::Velocity);
+    if (full) ctrl.updateParameters(ctx);
+    ctrl.servo(ctx, tau);
+    benchmark::DoNotOptimize(tau);
+  }
+}
+
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_servo_cached, false);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_full, true);
 BENCHMARK_CAPTURE(BM_RealizeVelocity, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_FastServoLayer, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, panda, std::string("panda"));

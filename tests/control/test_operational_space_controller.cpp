@@ -128,6 +128,29 @@ TEST(OperationalSpaceController, PostureTaskDoesNotDisturbTheTaskOnlyWithJbar) {
   EXPECT_GT(e_dls, 1e3 * e_bar);
 }
 
+TEST(OperationalSpaceController, BadGainsAndSettingsAreRejected) {
+  const OperationalPoint point = pointOn("link6");
+  const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  for (double bad : {-1.0, NAN, INFINITY}) {
+    OperationalSpaceGains g;
+    g.kv = bad;
+    EXPECT_THROW(OperationalSpaceController(point, hold, g), std::invalid_argument) << bad;
+    OperationalSpaceGains h;
+    h.k_limit = bad;
+    EXPECT_THROW(OperationalSpaceController(point, hold, h), std::invalid_argument) << bad;
+  }
+  Eigen::Matrix<double, 6, 1> nan_force = Eigen::Matrix<double, 6, 1>::Zero();
+  nan_force(2) = NAN;
+  EXPECT_THROW(OperationalSpaceController(point, hold, {}, GeneralizedSelection::parse("fz"), nan_force),
+               std::invalid_argument);
+  EXPECT_THROW(OperationalSpaceController(pointOn("link6", Eigen::Vector3d::Zero(), TaskSelection::position()), hold, {}),
+               std::invalid_argument);
+  EXPECT_THROW(OperationalSpaceController(point, TaskTrajectory(), {}), std::invalid_argument);
+  EXPECT_THROW(circleTrajectory(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(), 0.1, 1.0,
+                                Eigen::Matrix3d::Identity(), 0.0),
+               std::invalid_argument);
+}
+
 TEST(JointLimitPotential, GradientPushesAwayFromTheNearerLimit) {
   const auto robot = shipped("panda");
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
