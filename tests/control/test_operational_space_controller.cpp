@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <iostream>
 
 #include "control/operational_space_controller.hpp"
@@ -131,7 +132,7 @@ TEST(OperationalSpaceController, PostureTaskDoesNotDisturbTheTaskOnlyWithJbar) {
 TEST(OperationalSpaceController, BadGainsAndSettingsAreRejected) {
   const OperationalPoint point = pointOn("link6");
   const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
-  for (double bad : {-1.0, NAN, INFINITY}) {
+  for (double bad : {-1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     OperationalSpaceGains g;
     g.kv = bad;
     EXPECT_THROW(OperationalSpaceController(point, hold, g), std::invalid_argument) << bad;
@@ -140,7 +141,7 @@ TEST(OperationalSpaceController, BadGainsAndSettingsAreRejected) {
     EXPECT_THROW(OperationalSpaceController(point, hold, h), std::invalid_argument) << bad;
   }
   Eigen::Matrix<double, 6, 1> nan_force = Eigen::Matrix<double, 6, 1>::Zero();
-  nan_force(2) = NAN;
+  nan_force(2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(OperationalSpaceController(point, hold, {}, GeneralizedSelection::parse("fz"), nan_force),
                std::invalid_argument);
   EXPECT_THROW(OperationalSpaceController(pointOn("link6", Eigen::Vector3d::Zero(), TaskSelection::position()), hold, {}),
