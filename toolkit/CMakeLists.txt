@@ -22,6 +22,7 @@ add_library(opspace_toolkit
   opspace/operational_space_model.cpp
   opspace/orientation_representation.cpp
   opspace/task_coordinates.cpp
+  opspace/singularity_measures.cpp
   io/number_list.cpp
   control/motion_force.cpp
   control/operational_space_controller.cpp

@@ -1,0 +1,95 @@
+// Singularity measures (issue #6, first part): the analytic factors of det J for the shipped
+// robots against det J from the model's Jacobian at seeded random configurations, the SVD
+// route's rank drop exactly at each analytic singularity, and the neighbourhoods (eq. 28).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "opspace/singularity_measures.hpp"
+#include "shipped_robots.hpp"
+#include "support/matrix_compare.hpp"
+#include "support/model_state.hpp"
+#include "support/random_configurations.hpp"
+
+namespace opspace::test {
+namespace {
+
+struct Case {
+  const char* robot;
+  const char* tip;
+  const char* task;
+  Eigen::Vector3d point;  // a 6-D det J does not depend on the point; a 2-D one does
+};
+void PrintTo(const Case& c, std::ostream* os) { *os << c.robot; }
+
+class AnalyticFactors : public ::testing::TestWithParam<Case> {};
+
+TEST_P(AnalyticFactors, ProductMatchesDetJ) {
+  const Case c = GetParam();
+  opspace::ShippedRobot robot;
+  for (const auto& r : loadShippedRobots())
+    if (r.name == c.robot) robot = r;
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  const OperationalPoint point = pointOn(c.tip, c.point, TaskSelection::parse(c.task));
+  RandomConfigurations rnd;
+  for (const Eigen::VectorXd& q : rnd.sweep(model, 30)) {
+    const OperationalSpaceModel osm = osmAt(model, stateAt(model, q), point);
+    const JacobianSvd svd = analyzeJacobian(osm.task.J);
+    const auto a = analyticSingularities(c.robot, q);
+    ASSERT_TRUE(a.has_value());
+    double product = a->constant;
+    for (const auto& f : a->factors) product *= f.value;
+    const double scale = svd.sigma.prod();  // |det J| = product of the singular values
+    EXPECT_NEAR(product, svd.measure, 1e-12 * std::max(1.0, scale)) << "q = " << q.transpose();
+    EXPECT_NEAR(std::abs(product), scale, 1e-12 * std::max(1.0, scale));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, AnalyticFactors,
+                         ::testing::Values(Case{"puma560", "link6", "full", Eigen::Vector3d(0.01, -0.02, 0.05)},
+                                           Case{"stanford_arm", "tool", "full", Eigen::Vector3d(0.01, -0.02, 0.05)},
+                                           Case{"planar_2r", "tip", "vx,vy", Eigen::Vector3d::Zero()}),
+                         [](const auto& p) { return std::string(p.param.robot); });
+
+TEST(Singularities, EachPumaFactorDropsTheRankByOneAndIsDetectedByItsNeighbourhood) {
+  opspace::ShippedRobot robot;
+  for (const auto& r : loadShippedRobots())
+    if (r.name == "puma560") robot = r;
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  const OperationalPoint point = pointOn("link6");
+  const Eigen::VectorXd nominal = robot.nominal_q;
+  // Wrist: q5 = 0. Elbow: tan q3 = -d4 / a3. Shoulder: solve the factor for q2 by bisection.
+  Eigen::VectorXd wrist = nominal, elbow = nominal, shoulder = nominal;
+  wrist(4) = 0.0;
+  elbow(2) = std::atan2(-0.4331, 0.0203) + M_PI;  // d4 c3 + a3 s3 = 0
+  auto shoulder_factor = [&](double q2) {
+    Eigen::VectorXd q = shoulder;
+    q(1) = q2;
+    return analyticSingularities("puma560", q)->factors[1].value;
+  };
+  double lo = -3.0, hi = 0.0;
+  ASSERT_LT(shoulder_factor(lo) * shoulder_factor(hi), 0.0);
+  for (int i = 0; i < 200; ++i) (shoulder_factor(lo) * shoulder_factor(0.5 * (lo + hi)) <= 0 ? hi : lo) = 0.5 * (lo + hi);
+  shoulder(1) = 0.5 * (lo + hi);
+  std::vector<std::string> names{"wrist", "elbow", "shoulder"};
+  std::vector<Eigen::VectorXd> configurations{wrist, elbow, shoulder};
+  for (size_t k = 0; k < names.size(); ++k) {
+    const std::string& name = names[k];
+    const Eigen::VectorXd& q = configurations[k];
+    const auto a = analyticSingularities("puma560", q);
+    for (const auto& f : a->factors) EXPECT_EQ(f.inside(), f.name == name) << name << " / " << f.name;
+    const JacobianSvd svd = analyzeJacobian(osmAt(model, stateAt(model, q), point).task.J);
+    EXPECT_EQ(svd.rank, 5) << name << " sigma " << svd.sigma.transpose();
+  }
+  const JacobianSvd regular = analyzeJacobian(osmAt(model, stateAt(model, nominal), point).task.J);
+  EXPECT_EQ(regular.rank, 6);
+  const auto at_nominal = analyticSingularities("puma560", nominal);
+  for (const auto& f : at_nominal->factors) EXPECT_FALSE(f.inside()) << f.name;
+  EXPECT_FALSE(analyticSingularities("panda", Eigen::VectorXd::Zero(7)).has_value());
+  EXPECT_THROW(analyticSingularities("puma560", Eigen::VectorXd::Zero(5)), std::invalid_argument);
+  EXPECT_THROW(analyzeJacobian(Eigen::MatrixXd::Zero(7, 6)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace opspace::test
