@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   const auto invariance = opspace::cli::addInvarianceCommand(app);
   const auto simulate = opspace::cli::addSimulateCommand(app);
   const auto theorem1 = opspace::cli::addTheorem1Command(app);
+  const auto singularities = opspace::cli::addSingularitiesCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1}) {
+    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

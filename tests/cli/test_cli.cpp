@@ -172,6 +172,35 @@ TEST(Cli, Theorem1SweepWritesCsvAndPasses) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Cli, SingularitiesClassifiesAndSweeps) {
+  const Result r = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0,-0.2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["rank"], 5);
+  bool wrist_inside = false;
+  for (const auto& f : j["analytic_factors"]) {
+    if (f["name"] == "wrist") wrist_inside = f["inside"].get<bool>();
+    else EXPECT_FALSE(f["inside"].get<bool>()) << f["name"];
+  }
+  EXPECT_TRUE(wrist_inside);
+  EXPECT_TRUE(run("singularities panda --tip panda_link8 --q 0,-0.785,0,-2.356,0,1.571,0.785 --json").out.find(
+                  "\"analytic_factors\": null") != std::string::npos);
+  const auto dir = std::filesystem::temp_directory_path() / ("opspace_sweep_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const Result sweep = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint 5 --from -0.5 "
+                           "--to 0.5 --steps 11 --out " + (dir / "run").string());
+  ASSERT_EQ(sweep.code, 0) << sweep.err;
+  std::ifstream csv(dir / "run" / "singularity_sweep.csv");
+  std::string line;
+  int rows = 0;
+  std::getline(csv, line);
+  EXPECT_NE(line.find("s_wrist"), std::string::npos);
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 11);
+  std::filesystem::remove_all(dir);
+}
+
 struct BadInput {
   const char* name;
   std::string args;
@@ -217,7 +246,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "invariance needs a task with the rotation rows"},
         BadInput{"InvarianceUnknownTip", "invariance puma560 --tip hand", "--tip: unknown link 'hand'"},
         BadInput{"Theorem1ZeroSamples", "theorem1 --samples 0", "--samples must be in"},
-        BadInput{"Theorem1BadSeed", "theorem1 --seed -1", "--seed must be in"}),
+        BadInput{"Theorem1BadSeed", "theorem1 --seed -1", "--seed must be in"},
+        BadInput{"SweepWithoutOut", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint 5 --from 0 --to 1",
+                 "--sweep-joint needs --out DIR"},
+        BadInput{"SweepBadJoint", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint 9 --from 0 --to 1 --out x",
+                 "--sweep-joint must be in [1, 6]"},
+        BadInput{"SingularitiesBadEta", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --eta -1", "--eta must be positive"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST(Cli, BadUrdfFileIsNamed) {

@@ -1,0 +1,173 @@
+// `opspace singularities`: the singularity classification of a configuration (analytic factors
+// for the shipped robots that have them, the SVD for any robot, the inertia along and
+// orthogonal to the singular direction), or, with --sweep-joint, a CSV sweep of one joint.
+
+#include <Simbody.h>
+
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.hpp"
+#include "inspect_command.hpp"
+#include "io/json_eigen.hpp"
+#include "io/number_list.hpp"
+#include "run_folder.hpp"
+#include "singularity_analysis.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+namespace {
+
+struct SingularitiesArgs {
+  RobotArgs robot;
+  PointArgs point;
+  std::string q;
+  double eta = 0.05;
+  int sweep_joint = 0;  ///< 1-based; 0: no sweep
+  double from = 0, to = 0;
+  int steps = 101;
+  std::string out;
+  bool json = false;
+};
+
+std::string robotKey(const std::string& robot_arg) {
+  // The analytic factors are keyed by shipped name; a path to a shipped URDF works too.
+  const auto slash = robot_arg.find_last_of('/');
+  std::string base = slash == std::string::npos ? robot_arg : robot_arg.substr(slash + 1);
+  if (base.size() > 5 && base.substr(base.size() - 5) == ".urdf") base = base.substr(0, base.size() - 5);
+  return base;
+}
+
+int runSingularities(const SingularitiesArgs& a) {
+  if (!(a.eta > 0)) throw UsageError("--eta must be positive");
+  std::string path;
+  const RobotModel model = loadRobot(a.robot, path);
+  const OperationalPoint point = parsePoint(model, path, a.point);
+  const Eigen::VectorXd q0 = parseNumberList(a.q, "--q");
+  if (q0.size() != model.nq())
+    throw UsageError("--q has " + std::to_string(q0.size()) + " values; " + model.name() + " has " +
+                     std::to_string(model.nq()) + " coordinates");
+  const std::string key = robotKey(a.robot.robot);
+  OperationalSpaceOptions options;
+  options.policy = SingularityPolicy::Damp;  // never NaN, even exactly at a singularity
+  SimTK::State s = model.defaultState();
+  auto evaluate = [&](const Eigen::VectorXd& q) {
+    model.setState(s, q, Eigen::VectorXd::Zero(model.nv()));
+    OperationalSpaceModel osm;
+    computeOperationalSpaceModel(model, s, point, options, osm);
+    return osm;
+  };
+  const bool analytic_task = point.task.size() == 6 || key == "planar_2r";
+  if (a.sweep_joint == 0) {
+    const OperationalSpaceModel osm = evaluate(q0);
+    const JacobianSvd svd = analyzeJacobian(osm.task.J);
+    const SingularInertia inertia = singularInertia(osm);
+    const auto factors = analytic_task ? analyticSingularities(key, q0, a.eta) : std::nullopt;
+    if (a.json) {
+      nlohmann::json j;
+      j["singular_values"] = toJson(svd.sigma);
+      j["rank"] = svd.rank;
+      j["measure"] = toJson(svd.measure);
+      j["condition"] = toJson(svd.condition);
+      j["singular_direction"] = toJson(inertia.singular_direction);
+      j["m_singular"] = toJson(inertia.m_singular);
+      j["lambda_perp_eigenvalues"] = toJson(inertia.lambda_perp_eigenvalues);
+      nlohmann::json f = nlohmann::json::array();
+      if (factors)
+        for (const auto& x : factors->factors)
+          f.push_back({{"name", x.name}, {"value", toJson(x.value)}, {"eta", x.eta}, {"inside", x.inside()}, {"meaning", x.meaning}});
+      j["analytic_factors"] = factors ? f : nlohmann::json(nullptr);
+      std::cout << std::setprecision(17) << j.dump(2) << "\n";
+      return 0;
+    }
+    std::cout << std::setprecision(6) << "robot: " << model.name() << ", task " << point.task.describe() << " at '"
+              << point.link << "'\n";
+    printVector(std::cout, "singular values of J (descending)", svd.sigma);
+    std::cout << "rank " << svd.rank << " of " << svd.sigma.size() << ", det measure " << svd.measure << ", cond "
+              << svd.condition << "\n";
+    printVector(std::cout, "singular direction u (task space)", inertia.singular_direction);
+    std::cout << "effective mass along u: " << inertia.m_singular << "\n";
+    printVector(std::cout, "inertia orthogonal to u, eigenvalues", inertia.lambda_perp_eigenvalues);
+    if (factors) {
+      std::cout << "analytic factors (det J = " << factors->constant << " x product):\n";
+      for (const auto& x : factors->factors)
+        std::cout << "  " << std::left << std::setw(10) << x.name << std::right << std::setw(14) << x.value
+                  << (x.inside() ? "  INSIDE" : "  outside") << " |s| <= " << x.eta << "  (" << x.meaning << ")\n";
+    } else {
+      std::cout << "analytic factors: none for '" << key << "' with this task (the SVD above is the route)\n";
+    }
+    return 0;
+  }
+  if (a.sweep_joint < 1 || a.sweep_joint > model.nq())
+    throw UsageError("--sweep-joint must be in [1, " + std::to_string(model.nq()) + "], got " + std::to_string(a.sweep_joint));
+  if (a.steps < 2 || a.steps > 1000000) throw UsageError("--steps must be in [2, 1000000]");
+  if (!(a.from < a.to)) throw UsageError("--from must be below --to");
+  if (a.out.empty()) throw UsageError("--sweep-joint needs --out DIR");
+  RunFolder folder(a.out);
+  {
+    std::ofstream csv(folder.staging() / "singularity_sweep.csv");
+    csv << std::setprecision(17) << "q_sweep,measure,sigma_min,rank,m_singular";
+    const Eigen::Index m = point.task.size();
+    for (Eigen::Index i = 0; i + 1 < m; ++i) csv << ",lambda_perp_" << i;
+    const auto probe = analytic_task ? analyticSingularities(key, q0, a.eta) : std::nullopt;
+    if (probe)
+      for (const auto& f : probe->factors) csv << ",s_" << f.name;
+    csv << "\n";
+    for (int k = 0; k < a.steps; ++k) {
+      Eigen::VectorXd q = q0;
+      q(a.sweep_joint - 1) = a.from + (a.to - a.from) * k / (a.steps - 1);
+      const OperationalSpaceModel osm = evaluate(q);
+      const SingularInertia in = singularInertia(osm);
+      const JacobianSvd svd = analyzeJacobian(osm.task.J);
+      auto cell = [&csv](double v) {
+        csv << ',';
+        if (std::isfinite(v)) csv << v;
+      };
+      csv << q(a.sweep_joint - 1);
+      cell(svd.measure);
+      cell(in.sigma_min);
+      csv << "," << in.rank;
+      cell(in.m_singular);
+      for (Eigen::Index i = 0; i < in.lambda_perp_eigenvalues.size(); ++i) cell(in.lambda_perp_eigenvalues(i));
+      if (probe) {
+        const auto here = analyticSingularities(key, q, a.eta);
+        for (const auto& f : here->factors) cell(f.value);
+      }
+      csv << "\n";
+    }
+  }
+  nlohmann::json manifest = provenance();
+  manifest["study"] = "singularity_sweep";
+  manifest["inputs"] = {{"urdf", path}, {"fnv1a64", fileHash(path)}, {"tip", point.link}, {"task", point.task.describe()},
+                        {"q", toJson(q0)}, {"sweep_joint", a.sweep_joint}, {"from", a.from}, {"to", a.to},
+                        {"steps", a.steps}};
+  manifest["outputs"] = {"singularity_sweep.csv"};
+  std::ofstream(folder.staging() / "manifest.json") << manifest.dump(2) << "\n";
+  folder.commit();
+  std::cout << "wrote " << (folder.final() / "singularity_sweep.csv").string() << " and manifest.json\n";
+  return 0;
+}
+
+}  // namespace
+
+std::function<int()> addSingularitiesCommand(CLI::App& app) {
+  auto args = std::make_shared<SingularitiesArgs>();
+  CLI::App* sub = app.add_subcommand("singularities", "Singularity classification of a configuration, or a sweep");
+  sub->add_option("robot", args->robot.robot, "Shipped robot name or URDF path")->required();
+  sub->add_option("--tip", args->point.tip, "Link carrying the operational point")->required();
+  sub->add_option("--point", args->point.point, "Point in the tip link frame: x,y,z (m)");
+  sub->add_option("--task", args->point.task, "full | position | orientation | planar | rows");
+  sub->add_option("--q", args->q, "Joint coordinates")->required();
+  sub->add_option("--eta", args->eta, "Neighbourhood half-width of the analytic factors (eq. 28)");
+  sub->add_option("--sweep-joint", args->sweep_joint, "Sweep this joint (1-based) from --from to --to");
+  sub->add_option("--from", args->from, "Sweep start");
+  sub->add_option("--to", args->to, "Sweep end");
+  sub->add_option("--steps", args->steps, "Sweep points (default 101)");
+  sub->add_option("--out", args->out, "Run folder for the sweep (CSV + manifest)");
+  sub->add_flag("--json", args->json, "Print JSON (classification only)");
+  return [sub, args]() { return sub->parsed() ? runSingularities(*args) : -1; };
+}
+
+}  // namespace opspace::cli
