@@ -9,6 +9,8 @@
   model-error    scenario (d): tracking error against the mass-estimate error, -30 % .. +30 %
   press-slide    scenario (b): the Panda pressing a table (force step 10 -> 20 N) while it
                  slides, with and without dynamic decoupling; force against time
+  singular-sweep issue #6: the PUMA's effective mass along the singular direction and its
+                 inertia orthogonal to it, swept through the wrist and the elbow singularities
 
 Uses Debian's python3-matplotlib (Agg backend, no display). The simulations' own run folders
 (trajectory.csv + manifest.json) are kept under runs/ inside the study folder.
@@ -188,9 +190,44 @@ def press_slide(args):
               ["press_slide.png"])
 
 
+def singular_sweep(args):
+    st = Study(args, "singular_sweep")
+    q = "0.3,-0.6,0.9,0.4,0.7,-0.2"
+    elbow = math.atan2(-0.4331, 0.0203) + math.pi
+    sweeps = [("wrist", 5, -0.3, 0.3), ("elbow", 3, elbow - 0.3, elbow + 0.3)]
+    fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex="col")
+    summary = []
+    for col, (name, joint, lo, hi) in enumerate(sweeps):
+        out = os.path.join(st.staging, "runs", name)
+        cmd = [args.opspace, "singularities", "puma560", "--tip", "link6", "--q", q, "--sweep-joint", str(joint),
+               "--from", repr(lo), "--to", repr(hi), "--steps", "241", "--out", out]
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode != 0:
+            shutil.rmtree(st.staging, ignore_errors=True)
+            fail("%s failed: %s" % (" ".join(cmd), done.stderr.strip()))
+        st.runs.append({"label": name, "command": cmd})
+        rows = read_csv(os.path.join(out, "singularity_sweep.csv"))
+        x = [float(r["q_sweep"]) for r in rows]
+        m = [float(r["m_singular"]) if r["m_singular"] else float("inf") for r in rows]
+        ax[0][col].semilogy(x, [min(v, 1e15) for v in m])
+        ax[0][col].set_title("PUMA %s singularity (joint %d)" % (name, joint))
+        ax[0][col].set_ylabel("effective mass along u")
+        perp = [k for k in rows[0].keys() if k.startswith("lambda_perp_")]
+        for k in perp:
+            ax[1][col].semilogy(x, [float(r[k]) for r in rows], label=k)
+        ax[1][col].set_ylabel("eigenvalues of the orthogonal inertia")
+        ax[1][col].set_xlabel("q%d (rad)" % joint)
+        finite = [v for v in m if v != float("inf")]
+        summary.append([name, joint, max(finite), min(m), len(m) - len(finite)])
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "singular_inertia.png"), dpi=120)
+    st.finish(["singularity", "joint", "max_finite_effective_mass", "min_effective_mass", "points_exactly_singular"],
+              summary, ["singular_inertia.png"])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("study", choices=["track-circle", "null-space", "model-error", "press-slide"])
+    p.add_argument("study", choices=["track-circle", "null-space", "model-error", "press-slide", "singular-sweep"])
     p.add_argument("--opspace", default=os.path.join("build", "studies", "opspace"))
     p.add_argument("--out", default="")
     p.add_argument("--duration", type=float, default=0.0)
@@ -200,7 +237,7 @@ def main():
     if args.duration < 0 or (args.duration != args.duration):
         fail("--duration must be positive")
     {"track-circle": track_circle, "null-space": null_space, "model-error": model_error,
-     "press-slide": press_slide}[args.study](args)
+     "press-slide": press_slide, "singular-sweep": singular_sweep}[args.study](args)
 
 
 if __name__ == "__main__":
