@@ -36,7 +36,7 @@ std::string robotKey(const std::string& robot_arg) {
   // The analytic factors are keyed by shipped name; a path to a shipped URDF works too.
   const auto slash = robot_arg.find_last_of('/');
   std::string base = slash == std::string::npos ? robot_arg : robot_arg.substr(slash + 1);
-  if (base.size() > 5 && base.substr(base.size() - 5) == ".urdf") base = base.substr(0, base.size() - 5);
+  if (base.size() > 5 && base.compare(base.size() - 5, 5, ".urdf") == 0) base.resize(base.size() - 5);
   return base;
 }
 

@@ -65,7 +65,7 @@ void OperationalSpaceGains::validate() const {
 }
 
 OperationalSpaceController::OperationalSpaceController(OperationalPoint point, TaskTrajectory trajectory,
-                                                       OperationalSpaceGains gains, GeneralizedSelection selection,
+                                                       const OperationalSpaceGains& gains, GeneralizedSelection selection,
                                                        Eigen::Matrix<double, 6, 1> F_desired,
                                                        NullSpaceInverse null_space)
     : point_(std::move(point)), trajectory_(std::move(trajectory)), gains_(gains), selection_(selection),

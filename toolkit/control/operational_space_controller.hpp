@@ -67,7 +67,7 @@ struct OperationalSpaceGains {
 
 class OperationalSpaceController final : public Controller {
  public:
-  OperationalSpaceController(OperationalPoint point, TaskTrajectory trajectory, OperationalSpaceGains gains,
+  OperationalSpaceController(OperationalPoint point, TaskTrajectory trajectory, const OperationalSpaceGains& gains,
                              GeneralizedSelection selection = GeneralizedSelection::parse("all-motion"),
                              Eigen::Matrix<double, 6, 1> F_desired = Eigen::Matrix<double, 6, 1>::Zero(),
                              NullSpaceInverse null_space = NullSpaceInverse::DynamicallyConsistent);
