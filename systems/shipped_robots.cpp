@@ -65,6 +65,15 @@ std::vector<ShippedRobot> loadShippedRobots() {
   return loadShippedRobots(systemsDirectory() + "/robots.toml");
 }
 
+ShippedRobot findShippedRobot(const std::string& name) {
+  std::string names;
+  for (auto& r : loadShippedRobots()) {
+    if (r.name == name) return r;
+    names += (names.empty() ? "" : ", ") + r.name;
+  }
+  throw std::invalid_argument("'" + name + "' is not a shipped robot (" + names + ")");
+}
+
 std::string resolveRobot(const std::string& name_or_path) {
   std::string names;
   for (const auto& r : loadShippedRobots()) {

@@ -25,6 +25,9 @@ std::string systemsDirectory();
 std::vector<ShippedRobot> loadShippedRobots(const std::string& registry_path);
 std::vector<ShippedRobot> loadShippedRobots();  ///< from systemsDirectory()/robots.toml
 
+/// The shipped robot called `name`; throws std::invalid_argument listing the shipped names.
+ShippedRobot findShippedRobot(const std::string& name);
+
 /// A shipped name or a path to a URDF file; empty optional-like result when it is neither.
 /// Returns the URDF path, or throws std::invalid_argument listing the shipped names.
 std::string resolveRobot(const std::string& name_or_path);

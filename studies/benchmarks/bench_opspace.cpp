@@ -18,12 +18,10 @@ namespace {
 
 struct Fixture {
   explicit Fixture(const std::string& name) : model(load(name)) {
-    for (const auto& r : opspace::loadShippedRobots())
-      if (r.name == name) {
-        q = r.nominal_q;
-        point.link = r.tip;
-        point.p_L = r.point;
-      }
+    const opspace::ShippedRobot r = opspace::findShippedRobot(name);
+    q = r.nominal_q;
+    point.link = r.tip;
+    point.p_L = r.point;
     qdot = Eigen::VectorXd::Constant(model.nv(), 0.3);
     state = model.defaultState();
     model.setState(state, q, qdot);

@@ -73,9 +73,7 @@ int main(int argc, char** argv) {
     std::cerr << "bench_simulation: durations must be positive and --repeat >= 1\n";
     return 2;
   }
-  opspace::ShippedRobot panda;
-  for (const auto& r : opspace::loadShippedRobots())
-    if (r.name == "panda") panda = r;
+  const opspace::ShippedRobot panda = opspace::findShippedRobot("panda");
   const opspace::RobotModel arm = opspace::RobotModel::fromUrdfFile(panda.urdf_path);
   opspace::DualArmSpec spec;
   spec.arm_urdf = panda.urdf_path;

@@ -31,8 +31,6 @@ struct InspectArgs {
   bool json = false;
 };
 
-constexpr int kRotationRows[] = {3, 4, 5};
-
 nlohmann::json coordinatesJson(const TaskCoordinates& tc, const RepresentationInvariance& inv) {
   nlohmann::json c;
   c["representation"] = tc.representation;
@@ -98,8 +96,7 @@ int runInspect(const InspectArgs& a) {
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--orientation: ") + e.what());
     }
-    const auto& r = point.task.rows;
-    if (std::search(r.begin(), r.end(), std::begin(kRotationRows), std::end(kRotationRows)) == r.end())
+    if (rotationBlock(point.task) < 0)
       throw UsageError("--orientation needs a task with the rotation rows wx,wy,wz in order (full or orientation); "
                        "--task is " + point.task.describe());
   }

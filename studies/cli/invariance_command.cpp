@@ -11,6 +11,7 @@
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include "io/json_eigen.hpp"
+#include "opspace/task_coordinates.hpp"
 #include "representation_invariance.hpp"
 #include "usage_error.hpp"
 
@@ -31,9 +32,7 @@ int runInvariance(const InvarianceArgs& a) {
   std::string path;
   const RobotModel model = loadRobot(a.robot, path);
   const OperationalPoint point = parsePoint(model, path, a.point);
-  const auto& r = point.task.rows;
-  const int rot[] = {3, 4, 5};
-  if (std::search(r.begin(), r.end(), std::begin(rot), std::end(rot)) == r.end())
+  if (rotationBlock(point.task) < 0)
     throw UsageError("invariance needs a task with the rotation rows wx,wy,wz in order (full or orientation); "
                      "--task is " + point.task.describe());
 

@@ -18,9 +18,7 @@ namespace {
 class Theorem1 : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Theorem1, HoldsOverASeededSweep) {
-  opspace::ShippedRobot robot;
-  for (const auto& r : loadShippedRobots())
-    if (r.name == GetParam()) robot = r;
+  const opspace::ShippedRobot robot = findShippedRobot(GetParam());
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   const OperationalPoint point = pointOn(robot.tip, robot.point, TaskSelection::parse(robot.task));
   RandomConfigurations rnd;
@@ -62,9 +60,7 @@ INSTANTIATE_TEST_SUITE_P(AllShipped, Theorem1,
 
 TEST(Theorem1, PositionTaskOnTheSevenDofArm) {
   // A 3-D task leaves four null-space directions: the uniqueness sweep has room to move.
-  opspace::ShippedRobot robot;
-  for (const auto& r : loadShippedRobots())
-    if (r.name == "panda") robot = r;
+  const opspace::ShippedRobot robot = findShippedRobot("panda");
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1), TaskSelection::position());
   const OperationalSpaceModel osm = osmAt(model, stateAt(model, robot.nominal_q), point);

@@ -16,9 +16,7 @@ namespace opspace::test {
 namespace {
 
 void approach(const std::string& name, const std::string& tip, int joint, double at) {
-  opspace::ShippedRobot robot;
-  for (const auto& r : loadShippedRobots())
-    if (r.name == name) robot = r;
+  const opspace::ShippedRobot robot = findShippedRobot(name);
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   const OperationalPoint point = pointOn(tip);
   OperationalSpaceOptions options;

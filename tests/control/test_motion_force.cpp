@@ -22,11 +22,7 @@ namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-opspace::ShippedRobot shipped(const std::string& name) {
-  for (const auto& r : loadShippedRobots())
-    if (r.name == name) return r;
-  throw std::runtime_error(name);
-}
+opspace::ShippedRobot shipped(const std::string& name) { return findShippedRobot(name); }
 
 TEST(GeneralizedSelection, ProjectorsInARotatedFrame) {
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()) *

@@ -19,11 +19,7 @@
 namespace opspace::test {
 namespace {
 
-opspace::ShippedRobot shipped(const std::string& name) {
-  for (const auto& r : loadShippedRobots())
-    if (r.name == name) return r;
-  throw std::runtime_error(name);
-}
+opspace::ShippedRobot shipped(const std::string& name) { return findShippedRobot(name); }
 
 // Worst deviation of the measured position error from the ideal critically damped response
 // e(t) = e0 (1 + w t) exp(-w t), over 0.5 s, at servo period T.

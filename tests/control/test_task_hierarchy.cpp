@@ -52,9 +52,7 @@ std::vector<Eigen::VectorXd> taskAccelerations(const RobotModel& model, SimTK::S
 }
 
 TEST(TaskHierarchy, EveryLevelGetsItsAccelerationAndLowerLevelsNeverDisturbHigherOnes) {
-  opspace::ShippedRobot robot;
-  for (const auto& r : loadShippedRobots())
-    if (r.name == "panda") robot = r;
+  const opspace::ShippedRobot robot = findShippedRobot("panda");
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   RandomConfigurations rnd;
   int checked = 0;

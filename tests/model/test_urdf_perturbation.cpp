@@ -18,16 +18,11 @@
 namespace opspace::test {
 namespace {
 
-std::string pandaXml(std::string* path = nullptr) {
-  for (const auto& r : loadShippedRobots())
-    if (r.name == "panda") {
-      if (path) *path = r.urdf_path;
-      std::ifstream in(r.urdf_path);
-      std::stringstream ss;
-      ss << in.rdbuf();
-      return ss.str();
-    }
-  throw std::runtime_error("panda");
+std::string pandaXml() {
+  std::ifstream in(findShippedRobot("panda").urdf_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 TEST(UrdfPerturbation, MassScaleScalesAAndGExactly) {

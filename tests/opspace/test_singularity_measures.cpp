@@ -27,9 +27,7 @@ class AnalyticFactors : public ::testing::TestWithParam<Case> {};
 
 TEST_P(AnalyticFactors, ProductMatchesDetJ) {
   const Case c = GetParam();
-  opspace::ShippedRobot robot;
-  for (const auto& r : loadShippedRobots())
-    if (r.name == c.robot) robot = r;
+  const opspace::ShippedRobot robot = findShippedRobot(c.robot);
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   const OperationalPoint point = pointOn(c.tip, c.point, TaskSelection::parse(c.task));
   RandomConfigurations rnd;
@@ -53,9 +51,7 @@ INSTANTIATE_TEST_SUITE_P(Shipped, AnalyticFactors,
                          [](const auto& p) { return std::string(p.param.robot); });
 
 TEST(Singularities, EachPumaFactorDropsTheRankByOneAndIsDetectedByItsNeighbourhood) {
-  opspace::ShippedRobot robot;
-  for (const auto& r : loadShippedRobots())
-    if (r.name == "puma560") robot = r;
+  const opspace::ShippedRobot robot = findShippedRobot("puma560");
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   const OperationalPoint point = pointOn("link6");
   const Eigen::VectorXd nominal = robot.nominal_q;

@@ -26,11 +26,7 @@ struct Arm {
 };
 void PrintTo(const Arm& a, std::ostream* os) { *os << a.name << "/" << a.task; }
 
-opspace::ShippedRobot shipped(const std::string& name) {
-  for (const auto& r : loadShippedRobots())
-    if (r.name == name) return r;
-  throw std::runtime_error("no shipped robot " + name);
-}
+opspace::ShippedRobot shipped(const std::string& name) { return findShippedRobot(name); }
 
 class ArmInCoordinates : public ::testing::TestWithParam<Arm> {
  protected:

@@ -23,15 +23,12 @@ struct ChainRun {
 };
 
 DualArmSystem pandaPair() {
-  for (const auto& r : loadShippedRobots())
-    if (r.name == "panda") {
-      DualArmSpec spec;
-      spec.arm_urdf = r.urdf_path;
-      spec.tip_link = "panda_link8";
-      spec.q_arm = r.nominal_q;
-      return makeDualArm(spec);
-    }
-  throw std::runtime_error("panda not shipped");
+  const opspace::ShippedRobot r = findShippedRobot("panda");
+  DualArmSpec spec;
+  spec.arm_urdf = r.urdf_path;
+  spec.tip_link = "panda_link8";
+  spec.q_arm = r.nominal_q;
+  return makeDualArm(spec);
 }
 
 ChainRun runChain(const RobotModel& model, const Eigen::VectorXd& q0, IntegratorKind kind, bool project,

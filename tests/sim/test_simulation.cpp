@@ -22,11 +22,7 @@
 namespace opspace::test {
 namespace {
 
-RobotModel shippedModel(const std::string& name) {
-  for (const auto& r : loadShippedRobots())
-    if (r.name == name) return RobotModel::fromUrdfFile(r.urdf_path);
-  throw std::runtime_error("no shipped robot " + name);
-}
+RobotModel shippedModel(const std::string& name) { return RobotModel::fromUrdfFile(findShippedRobot(name).urdf_path); }
 
 const std::vector<IntegratorKind> kAll = {IntegratorKind::CvodeAdams, IntegratorKind::CvodeBdf,
                                           IntegratorKind::ArkodeErk, IntegratorKind::Ida,

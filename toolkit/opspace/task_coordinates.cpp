@@ -3,24 +3,21 @@
 #include <stdexcept>
 
 namespace opspace {
-namespace {
-
-// Index of wx in the task rows, checking that wx, wy, wz are there, consecutive and ordered.
 int rotationBlock(const TaskSelection& task) {
   const auto& r = task.rows;
   for (size_t k = 0; k + 2 < r.size(); ++k)
     if (r[k] == 3 && r[k + 1] == 4 && r[k + 2] == 5) return static_cast<int>(k);
-  throw std::invalid_argument("orientation coordinates need the task's rotation rows wx,wy,wz together and in order "
-                              "(task 'full' or 'orientation'); this task has " + task.describe());
+  return -1;
 }
-
-}  // namespace
 
 void computeTaskCoordinates(const OperationalSpaceModel& basic, const OperationalPoint& point,
                             const Eigen::VectorXd& qdot, const OrientationRepresentation& rep,
                             TaskCoordinates& out, const Eigen::VectorXd* reference, double singular_margin) {
   const TaskSelection& task = point.task;
   const int k = rotationBlock(task);
+  if (k < 0)
+    throw std::invalid_argument("orientation coordinates need the task's rotation rows wx,wy,wz together and in order "
+                                "(task 'full' or 'orientation'); this task has " + task.describe());
   const int m = task.size(), mr = rep.size(), mx = m - 3 + mr;
   if (qdot.size() != basic.task.J.cols())
     throw std::invalid_argument("computeTaskCoordinates: qdot has " + std::to_string(qdot.size()) +

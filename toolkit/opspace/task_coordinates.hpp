@@ -44,6 +44,10 @@ struct TaskCoordinates {
 /// (optional: a previous x of the same task, e.g. the last sample of a trajectory) selects
 /// the continuous branch of x(R). Throws
 /// std::invalid_argument for a task without its three rotation rows.
+/// Index of wx in the task rows when wx, wy, wz are present, consecutive and in that order
+/// (what computeTaskCoordinates needs); -1 otherwise.
+int rotationBlock(const TaskSelection& task);
+
 void computeTaskCoordinates(const OperationalSpaceModel& basic, const OperationalPoint& point,
                             const Eigen::VectorXd& qdot, const OrientationRepresentation& rep,
                             TaskCoordinates& out, const Eigen::VectorXd* reference = nullptr,
