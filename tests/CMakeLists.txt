@@ -64,7 +64,7 @@ add_dependencies(test_simulate opspace)
 opspace_test(test_analysis analysis/test_dynamic_consistency.cpp analysis/test_singularity_analysis.cpp)
 
 opspace_test(test_control control/test_motion_force.cpp control/test_operational_space_controller.cpp
-  control/test_task_hierarchy.cpp)
+  control/test_task_hierarchy.cpp control/test_singularity_control.cpp)
 
 # The study driver (studies/plots/run_study.py, Debian python3-matplotlib): runs its
 # simulations, writes summary.csv, the figure and the manifest. A short duration keeps it fast.

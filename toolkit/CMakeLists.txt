@@ -23,10 +23,12 @@ add_library(opspace_toolkit
   opspace/orientation_representation.cpp
   opspace/task_coordinates.cpp
   opspace/singularity_measures.cpp
+  opspace/inverse_kinematics.cpp
   io/number_list.cpp
   control/motion_force.cpp
   control/operational_space_controller.cpp
   control/task_hierarchy.cpp
+  control/singularity_control.cpp
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp

@@ -218,9 +218,13 @@ Scenario loadScenario(const std::string& path) {
                            "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale", "decoupling", "k_limit", "limit_margin",
                            "desired_force_step", "force_step_time",
                            "estimate_payload_link", "estimate_payload_mass", "estimate_payload_point"});
+    } else if (sc.controller == "singularity") {
+      r.onlyKeys(*c, sec, {"type", "tip", "point", "task", "strategy", "factor", "eta", "band", "command", "rate",
+                           "rate_sign", "kp_s", "kv_s", "s_damping", "damping", "truncation", "kp", "kv", "kp_posture",
+                           "kd_posture", "posture", "servo_rate", "line"});
     } else {
       r.fail(c->get("type"), sec + " type",
-             "expected \"none\", \"joint-pd\" or \"operational-space\", got \"" + sc.controller + "\"");
+             "expected \"none\", \"joint-pd\", \"operational-space\" or \"singularity\", got \"" + sc.controller + "\"");
     }
     if (sc.controller == "joint-pd") {
       sc.q_desired = r.numbers(*c, sec, "q_desired");
@@ -302,6 +306,69 @@ Scenario loadScenario(const std::string& path) {
         o.amplitude = r.number(*t, ts, "amplitude").value_or(0.0);
       }
       sc.osc = o;
+    }
+    if (sc.controller == "singularity") {
+      SingularityScenario g;
+      const auto tip = r.string(*c, sec, "tip");
+      if (!tip) r.fail(c, sec + " tip", "required for singularity");
+      g.tip = *tip;
+      sc.lines["controller.tip"] = r.line(c->get("tip"));
+      g.point = r.vec3(*c, sec, "point", g.point);
+      g.task = r.string(*c, sec, "task").value_or("full");
+      try {
+        TaskSelection::parse(g.task);
+      } catch (const std::invalid_argument& e) {
+        r.fail(c->get("task"), sec + " task", e.what());
+      }
+      SingularityControlOptions& o = g.options;
+      auto parsed = [&](const char* key, auto parse, auto fallback) {
+        if (const auto text = r.string(*c, sec, key)) {
+          try {
+            return parse(*text);
+          } catch (const std::invalid_argument& e) {
+            r.fail(c->get(key), sec + " " + key, e.what());
+          }
+        }
+        return fallback;
+      };
+      o.strategy = parsed("strategy", parseSingularityStrategy, o.strategy);
+      o.command = parsed("command", parseSingularityCommand, o.command);
+      const auto factor = r.string(*c, sec, "factor");
+      if (!factor) r.fail(c, sec + " factor", "required for singularity (e.g. \"wrist\" or \"elbow\")");
+      o.factor = *factor;
+      sc.lines["controller.factor"] = r.line(c->get("factor"));
+      o.eta = r.positive(*c, sec, "eta", o.eta);
+      o.band = r.nonNegative(*c, sec, "band", o.band);
+      o.rate = r.nonNegative(*c, sec, "rate", o.rate);
+      if (const auto sign = r.number(*c, sec, "rate_sign")) {
+        if (*sign != -1.0 && *sign != 0.0 && *sign != 1.0) r.fail(c->get("rate_sign"), sec + " rate_sign", "expected -1, 0 or 1");
+        o.rate_sign = static_cast<int>(*sign);
+      }
+      o.kp_s = r.positive(*c, sec, "kp_s", o.kp_s);
+      o.kv_s = r.positive(*c, sec, "kv_s", o.kv_s);
+      o.s_damping = r.positive(*c, sec, "s_damping", o.s_damping);
+      o.damping = r.positive(*c, sec, "damping", o.damping);
+      o.truncation = r.positive(*c, sec, "truncation", o.truncation);
+      o.kp = r.nonNegative(*c, sec, "kp", o.kp);
+      o.kv = r.positive(*c, sec, "kv", o.kv);
+      o.kp_posture = r.nonNegative(*c, sec, "kp_posture", o.kp_posture);
+      o.kd_posture = r.nonNegative(*c, sec, "kd_posture", o.kd_posture);
+      g.posture = r.numbers(*c, sec, "posture");
+      sc.lines["controller.posture"] = r.line(c->get("posture"));
+      const toml::table* t = r.table(*c, "line", true);
+      const std::string ts = "[controller.line]";
+      r.onlyKeys(*t, ts, {"end_q", "through_q", "start_time", "duration", "back_and_forth", "dwell"});
+      const auto end_q = r.numbers(*t, ts, "end_q");
+      if (!end_q) r.fail(t, ts + " end_q", "required: the configuration whose pose ends the line");
+      g.end_q = *end_q;
+      sc.lines["controller.line.end_q"] = r.line(t->get("end_q"));
+      g.through_q = r.numbers(*t, ts, "through_q");
+      sc.lines["controller.line.through_q"] = r.line(t->get("through_q"));
+      g.start_time = r.nonNegative(*t, ts, "start_time", g.start_time);
+      g.move_duration = r.positive(*t, ts, "duration", g.move_duration);
+      g.dwell = r.nonNegative(*t, ts, "dwell", g.dwell);
+      g.back_and_forth = r.boolean(*t, ts, "back_and_forth").value_or(false);
+      sc.singularity = g;
     }
     sc.servo_rate = r.positive(*c, sec, "servo_rate", sc.servo_rate);
     sc.parameter_rate = r.nonNegative(*c, sec, "parameter_rate", 0.0);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "control/operational_space_controller.hpp"
+#include "control/singularity_control.hpp"
 #include "dual_arm.hpp"
 #include "model/urdf_perturbation.hpp"
 #include "opspace/operational_point.hpp"
@@ -38,6 +39,22 @@ struct OscScenario {
   double force_step_time = 0.0;
 };
 
+/// [controller] type = "singularity" (docs/singularities.md): a straight line of the operational
+/// point, from the pose of q0 to the pose of line.end_q, or (line.through_q) the line whose
+/// midpoint is the pose of through_q, started at the reflection of end_q's pose through it
+/// (solved by inverse kinematics from q0).
+struct SingularityScenario {
+  std::string tip;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  std::string task = "full";
+  SingularityControlOptions options;  ///< robot: filled in from the URDF's file name
+  std::optional<Eigen::VectorXd> posture;
+  Eigen::VectorXd end_q;
+  std::optional<Eigen::VectorXd> through_q;
+  double start_time = 0.2, move_duration = 1.5, dwell = 0.3;
+  bool back_and_forth = false;
+};
+
 struct Scenario {
   std::string path, name, description;
   // [robot]
@@ -47,8 +64,9 @@ struct Scenario {
   std::optional<Eigen::VectorXd> q0, qdot0;
   Eigen::Vector3d gravity{0, 0, -9.81};
   // [controller]
-  std::string controller = "none";  ///< "none" | "joint-pd" | "operational-space"
+  std::string controller = "none";  ///< "none" | "joint-pd" | "operational-space" | "singularity"
   std::optional<OscScenario> osc;
+  std::optional<SingularityScenario> singularity;
   std::optional<Eigen::VectorXd> q_desired;  ///< default: q0's actuated joints
   Eigen::VectorXd kp, kd;       ///< one value (all joints) or one per actuated joint
   bool gravity_compensation = true;

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "inspect_command.hpp"
+#include "opspace/inverse_kinematics.hpp"
 #include "opspace/task_jacobian.hpp"
 #include "io/json_eigen.hpp"
 #include "run_folder.hpp"
@@ -31,7 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SimulateArgs {
-  std::string scenario, out, integrator, run_id, null_space, decoupling;
+  std::string scenario, out, integrator, run_id, null_space, decoupling, strategy;
   double estimate_mass_scale = 0.0;  ///< 0: as in the scenario
   double duration = 0.0;             ///< 0: as in the scenario
   bool quiet = false;
@@ -69,6 +70,14 @@ int runSimulate(const SimulateArgs& a) {
     if (a.decoupling != "full" && a.decoupling != "none")
       throw UsageError("--decoupling: expected full or none, got '" + a.decoupling + "'");
     sc.osc->gains.decoupled = a.decoupling == "full";
+  }
+  if (!a.strategy.empty()) {
+    if (!sc.singularity) throw UsageError("--strategy: the scenario's controller is not singularity");
+    try {
+      sc.singularity->options.strategy = parseSingularityStrategy(a.strategy);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--strategy: ") + e.what());
+    }
   }
   if (!a.null_space.empty()) {
     if (!sc.osc) throw UsageError("--null-space: the scenario's controller is not operational-space");
@@ -201,6 +210,53 @@ int runSimulate(const SimulateArgs& a) {
       }
     }
     controller = osc;
+  } else if (sc.controller == "singularity") {
+    SingularityScenario& g = *sc.singularity;
+    OperationalPoint point;
+    point.link = g.tip;
+    point.p_L = g.point;
+    point.task = TaskSelection::parse(g.task);
+    if (!model->hasLink(g.tip))
+      throw UsageError(sc.where("controller.tip") + ": [controller] tip: unknown link '" + g.tip + "'");
+    g.options.robot = fs::path(sc.robot).stem().string();
+    auto checkSize = [&](const Eigen::VectorXd& v, const std::string& key) {
+      if (v.size() != model->nq())
+        throw UsageError(sc.where("controller." + key) + ": [controller] " + key + ": has " + std::to_string(v.size()) +
+                         " values; " + model->name() + " has " + std::to_string(model->nq()) + " coordinates");
+    };
+    checkSize(g.end_q, "line.end_q");
+    auto poseAt = [&](const Eigen::VectorXd& q) {
+      SimTK::State st = model->defaultState();
+      model->setState(st, q, Eigen::VectorXd::Zero(model->nv()));
+      TaskKinematics tk;
+      computeTaskKinematics(*model, st, point, tk);
+      return std::pair{tk.p_BP, tk.R_BL};
+    };
+    const auto [p1, R1] = poseAt(g.end_q);
+    if (g.through_q) {
+      checkSize(*g.through_q, "line.through_q");
+      const auto [pm, Rm] = poseAt(*g.through_q);
+      try {
+        // Full pose for a 6-D task; the position rows only otherwise (a 3-D task's IK ignores R).
+        q0 = solveInverseKinematics(*model, point, 2 * pm - p1, Rm * R1.transpose() * Rm, q0).q;
+      } catch (const std::runtime_error& e) {
+        throw UsageError(sc.where("controller.line.through_q") + ": [controller.line] through_q: the line's start: " +
+                         e.what() + " (q0 is the guess)");
+      }
+    }
+    const auto [p0, R0] = poseAt(q0);
+    std::shared_ptr<SingularityController> ctrl;
+    try {
+      ctrl = std::make_shared<SingularityController>(
+          point, lineTrajectory(p0, R0, p1, R1, g.start_time, g.move_duration, g.back_and_forth, g.dwell), g.options);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(sc.where("controller.factor") + ": [controller] " + e.what());
+    }
+    if (g.posture) {
+      checkSize(*g.posture, "posture");
+      ctrl->setPosture(*g.posture);
+    }
+    controller = ctrl;
   } else if (sc.sensor) {
     controller = std::make_shared<ZeroTorqueController>();  // ticks for the sensor's samples
   }
@@ -233,6 +289,7 @@ int runSimulate(const SimulateArgs& a) {
       if (c == ':') c = '-';
     run_id = stamp + "_" + toString(sc.integrator.kind);
     if (sc.osc) run_id += std::string("_") + toString(sc.osc->null_space);
+    if (sc.singularity) run_id += std::string("_") + toString(sc.singularity->options.strategy);
   }
   const fs::path out = a.out.empty() ? fs::path("notebooks-data") / sc.name / run_id : fs::path(a.out);
   RunFolder folder(out);
@@ -274,6 +331,27 @@ int runSimulate(const SimulateArgs& a) {
     manifest["controller"]["estimate_payload"] = {{"link", sc.osc->estimate.payload_link},
                                                   {"mass", sc.osc->estimate.payload_mass}};
   }
+  if (sc.singularity) {
+    const SingularityControlOptions& o = sc.singularity->options;
+    manifest["controller"]["strategy"] = toString(o.strategy);
+    manifest["controller"]["factor"] = o.factor;
+    manifest["controller"]["eta"] = o.eta;
+    manifest["controller"]["band"] = o.band;
+    manifest["controller"]["command"] = toString(o.command);
+    manifest["controller"]["rate_sign"] = o.rate_sign;
+    manifest["controller"]["damping"] = o.damping;
+    manifest["controller"]["truncation"] = o.truncation;
+    manifest["q0"] = std::vector<double>(q0.data(), q0.data() + q0.size());
+    if (const auto* ctrl = dynamic_cast<const SingularityController*>(controller.get())) {
+      nlohmann::json events = nlohmann::json::array();
+      for (const auto& e : ctrl->events()) events.push_back({{"t", e.t}, {"entered", e.entered}, {"s", e.s}});
+      manifest["neighbourhood_events"] = events;
+      manifest["summary"] = {{"peak_torque", ctrl->peakTorque()},
+                             {"peak_torque_step", ctrl->peakTorqueStep()},
+                             {"peak_transition_step", ctrl->peakTransitionStep()},
+                             {"peak_perpendicular_error", ctrl->peakPerpendicularError()}};
+    }
+  }
   manifest["complete"] = result.completed;
   manifest["failure"] = result.completed ? nlohmann::json(nullptr) : nlohmann::json(result.message);
   manifest["t_end"] = result.t_end;
@@ -309,6 +387,8 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
                   "Override an operational-space controller's null-space inverse: dynamically-consistent | "
                   "pseudo-inverse | damped-least-squares");
   sub->add_option("--duration", args->duration, "Override the scenario's duration (s)");
+  sub->add_option("--strategy", args->strategy,
+                  "Override a singularity controller's strategy: consistent (paper section 5.3) | naive | dls | truncation");
   sub->add_option("--decoupling", args->decoupling,
                   "Override an operational-space controller's decoupling: full (Lambda^, mu^) | none "
                   "(the comparison controller: constant Lambda^, no mu^)");

@@ -59,7 +59,7 @@ int runSingularities(const SingularitiesArgs& a) {
     computeOperationalSpaceModel(model, s, point, options, osm);
     return osm;
   };
-  const bool analytic_task = point.task.size() == 6 || key == "planar_2r";
+  const bool analytic_task = analyticFactorsApply(key, point);
   if (a.sweep_joint == 0) {
     const OperationalSpaceModel osm = evaluate(q0);
     const JacobianSvd svd = analyzeJacobian(osm.task.J);

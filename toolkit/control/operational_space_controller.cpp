@@ -3,6 +3,7 @@
 #include <Simbody.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -30,6 +31,41 @@ TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vect
     ref.rotation = Eigen::AngleAxisd(amplitude * s, axis).toRotationMatrix() * R0;
     ref.velocity.tail<3>() = axis * amplitude * c * rate;
     ref.acceleration.tail<3>() = -axis * amplitude * s * rate * rate;
+    return ref;
+  };
+}
+
+TaskTrajectory lineTrajectory(const Eigen::Vector3d& p0, const Eigen::Matrix3d& R0, const Eigen::Vector3d& p1,
+                              const Eigen::Matrix3d& R1, double t_start, double duration, bool back_and_forth,
+                              double dwell) {
+  if (!(duration > 0) || !(dwell >= 0) || !std::isfinite(t_start) || !std::isfinite(duration) || !std::isfinite(dwell))
+    throw std::invalid_argument("line trajectory: need a finite start, duration > 0 and dwell >= 0");
+  if (!p0.allFinite() || !p1.allFinite() || !R0.allFinite() || !R1.allFinite())
+    throw std::invalid_argument("line trajectory: non-finite pose");
+  const Eigen::AngleAxisd turn(R1 * R0.transpose());
+  const Eigen::Vector3d phi = turn.angle() * turn.axis();  // base frame
+  const Eigen::Vector3d dp = p1 - p0;
+  return [=](double t) {
+    // Phase: forward over [t_start, t_start + T], then (optionally) dwell and back.
+    double tau = 0.0, sign = 1.0;
+    const double t_back = t_start + duration + dwell;
+    if (back_and_forth && t >= t_back) {
+      tau = 1.0 - std::min(1.0, (t - t_back) / duration);
+      sign = -1.0;
+    } else {
+      tau = std::clamp((t - t_start) / duration, 0.0, 1.0);
+    }
+    const bool moving = tau > 0.0 && tau < 1.0;
+    const double s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    const double sd = moving ? sign * 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration : 0.0;
+    const double sdd = moving ? 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (duration * duration) : 0.0;
+    TaskReference ref;
+    ref.position = p0 + s * dp;
+    ref.velocity.head<3>() = sd * dp;
+    ref.acceleration.head<3>() = sdd * dp;
+    ref.rotation = Eigen::AngleAxisd(s * turn.angle(), turn.axis()).toRotationMatrix() * R0;
+    ref.velocity.tail<3>() = sd * phi;
+    ref.acceleration.tail<3>() = sdd * phi;
     return ref;
   };
 }

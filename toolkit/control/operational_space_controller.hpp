@@ -46,6 +46,15 @@ TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vect
 /// joints without finite limits and for models whose q and speeds differ (floating joints).
 Eigen::VectorXd jointLimitTorque(const RobotModel& model, const Eigen::VectorXd& q, double k_limit, double margin);
 
+/// A straight line from pose 0 to pose 1: the point moves along the segment and the
+/// orientation along the geodesic R(s) = exp(s log(R1 R0^T)) R0, both with the minimum-jerk
+/// profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 over `duration`, starting at `t_start`
+/// (pose 0 is held before). With `back_and_forth`, pose 1 is held for `dwell` seconds and the
+/// same line is run back to pose 0, which is then held. Exact velocities and accelerations.
+TaskTrajectory lineTrajectory(const Eigen::Vector3d& p0, const Eigen::Matrix3d& R0, const Eigen::Vector3d& p1,
+                              const Eigen::Matrix3d& R1, double t_start, double duration, bool back_and_forth = false,
+                              double dwell = 0.0);
+
 /// A constant pose.
 TaskTrajectory holdTrajectory(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation);
 

@@ -23,11 +23,24 @@ struct HierarchyLevel {
   Eigen::MatrixXd J;            ///< m_i x n
   Eigen::VectorXd Jdot_qdot;    ///< m_i
   Eigen::VectorXd xddot_star;   ///< desired task acceleration, m_i
+  /// How Lambda_{i|p} is formed from the eigenvalues l of its inverse (l_max: the largest
+  /// eigenvalue of the level's unprojected J A^-1 J^T):
+  ///   Pseudo: 1/l, with l counted as zero below `parameter` * l_max (parameter <= 0: the
+  ///           call's relative_rank_tolerance);
+  ///   Damped: l / (l^2 + rho^2), rho = parameter * l_max (damped least squares);
+  ///   Plain:  1/l for every l, with no rank check (the naive inverse, for comparisons only).
+  /// Whatever the choice, no level disturbs the levels above it.
+  enum class Inverse { Pseudo, Damped, Plain };
+  Inverse inverse = Inverse::Pseudo;
+  double parameter = 0.0;
 };
 
 struct HierarchyResult {
   Eigen::VectorXd tau;               ///< Gamma, n
   std::vector<int> rank;             ///< rank of each level's J_{i|p} A^-1 J_{i|p}^T
+  /// N_1 N_2 ... N_k (n x n): tau + N^T Gamma_0 leaves every exact (Pseudo, Plain) level's
+  /// acceleration alone; e.g. Gamma_0 = A qddot*_0 + b + g for a joint task below all levels.
+  Eigen::MatrixXd N;
 };
 
 /// An eigenvalue of a level's projected J A^-1 J^T counts as zero below

@@ -1,6 +1,6 @@
 #pragma once
-// Kinematic singularity measures (paper section 5.3, eqs. 27-28). Work in progress for
-// issue #6: the measures and the neighbourhoods; the control strategy follows.
+// Kinematic singularity measures (paper section 5.3, eqs. 27-28); the control strategy that
+// uses them is toolkit/control/singularity_control.
 //   s(q) = det J (square J) or det(J J^T) (redundant), always from the model's J;
 //   generic route, any URDF: the SVD of J, J = U S V^T: singular values (descending), task
 //   directions U (the last columns are the directions the task cannot move along near a
@@ -14,6 +14,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "opspace/operational_point.hpp"
 
 namespace opspace {
 
@@ -32,20 +34,38 @@ struct SingularityFactor {
   std::string meaning;   ///< what vanishes, in words
   double value = 0;      ///< s_i(q)
   double eta = 0;        ///< neighbourhood half-width (eq. 28)
+  Eigen::VectorXd gradient;  ///< ds_i/dq, analytic (size nq)
   bool inside() const { return std::abs(value) <= eta; }
 };
 
 struct AnalyticSingularities {
   std::vector<SingularityFactor> factors;
   double constant = 1.0;  ///< det J = constant * product of the factor values
+  std::string task;       ///< the task whose Jacobian the factors belong to
 };
 
-/// The analytic factors of det J for a shipped robot ("puma560", "stanford_arm", "planar_2r"),
-/// with the full 6-D task at any point of the tip link (for the planar arm: (x, y) of the tip
-/// point itself, since a 2-D det J depends on the point); empty
-/// for robots without a closed form (use analyzeJacobian). `eta` gives each factor's
+/// The analytic factors of det J for a shipped robot, each with its analytic gradient:
+///   "puma560", "stanford_arm": the full 6-D task at any point of the tip link;
+///   "planar_2r": (x, y) of the tip point itself (a 2-D det J depends on the point);
+///   "panda": the 3-D position of the wrist point W, the origin of panda_link5 where the axes
+///     of joints 5 and 6 meet. Joints 1-3 form a spherical shoulder S, so |SW| depends on q4
+///     alone and the only factor is the elbow one, s = 1/2 d|SW|^2/dq4; det(J J^T) vanishes
+///     with it (a product formula does not hold for a redundant J, so `constant` is 0).
+/// Empty for robots without a closed form (use analyzeJacobian). `eta` gives each factor's
 /// neighbourhood, in the factor's own units (default 0.05).
 std::optional<AnalyticSingularities> analyticSingularities(const std::string& robot, const Eigen::VectorXd& q,
                                                            double eta = 0.05);
+
+/// Whether analyticSingularities(robot, .) describes this operational point's task: the link
+/// and the task rows listed above (and, for planar_2r and panda, the point itself).
+bool analyticFactorsApply(const std::string& robot, const OperationalPoint& point);
+
+/// The names of the robot's analytic factors, in analyticSingularities order (empty: none).
+std::vector<std::string> analyticFactorNames(const std::string& robot);
+
+/// One named factor of analyticSingularities (throws std::invalid_argument naming the robot
+/// and the factors it has when there is no such factor).
+SingularityFactor analyticFactor(const std::string& robot, const std::string& factor, const Eigen::VectorXd& q,
+                                 double eta = 0.05);
 
 }  // namespace opspace

@@ -73,7 +73,7 @@ SimulationResult Simulation::run() {
       if (sensor_) ctx.wrench = wrench = sensor_(st);
       controller_->servo(ctx, tau);
       if (tau.size() != model_.nv() || !tau.allFinite())
-        throw std::runtime_error("controller '" + controller_->name() + "' returned " +
+        throw ControllerError("controller '" + controller_->name() + "' returned " +
                                  (tau.allFinite() ? "a wrong-size" : "a non-finite") + " torque at t = " +
                                  std::to_string(st.getTime()));
       model_.setJointForces(st, tau);
@@ -125,6 +125,9 @@ SimulationResult Simulation::run() {
   } catch (const IntegrationError& e) {
     result.message = e.what();
     record(integ->state());  // the last good point, so that the partial trajectory ends there
+  } catch (const ControllerError& e) {
+    result.message = e.what();
+    record(integ->state());
   }
   result.t_end = integ->state().getTime();
   result.stats = integ->stats();
