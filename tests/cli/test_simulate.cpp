@@ -270,8 +270,39 @@ INSTANTIATE_TEST_SUITE_P(
                     "[controller] null_space: unknown null-space inverse 'transpose'"},
         BadScenario{"BadForceAxes", "puma_track_circle.toml", {{"kv", "40.0\nforce_axes = \"fq\""}},
                     "[controller] force_axes: force axes: unknown axis 'fq'"},
-        BadScenario{"OscUnknownTip", "puma_track_circle.toml", {{"tip", "\"hand\""}}, "[controller] tip: unknown link 'hand'"}),
+        BadScenario{"OscUnknownTip", "puma_track_circle.toml", {{"tip", "\"hand\""}}, "[controller] tip: unknown link 'hand'"},
+        BadScenario{"BadSingularityStrategy", "puma_wrist_line.toml", {{"strategy", "\"magic\""}},
+                    "[controller] strategy: unknown singularity strategy 'magic'"},
+        BadScenario{"UnknownSingularityFactor", "puma_wrist_line.toml", {{"factor", "\"knee\""}},
+                    "has no analytic factor 'knee' (it has elbow, shoulder, wrist)"},
+        BadScenario{"FactorTaskMismatch", "puma_wrist_line.toml", {{"task", "\"position\""}},
+                    "do not describe this operational point's task"},
+        BadScenario{"BadRateSign", "puma_wrist_line.toml", {{"command", "\"cross\"\nrate_sign = 2"}},
+                    "[controller] rate_sign: expected -1, 0 or 1"},
+        BadScenario{"LineEndWrongLength", "puma_wrist_line.toml", {{"end_q", "[0, 0]"}},
+                    "[controller] line.end_q: has 2 values"},
+        BadScenario{"NegativeEta", "puma_elbow_stretch.toml", {{"eta", "-0.05"}}, "[controller] eta: must be positive"}),
     [](const auto& p) { return std::string(p.param.name); });
+
+TEST_F(Simulate, StrategyOverrideIsCheckedAndApplied) {
+  const fs::path wrist = variant("puma_wrist_line.toml", {{"duration(?= = 2)", "0.05"}}, "wrist.toml");
+  const CliResult bogus = runCli(OPSPACE_CLI, "simulate " + shellQuote(wrist.string()) + " --quiet --strategy bogus --out " +
+                                                  shellQuote((dir_ / "run").string()));
+  EXPECT_EQ(bogus.code, 2);
+  EXPECT_NE(bogus.err.find("--strategy: unknown singularity strategy 'bogus'"), std::string::npos) << bogus.err;
+  const fs::path pd = variant("puma_joint_pd.toml", {{"duration", "0.01"}});
+  const CliResult wrong = runCli(OPSPACE_CLI, "simulate " + shellQuote(pd.string()) + " --quiet --strategy dls --out " +
+                                                  shellQuote((dir_ / "run").string()));
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_NE(wrong.err.find("--strategy: the scenario's controller is not singularity"), std::string::npos) << wrong.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+  const CliResult ok = runCli(OPSPACE_CLI, "simulate " + shellQuote(wrist.string()) + " --quiet --strategy dls --out " +
+                                               shellQuote((dir_ / "run").string()));
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const std::string manifest = readText(dir_ / "run" / "manifest.json");
+  EXPECT_NE(manifest.find("\"strategy\": \"dls\""), std::string::npos);
+  EXPECT_NE(manifest.find("\"neighbourhood_events\""), std::string::npos);
+}
 
 TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {
   const CliResult missing = runCli(OPSPACE_CLI, "simulate " + shellQuote((dir_ / "nope.toml").string()) + " --quiet");

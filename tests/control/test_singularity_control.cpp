@@ -1,9 +1,16 @@
-// Control through kinematic singularities (paper section 5.3; toolkit/control/singularity_control).
+// Control through kinematic singularities (paper section 5.3; toolkit/control/singularity_control),
+// in closed loop on the real dynamics:
+//   the PUMA along a straight line whose midpoint is exactly wrist-singular;
+//   the PUMA stretched to its elbow boundary and back, crossing or not according to the sign of
+//   the commanded rate of s, from either side;
+//   the 7-DOF Panda's wrist point through its elbow singularity;
+// with the same runs under the naive inverse as the route that shows what the assertions catch.
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 #include "control/singularity_control.hpp"
 #include "opspace/inverse_kinematics.hpp"
@@ -19,6 +26,8 @@ struct CrossingRun {
   bool completed = false;
   std::string message;
   double peak_tau = 0, peak_step = 0, transition_step = 0, peak_perp = 0, final_s = 0, min_abs_s = 1e9;
+  double final_pose_error = 0;
+  std::vector<std::pair<double, double>> s_samples;  // (t, s) at every servo tick, from the recorded q
   bool finite = true;
   std::vector<NeighbourhoodEvent> events;
   Eigen::VectorXd q_end;
@@ -51,12 +60,17 @@ CrossingRun crossing(const std::string& robot_name, const OperationalPoint& poin
   Simulation sim(model, qa, Eigen::VectorXd::Zero(model.nv()), so);
   sim.setController(ctrl);
   CrossingRun r;
+  const Eigen::Vector3d p_end = back ? ka.p_BP : kb.p_BP;  // where the line ends
   sim.setRecorder([&](const Sample& smp) {
     r.finite = r.finite && smp.tau.allFinite() && model.q(smp.state).allFinite();
     const auto f = analyticFactor(robot_name, opt.factor, model.q(smp.state));
     r.min_abs_s = std::min(r.min_abs_s, std::abs(f.value));
     r.final_s = f.value;
     r.q_end = model.q(smp.state);
+    r.s_samples.emplace_back(smp.t, f.value);
+    TaskKinematics k;
+    computeTaskKinematics(model, smp.state, point, k);
+    r.final_pose_error = (k.p_BP - p_end).norm();
   });
   const auto res = sim.run();
   r.completed = res.completed;
@@ -69,64 +83,182 @@ CrossingRun crossing(const std::string& robot_name, const OperationalPoint& poin
   return r;
 }
 
-TEST(SingularityControl, Explore) {
-  for (const char* factor : {"wrist", "elbow"}) {
-    const auto robot = findShippedRobot("puma560");
-    Eigen::VectorXd qa = robot.nominal_q, qb = robot.nominal_q;
-    bool back = false;
-    if (std::string(factor) == "wrist") {
-      qa(4) = 0.0; qb(4) = -0.35; qb(0) += 0.2;
+const double kElbowPuma = std::atan2(-0.4331, 0.0203) + M_PI;  // d4 c3 + a3 s3 = 0
+const double kElbowPanda = std::atan2(-0.0825 * 0.7, 0.316 * 0.384 - 0.0825 * 0.0825);
+
+CrossingRun wristLine(SingularityStrategy strategy) {
+  const auto robot = findShippedRobot("puma560");
+  Eigen::VectorXd mid = robot.nominal_q, end = robot.nominal_q;
+  mid(4) = 0.0;  // exactly wrist-singular
+  end(4) = -0.35;
+  end(0) += 0.2;
+  SingularityControlOptions opt;
+  opt.strategy = strategy;
+  opt.factor = "wrist";
+  return crossing("puma560", pointOn("link6", Eigen::Vector3d(0, 0, 0.1)), mid, end, false, opt, 1.5, 2.5, true);
+}
+
+CrossingRun elbowStretch(double side, int rate_sign, double band = 0.5) {
+  const auto robot = findShippedRobot("puma560");
+  Eigen::VectorXd qa = robot.nominal_q, qb = robot.nominal_q;
+  qa(2) = kElbowPuma + side * 0.5;
+  qb(2) = kElbowPuma;
+  SingularityControlOptions opt;
+  opt.factor = "elbow";
+  opt.rate_sign = rate_sign;
+  opt.band = band;
+  return crossing("puma560", pointOn("link6", Eigen::Vector3d(0, 0, 0.1)), qa, qb, true, opt, 1.5, 3.7);
+}
+
+// Stated bound of docs/singularities.md: with the blend, no servo tick (1 ms) changes any joint
+// torque by more than 1 N m on these runs, transitions included.
+constexpr double kTorqueStepBound = 1.0;
+
+TEST(SingularityControl, PumaCrossesTheWristSingularityWithBoundedTorquesAndNoNaN) {
+  const CrossingRun r = wristLine(SingularityStrategy::Consistent);
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.min_abs_s, 1e-3);                                      // it does pass through q5 = 0
+  EXPECT_LT(r.final_s, -0.3);                                        // and ends on the other side
+  EXPECT_LT(r.peak_perp, 1e-3);                                      // orthogonal task tracked
+  EXPECT_LT(r.peak_tau, 60.0);
+  EXPECT_LE(r.peak_step, kTorqueStepBound);
+  EXPECT_LE(r.transition_step, kTorqueStepBound);
+  EXPECT_GT(r.transition_step, 0.0);                                 // the blend was exercised
+  // Entry and exit, each at the first tick beyond the boundary, in the recorded s(q(t)).
+  ASSERT_EQ(r.events.size(), 2u);
+  EXPECT_TRUE(r.events[0].entered);
+  EXPECT_FALSE(r.events[1].entered);
+  for (const auto& e : r.events) {
+    size_t k = 0;
+    while (k < r.s_samples.size() && std::abs(r.s_samples[k].first - e.t) > 1e-9) ++k;
+    ASSERT_LT(k, r.s_samples.size()) << "no sample at the event time " << e.t;
+    ASSERT_GT(k, 0u);
+    const double now = std::abs(r.s_samples[k].second), before = std::abs(r.s_samples[k - 1].second);
+    if (e.entered) {
+      EXPECT_LE(now, 0.05);
+      EXPECT_GT(before, 0.05);
     } else {
-      const double q3s = std::atan2(-0.4331, 0.0203) + M_PI;
-      qa(2) = q3s - 0.5; qb(2) = q3s; back = true;
+      EXPECT_GT(now, 0.05);
+      EXPECT_LE(before, 0.05);
     }
-    for (auto strat : {SingularityStrategy::Consistent, SingularityStrategy::Naive, SingularityStrategy::DampedLeastSquares, SingularityStrategy::Truncation}) {
-      SingularityControlOptions opt;
-      opt.strategy = strat;
-      opt.factor = factor;
-      opt.eta = 0.05;
-      opt.kd_posture = 5;
-      if (std::string(factor) == "elbow") opt.rate_sign = 1;
-      const CrossingRun r = crossing("puma560", pointOn("link6", Eigen::Vector3d(0, 0, 0.1)), qa, qb, back, opt, 1.5, 3.0, std::string(factor) == "wrist");
-      std::cout << factor << " " << toString(strat) << " completed " << r.completed << " " << r.message << " peak tau " << r.peak_tau
-                << " step " << r.peak_step << " trans " << r.transition_step << " perp " << r.peak_perp << " min|s| " << r.min_abs_s
-                << " final s " << r.final_s << " events " << r.events.size() << "\n";
+    EXPECT_NEAR(e.s, r.s_samples[k].second, 1e-12);
+  }
+  // The naive inverse on the same line: a torque step far above the bound.
+  const CrossingRun naive = wristLine(SingularityStrategy::Naive);
+  EXPECT_GT(naive.peak_step, 10.0 * kTorqueStepBound);
+}
+
+TEST(SingularityControl, ElbowPostureAfterTheBoundaryFollowsTheRateSignFromEitherSide) {
+  for (double side : {-1.0, 1.0}) {  // q3 below (s > 0) or above (s < 0) the stretched elbow
+    const double s_start = side < 0 ? 1.0 : -1.0;
+    const CrossingRun keep_rate = elbowStretch(side, 0);             // the entry rate's sign: cross
+    const CrossingRun bounce = elbowStretch(side, static_cast<int>(s_start));  // back to the entry side
+    for (const CrossingRun* r : {&keep_rate, &bounce}) {
+      ASSERT_TRUE(r->completed) << r->message;
+      EXPECT_TRUE(r->finite);
+      EXPECT_LT(r->peak_perp, 1e-3);
+      EXPECT_LT(r->final_pose_error, 1e-3);  // back at the start pose either way
+      EXPECT_LE(r->peak_step, kTorqueStepBound);
     }
+    EXPECT_LT(keep_rate.final_s * s_start, -0.05) << "side " << side;  // crossed: the other elbow posture
+    EXPECT_NEAR(keep_rate.q_end(2), kElbowPuma - side * 0.5, 0.05);
+    EXPECT_GT(bounce.final_s * s_start, 0.05) << "side " << side;      // same posture as at the start
+    EXPECT_NEAR(bounce.q_end(2), kElbowPuma + side * 0.5, 0.05);
   }
 }
 
-}  // namespace
-}  // namespace opspace::test
-namespace opspace::test {
-namespace {
-TEST(SingularityControl, Explore2) {
-  const auto robot = findShippedRobot("puma560");
-  const double q3s = std::atan2(-0.4331, 0.0203) + M_PI;
-  Eigen::VectorXd qa = robot.nominal_q, qb = robot.nominal_q;
-  qa(2) = q3s - 0.5; qb(2) = q3s;
-  for (int sign : {0, -1, 1}) {
-    SingularityControlOptions opt;
-    opt.factor = "elbow";
-    opt.rate_sign = sign;
-    const CrossingRun r = crossing("puma560", pointOn("link6", Eigen::Vector3d(0, 0, 0.1)), qa, qb, true, opt, 1.5, 3.5);
-    std::cout << "elbow sign " << sign << " completed " << r.completed << " peak tau " << r.peak_tau << " step " << r.peak_step << " trans " << r.transition_step
-              << " perp " << r.peak_perp << " min|s| " << r.min_abs_s << " final s " << r.final_s << " events " << r.events.size() << " q_end " << r.q_end.transpose() << "\n";
-  }
-  const auto panda = findShippedRobot("panda");
-  Eigen::VectorXd pa = panda.nominal_q, pb = panda.nominal_q;
-  const double q4s = std::atan2(-0.0825 * 0.7, 0.316 * 0.384 - 0.0825 * 0.0825);
-  pa(3) = q4s - 0.6; pb(3) = q4s;
-  for (auto strat : {SingularityStrategy::Consistent, SingularityStrategy::Naive, SingularityStrategy::DampedLeastSquares, SingularityStrategy::Truncation}) {
-    SingularityControlOptions opt;
-    opt.factor = "elbow";
-    opt.strategy = strat;
-    opt.eta = 0.01;
-    opt.kp_posture = 25;
-    opt.kd_posture = 10;
-    const CrossingRun r = crossing("panda", pointOn("panda_link5", Eigen::Vector3d::Zero(), TaskSelection::position()), pa, pb, true, opt, 1.5, 3.5);
-    std::cout << "panda " << toString(strat) << " completed " << r.completed << " peak tau " << r.peak_tau << " step " << r.peak_step << " trans " << r.transition_step
-              << " perp " << r.peak_perp << " min|s| " << r.min_abs_s << " final s " << r.final_s << " events " << r.events.size() << " q_end " << r.q_end.transpose() << "\n";
-  }
+TEST(SingularityControl, BlendBandKeepsTheTransitionTorqueStepSmall) {
+  const CrossingRun blended = elbowStretch(-1.0, 0, 0.5);
+  const CrossingRun hard = elbowStretch(-1.0, 0, 0.0);  // switch at |s| = eta with no band
+  ASSERT_TRUE(blended.completed);
+  EXPECT_LE(blended.transition_step, kTorqueStepBound);
+  EXPECT_GT(hard.transition_step, 2.0 * blended.transition_step)
+      << "hard " << hard.transition_step << " blended " << blended.transition_step;
 }
+
+TEST(SingularityControl, PandaWristPointCrossesTheElbowSingularity) {
+  const auto robot = findShippedRobot("panda");
+  Eigen::VectorXd qa = robot.nominal_q, qb = robot.nominal_q;
+  qa(3) = kElbowPanda - 0.3;
+  qb(3) = kElbowPanda;
+  SingularityControlOptions opt;
+  opt.factor = "elbow";
+  opt.eta = 0.01;
+  opt.kp_posture = 25;
+  opt.kd_posture = 10;
+  const OperationalPoint wrist = pointOn("panda_link5", Eigen::Vector3d::Zero(), TaskSelection::position());
+  const CrossingRun r = crossing("panda", wrist, qa, qb, true, opt, 1.5, 3.7);
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.min_abs_s, 1e-3);
+  EXPECT_LT(r.final_s, -0.01);  // crossed: q4 on the other side of -0.467
+  EXPECT_NEAR(r.q_end(3), kElbowPanda + 0.3, 0.05);
+  EXPECT_LT(r.q_end(3), -0.0698);  // still inside the Panda's joint range
+  EXPECT_LT(r.peak_perp, 1e-3);
+  EXPECT_LT(r.final_pose_error, 1e-3);
+  EXPECT_LE(r.peak_step, kTorqueStepBound);
+  opt.strategy = SingularityStrategy::Naive;
+  const CrossingRun naive = crossing("panda", wrist, qa, qb, true, opt, 1.5, 3.7);
+  EXPECT_TRUE(!naive.completed || naive.peak_tau > 1e3) << naive.peak_tau;
+}
+
+TEST(SingularityControl, RejectsBadOptionsAndMismatchedTasks) {
+  const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  SingularityControlOptions opt;
+  opt.robot = "puma560";
+  opt.factor = "wrist";
+  EXPECT_NO_THROW(SingularityController(pointOn("link6"), hold, opt));
+  auto expectThrow = [&](SingularityControlOptions o, const OperationalPoint& p, const std::string& what) {
+    try {
+      SingularityController c(p, hold, o);
+      ADD_FAILURE() << "no throw for " << what;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  SingularityControlOptions o = opt;
+  o.factor = "knee";
+  expectThrow(o, pointOn("link6"), "no analytic factor 'knee' (it has elbow, shoulder, wrist)");
+  o = opt;
+  o.robot = "panda";
+  o.factor = "elbow";
+  expectThrow(o, pointOn("panda_link8"), "do not describe this operational point's task");
+  o = opt;
+  o.robot = "r2d2";
+  expectThrow(o, pointOn("link6"), "it has none");
+  o = opt;
+  o.eta = -1;
+  expectThrow(o, pointOn("link6"), "eta must be finite and > 0");
+  o = opt;
+  o.rate_sign = 3;
+  expectThrow(o, pointOn("link6"), "rate_sign");
+  o = opt;
+  o.band = std::numeric_limits<double>::quiet_NaN();
+  expectThrow(o, pointOn("link6"), "band must be finite");
+  EXPECT_THROW(parseSingularityStrategy("magic"), std::invalid_argument);
+  EXPECT_EQ(parseSingularityStrategy("dls"), SingularityStrategy::DampedLeastSquares);
+  EXPECT_EQ(parseSingularityCommand("stay-out"), SingularityCommand::StayOut);
+}
+
+TEST(SingularityControl, BlendWeightIsC1AndOneInside) {
+  SingularityControlOptions opt;
+  opt.robot = "puma560";
+  opt.factor = "wrist";
+  opt.eta = 0.1;
+  opt.band = 0.5;
+  const SingularityController c(pointOn("link6"), holdTrajectory(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()), opt);
+  EXPECT_EQ(c.blendWeight(0.0), 1.0);
+  EXPECT_EQ(c.blendWeight(0.1), 1.0);
+  EXPECT_EQ(c.blendWeight(0.16), 0.0);
+  EXPECT_NEAR(c.blendWeight(0.15), 0.0, 1e-20);
+  EXPECT_NEAR(c.blendWeight(0.125), 0.5, 1e-12);
+  const double h = 1e-7;  // slope zero at both ends (C1)
+  // Slope at the middle -1.5 / (eta band) = -30; at both ends it vanishes (C1).
+  EXPECT_NEAR((c.blendWeight(0.125 + h) - c.blendWeight(0.125 - h)) / (2 * h), -30.0, 1e-5);
+  EXPECT_NEAR((c.blendWeight(0.1 + h) - c.blendWeight(0.1)) / h, 0.0, 1e-3);
+  EXPECT_NEAR((c.blendWeight(0.15) - c.blendWeight(0.15 - h)) / h, 0.0, 1e-3);
+}
+
 }  // namespace
 }  // namespace opspace::test

@@ -109,5 +109,39 @@ TEST(TaskHierarchy, BadLevelsAreRejected) {
   EXPECT_THROW(composeHierarchy(d, {}), std::invalid_argument);
 }
 
+// Damped and plain levels (used by toolkit/control/singularity_control), with Simbody's forward
+// dynamics as the route: the plain inverse equals the pseudo-inverse at a regular
+// configuration; a damped level below an exact one, and the joint torque N^T Gamma_0 below
+// both, never change the exact level's acceleration.
+TEST(TaskHierarchy, DampedLevelsAndTheFinalProjectorLeaveExactLevelsAlone) {
+  const RobotModel model = RobotModel::fromUrdfFile(findShippedRobot("panda").urdf_path);
+  RandomConfigurations rnd;
+  int checked = 0;
+  for (int k = 0; k < 10; ++k) {
+    const SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+    LevelSet set = makeLevels(model, s, rnd, 2);
+    if (set.cond > 1e6) continue;
+    ++checked;
+    const double tol = roundoff(7, set.cond) * 10;
+    const HierarchyLevel top = set.levels[0];
+    HierarchyLevel plain = top;
+    plain.inverse = HierarchyLevel::Inverse::Plain;
+    EXPECT_TRUE(matricesNear(composeHierarchy(set.dyn, {plain}).tau, composeHierarchy(set.dyn, {top}).tau, 0, tol));
+    set.levels[1].inverse = HierarchyLevel::Inverse::Damped;
+    set.levels[1].parameter = 0.3;
+    const HierarchyResult h = composeHierarchy(set.dyn, set.levels);
+    Eigen::VectorXd gamma0(model.nv());
+    for (Eigen::Index i = 0; i < gamma0.size(); ++i) gamma0(i) = rnd.uniform(-20, 20);
+    const auto acc = taskAccelerations(model, s, set, h.tau + h.N.transpose() * gamma0);
+    EXPECT_TRUE(matricesNear(acc[0], top.xddot_star, 0, tol * (1 + gamma0.norm()))) << "exact level";
+    // The damped level does not reach its command: that is what damping costs.
+    const auto acc_no_gamma0 = taskAccelerations(model, s, set, h.tau);
+    EXPECT_GT((acc_no_gamma0[1] - set.levels[1].xddot_star).norm(), 1e-6);
+    set.levels[1].parameter = 0.0;
+    EXPECT_THROW(composeHierarchy(set.dyn, set.levels), std::invalid_argument);
+  }
+  EXPECT_GE(checked, 5);
+}
+
 }  // namespace
 }  // namespace opspace::test

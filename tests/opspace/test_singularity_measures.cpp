@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "opspace/singularity_measures.hpp"
+#include "opspace/task_jacobian.hpp"
 #include "shipped_robots.hpp"
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
@@ -82,9 +83,74 @@ TEST(Singularities, EachPumaFactorDropsTheRankByOneAndIsDetectedByItsNeighbourho
   EXPECT_EQ(regular.rank, 6);
   const auto at_nominal = analyticSingularities("puma560", nominal);
   for (const auto& f : at_nominal->factors) EXPECT_FALSE(f.inside()) << f.name;
-  EXPECT_FALSE(analyticSingularities("panda", Eigen::VectorXd::Zero(7)).has_value());
+  EXPECT_FALSE(analyticSingularities("planar_3r", Eigen::VectorXd::Zero(3)).has_value());
   EXPECT_THROW(analyticSingularities("puma560", Eigen::VectorXd::Zero(5)), std::invalid_argument);
   EXPECT_THROW(analyzeJacobian(Eigen::MatrixXd::Zero(7, 6)), std::invalid_argument);
+}
+
+TEST(Singularities, AnalyticGradientsMatchCentralDifferences) {
+  for (const char* name : {"puma560", "stanford_arm", "planar_2r", "panda"}) {
+    const RobotModel model = RobotModel::fromUrdfFile(findShippedRobot(name).urdf_path);
+    RandomConfigurations rnd;
+    for (const Eigen::VectorXd& q : rnd.sweep(model, 20)) {
+      const auto a = analyticSingularities(name, q);
+      ASSERT_TRUE(a.has_value());
+      for (size_t i = 0; i < a->factors.size(); ++i) {
+        const SingularityFactor& f = a->factors[i];
+        ASSERT_EQ(f.gradient.size(), q.size());
+        EXPECT_EQ(analyticFactor(name, f.name, q).value, f.value);
+        for (Eigen::Index j = 0; j < q.size(); ++j) {
+          const double h = 1e-6;
+          Eigen::VectorXd qp = q, qm = q;
+          qp(j) += h;
+          qm(j) -= h;
+          const double fd = (analyticSingularities(name, qp)->factors[i].value - analyticSingularities(name, qm)->factors[i].value) / (2 * h);
+          EXPECT_NEAR(f.gradient(j), fd, 1e-8) << name << " " << f.name << " joint " << j;
+        }
+      }
+    }
+  }
+  EXPECT_THROW(analyticFactor("puma560", "knee", Eigen::VectorXd::Zero(6)), std::invalid_argument);
+  EXPECT_THROW(analyticFactor("planar_3r", "elbow", Eigen::VectorXd::Zero(3)), std::invalid_argument);
+}
+
+// The Panda's elbow factor against the SVD of the wrist point's 3-D Jacobian: the rank drops
+// exactly where the factor vanishes (random other joints), and over a grid of q4 the smallest
+// singular value is smallest there.
+TEST(Singularities, PandaElbowFactorIsWhereTheWristPointJacobianLosesRank) {
+  const RobotModel model = RobotModel::fromUrdfFile(findShippedRobot("panda").urdf_path);
+  const OperationalPoint wrist = pointOn("panda_link5", Eigen::Vector3d::Zero(), TaskSelection::position());
+  EXPECT_TRUE(analyticFactorsApply("panda", wrist));
+  EXPECT_FALSE(analyticFactorsApply("panda", pointOn("panda_link8")));
+  const double q4_star = std::atan2(-0.0825 * 0.7, 0.316 * 0.384 - 0.0825 * 0.0825);
+  RandomConfigurations rnd;
+  for (Eigen::VectorXd q : rnd.sweep(model, 20)) {
+    const JacobianSvd regular = analyzeJacobian(osmAt(model, stateAt(model, q), wrist).task.J);
+    const double s = analyticFactor("panda", "elbow", q).value;
+    if (std::abs(s) > 0.02) {
+      EXPECT_EQ(regular.rank, 3) << q.transpose();
+    }
+    q(3) = q4_star;
+    EXPECT_NEAR(analyticFactor("panda", "elbow", q).value, 0.0, 1e-15);
+    const JacobianSvd singular = analyzeJacobian(osmAt(model, stateAt(model, q), wrist).task.J);
+    EXPECT_LT(singular.sigma(2), 1e-12 * singular.sigma(0)) << q.transpose();
+    // The singular direction is along SW (S: the shoulder at (0, 0, 0.333) in the base).
+    TaskKinematics tk;
+    computeTaskKinematics(model, stateAt(model, q), wrist, tk);
+    const Eigen::Vector3d sw = (tk.p_BP - Eigen::Vector3d(0, 0, 0.333)).normalized();
+    EXPECT_NEAR(std::abs(singular.U.col(2).dot(sw)), 1.0, 1e-10);
+  }
+  Eigen::VectorXd q = findShippedRobot("panda").nominal_q;
+  double best = 1e9, best_q4 = 0;
+  for (int k = -200; k <= 200; ++k) {
+    q(3) = q4_star + 1e-3 * k;
+    const double smin = analyzeJacobian(osmAt(model, stateAt(model, q), wrist).task.J).sigma(2);
+    if (smin < best) {
+      best = smin;
+      best_q4 = q(3);
+    }
+  }
+  EXPECT_NEAR(best_q4, q4_star, 1e-3);
 }
 
 }  // namespace
