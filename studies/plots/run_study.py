@@ -9,8 +9,13 @@
   model-error    scenario (d): tracking error against the mass-estimate error, -30 % .. +30 %
   press-slide    scenario (b): the Panda pressing a table (force step 10 -> 20 N) while it
                  slides, with and without dynamic decoupling; force against time
-  singular-sweep issue #6: the PUMA's effective mass along the singular direction and its
-                 inertia orthogonal to it, swept through the wrist and the elbow singularities
+  singular-sweep issue #6: the effective mass along the singular direction and the inertia
+                 orthogonal to it, swept through the PUMA's wrist and elbow singularities and
+                 the Panda's elbow singularity (wrist-point task)
+  singular-crossing issue #6: the crossing scenarios (PUMA wrist line, PUMA elbow stretch,
+                 Panda elbow stretch) under the paper's method and the three usual fixes
+                 (naive inverse, damped least squares, truncation): peak torque, peak torque
+                 rate, error orthogonal to the singular direction, completion
 
 Uses Debian's python3-matplotlib (Agg backend, no display). The simulations' own run folders
 (trajectory.csv + manifest.json) are kept under runs/ inside the study folder.
@@ -72,18 +77,25 @@ class Study:
         os.makedirs(os.path.join(self.staging, "runs"))
         self.runs = []
 
-    def simulate(self, scenario, label, extra):
+    def simulate(self, scenario, label, extra, allow_incomplete=False):
+        """The run's trajectory rows; with allow_incomplete, a run that the simulation ended
+        early (exit 1: an integrator or controller failure, manifest complete = false) is kept
+        and reported instead of failing the study."""
         out = os.path.join(self.staging, "runs", label)
         cmd = [self.args.opspace, "simulate", os.path.join(SCENARIOS, scenario), "--out", out, "--quiet"] + extra
         if self.args.duration:
             cmd += ["--duration", str(self.args.duration)]
         sys.stderr.write("run_study: %s\n" % " ".join(cmd))
         done = subprocess.run(cmd, capture_output=True, text=True)
-        if done.returncode != 0:
+        if done.returncode != 0 and not (allow_incomplete and done.returncode == 1):
             shutil.rmtree(self.staging, ignore_errors=True)
             fail("%s failed (exit %d): %s" % (" ".join(cmd), done.returncode, done.stderr.strip()))
-        self.runs.append({"label": label, "command": cmd})
+        self.runs.append({"label": label, "command": cmd, "exit": done.returncode})
         return read_csv(os.path.join(out, "trajectory.csv"))
+
+    def run_manifest(self, label):
+        with open(os.path.join(self.staging, "runs", label, "manifest.json")) as f:
+            return json.load(f)
 
     def finish(self, summary_header, summary_rows, figures):
         with open(os.path.join(self.staging, "summary.csv"), "w", newline="") as f:
@@ -194,12 +206,16 @@ def singular_sweep(args):
     st = Study(args, "singular_sweep")
     q = "0.3,-0.6,0.9,0.4,0.7,-0.2"
     elbow = math.atan2(-0.4331, 0.0203) + math.pi
-    sweeps = [("wrist", 5, -0.3, 0.3), ("elbow", 3, elbow - 0.3, elbow + 0.3)]
-    fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex="col")
+    panda_elbow = math.atan2(-0.0825 * 0.7, 0.316 * 0.384 - 0.0825 ** 2)
+    panda = ["panda", "--tip", "panda_link5", "--task", "position", "--q", "0,-0.785,0,-1.5,0,1.571,0.785"]
+    puma = ["puma560", "--tip", "link6", "--q", q]
+    sweeps = [("PUMA wrist", "puma_wrist", puma, 5, -0.3, 0.3), ("PUMA elbow", "puma_elbow", puma, 3, elbow - 0.3, elbow + 0.3),
+              ("Panda elbow (wrist point)", "panda_elbow", panda, 4, panda_elbow - 0.3, panda_elbow + 0.3)]
+    fig, ax = plt.subplots(2, 3, figsize=(14, 6), sharex="col")
     summary = []
-    for col, (name, joint, lo, hi) in enumerate(sweeps):
+    for col, (title, name, robot, joint, lo, hi) in enumerate(sweeps):
         out = os.path.join(st.staging, "runs", name)
-        cmd = [args.opspace, "singularities", "puma560", "--tip", "link6", "--q", q, "--sweep-joint", str(joint),
+        cmd = [args.opspace, "singularities"] + robot + ["--sweep-joint", str(joint),
                "--from", repr(lo), "--to", repr(hi), "--steps", "241", "--out", out]
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode != 0:
@@ -210,7 +226,7 @@ def singular_sweep(args):
         x = [float(r["q_sweep"]) for r in rows]
         m = [float(r["m_singular"]) if r["m_singular"] else float("inf") for r in rows]
         ax[0][col].semilogy(x, [min(v, 1e15) for v in m])
-        ax[0][col].set_title("PUMA %s singularity (joint %d)" % (name, joint))
+        ax[0][col].set_title("%s singularity (joint %d)" % (title, joint))
         ax[0][col].set_ylabel("effective mass along u")
         perp = [k for k in rows[0].keys() if k.startswith("lambda_perp_")]
         for k in perp:
@@ -225,9 +241,53 @@ def singular_sweep(args):
               summary, ["singular_inertia.png"])
 
 
+def singular_crossing(args):
+    st = Study(args, "singular_crossing")
+    scenarios = [("puma_wrist_line", "PUMA: line through the wrist singularity"),
+                 ("puma_elbow_stretch", "PUMA: elbow stretched to the boundary and back"),
+                 ("panda_elbow_stretch", "Panda: wrist point through the elbow singularity")]
+    strategies = ["consistent", "naive", "dls", "truncation"]
+    fig, ax = plt.subplots(3, len(scenarios), figsize=(15, 9), sharex="col")
+    header = ["scenario", "strategy", "completed", "t_end_s", "peak_torque_Nm", "peak_torque_rate_Nm_per_s",
+              "peak_transition_step_Nm", "peak_error_orthogonal", "min_abs_s", "final_s", "neighbourhood_events",
+              "failure"]
+    summary = []
+    for col, (scenario, title) in enumerate(scenarios):
+        for strategy in strategies:
+            label = "%s_%s" % (scenario, strategy)
+            rows = st.simulate(scenario + ".toml", label, ["--strategy", strategy], allow_incomplete=True)
+            m = st.run_manifest(label)
+            servo_rate = m["controller"]["servo_rate_hz"]
+            t = [float(r["t"]) for r in rows]
+            tau_cols = [k for k in rows[0].keys() if k.startswith("tau_")]
+            tau = [max(abs(float(r[k])) for k in tau_cols) for r in rows]
+            s_vals = [float(r["ctrl_s"]) for r in rows]
+            perp = [float(r["ctrl_e_perpendicular"]) for r in rows]
+            ax[0][col].semilogy(t, [max(v, 1e-3) for v in tau], label=strategy)
+            ax[1][col].plot(t, s_vals, label=strategy)
+            ax[2][col].semilogy(t, [max(v, 1e-9) for v in perp], label=strategy)
+            sm = m["summary"]
+            summary.append([scenario, strategy, m["complete"], m["t_end"], sm["peak_torque"],
+                            sm["peak_torque_step"] * servo_rate, sm["peak_transition_step"],
+                            sm["peak_perpendicular_error"], min(abs(v) for v in s_vals), s_vals[-1],
+                            len(m["neighbourhood_events"]), m["failure"] or ""])
+        eta = m["controller"]["eta"]
+        ax[1][col].axhspan(-eta, eta, color="0.9")
+        ax[0][col].set_title(title, fontsize=10)
+        ax[0][col].set_ylabel("max |joint torque| (N m)")
+        ax[1][col].set_ylabel("s (grey: D_s, |s| <= eta)")
+        ax[2][col].set_ylabel("error orthogonal to u")
+        ax[2][col].set_xlabel("t (s)")
+        ax[0][col].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "singular_crossing.png"), dpi=120)
+    st.finish(header, summary, ["singular_crossing.png"])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("study", choices=["track-circle", "null-space", "model-error", "press-slide", "singular-sweep"])
+    p.add_argument("study", choices=["track-circle", "null-space", "model-error", "press-slide", "singular-sweep",
+                                     "singular-crossing"])
     p.add_argument("--opspace", default=os.path.join("build", "studies", "opspace"))
     p.add_argument("--out", default="")
     p.add_argument("--duration", type=float, default=0.0)
@@ -237,7 +297,7 @@ def main():
     if args.duration < 0 or (args.duration != args.duration):
         fail("--duration must be positive")
     {"track-circle": track_circle, "null-space": null_space, "model-error": model_error,
-     "press-slide": press_slide, "singular-sweep": singular_sweep}[args.study](args)
+     "press-slide": press_slide, "singular-sweep": singular_sweep, "singular-crossing": singular_crossing}[args.study](args)
 
 
 if __name__ == "__main__":
