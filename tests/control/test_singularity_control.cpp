@@ -98,7 +98,8 @@ CrossingRun wristLine(SingularityStrategy strategy) {
   return crossing("puma560", pointOn("link6", Eigen::Vector3d(0, 0, 0.1)), mid, end, false, opt, 1.5, 2.5, true);
 }
 
-CrossingRun elbowStretch(double side, int rate_sign, double band = 0.5) {
+CrossingRun elbowStretch(double side, int rate_sign, double band = 0.5,
+                         SingularityCommand command = SingularityCommand::Cross) {
   const auto robot = findShippedRobot("puma560");
   Eigen::VectorXd qa = robot.nominal_q, qb = robot.nominal_q;
   qa(2) = kElbowPuma + side * 0.5;
@@ -107,6 +108,7 @@ CrossingRun elbowStretch(double side, int rate_sign, double band = 0.5) {
   opt.factor = "elbow";
   opt.rate_sign = rate_sign;
   opt.band = band;
+  opt.command = command;
   return crossing("puma560", pointOn("link6", Eigen::Vector3d(0, 0, 0.1)), qa, qb, true, opt, 1.5, 3.7);
 }
 
@@ -166,6 +168,24 @@ TEST(SingularityControl, ElbowPostureAfterTheBoundaryFollowsTheRateSignFromEithe
     EXPECT_GT(bounce.final_s * s_start, 0.05) << "side " << side;      // same posture as at the start
     EXPECT_NEAR(bounce.q_end(2), kElbowPuma + side * 0.5, 0.05);
   }
+}
+
+TEST(SingularityControl, ApproachHoldsTheSingularityAndStayOutKeepsAway) {
+  // approach: s -> 0 inside D and held there, while the line returns (the radial direction is
+  // given up); stay-out: s is driven back beyond eta on the entry side.
+  const CrossingRun in = elbowStretch(-1.0, 0, 0.5, SingularityCommand::Approach);
+  ASSERT_TRUE(in.completed) << in.message;
+  EXPECT_TRUE(in.finite);
+  EXPECT_LT(std::abs(in.final_s), 1e-3);
+  EXPECT_LT(in.peak_perp, 1e-3);
+  EXPECT_LE(in.peak_step, kTorqueStepBound);
+  const CrossingRun out = elbowStretch(-1.0, 0, 0.5, SingularityCommand::StayOut);
+  ASSERT_TRUE(out.completed) << out.message;
+  EXPECT_TRUE(out.finite);
+  EXPECT_GT(out.min_abs_s, 0.03);  // never deeper than 60 % of eta = 0.05
+  EXPECT_GT(out.final_s, 0.05);    // the entry side
+  EXPECT_LT(out.final_pose_error, 1e-3);
+  EXPECT_LE(out.peak_step, kTorqueStepBound);
 }
 
 TEST(SingularityControl, BlendBandKeepsTheTransitionTorqueStepSmall) {
