@@ -4,54 +4,12 @@
 #include <tinyxml2.h>
 
 #include <Eigen/Geometry>
-#include <set>
-#include <sstream>
 #include <stdexcept>
 
+#include "model/urdf_compose.hpp"
 #include "opspace/task_jacobian.hpp"
 
 namespace opspace {
-namespace {
-
-std::string numbers(std::initializer_list<double> v) {
-  std::ostringstream os;
-  os.precision(17);
-  bool first = true;
-  for (double x : v) {
-    os << (first ? "" : " ") << x;
-    first = false;
-  }
-  return os.str();
-}
-
-// Copies the arm's <link> and <joint> elements into `robot`, every name prefixed.
-void appendPrefixed(tinyxml2::XMLDocument& out, tinyxml2::XMLElement* robot, const tinyxml2::XMLElement* arm,
-                    const std::string& prefix) {
-  for (const tinyxml2::XMLElement* e = arm->FirstChildElement(); e; e = e->NextSiblingElement()) {
-    const std::string tag = e->Name();
-    if (tag != "link" && tag != "joint") continue;
-    auto* copy = e->DeepClone(&out)->ToElement();
-    copy->SetAttribute("name", (prefix + e->Attribute("name")).c_str());
-    if (tag == "joint") {
-      for (const char* child : {"parent", "child"})
-        if (auto* c = copy->FirstChildElement(child)) c->SetAttribute("link", (prefix + c->Attribute("link")).c_str());
-      if (auto* m = copy->FirstChildElement("mimic")) m->SetAttribute("joint", (prefix + m->Attribute("joint")).c_str());
-    }
-    robot->InsertEndChild(copy);
-  }
-}
-
-std::string rootLink(const tinyxml2::XMLElement* arm) {
-  std::set<std::string> links, children;
-  for (const auto* l = arm->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) links.insert(l->Attribute("name"));
-  for (const auto* j = arm->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
-    if (const auto* c = j->FirstChildElement("child")) children.insert(c->Attribute("link"));
-  for (const auto& l : links)
-    if (!children.count(l)) return l;
-  throw std::invalid_argument("the arm URDF has no root link");
-}
-
-}  // namespace
 
 DualArmSystem makeDualArm(const DualArmSpec& spec) {
   if (!(spec.separation > 0) || !(spec.object_mass > 0) || !(spec.object_height > 0))
@@ -80,32 +38,16 @@ DualArmSystem makeDualArm(const DualArmSpec& spec) {
   R_WO << y.cross(z), y, z;
   const Eigen::Vector3d p_O = 0.5 * (p_l + p_r) - R_WO * Eigen::Vector3d(0, 0, spec.object_height / 2);
 
-  tinyxml2::XMLDocument in;
-  if (in.LoadFile(spec.arm_urdf.c_str()) != tinyxml2::XML_SUCCESS)
-    throw std::invalid_argument("dual arm: cannot read " + spec.arm_urdf);
-  const tinyxml2::XMLElement* arm_robot = in.FirstChildElement("robot");
-  const std::string root = rootLink(arm_robot);
-
-  tinyxml2::XMLDocument out;
-  auto* robot = out.NewElement("robot");
-  robot->SetAttribute("name", (std::string("dual_") + arm_robot->Attribute("name")).c_str());
-  out.InsertEndChild(robot);
-  auto* world = out.NewElement("link");
-  world->SetAttribute("name", "world");
-  robot->InsertEndChild(world);
+  UrdfComposer composer("dual_" + arm.name());
+  const std::string arm_xml = readUrdfFile(spec.arm_urdf);
   const struct { const char* prefix; double y; } sides[] = {{"left/", spec.separation / 2}, {"right/", -spec.separation / 2}};
   for (const auto& side : sides) {
-    appendPrefixed(out, robot, arm_robot, side.prefix);
-    auto* j = out.NewElement("joint");
-    j->SetAttribute("name", (std::string(side.prefix) + "base_weld").c_str());
-    j->SetAttribute("type", "fixed");
-    j->InsertNewChildElement("parent")->SetAttribute("link", "world");
-    j->InsertNewChildElement("child")->SetAttribute("link", (side.prefix + root).c_str());
-    auto* o = j->InsertNewChildElement("origin");
-    o->SetAttribute("xyz", numbers({0, side.y, 0}).c_str());
-    o->SetAttribute("rpy", "0 0 0");
-    robot->InsertEndChild(j);
+    const std::string root = composer.append(arm_xml, side.prefix, spec.arm_urdf);
+    composer.fixedJoint(std::string(side.prefix) + "base_weld", "world", root, Eigen::Vector3d(0, side.y, 0),
+                        Eigen::Matrix3d::Identity());
   }
+  tinyxml2::XMLDocument& out = composer.document();
+  tinyxml2::XMLElement* robot = composer.robot();
   // The object: a uniform box, 0.1 m x (tip distance) x height.
   const double m = spec.object_mass, a = 0.1, b = (p_l - p_r).norm(), c = spec.object_height;
   auto* obj = out.NewElement("link");
@@ -128,10 +70,8 @@ DualArmSystem makeDualArm(const DualArmSpec& spec) {
   free->InsertNewChildElement("child")->SetAttribute("link", "object");
   robot->InsertEndChild(free);
 
-  tinyxml2::XMLPrinter printer;
-  out.Print(&printer);
   DualArmSystem sys;
-  sys.urdf_xml = printer.CStr();
+  sys.urdf_xml = composer.str();
   sys.left_tip = "left/" + spec.tip_link;
   sys.right_tip = "right/" + spec.tip_link;
   for (const auto& [tip_name, p_F] : {std::pair{sys.left_tip, p_l}, std::pair{sys.right_tip, p_r}}) {

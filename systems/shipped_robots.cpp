@@ -1,5 +1,7 @@
 #include "shipped_robots.hpp"
 
+#include "toml_numbers.hpp"
+
 #include <toml++/toml.h>
 
 #include <cstdlib>
@@ -13,17 +15,7 @@ std::string systemsDirectory() {
   return OPSPACE_SYSTEMS_SOURCE_DIR;
 }
 
-namespace {
-Eigen::VectorXd numbers(const toml::array& a, const std::string& where) {
-  Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
-  for (size_t i = 0; i < a.size(); ++i) {
-    auto x = a[i].value<double>();
-    if (!x) throw std::runtime_error(where + "[" + std::to_string(i) + "] is not a number");
-    v(static_cast<Eigen::Index>(i)) = *x;
-  }
-  return v;
-}
-}  // namespace
+using detail::tomlNumbers;
 
 std::vector<ShippedRobot> loadShippedRobots(const std::string& path) {
   toml::table tbl;
@@ -49,13 +41,13 @@ std::vector<ShippedRobot> loadShippedRobots(const std::string& path) {
     r.tip = *tip;
     r.task = (*t)["task"].value_or(std::string("full"));
     if (const toml::array* p = (*t)["point"].as_array()) {
-      const Eigen::VectorXd v = numbers(*p, where + ".point");
+      const Eigen::VectorXd v = tomlNumbers(*p, where + ".point");
       if (v.size() != 3) throw std::runtime_error(where + ".point needs 3 numbers");
       r.point = v;
     }
     const toml::array* q = (*t)["nominal_q"].as_array();
     if (!q) throw std::runtime_error(where + ": missing array field 'nominal_q'");
-    r.nominal_q = numbers(*q, where + ".nominal_q");
+    r.nominal_q = tomlNumbers(*q, where + ".nominal_q");
     robots.push_back(r);
   }
   return robots;

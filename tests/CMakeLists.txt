@@ -16,7 +16,8 @@ function(opspace_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp model/test_urdf_perturbation.cpp)
+opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp model/test_urdf_perturbation.cpp
+  model/test_macro_mini.cpp)
 target_compile_definitions(test_model PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operational_space_model.cpp
   opspace/test_orientation_representation.cpp opspace/test_task_coordinates.cpp
@@ -61,10 +62,12 @@ target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opsp
   OPSPACE_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/studies/scenarios")
 add_dependencies(test_simulate opspace)
 
-opspace_test(test_analysis analysis/test_dynamic_consistency.cpp analysis/test_singularity_analysis.cpp)
+opspace_test(test_analysis analysis/test_dynamic_consistency.cpp analysis/test_singularity_analysis.cpp
+  analysis/test_reduced_effective_inertia.cpp)
 
 opspace_test(test_control control/test_motion_force.cpp control/test_operational_space_controller.cpp
-  control/test_task_hierarchy.cpp control/test_singularity_control.cpp)
+  control/test_task_hierarchy.cpp control/test_singularity_control.cpp
+  control/test_dextrous_coordination.cpp)
 
 # The study driver (studies/plots/run_study.py, Debian python3-matplotlib): runs its
 # simulations, writes summary.csv, the figure and the manifest. A short duration keeps it fast.

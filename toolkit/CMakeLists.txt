@@ -16,6 +16,8 @@ add_library(opspace_toolkit
   model/urdf_outline.cpp
   model/robot_model.cpp
   model/urdf_perturbation.cpp
+  model/urdf_compose.cpp
+  model/macro_mini.cpp
   opspace/operational_point.cpp
   opspace/joint_space_dynamics.cpp
   opspace/task_jacobian.cpp
@@ -29,6 +31,7 @@ add_library(opspace_toolkit
   control/operational_space_controller.cpp
   control/task_hierarchy.cpp
   control/singularity_control.cpp
+  control/dextrous_coordination.cpp
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   const auto simulate = opspace::cli::addSimulateCommand(app);
   const auto theorem1 = opspace::cli::addTheorem1Command(app);
   const auto singularities = opspace::cli::addSingularitiesCommand(app);
+  const auto theorem2 = opspace::cli::addTheorem2Command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities}) {
+    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities, theorem2}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

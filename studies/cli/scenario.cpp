@@ -5,6 +5,7 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "macro_mini_systems.hpp"
 #include "shipped_robots.hpp"
 
 namespace opspace::cli {
@@ -166,7 +167,7 @@ Scenario loadScenario(const std::string& path) {
 
   const toml::table* rb = r.table(root, "robot", true);
   r.onlyKeys(*rb, "[robot]", {"name", "urdf", "type", "arm", "tip", "q_arm", "separation", "object_mass", "q0",
-                              "qdot0", "gravity"});
+                              "qdot0", "gravity", "system"});
   const std::string type = r.string(*rb, "[robot]", "type").value_or("arm");
   if (type == "arm") {
     const auto name = r.string(*rb, "[robot]", "name");
@@ -197,8 +198,18 @@ Scenario loadScenario(const std::string& path) {
     sc.lines["robot.q_arm"] = r.line(rb->get("q_arm"));
     sc.dual.separation = r.positive(*rb, "[robot]", "separation", sc.dual.separation);
     sc.dual.object_mass = r.positive(*rb, "[robot]", "object_mass", sc.dual.object_mass);
+  } else if (type == "macro-mini") {
+    const auto system = r.string(*rb, "[robot]", "system");
+    if (!system) r.fail(rb, "[robot] system", "required for type = \"macro-mini\" (a shipped macro/mini system)");
+    try {
+      const ShippedMacroMini shipped = findShippedMacroMini(*system);
+      sc.robot = shipped.macro_path;
+      sc.macro_mini = *system;
+    } catch (const std::invalid_argument& e) {
+      r.fail(rb->get("system"), "[robot] system", e.what());
+    }
   } else {
-    r.fail(rb->get("type"), "[robot] type", "expected \"arm\" or \"dual-arm\", got \"" + type + "\"");
+    r.fail(rb->get("type"), "[robot] type", "expected \"arm\", \"dual-arm\" or \"macro-mini\", got \"" + type + "\"");
   }
   sc.q0 = r.numbers(*rb, "[robot]", "q0");
   sc.lines["robot.q0"] = r.line(rb->get("q0"));
@@ -222,9 +233,13 @@ Scenario loadScenario(const std::string& path) {
       r.onlyKeys(*c, sec, {"type", "tip", "point", "task", "strategy", "factor", "eta", "band", "command", "rate",
                            "rate_sign", "kp_s", "kv_s", "s_damping", "damping", "truncation", "kp", "kv", "kp_posture",
                            "kd_posture", "posture", "servo_rate", "line"});
+    } else if (sc.controller == "dextrous") {
+      if (!sc.macro_mini) r.fail(c->get("type"), sec + " type", "\"dextrous\" needs [robot] type = \"macro-mini\"");
+      r.onlyKeys(*c, sec, {"type", "kp", "kv", "k_dextrous", "k_limit", "limit_margin", "kd_null", "servo_rate", "trajectory"});
     } else {
       r.fail(c->get("type"), sec + " type",
-             "expected \"none\", \"joint-pd\", \"operational-space\" or \"singularity\", got \"" + sc.controller + "\"");
+             "expected \"none\", \"joint-pd\", \"operational-space\", \"singularity\" or \"dextrous\", got \"" +
+                 sc.controller + "\"");
     }
     if (sc.controller == "joint-pd") {
       sc.q_desired = r.numbers(*c, sec, "q_desired");
@@ -369,6 +384,32 @@ Scenario loadScenario(const std::string& path) {
       g.dwell = r.nonNegative(*t, ts, "dwell", g.dwell);
       g.back_and_forth = r.boolean(*t, ts, "back_and_forth").value_or(false);
       sc.singularity = g;
+    }
+    if (sc.controller == "dextrous") {
+      DextrousScenario d;
+      DextrousGains& g = d.gains;
+      g.kp = r.nonNegative(*c, sec, "kp", g.kp);
+      g.kv = r.nonNegative(*c, sec, "kv", g.kv);
+      g.k_dextrous = r.nonNegative(*c, sec, "k_dextrous", g.k_dextrous);
+      g.k_limit = r.nonNegative(*c, sec, "k_limit", g.k_limit);
+      g.limit_margin = r.positive(*c, sec, "limit_margin", g.limit_margin);
+      g.kd_null = r.nonNegative(*c, sec, "kd_null", g.kd_null);
+      if (const toml::table* t = r.table(*c, "trajectory", false)) {
+        const std::string ts = "[controller.trajectory]";
+        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period"});
+        const std::string trajectory_type = r.string(*t, ts, "type").value_or("circle");
+        if (trajectory_type != "circle")
+          r.fail(t->get("type"), ts + " type", "expected \"circle\", got \"" + trajectory_type + "\"");
+        d.axis = r.vec3(*t, ts, "axis", d.axis);
+        if (d.axis.norm() == 0) r.fail(t->get("axis"), ts + " axis", "the zero vector");
+        d.start_direction = r.vec3(*t, ts, "start_direction", d.start_direction);
+        if ((d.start_direction - d.start_direction.dot(d.axis.normalized()) * d.axis.normalized()).norm() < 1e-9)
+          r.fail(t->get("start_direction") ? t->get("start_direction") : t, ts + " start_direction",
+                 "must not be parallel to the axis");
+        d.radius = r.nonNegative(*t, ts, "radius", d.radius);
+        d.period = r.positive(*t, ts, "period", d.period);
+      }
+      sc.dextrous = d;
     }
     sc.servo_rate = r.positive(*c, sec, "servo_rate", sc.servo_rate);
     sc.parameter_rate = r.nonNegative(*c, sec, "parameter_rate", 0.0);

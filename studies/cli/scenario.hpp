@@ -11,6 +11,7 @@
 
 #include "control/operational_space_controller.hpp"
 #include "control/singularity_control.hpp"
+#include "control/dextrous_coordination.hpp"
 #include "dual_arm.hpp"
 #include "model/urdf_perturbation.hpp"
 #include "opspace/operational_point.hpp"
@@ -55,11 +56,20 @@ struct SingularityScenario {
   bool back_and_forth = false;
 };
 
+/// [controller] type = "dextrous" on a [robot] type = "macro-mini" system: the operational
+/// point of the shipped system follows a circle that starts at its initial position.
+struct DextrousScenario {
+  DextrousGains gains;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
+  double radius = 0.1, period = 4.0;
+};
+
 struct Scenario {
   std::string path, name, description;
   // [robot]
   std::string robot;            ///< shipped name or URDF path (resolved), or the arm of a dual-arm system
   bool dual_arm = false;
+  std::optional<std::string> macro_mini;  ///< [robot] type = "macro-mini": the shipped system
   DualArmSpec dual;             ///< when dual_arm
   std::optional<Eigen::VectorXd> q0, qdot0;
   Eigen::Vector3d gravity{0, 0, -9.81};
@@ -67,6 +77,7 @@ struct Scenario {
   std::string controller = "none";  ///< "none" | "joint-pd" | "operational-space" | "singularity"
   std::optional<OscScenario> osc;
   std::optional<SingularityScenario> singularity;
+  std::optional<DextrousScenario> dextrous;
   std::optional<Eigen::VectorXd> q_desired;  ///< default: q0's actuated joints
   Eigen::VectorXd kp, kd;       ///< one value (all joints) or one per actuated joint
   bool gravity_compensation = true;

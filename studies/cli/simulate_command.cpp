@@ -12,10 +12,12 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include <Eigen/Geometry>
 
 #include "inspect_command.hpp"
+#include "macro_mini_systems.hpp"
 #include "opspace/inverse_kinematics.hpp"
 #include "opspace/task_jacobian.hpp"
 #include "io/json_eigen.hpp"
@@ -35,6 +37,8 @@ struct SimulateArgs {
   std::string scenario, out, integrator, run_id, null_space, decoupling, strategy;
   double estimate_mass_scale = 0.0;  ///< 0: as in the scenario
   double duration = 0.0;             ///< 0: as in the scenario
+  double k_dextrous = -1.0;          ///< < 0: as in the scenario
+  double k_limit = -1.0;
   bool quiet = false;
 };
 
@@ -71,6 +75,13 @@ int runSimulate(const SimulateArgs& a) {
       throw UsageError("--decoupling: expected full or none, got '" + a.decoupling + "'");
     sc.osc->gains.decoupled = a.decoupling == "full";
   }
+  for (const auto& [flag, value, field] : {std::tuple{"--k-dextrous", a.k_dextrous, &DextrousGains::k_dextrous},
+                                           std::tuple{"--k-limit", a.k_limit, &DextrousGains::k_limit}}) {
+    if (value == -1.0) continue;
+    if (!sc.dextrous) throw UsageError(std::string(flag) + ": the scenario's controller is not dextrous");
+    if (!(value >= 0) || !std::isfinite(value)) throw UsageError(std::string(flag) + " must be finite and >= 0");
+    sc.dextrous->gains.*field = value;
+  }
   if (!a.strategy.empty()) {
     if (!sc.singularity) throw UsageError("--strategy: the scenario's controller is not singularity");
     try {
@@ -104,6 +115,9 @@ int runSimulate(const SimulateArgs& a) {
     options.loop_welds = sys.options.loop_welds;
     q0 = sys.q0;
     label = "dual-arm(" + sc.robot + ")";
+  } else if (sc.macro_mini) {
+    urdf_xml = composeMacroMini(findShippedMacroMini(*sc.macro_mini).spec).urdf_xml;
+    label = "macro-mini(" + *sc.macro_mini + ")";
   } else {
     std::ifstream in(sc.robot);
     urdf_xml.assign(std::istreambuf_iterator<char>(in), {});
@@ -119,7 +133,7 @@ int runSimulate(const SimulateArgs& a) {
   }
   std::unique_ptr<RobotModel> model;
   try {
-    model = std::make_unique<RobotModel>(RobotModel::fromUrdfString(urdf_xml, sc.dual_arm ? label : sc.robot, options));
+    model = std::make_unique<RobotModel>(RobotModel::fromUrdfString(urdf_xml, sc.dual_arm || sc.macro_mini ? label : sc.robot, options));
   } catch (const std::invalid_argument& e) {  // an unknown contact link
     std::string where = sc.path;
     for (const auto& cp : sc.contacts)
@@ -257,6 +271,23 @@ int runSimulate(const SimulateArgs& a) {
       ctrl->setPosture(*g.posture);
     }
     controller = ctrl;
+  } else if (sc.controller == "dextrous") {
+    const ShippedMacroMini shipped = findShippedMacroMini(*sc.macro_mini);
+    const DextrousScenario& d = *sc.dextrous;
+    const OperationalPoint point = shipped.operationalPoint();
+    SimTK::State s0 = model->defaultState();
+    model->setState(s0, q0, qdot0);
+    TaskKinematics tk;
+    computeTaskKinematics(*model, s0, point, tk);
+    const Eigen::Vector3d axis = d.axis.normalized();
+    const Eigen::Vector3d u = (d.start_direction - d.start_direction.dot(axis) * axis).normalized();
+    try {
+      controller = std::make_shared<DextrousCoordinationController>(
+          point, circleTrajectory(tk.p_BP - d.radius * u, axis, u, d.radius, d.period, tk.R_BL, 0.0),
+          partitionCoordinates(*model).mini, d.gains);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(sc.path + ": [controller] " + e.what());
+    }
   } else if (sc.sensor) {
     controller = std::make_shared<ZeroTorqueController>();  // ticks for the sensor's samples
   }
@@ -290,6 +321,7 @@ int runSimulate(const SimulateArgs& a) {
     run_id = stamp + "_" + toString(sc.integrator.kind);
     if (sc.osc) run_id += std::string("_") + toString(sc.osc->null_space);
     if (sc.singularity) run_id += std::string("_") + toString(sc.singularity->options.strategy);
+    if (sc.dextrous) run_id += sc.dextrous->gains.k_dextrous > 0 ? "_coordinated" : "_uncoordinated";
   }
   const fs::path out = a.out.empty() ? fs::path("notebooks-data") / sc.name / run_id : fs::path(a.out);
   RunFolder folder(out);
@@ -352,6 +384,16 @@ int runSimulate(const SimulateArgs& a) {
                              {"peak_perpendicular_error", ctrl->peakPerpendicularError()}};
     }
   }
+  if (sc.dextrous) {
+    const DextrousGains& g = sc.dextrous->gains;
+    manifest["controller"]["k_dextrous"] = g.k_dextrous;
+    manifest["controller"]["k_limit"] = g.k_limit;
+    manifest["controller"]["kd_null"] = g.kd_null;
+    manifest["system"]["macro_mini"] = *sc.macro_mini;
+    const CoordinatePartition part = partitionCoordinates(*model);
+    manifest["system"]["macro_coordinates"] = part.macro;
+    manifest["system"]["mini_coordinates"] = part.mini;
+  }
   manifest["complete"] = result.completed;
   manifest["failure"] = result.completed ? nlohmann::json(nullptr) : nlohmann::json(result.message);
   manifest["t_end"] = result.t_end;
@@ -387,6 +429,9 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
                   "Override an operational-space controller's null-space inverse: dynamically-consistent | "
                   "pseudo-inverse | damped-least-squares");
   sub->add_option("--duration", args->duration, "Override the scenario's duration (s)");
+  sub->add_option("--k-dextrous", args->k_dextrous,
+                  "Override a dextrous controller's k_d (eq. 30; 0: no coordination)");
+  sub->add_option("--k-limit", args->k_limit, "Override a dextrous controller's joint-limit potential gain");
   sub->add_option("--strategy", args->strategy,
                   "Override a singularity controller's strategy: consistent (paper section 5.3) | naive | dls | truncation");
   sub->add_option("--decoupling", args->decoupling,

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -172,6 +174,38 @@ TEST(Cli, Theorem1SweepWritesCsvAndPasses) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Cli, Theorem2ChecksOneConfigurationAndSweepsEverySystem) {
+  const Result one = run("theorem2 xy_on_xy --q 0.1,0.2,0.03,-0.04");
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.out.find("result: HOLDS"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("1.3"), std::string::npos) << one.out;  // mini carriages 0.8 + 0.5 kg along x
+  const auto dir = std::filesystem::temp_directory_path() / ("opspace_theorem2_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const Result r = run("theorem2 --samples 200 --seed 5 --quiet --out " + (dir / "run").string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("result: PASSED"), std::string::npos);
+  std::ifstream summary(dir / "run" / "summary.csv");
+  std::string line;
+  std::getline(summary, line);
+  EXPECT_EQ(line.rfind("system,samples,violations,", 0), 0u) << line;
+  std::map<std::string, std::string> rows;
+  while (std::getline(summary, line)) {
+    EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+    rows[line.substr(0, line.find(','))] = line;
+  }
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& [name, row] : rows) {
+    EXPECT_EQ(row.find(name + ",202,0,"), 0u) << row;  // 200 random + 2 limit configurations, no violation
+    EXPECT_EQ(row.substr(row.rfind(',') + 1), name == "xy_on_xy" ? "yes" : "no") << row;  // equality only there
+  }
+  std::ifstream per(dir / "run" / "theorem2_planar_3r_on_3r.csv");
+  int n = 0;
+  while (std::getline(per, line)) ++n;
+  EXPECT_EQ(n, 203);
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "run" / "manifest.json"))["passed"], true);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, SingularitiesClassifiesAndSweeps) {
   const Result r = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0,-0.2 --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -251,7 +285,13 @@ INSTANTIATE_TEST_SUITE_P(
                  "--sweep-joint needs --out DIR"},
         BadInput{"SweepBadJoint", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint 9 --from 0 --to 1 --out x",
                  "--sweep-joint must be in [1, 6]"},
-        BadInput{"SingularitiesBadEta", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --eta -1", "--eta must be positive"}),
+        BadInput{"SingularitiesBadEta", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --eta -1", "--eta must be positive"},
+        BadInput{"Theorem2UnknownSystem", "theorem2 r2d2_on_r2d2", "'r2d2_on_r2d2' is not a shipped macro/mini system"},
+        BadInput{"Theorem2WrongQLength", "theorem2 xy_on_xy --q 0,0", "--q has 2 values; xy_on_xy has 4 coordinates"},
+        BadInput{"Theorem2QTwoSystems", "theorem2 xy_on_xy planar_3r_on_xy --q 0,0,0,0", "--q needs exactly one system"},
+        BadInput{"Theorem2NegativeSamples", "theorem2 --samples -5", "--samples must be in"},
+        BadInput{"Theorem2NoSystem", "theorem2", "give one system"},
+        BadInput{"Theorem2NaNQ", "theorem2 xy_on_xy --q 0,nan,0,0", "--q: value 2 ('nan') is not finite"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST(Cli, BadUrdfFileIsNamed) {

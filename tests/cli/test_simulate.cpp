@@ -281,7 +281,15 @@ INSTANTIATE_TEST_SUITE_P(
                     "[controller] rate_sign: expected -1, 0 or 1"},
         BadScenario{"LineEndWrongLength", "puma_wrist_line.toml", {{"end_q", "[0, 0]"}},
                     "[controller] line.end_q: has 2 values"},
-        BadScenario{"NegativeEta", "puma_elbow_stretch.toml", {{"eta", "-0.05"}}, "[controller] eta: must be positive"}),
+        BadScenario{"NegativeEta", "puma_elbow_stretch.toml", {{"eta", "-0.05"}}, "[controller] eta: must be positive"},
+        BadScenario{"UnknownMacroMini", "planar_macro_mini_circle.toml", {{"system", "\"r2d2\""}},
+                    "[robot] system: 'r2d2' is not a shipped macro/mini system"},
+        BadScenario{"DextrousOnAnArm", "puma_track_circle.toml", {{"type(?= = \"operational)", "\"dextrous\""}},
+                    "[controller] type: \"dextrous\" needs [robot] type = \"macro-mini\""},
+        BadScenario{"NegativeDextrousGain", "planar_macro_mini_circle.toml", {{"k_dextrous", "-1.0"}},
+                    "[controller] k_dextrous: must be >= 0"},
+        BadScenario{"MacroMiniQ0WrongLength", "planar_macro_mini_circle.toml", {{"q0", "[0, 0]"}},
+                    "[robot] q0: has 2 values"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST_F(Simulate, StrategyOverrideIsCheckedAndApplied) {
@@ -302,6 +310,24 @@ TEST_F(Simulate, StrategyOverrideIsCheckedAndApplied) {
   const std::string manifest = readText(dir_ / "run" / "manifest.json");
   EXPECT_NE(manifest.find("\"strategy\": \"dls\""), std::string::npos);
   EXPECT_NE(manifest.find("\"neighbourhood_events\""), std::string::npos);
+}
+
+TEST_F(Simulate, MacroMiniScenarioRunsWithAndWithoutCoordination) {
+  const fs::path sc = variant("planar_macro_mini_circle.toml", {{"duration(?= = 8)", "0.5"}}, "mm.toml");
+  for (const char* k : {"", "--k-dextrous 0"}) {
+    fs::remove_all(dir_ / "run");
+    const CliResult r = simulate(sc, k);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Csv c = readCsv(dir_ / "run" / "trajectory.csv");
+    ASSERT_GT(c.rows.size(), 50u);
+    EXPECT_NE(std::find(c.header.begin(), c.header.end(), "ctrl_mini_deviation"), c.header.end());
+    const std::string manifest = readText(dir_ / "run" / "manifest.json");
+    EXPECT_NE(manifest.find(std::string("\"k_dextrous\": ") + (*k ? "0.0" : "20.0")), std::string::npos) << manifest;
+    EXPECT_NE(manifest.find("\"mini_coordinates\""), std::string::npos);
+  }
+  const CliResult bad = simulate(sc, "--k-dextrous -2");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--k-dextrous must be finite and >= 0"), std::string::npos) << bad.err;
 }
 
 TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {

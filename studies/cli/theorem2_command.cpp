@@ -1,0 +1,246 @@
+// `opspace theorem2`: Theorem 2 (reduced effective inertia, eq. 29) on the shipped macro/mini
+// systems (systems/macro_mini.toml, analysis/reduced_effective_inertia).
+//   opspace theorem2 SYSTEM --q ...           the check at one configuration (default: nominal)
+//   opspace theorem2 [SYSTEM...] --samples N  a seeded sweep (uniform within the joint limits,
+//                                             plus all-lower and all-upper), with --out a run
+//                                             folder: theorem2_<system>.csv (one row per
+//                                             sample), summary.csv, manifest.json
+// Exit code 1 if the theorem fails anywhere (beyond round-off), 2 for bad arguments.
+
+#include <Simbody.h>
+
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "inspect_command.hpp"
+#include "io/number_list.hpp"
+#include "macro_mini_systems.hpp"
+#include "opspace/joint_space_dynamics.hpp"
+#include "opspace/task_jacobian.hpp"
+#include "reduced_effective_inertia.hpp"
+#include "run_folder.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+namespace {
+
+struct Theorem2Args {
+  std::vector<std::string> systems;
+  int samples = 0;
+  long long seed = 20261213;
+  std::string q, out;
+  bool quiet = false;
+};
+
+std::string joined(const Eigen::VectorXd& v, const char* sep) {
+  std::ostringstream os;
+  os << std::setprecision(10);
+  for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? sep : "") << v(i);
+  return os.str();
+}
+
+ReducedInertiaCheck checkAt(const MacroMiniModel& mm, SimTK::State& s, const OperationalPoint& point,
+                            const Eigen::VectorXd& q) {
+  mm.model->setState(s, q, Eigen::VectorXd::Zero(mm.model->nv()));
+  JointSpaceDynamics d;
+  computeJointSpaceDynamics(*mm.model, s, d);
+  TaskKinematics tk;
+  computeTaskKinematics(*mm.model, s, point, tk);
+  return checkReducedInertia(d.A, tk.J, mm.partition.macro, mm.partition.mini);
+}
+
+int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
+  SimTK::State s = mm.model->defaultState();
+  const OperationalPoint point = mm.shipped.operationalPoint();
+  const ReducedInertiaCheck c = checkAt(mm, s, point, q);
+  std::cout << mm.shipped.name << ": " << mm.shipped.description << "\n"
+            << "task " << point.task.describe() << " at " << point.link << "; macro coordinates "
+            << mm.partition.macro.size() << ", mini " << mm.partition.mini.size() << "\nq = " << joined(q, ", ")
+            << "\n\n";
+  std::cout << std::setw(4) << "k" << std::setw(18) << "lambda_k(combined)" << std::setw(18) << "lambda_k(mini)"
+            << std::setw(16) << "rel. margin" << "\n";
+  const Eigen::Index m = c.mu.size();
+  for (Eigen::Index i = 0; i < m; ++i) {
+    std::cout << std::setw(4) << i + 1 << std::setprecision(6) << std::setw(18) << 1.0 / c.mu(i) << std::setw(18);
+    if (c.mu_mini(i) > c.tolerance)
+      std::cout << 1.0 / c.mu_mini(i);
+    else
+      std::cout << "inf (singular)";
+    std::cout << std::setw(16) << c.relative_margin(i) << "\n";
+  }
+  std::cout << "\nLoewner: smallest eigenvalue of Lambda^-1 - Lambda_mini^-1 = " << c.loewner_min
+            << " (round-off allowance " << c.tolerance << ")\n"
+            << "closed form Jt_M S^-1 Jt_M^T against the direct difference: " << c.closed_form_residual << "\n"
+            << "|Jt_M| (free-mini macro Jacobian; 0 <=> equality): " << c.free_mini_jacobian_norm << "\n\n"
+            << "effective mass along each task axis (1 / u^T Lambda^-1 u):\n"
+            << std::setw(8) << "axis" << std::setw(14) << "combined" << std::setw(14) << "mini alone" << std::setw(14)
+            << "macro alone" << "\n";
+  std::vector<std::string> axes;
+  std::stringstream names(point.task.describe());
+  for (std::string axis; std::getline(names, axis, ',');) axes.push_back(axis);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const Eigen::VectorXd u = Eigen::VectorXd::Unit(m, i);
+    std::cout << std::setw(8) << axes[static_cast<size_t>(i)] << std::setw(14)
+              << effectiveMass(c.Lambda_inv, u) << std::setw(14) << effectiveMass(c.Lambda_mini_inv, u) << std::setw(14)
+              << effectiveMass(c.Lambda_macro_inv, u) << "\n";
+  }
+  std::cout << "\nresult: " << (c.holds ? "HOLDS" : "VIOLATED") << "\n";
+  return c.holds ? 0 : 1;
+}
+
+int runTheorem2(const Theorem2Args& a) {
+  if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
+  std::vector<ShippedMacroMini> systems;
+  if (a.systems.empty()) {
+    systems = loadShippedMacroMini();
+  } else {
+    for (const auto& name : a.systems) {
+      try {
+        systems.push_back(findShippedMacroMini(name));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+      }
+    }
+  }
+  if (!a.q.empty()) {
+    if (systems.size() != 1) throw UsageError("--q needs exactly one system");
+    if (a.samples != 0 || !a.out.empty()) throw UsageError("--q checks one configuration; it takes no --samples or --out");
+    const MacroMiniModel mm = loadMacroMini(systems[0]);
+    const Eigen::VectorXd q = parseNumberList(a.q, "--q");
+    if (q.size() != mm.model->nq())
+      throw UsageError("--q has " + std::to_string(q.size()) + " values; " + systems[0].name + " has " +
+                       std::to_string(mm.model->nq()) + " coordinates");
+    return printOne(mm, q);
+  }
+  if (a.samples == 0) {
+    if (systems.size() != 1) throw UsageError("give one system (or --samples N for a sweep)");
+    const MacroMiniModel mm = loadMacroMini(systems[0]);
+    return printOne(mm, systems[0].nominal_q);
+  }
+  if (a.samples < 1 || a.samples > 10000000) throw UsageError("--samples must be in [1, 10000000], got " + std::to_string(a.samples));
+  std::unique_ptr<RunFolder> folder;
+  if (!a.out.empty()) folder = std::make_unique<RunFolder>(a.out);
+
+  std::ostringstream summary;
+  summary << std::setprecision(17)
+          << "system,samples,violations,mini_singular_samples,smallest_relative_margin,worst_k,worst_q,"
+             "largest_loewner_violation,max_closed_form_residual,max_free_mini_jacobian,equality\n";
+  std::cout << "Theorem 2 (eq. 29) over " << a.samples << " random configurations per system, plus all joints at their "
+            << "lower and at their upper limits (seed " << a.seed << ")\n\n"
+            << std::left << std::setw(20) << "system" << std::right << std::setw(10) << "samples" << std::setw(11)
+            << "violations" << std::setw(14) << "min margin" << std::setw(8) << "at k" << std::setw(14) << "max |Jt_M|"
+            << std::setw(14) << "closed form" << "\n";
+  bool all = true;
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& shipped : systems) {
+    const MacroMiniModel mm = loadMacroMini(shipped);
+    inputs.push_back({{"system", shipped.name}, {"macro", shipped.macro_path}, {"macro_fnv1a64", fileHash(shipped.macro_path)},
+                      {"mini", shipped.mini_path}, {"mini_fnv1a64", fileHash(shipped.mini_path)},
+                      {"tip", shipped.tip}, {"task", shipped.task}});
+    const OperationalPoint point = shipped.operationalPoint();
+    const RobotModel& model = *mm.model;
+    std::ofstream csv;
+    const Eigen::Index m = point.task.size();
+    if (folder) {
+      csv.open(folder->staging() / ("theorem2_" + shipped.name + ".csv"));
+      csv << std::setprecision(10) << "sample,kind";
+      for (const auto& n : model.coordinateNames()) csv << ",q_" << n;
+      for (Eigen::Index k = 1; k <= m; ++k) csv << ",relative_margin_" << k;
+      csv << ",loewner_min,tolerance,closed_form_residual,free_mini_jacobian,mini_singular,holds\n";
+    }
+    std::mt19937 rng(static_cast<unsigned>(a.seed));
+    const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+    SimTK::State s = model.defaultState();
+    long violations = 0, singular = 0;
+    double worst = INFINITY, worst_loewner = 0, worst_closed = 0, max_free = 0;
+    int worst_k = 0;
+    Eigen::VectorXd worst_q;
+    const auto start = std::chrono::steady_clock::now();
+    auto last = start;
+    const int total = a.samples + 2;
+    for (int k = 0; k < total; ++k) {
+      const int mode = k < a.samples ? 0 : k - a.samples + 1;
+      Eigen::VectorXd q(model.nq());
+      for (Eigen::Index i = 0; i < model.nq(); ++i) {
+        const double l = std::isfinite(lo(i)) ? lo(i) : -M_PI, h = std::isfinite(hi(i)) ? hi(i) : M_PI;
+        q(i) = mode == 1 ? l : mode == 2 ? h : std::uniform_real_distribution<double>(l, h)(rng);
+      }
+      const ReducedInertiaCheck c = checkAt(mm, s, point, q);
+      violations += c.holds ? 0 : 1;
+      singular += c.mini_singular ? 1 : 0;
+      if (c.worst_margin < worst) {
+        worst = c.worst_margin;
+        worst_k = c.worst_k;
+        worst_q = q;
+      }
+      worst_loewner = std::max(worst_loewner, -c.loewner_min);
+      worst_closed = std::max(worst_closed, c.closed_form_residual);
+      max_free = std::max(max_free, c.free_mini_jacobian_norm);
+      if (csv.is_open()) {
+        csv << k << "," << (mode == 0 ? "random" : mode == 1 ? "lower_limits" : "upper_limits") << "," << joined(q, ",");
+        for (Eigen::Index i = 0; i < m; ++i) csv << "," << c.relative_margin(i);
+        csv << "," << c.loewner_min << "," << c.tolerance << "," << c.closed_form_residual << ","
+            << c.free_mini_jacobian_norm << "," << (c.mini_singular ? 1 : 0) << "," << (c.holds ? 1 : 0) << "\n";
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (!a.quiet && (now - last > std::chrono::seconds(1) || k + 1 == total)) {
+        last = now;
+        const double elapsed = std::chrono::duration<double>(now - start).count();
+        const double rate = (k + 1) / std::max(elapsed, 1e-9);
+        std::cerr << "opspace theorem2: " << shipped.name << " " << k + 1 << "/" << total << " (" << std::fixed
+                  << std::setprecision(0) << rate << " samples/s, ETA " << std::setprecision(1)
+                  << (total - k - 1) / rate << " s)\n";
+        std::cerr.unsetf(std::ios::fixed);
+      }
+    }
+    all = all && violations == 0;
+    const bool equality = max_free < 1e-12;
+    std::cout << std::left << std::setw(20) << shipped.name << std::right << std::setw(10) << total << std::setw(11)
+              << violations << std::setprecision(4) << std::setw(14) << worst << std::setw(8) << worst_k
+              << std::setw(14) << max_free << std::setw(14) << worst_closed << (equality ? "   equality" : "") << "\n";
+    summary << shipped.name << "," << total << "," << violations << "," << singular << "," << worst << "," << worst_k
+            << "," << joined(worst_q, " ") << "," << worst_loewner << "," << worst_closed << "," << max_free << ","
+            << (equality ? "yes" : "no") << "\n";
+  }
+  std::cout << "\nmin margin: the smallest 1 - lambda_k(combined) / lambda_k(mini) over the sweep (eq. 29 needs >= 0);\n"
+               "|Jt_M|: the free-mini macro Jacobian, zero exactly when equality holds. result: "
+            << (all ? "PASSED" : "FAILED") << "\n";
+  if (folder) {
+    std::ofstream(folder->staging() / "summary.csv") << summary.str();
+    nlohmann::json manifest = provenance();
+    manifest["study"] = "theorem2";
+    manifest["seed"] = a.seed;
+    manifest["samples_per_system"] = a.samples;
+    manifest["inputs"] = inputs;
+    manifest["passed"] = all;
+    nlohmann::json outputs = {"summary.csv"};
+    for (const auto& sys : systems) outputs.push_back("theorem2_" + sys.name + ".csv");
+    manifest["outputs"] = outputs;
+    std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
+    folder->commit();
+    std::cout << "wrote " << folder->final().string() << " (summary.csv, one CSV per system, manifest.json)\n";
+  }
+  return all ? 0 : 1;
+}
+
+}  // namespace
+
+std::function<int()> addTheorem2Command(CLI::App& app) {
+  auto args = std::make_shared<Theorem2Args>();
+  CLI::App* sub = app.add_subcommand("theorem2", "Theorem 2 (reduced effective inertia) on the shipped macro/mini systems");
+  sub->add_option("systems", args->systems, "Shipped macro/mini systems (default with --samples: all)");
+  sub->add_option("--q", args->q, "Check one configuration: [macro; mini] coordinates");
+  sub->add_option("--samples", args->samples, "Random configurations per system for a sweep");
+  sub->add_option("--seed", args->seed, "Seed (default 20261213)");
+  sub->add_option("--out", args->out, "Run folder to create (per-system CSV, summary.csv, manifest.json)");
+  sub->add_flag("--quiet", args->quiet, "No progress on stderr");
+  return [sub, args]() { return sub->parsed() ? runTheorem2(*args) : -1; };
+}
+
+}  // namespace opspace::cli

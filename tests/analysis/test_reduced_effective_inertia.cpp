@@ -1,0 +1,147 @@
+// Theorem 2 (analysis/reduced_effective_inertia) on every shipped macro/mini system:
+//   eq. 29 and the Loewner order at seeded random configurations, including minis at and near
+//   their singularities;
+//   the closed form of the difference against the direct difference, and the mini-alone
+//   matrix against a separate model of the mini welded at the mount pose (two routes);
+//   the equality case: exact (to round-off) for the purely prismatic system, strict otherwise,
+//   and along a single direction exactly when u^T Jt_M = 0;
+//   the general statement (smallest distal spanning set).
+
+#include <Simbody.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <iostream>
+
+#include "macro_mini_systems.hpp"
+#include "reduced_effective_inertia.hpp"
+#include "shipped_robots.hpp"
+#include "support/matrix_compare.hpp"
+#include "support/model_state.hpp"
+#include "support/random_configurations.hpp"
+
+namespace opspace::test {
+namespace {
+
+ReducedInertiaCheck checkAt(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
+  const OperationalSpaceModel osm = osmAt(*mm.model, stateAt(*mm.model, q), mm.shipped.operationalPoint());
+  return checkReducedInertia(osm.joint.A, osm.task.J, mm.partition.macro, mm.partition.mini);
+}
+
+TEST(Theorem2, HoldsAtRandomConfigurationsOfEveryShippedSystem) {
+  for (const auto& shipped : loadShippedMacroMini()) {
+    const MacroMiniModel mm = loadMacroMini(shipped);
+    RandomConfigurations rnd;
+    double worst = 1, worst_closed = 0;
+    for (int k = 0; k < 300; ++k) {
+      const ReducedInertiaCheck c = checkAt(mm, rnd.q(*mm.model));
+      ASSERT_TRUE(c.holds) << shipped.name << " loewner " << c.loewner_min << " tol " << c.tolerance;
+      EXPECT_LE(c.closed_form_residual, 1e3 * c.tolerance + 1e-12) << shipped.name;
+      for (Eigen::Index i = 0; i < c.mu.size(); ++i) EXPECT_GE(c.mu(i), c.mu_mini(i) - c.tolerance);
+      worst = std::min(worst, c.worst_margin);
+      worst_closed = std::max(worst_closed, c.closed_form_residual);
+    }
+    std::cout << shipped.name << ": smallest relative margin " << worst << ", closed-form residual " << worst_closed << "\n";
+  }
+}
+
+TEST(Theorem2, HoldsWhenTheMiniIsAtOrNearItsSingularity) {
+  // The planar minis stretched (q_mini2 = q_mini3 = 0) or folded nearly so; the spatial mini
+  // stretched (q_mini3 = 0). The inverse form stays defined; the mini's Lambda is infinite
+  // along the lost direction, so the bound there is trivially strict.
+  for (const char* name : {"planar_3r_on_3r", "planar_3r_on_xy", "spatial_3r_on_puma"}) {
+    const MacroMiniModel mm = loadMacroMini(findShippedMacroMini(name));
+    RandomConfigurations rnd;
+    for (double offset : {0.0, 1e-8, 1e-5, 1e-3}) {
+      for (int k = 0; k < 20; ++k) {
+        Eigen::VectorXd q = rnd.q(*mm.model);
+        const std::vector<int>& mini = mm.partition.mini;
+        q(mini[mini.size() - 1]) = offset;
+        if (std::string(name) != "spatial_3r_on_puma") q(mini[1]) = offset;
+        const ReducedInertiaCheck c = checkAt(mm, q);
+        EXPECT_TRUE(c.holds) << name << " offset " << offset;
+        if (offset == 0.0) {
+          EXPECT_TRUE(c.mini_singular) << name;
+        }
+      }
+    }
+  }
+}
+
+TEST(Theorem2, MiniAloneFromASeparateModelMatchesTheBlockFormula) {
+  for (const auto& shipped : loadShippedMacroMini()) {
+    const MacroMiniModel mm = loadMacroMini(shipped);
+    RandomConfigurations rnd;
+    for (int k = 0; k < 5; ++k) {
+      const Eigen::VectorXd q = rnd.q(*mm.model);
+      const SimTK::State s = stateAt(*mm.model, q);
+      OperationalPoint mount;
+      mount.link = mm.system.mount_link;
+      mount.p_L = shipped.spec.mount_xyz;
+      TaskKinematics tk;
+      computeTaskKinematics(*mm.model, s, mount, tk);
+      const RobotModel alone = RobotModel::fromUrdfString(
+          miniAloneUrdf(shipped.spec, tk.R_BL * shipped.spec.mount_R, tk.p_BP), shipped.name + " mini alone");
+      Eigen::VectorXd q_mini(static_cast<Eigen::Index>(mm.partition.mini.size()));
+      for (size_t i = 0; i < mm.partition.mini.size(); ++i) q_mini(static_cast<Eigen::Index>(i)) = q(mm.partition.mini[i]);
+      const OperationalSpaceModel mini = osmAt(alone, stateAt(alone, q_mini), shipped.miniPoint());
+      const ReducedInertiaCheck c = checkAt(mm, q);
+      EXPECT_TRUE(matricesNear(c.Lambda_mini_inv, mini.Lambda_inv, 1e-11, 1e-13)) << shipped.name;
+    }
+  }
+}
+
+TEST(Theorem2, EqualityExactlyForThePrismaticSystemAndAlongDirectionsTheFreeMiniIsolates) {
+  // Purely prismatic: Jt_M = 0 identically, so Lambda = Lambda_m to round-off.
+  const MacroMiniModel xy = loadMacroMini(findShippedMacroMini("xy_on_xy"));
+  RandomConfigurations rnd;
+  for (int k = 0; k < 50; ++k) {
+    const ReducedInertiaCheck c = checkAt(xy, rnd.q(*xy.model));
+    EXPECT_LT(c.free_mini_jacobian_norm, 1e-14);
+    EXPECT_TRUE(matricesNear(c.Lambda_inv, c.Lambda_mini_inv, 1e-14, 1e-15));
+    EXPECT_LT(c.relative_margin.cwiseAbs().maxCoeff(), 1e-13);
+  }
+  // Closed form for the prismatic pair, a third route: with the mini's carriages (0.8, 0.5 kg)
+  // the effective masses are 1.3 kg along x and 0.5 kg along y, whatever the macro's masses.
+  const ReducedInertiaCheck c = checkAt(xy, xy.shipped.nominal_q);
+  EXPECT_NEAR(effectiveMass(c.Lambda_inv, Eigen::Vector2d(1, 0)), 1.3, 1e-12);
+  EXPECT_NEAR(effectiveMass(c.Lambda_inv, Eigen::Vector2d(0, 1)), 0.5, 1e-12);
+  EXPECT_NEAR(effectiveMass(c.Lambda_macro_inv, Eigen::Vector2d(1, 0)), 40 + 25 + 1.3, 1e-10);  // mini locked
+  // A revolute mini on the same prismatic macro: strict, and the margin vanishes along u
+  // exactly when u^T Jt_M = 0 (checked through the closed form: u^T (Lambda^-1 - Lambda_m^-1) u).
+  const MacroMiniModel r3 = loadMacroMini(findShippedMacroMini("planar_3r_on_xy"));
+  for (int k = 0; k < 50; ++k) {
+    const ReducedInertiaCheck s = checkAt(r3, rnd.q(*r3.model));
+    EXPECT_GT(s.free_mini_jacobian_norm, 1e-6);
+    EXPECT_GT(s.relative_margin.maxCoeff(), 1e-6);
+    const Eigen::MatrixXd D = s.Lambda_inv - s.Lambda_mini_inv;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(D);
+    const Eigen::VectorXd u = eig.eigenvectors().col(0);  // the least-separated direction
+    EXPECT_NEAR(effectiveMass(s.Lambda_inv, u), 1.0 / (1.0 / effectiveMass(s.Lambda_mini_inv, u) + eig.eigenvalues()(0)), 1e-9);
+  }
+}
+
+TEST(Theorem2, BoundedByTheSmallestDistalSetThatSpansTheTask) {
+  // The general statement on the planar 3R-on-3R: the smallest distal set spanning the planar
+  // task is the mini (joints 3-5), and every split at or before it bounds the inertia.
+  const MacroMiniModel planar = loadMacroMini(findShippedMacroMini("planar_3r_on_3r"));
+  RandomConfigurations rnd;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd q = rnd.q(*planar.model);
+    const OperationalSpaceModel osm = osmAt(*planar.model, stateAt(*planar.model, q), planar.shipped.operationalPoint());
+    EXPECT_EQ(smallestDistalSpanningSet(osm.task.J), 3);
+    // Every split at or before the distal set satisfies the bound (each one is a macro/mini split).
+    for (int split = 1; split <= 3; ++split) {
+      std::vector<int> macro, mini;
+      for (int j = 0; j < 6; ++j) (j < split ? macro : mini).push_back(j);
+      EXPECT_TRUE(checkReducedInertia(osm.joint.A, osm.task.J, macro, mini).holds) << "split " << split;
+    }
+  }
+  EXPECT_THROW(checkReducedInertia(Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Identity(2, 3), {0}, {0, 1}),
+               std::invalid_argument);
+  EXPECT_THROW(checkReducedInertia(Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Identity(2, 3), {0}, {1}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace opspace::test
