@@ -9,6 +9,8 @@
 
 #include <Simbody.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <chrono>
 #include <fstream>
 #include <iomanip>
@@ -63,11 +65,11 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
             << "task " << point.task.describe() << " at " << point.link << "; macro coordinates "
             << mm.partition.macro.size() << ", mini " << mm.partition.mini.size() << "\nq = " << joined(q, ", ")
             << "\n\n";
-  std::cout << std::setw(4) << "k" << std::setw(18) << "lambda_k(combined)" << std::setw(18) << "lambda_k(mini)"
+  std::cout << std::setw(4) << "k" << std::setw(20) << "lambda_k(combined)" << std::setw(18) << "lambda_k(mini)"
             << std::setw(16) << "rel. margin" << "\n";
   const Eigen::Index m = c.mu.size();
   for (Eigen::Index i = 0; i < m; ++i) {
-    std::cout << std::setw(4) << i + 1 << std::setprecision(6) << std::setw(18) << 1.0 / c.mu(i) << std::setw(18);
+    std::cout << std::setw(4) << i + 1 << std::setprecision(6) << std::setw(20) << 1.0 / c.mu(i) << std::setw(18);
     if (c.mu_mini(i) > c.tolerance)
       std::cout << 1.0 / c.mu_mini(i);
     else
@@ -77,7 +79,15 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
   std::cout << "\nLoewner: smallest eigenvalue of Lambda^-1 - Lambda_mini^-1 = " << c.loewner_min
             << " (round-off allowance " << c.tolerance << ")\n"
             << "closed form Jt_M S^-1 Jt_M^T against the direct difference: " << c.closed_form_residual << "\n"
-            << "|Jt_M| (free-mini macro Jacobian; 0 <=> equality): " << c.free_mini_jacobian_norm << "\n\n"
+            << "|Jt_M| (free-mini macro Jacobian; 0 <=> equality): " << c.free_mini_jacobian_norm << "\n";
+  // Directions of equality: u with u^T Jt_M = 0, i.e. eigenvectors of the Loewner gap at zero.
+  const Eigen::MatrixXd gap = c.Lambda_inv - c.Lambda_mini_inv;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gap_eig(0.5 * (gap + gap.transpose()));
+  for (Eigen::Index i = 0; i < gap.rows(); ++i)
+    if (gap_eig.eigenvalues()(i) <= 1e-12 * c.mu.maxCoeff())
+      std::cout << "equality along u = [" << gap_eig.eigenvectors().col(i).transpose()
+                << "] (the free mini isolates the effector from the macro there)\n";
+  std::cout << "\n"
             << "effective mass along each task axis (1 / u^T Lambda^-1 u):\n"
             << std::setw(8) << "axis" << std::setw(14) << "combined" << std::setw(14) << "mini alone" << std::setw(14)
             << "macro alone" << "\n";

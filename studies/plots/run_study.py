@@ -12,6 +12,11 @@
   singular-sweep issue #6: the effective mass along the singular direction and the inertia
                  orthogonal to it, swept through the PUMA's wrist and elbow singularities and
                  the Panda's elbow singularity (wrist-point task)
+  macro-mini     issue #7: Theorem 2 margin sweeps of the shipped macro/mini systems
+                 (`opspace theorem2 --samples N`, default 100000 per system; histograms of the
+                 relative margins per eigenvalue), and the dextrous-coordination scenarios run
+                 with and without coordination (mini excursion, time at the limits, saturation
+                 events, tracking error, effective inertia along the path)
   singular-crossing issue #6: the crossing scenarios (PUMA wrist line, PUMA elbow stretch,
                  Panda elbow stretch) under the paper's method and the three usual fixes
                  (naive inverse, damped least squares, truncation): peak torque, peak torque
@@ -284,20 +289,94 @@ def singular_crossing(args):
     st.finish(header, summary, ["singular_crossing.png"])
 
 
+def macro_mini(args):
+    st = Study(args, "macro_mini")
+    # (1) Theorem 2 sweeps.
+    out = os.path.join(st.staging, "runs", "theorem2")
+    cmd = [args.opspace, "theorem2", "--samples", str(args.samples), "--quiet", "--out", out]
+    sys.stderr.write("run_study: %s\n" % " ".join(cmd))
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        shutil.rmtree(st.staging, ignore_errors=True)
+        fail("%s failed (exit %d): %s" % (" ".join(cmd), done.returncode, done.stderr.strip()))
+    st.runs.append({"label": "theorem2", "command": cmd, "exit": 0})
+    sweep = read_csv(os.path.join(out, "summary.csv"))
+    fig, ax = plt.subplots(1, len(sweep), figsize=(4 * len(sweep), 3.6))
+    for col, row in enumerate(sweep):
+        name = row["system"]
+        rows = read_csv(os.path.join(out, "theorem2_%s.csv" % name))
+        ks = [k for k in rows[0].keys() if k.startswith("relative_margin_")]
+        bins = [10 ** (e / 4.0) for e in range(-64, 1)]
+        for k in ks:
+            vals = [max(float(r[k]), 1e-16) for r in rows]
+            ax[col].hist(vals, bins=bins, histtype="step", label="k = " + k.rsplit("_", 1)[1])
+        ax[col].set_xscale("log")
+        ax[col].set_title("%s (%s samples)" % (name, row["samples"]), fontsize=9)
+        ax[col].set_xlabel("1 - lambda_k(combined) / lambda_k(mini)")
+        ax[col].legend(fontsize=7)
+    ax[0].set_ylabel("configurations")
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "theorem2_margins.png"), dpi=120)
+    # (2) Coordination, with and without.
+    scenarios = [("planar_macro_mini_circle", "planar 3R on 3R, 0.6 m circle"),
+                 ("puma_mini_wrist_circle", "PUMA + spatial 3R mini, 0.2 m circle")]
+    fig2, ax2 = plt.subplots(3, len(scenarios), figsize=(12, 9), sharex="col")
+    header = ["scenario", "coordination", "completed", "mini_excursion_max", "mini_excursion_end",
+              "time_at_limits_s", "saturation_events", "tracking_error_max_after_1s", "m_eff_combined_mean",
+              "m_eff_mini_mean"]
+    shutil.copy(os.path.join(out, "summary.csv"), os.path.join(st.staging, "theorem2_summary.csv"))
+    summary = []
+    for col, (scenario, title) in enumerate(scenarios):
+        for label, extra in (("with", []), ("without", ["--k-dextrous", "0", "--k-limit", "0"])):
+            rows = st.simulate(scenario + ".toml", "%s_%s" % (scenario, label), extra)
+            m = st.run_manifest("%s_%s" % (scenario, label))
+            t = [float(r["t"]) for r in rows]
+            dev = [float(r["ctrl_mini_deviation"]) for r in rows]
+            err = [float(r["ctrl_e_norm"]) for r in rows]
+            mc = [float(r["ctrl_m_eff_combined"]) for r in rows]
+            mm = [float(r["ctrl_m_eff_mini"]) for r in rows]
+            dt = t[1] - t[0] if len(t) > 1 else 0.0
+            at_limit = sum(dt for d in dev if d >= 1.0)
+            events = sum(1 for a, b in zip(dev, dev[1:]) if a < 1.0 <= b)
+            late = [e for tt, e in zip(t, err) if tt >= min(1.0, t[-1] / 2)]
+            summary.append([scenario, label, m["complete"], max(dev), dev[-1], at_limit, events, max(late),
+                            sum(mc) / len(mc), sum(mm) / len(mm)])
+            ax2[0][col].plot(t, dev, label=label + " coordination")
+            ax2[1][col].semilogy(t[1:], [max(e, 1e-12) for e in err[1:]], label=label)
+            ax2[2][col].plot(t, mc, label="combined (" + label + ")")
+            if label == "with":
+                ax2[2][col].plot(t, mm, "--", label="mini alone")
+        ax2[0][col].axhline(1.0, color="0.5", lw=0.8)
+        ax2[0][col].set_title(title, fontsize=10)
+        ax2[0][col].set_ylabel("mini deviation / half-range (1 = at a limit)")
+        ax2[1][col].set_ylabel("|task error|")
+        ax2[2][col].set_ylabel("effective mass along v_d")
+        ax2[2][col].set_xlabel("t (s)")
+        for a in ax2[:, col]:
+            a.legend(fontsize=7)
+    fig2.tight_layout()
+    fig2.savefig(os.path.join(st.staging, "dextrous_coordination.png"), dpi=120)
+    st.finish(header, summary, ["theorem2_summary.csv", "theorem2_margins.png", "dextrous_coordination.png"])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", choices=["track-circle", "null-space", "model-error", "press-slide", "singular-sweep",
-                                     "singular-crossing"])
+                                     "singular-crossing", "macro-mini"])
     p.add_argument("--opspace", default=os.path.join("build", "studies", "opspace"))
     p.add_argument("--out", default="")
     p.add_argument("--duration", type=float, default=0.0)
+    p.add_argument("--samples", type=int, default=100000, help="macro-mini: Theorem 2 samples per system")
     args = p.parse_args()
     if not os.access(args.opspace, os.X_OK):
         fail("--opspace: '%s' is not an executable (build first)" % args.opspace)
     if args.duration < 0 or (args.duration != args.duration):
         fail("--duration must be positive")
+    if args.samples < 1:
+        fail("--samples must be positive")
     {"track-circle": track_circle, "null-space": null_space, "model-error": model_error,
-     "press-slide": press_slide, "singular-sweep": singular_sweep, "singular-crossing": singular_crossing}[args.study](args)
+     "press-slide": press_slide, "singular-sweep": singular_sweep, "singular-crossing": singular_crossing,
+     "macro-mini": macro_mini}[args.study](args)
 
 
 if __name__ == "__main__":

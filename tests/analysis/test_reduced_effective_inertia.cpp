@@ -11,11 +11,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/Cholesky>
 #include <iostream>
 
 #include "macro_mini_systems.hpp"
 #include "reduced_effective_inertia.hpp"
 #include "shipped_robots.hpp"
+#include "opspace/task_jacobian.hpp"
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"
@@ -119,6 +122,60 @@ TEST(Theorem2, EqualityExactlyForThePrismaticSystemAndAlongDirectionsTheFreeMini
     const Eigen::VectorXd u = eig.eigenvectors().col(0);  // the least-separated direction
     EXPECT_NEAR(effectiveMass(s.Lambda_inv, u), 1.0 / (1.0 / effectiveMass(s.Lambda_mini_inv, u) + eig.eigenvalues()(0)), 1e-9);
   }
+}
+
+// Equality along single directions: u^T Jt_M = 0. A planar mini whose first joint is revolute
+// is isolated from any mount rotation about that joint (the free joint transmits no torque), so
+// Jt_M has rank <= 2 and one direction has exactly the mini's effective mass; a 2-DOF macro
+// under a 3-D task leaves one too. The spatial mini on the PUMA has none: strict everywhere.
+TEST(Theorem2, EqualityAlongExactlyTheDirectionsTheFreeMiniIsolates) {
+  RandomConfigurations rnd;
+  for (const char* name : {"planar_3r_on_3r", "planar_3r_on_xy", "spatial_3r_on_puma"}) {
+    const MacroMiniModel mm = loadMacroMini(findShippedMacroMini(name));
+    for (int k = 0; k < 30; ++k) {
+      const ReducedInertiaCheck c = checkAt(mm, rnd.q(*mm.model));
+      const Eigen::MatrixXd D = c.Lambda_inv - c.Lambda_mini_inv;
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (D + D.transpose()));
+      const double scale = c.mu.maxCoeff();
+      const Eigen::VectorXd u = eig.eigenvectors().col(0);
+      if (std::string(name) == "spatial_3r_on_puma") {
+        EXPECT_GT(eig.eigenvalues()(0), 1e-9 * scale) << name;
+        continue;
+      }
+      EXPECT_LT(std::abs(eig.eigenvalues()(0)), 1e-12 * scale) << name;
+      EXPECT_GT(eig.eigenvalues()(1), 1e-9 * scale) << name;  // and only one direction
+      const double m_combined = effectiveMass(c.Lambda_inv, u), m_mini = effectiveMass(c.Lambda_mini_inv, u);
+      EXPECT_NEAR(m_combined / m_mini, 1.0, 1e-10) << name;
+    }
+  }
+}
+
+// The mechanism behind the planar direction of equality, checked directly: the macro velocity
+// that turns the mount about the mini's first joint, with no translation, is in the kernel of
+// Jt_M = J_M - J_m A_mm^-1 A_mM (a free first joint keeps the mini still).
+TEST(Theorem2, MountRotationAboutTheMinisFirstJointIsIsolated) {
+  const MacroMiniModel mm = loadMacroMini(findShippedMacroMini("planar_3r_on_3r"));
+  OperationalPoint mount;
+  mount.link = mm.system.mount_link;
+  mount.task = TaskSelection::planar();
+  RandomConfigurations rnd;
+  int checked = 0;
+  for (int k = 0; k < 20; ++k) {
+    const SimTK::State s = stateAt(*mm.model, rnd.q(*mm.model));
+    const OperationalSpaceModel osm = osmAt(*mm.model, s, mm.shipped.operationalPoint());
+    TaskKinematics tk;
+    computeTaskKinematics(*mm.model, s, mount, tk);
+    const Eigen::MatrixXd& A = osm.joint.A;
+    const Eigen::MatrixXd J_mount = tk.J.leftCols(3);  // the mount moves with the macro only
+    if (std::abs(J_mount.determinant()) < 1e-3) continue;
+    ++checked;
+    const Eigen::Vector3d qdot_M = J_mount.lu().solve(Eigen::Vector3d(0, 0, 1));
+    const Eigen::MatrixXd Jt_M = osm.task.J.leftCols(3) -
+                                 osm.task.J.rightCols(3) * A.bottomRightCorner(3, 3).llt().solve(A.bottomLeftCorner(3, 3));
+    EXPECT_LT((Jt_M * qdot_M).norm(), 1e-12 * (1 + qdot_M.norm())) << (Jt_M * qdot_M).transpose();
+    EXPECT_GT((osm.task.J.leftCols(3) * qdot_M).norm(), 1e-3);  // with the mini locked it does move
+  }
+  EXPECT_GE(checked, 10);
 }
 
 TEST(Theorem2, BoundedByTheSmallestDistalSetThatSpansTheTask) {
