@@ -63,7 +63,7 @@ target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opsp
 add_dependencies(test_simulate opspace)
 
 opspace_test(test_analysis analysis/test_dynamic_consistency.cpp analysis/test_singularity_analysis.cpp
-  analysis/test_reduced_effective_inertia.cpp)
+  analysis/test_reduced_effective_inertia.cpp analysis/test_augmented_object.cpp)
 
 opspace_test(test_control control/test_motion_force.cpp control/test_operational_space_controller.cpp
   control/test_task_hierarchy.cpp control/test_singularity_control.cpp

@@ -18,6 +18,7 @@ add_library(opspace_toolkit
   model/urdf_perturbation.cpp
   model/urdf_compose.cpp
   model/macro_mini.cpp
+  model/multi_arm.cpp
   opspace/operational_point.cpp
   opspace/joint_space_dynamics.cpp
   opspace/task_jacobian.cpp

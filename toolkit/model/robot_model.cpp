@@ -476,4 +476,19 @@ void RobotModel::setJointForces(SimTK::State& s, const Eigen::VectorXd& tau) con
   impl_->applied->setAllMobilityForces(s, f);
 }
 
+void RobotModel::setLinkWrench(SimTK::State& s, const std::string& link, const Eigen::Vector3d& p_L,
+                               const Eigen::Matrix<double, 6, 1>& wrench) const {
+  if (!wrench.allFinite() || !p_L.allFinite()) throw std::invalid_argument("setLinkWrench: non-finite wrench or point");
+  const LinkFrame f = linkFrame(link);
+  if (f.body == 0) throw std::invalid_argument("setLinkWrench: link '" + link + "' is the base");
+  const SimTK::MobilizedBody& body = impl_->matter.getMobilizedBody(SimTK::MobilizedBodyIndex(f.body));
+  const Eigen::Vector3d p_B = f.R_BL * p_L + f.p_BL;  // the point in the body frame
+  const SimTK::Rotation& R_GB = body.getBodyRotation(s);
+  const SimTK::Vec3 r_G = R_GB * SimTK::Vec3(p_B(0), p_B(1), p_B(2));  // body origin to the point, in G
+  const SimTK::Vec3 force(wrench(0), wrench(1), wrench(2)), moment(wrench(3), wrench(4), wrench(5));
+  impl_->applied->setOneBodyForce(s, body, SimTK::SpatialVec(moment + r_G % force, force));
+}
+
+void RobotModel::clearLinkWrenches(SimTK::State& s) const { impl_->applied->clearAllBodyForces(s); }
+
 }  // namespace opspace

@@ -145,6 +145,13 @@ class RobotModel {
   Eigen::VectorXd qddot(const SimTK::State& state) const;
   /// Sets the applied generalized forces (size nv, acting on the independent coordinates).
   void setJointForces(SimTK::State& state, const Eigen::VectorXd& tau) const;
+  /// Applies the wrench [f; m] (base frame; m about the point) at the point p_L of a link,
+  /// replacing any wrench set before on that link's body. The state must be realized to
+  /// Stage::Position. Throws std::invalid_argument for an unknown link or the base.
+  void setLinkWrench(SimTK::State& state, const std::string& link, const Eigen::Vector3d& p_L,
+                     const Eigen::Matrix<double, 6, 1>& wrench) const;
+  /// Removes every wrench set by setLinkWrench.
+  void clearLinkWrenches(SimTK::State& state) const;
 
  private:
   struct Impl;
