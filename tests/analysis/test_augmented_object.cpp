@@ -59,6 +59,17 @@ TEST(Theorem3, UnreachableGraspAndBadSpecsAreReported) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("is unreachable at this object pose"), std::string::npos) << e.what();
   }
+  // A guess from which Simbody's Assembler lands on the weld's half-turn alias (zero weld
+  // error, the tip turned by pi about the grasp's x axis) is caught and named.
+  ShippedMultiArm pandas = findShippedMultiArm("two_panda");
+  pandas.spec.arms[1].q_guess << 0.6, 0.3, 0.0, -1.8, -1.2, 1.5, 0.0;
+  const AugmentedObjectAnalysis flipped(pandas.spec, pandas.task);
+  try {
+    assembleMultiArm(flipped.model(), flipped.system(), pandas.spec, pandas.R_WO, pandas.p_WO);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("half-turn alias"), std::string::npos) << e.what();
+  }
   MultiArmSpec one = shipped.spec;
   one.arms.resize(1);
   EXPECT_THROW(composeMultiArm(one), std::invalid_argument);

@@ -86,7 +86,7 @@ std::vector<int> armCoordinates(const RobotModel& model, const MultiArmSystem& s
 Eigen::VectorXd assembleMultiArm(const RobotModel& model, const MultiArmSystem& sys, const MultiArmSpec& spec,
                                  const Eigen::Matrix3d& R_WO, const Eigen::Vector3d& p_WO, double tolerance) {
   if (!isRotation(R_WO) || !p_WO.allFinite()) throw std::invalid_argument(spec.name + ": the object pose must be a rigid transform");
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq());
+  Eigen::VectorXd q = model.q(model.defaultState());  // unit quaternion for a floating object
   for (size_t k = 0; k < spec.arms.size(); ++k) {
     const std::vector<int> idx = armCoordinates(model, sys, k);
     for (size_t i = 0; i < idx.size(); ++i) q(idx[i]) = spec.arms[k].q_guess(static_cast<Eigen::Index>(i));
@@ -113,19 +113,29 @@ Eigen::VectorXd assembleMultiArm(const RobotModel& model, const MultiArmSystem& 
     for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(X.p()[i] - p_WB(i)));
     if (e > 1e-9) throw std::invalid_argument(spec.name + ": the object's joint cannot reach the requested pose (off by " + std::to_string(e) + " m; a planar object moves in the world x-y plane only)");
   }
-  if (s.getQErr().size() > 0 && s.getQErr().normInf() > tolerance) {
+  auto assemble = [&](SimTK::State& st, bool as_goal) {
     SimTK::Assembler assembler(system);
     assembler.setAccuracy(tolerance * 1e-2);
     assembler.lockMobilizer(object.getMobilizedBodyIndex());
-    // The welds as a weighted goal rather than as requirements: a planar system's welds hold
-    // 3 redundant equations each, more than the free coordinates, which the interior-point
-    // requirement form rejects ("not enough degrees of freedom"). Their residual is checked
-    // below, so an unreachable grasp is still reported.
-    assembler.setSystemConstraintsWeight(1.0);
+    // As a weighted goal rather than as requirements: a planar system's welds hold 3 redundant
+    // equations each, more than the free coordinates, which the requirement form rejects
+    // ("not enough degrees of freedom"). The residual is checked below either way.
+    if (as_goal) assembler.setSystemConstraintsWeight(1.0);
     try {
-      assembler.assemble(s);
+      assembler.assemble(st);
     } catch (const std::exception&) {
       // Reported below with the weld errors.
+    }
+    system.realize(st, SimTK::Stage::Position);
+    return st.getQErr().size() ? st.getQErr().normInf() : 0.0;
+  };
+  if (s.getQErr().size() > 0 && s.getQErr().normInf() > tolerance) {
+    SimTK::State first = s;
+    if (assemble(first, false) <= tolerance) {
+      s = first;
+    } else {
+      assemble(s, true);
+      if (s.getQErr().normInf() > tolerance) assemble(s, false);  // polish from the goal solution
     }
     system.realize(s, SimTK::Stage::Position);
   }
@@ -141,9 +151,33 @@ Eigen::VectorXd assembleMultiArm(const RobotModel& model, const MultiArmSystem& 
       worst_k = k;
     }
   }
+  // Simbody's weld orientation error vanishes for a half-turn too, so a converged assembly
+  // can still hold a grasp flipped by pi: check each grasp's full relative rotation.
+  auto pose = [&](const std::string& link, const Eigen::Matrix3d& R_LF, const Eigen::Vector3d& p_LF) {
+    const LinkFrame lf = model.linkFrame(link);
+    const SimTK::Transform& X = model.matter().getMobilizedBody(SimTK::MobilizedBodyIndex(lf.body)).getBodyTransform(s);
+    Eigen::Matrix3d R_GB;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R_GB(i, j) = X.R().asMat33()(i, j);
+    const Eigen::Vector3d p_GB(X.p()[0], X.p()[1], X.p()[2]);
+    return std::pair<Eigen::Matrix3d, Eigen::Vector3d>{R_GB * lf.R_BL * R_LF, p_GB + R_GB * (lf.p_BL + lf.R_BL * p_LF)};
+  };
+  for (size_t k = 0; k < spec.arms.size(); ++k) {
+    const auto [R_tip, p_tip] = pose(sys.tip_links[k], Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
+    const auto [R_g, p_g] = pose(sys.object_link, spec.arms[k].R_grasp, spec.arms[k].p_grasp);
+    const double angle = Eigen::AngleAxisd(R_tip.transpose() * R_g).angle();
+    const double e = std::max(angle, (p_tip - p_g).cwiseAbs().maxCoeff());
+    if (e > worst) {
+      worst = e;
+      worst_k = k;
+    }
+  }
   if (!(worst <= tolerance))
     throw std::runtime_error(spec.name + ": the grasp of " + armName(worst_k) + " is unreachable at this object pose: weld error " +
-                             std::to_string(worst) + " after assembly (from its q_guess)");
+                             std::to_string(worst) + " after assembly (from its q_guess)" +
+                             (std::abs(worst - M_PI) < 1e-3 ? "; a rotation error of pi is the half-turn alias of the weld, "
+                                                               "so a q_guess closer to the grasp may reach it"
+                                                             : ""));
   return model.q(s);
 }
 
