@@ -23,7 +23,7 @@ endif()
 
 add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/run_folder.cpp cli/inspect_command.cpp
   cli/invariance_command.cpp cli/simulate_command.cpp cli/scenario.cpp cli/theorem1_command.cpp
-  cli/singularities_command.cpp cli/theorem2_command.cpp
+  cli/singularities_command.cpp cli/theorem2_command.cpp cli/theorem3_command.cpp
   cli/summary_command.cpp)
 target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"

@@ -33,6 +33,7 @@ add_library(opspace_toolkit
   control/task_hierarchy.cpp
   control/singularity_control.cpp
   control/dextrous_coordination.cpp
+  control/force_distribution.cpp
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp

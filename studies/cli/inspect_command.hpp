@@ -15,6 +15,8 @@ std::function<int()> addSimulateCommand(CLI::App& app);
 std::function<int()> addTheorem1Command(CLI::App& app);
 /// Registers `opspace theorem2`.
 std::function<int()> addTheorem2Command(CLI::App& app);
+/// Registers `opspace theorem3`.
+std::function<int()> addTheorem3Command(CLI::App& app);
 /// Registers `opspace singularities`.
 std::function<int()> addSingularitiesCommand(CLI::App& app);
 /// Registers `opspace robots`.

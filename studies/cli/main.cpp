@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   const auto theorem1 = opspace::cli::addTheorem1Command(app);
   const auto singularities = opspace::cli::addSingularitiesCommand(app);
   const auto theorem2 = opspace::cli::addTheorem2Command(app);
+  const auto theorem3 = opspace::cli::addTheorem3Command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities, theorem2}) {
+    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities, theorem2, theorem3}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

@@ -206,6 +206,26 @@ TEST(Cli, Theorem2ChecksOneConfigurationAndSweepsEverySystem) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Cli, Theorem3SweepsEveryMultiArmSystem) {
+  const auto dir = std::filesystem::temp_directory_path() / ("opspace_theorem3_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const Result r = run("theorem3 --samples 20 --seed 4 --quiet --out " + (dir / "run").string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("result: PASSED"), std::string::npos);
+  std::ifstream csv(dir / "run" / "theorem3.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("system,sample,object_x,", 0), 0u) << line;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+    EXPECT_EQ(line.substr(line.rfind(',') + 1), "yes") << line;
+  }
+  EXPECT_EQ(rows, 3 * 20);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, SingularitiesClassifiesAndSweeps) {
   const Result r = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0,-0.2 --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -291,7 +311,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"Theorem2QTwoSystems", "theorem2 xy_on_xy planar_3r_on_xy --q 0,0,0,0", "--q needs exactly one system"},
         BadInput{"Theorem2NegativeSamples", "theorem2 --samples -5", "--samples must be in"},
         BadInput{"Theorem2NoSystem", "theorem2", "give one system"},
-        BadInput{"Theorem2NaNQ", "theorem2 xy_on_xy --q 0,nan,0,0", "--q: value 2 ('nan') is not finite"}),
+        BadInput{"Theorem2NaNQ", "theorem2 xy_on_xy --q 0,nan,0,0", "--q: value 2 ('nan') is not finite"},
+        BadInput{"Theorem3UnknownSystem", "theorem3 four_arms", "'four_arms' is not a shipped multi-arm system"},
+        BadInput{"Theorem3ZeroSamples", "theorem3 --samples 0", "--samples must be in"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST(Cli, BadUrdfFileIsNamed) {

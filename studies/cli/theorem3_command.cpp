@@ -1,0 +1,157 @@
+// `opspace theorem3`: Theorem 3 (the augmented object, eqs. 33-36) on the shipped multi-arm
+// closed chains (systems/multi_arm.toml, analysis/augmented_object): the additive Lambda_+,
+// mu_+ and p_+ against Simbody's constrained dynamics of the real closed chain.
+//   opspace theorem3 [SYSTEM...] [--samples N] [--seed S] [--out DIR]
+// Each sample draws an object pose around the nominal one (+-0.1 m, +-0.3 rad about the
+// vertical; spatial systems also +-0.05 m in z and +-0.2 rad about x and y) and random joint
+// speeds, assembles the chain (arms from the nominal assembly), and compares the two routes.
+// Unreachable poses are counted and skipped. Exit 1 if the theorem fails anywhere.
+
+#include <Simbody.h>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include "augmented_object.hpp"
+#include "inspect_command.hpp"
+#include "multi_arm_systems.hpp"
+#include "run_folder.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+namespace {
+
+struct Theorem3Args {
+  std::vector<std::string> systems;
+  int samples = 50;
+  long long seed = 20261213;
+  std::string out;
+  bool quiet = false;
+};
+
+int runTheorem3(const Theorem3Args& a) {
+  if (a.samples < 1 || a.samples > 1000000) throw UsageError("--samples must be in [1, 1000000], got " + std::to_string(a.samples));
+  if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
+  std::vector<ShippedMultiArm> systems;
+  if (a.systems.empty()) {
+    systems = loadShippedMultiArm();
+  } else {
+    for (const auto& name : a.systems) {
+      try {
+        systems.push_back(findShippedMultiArm(name));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+      }
+    }
+  }
+  std::unique_ptr<RunFolder> folder;
+  if (!a.out.empty()) folder = std::make_unique<RunFolder>(a.out);
+  std::ofstream csv;
+  if (folder) {
+    csv.open(folder->staging() / "theorem3.csv");
+    csv << std::setprecision(10)
+        << "system,sample,object_x,object_y,object_z,object_rx,object_ry,object_rz,cond_Lambda,lambda_error,mu_error,"
+           "p_error,constraint_error,tolerance,passed\n";
+  }
+  std::cout << "Theorem 3 (eqs. 33-36): additive augmented object against Simbody's constrained dynamics, " << a.samples
+            << " object poses per system (seed " << a.seed << ")\n\n"
+            << std::left << std::setw(18) << "system" << std::right << std::setw(6) << "arms" << std::setw(8) << "ok"
+            << std::setw(12) << "unreached" << std::setw(14) << "Lambda" << std::setw(14) << "mu" << std::setw(14) << "p"
+            << "\n";
+  bool all = true;
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& shipped : systems) {
+    nlohmann::json arms = nlohmann::json::array();
+    for (const auto& arm : shipped.spec.arms) arms.push_back({{"urdf", arm.source}, {"fnv1a64", fileHash(arm.source)}});
+    inputs.push_back({{"system", shipped.name}, {"arms", arms}});
+    const AugmentedObjectAnalysis analysis(shipped.spec, shipped.task, shipped.gravity);
+    const RobotModel& model = analysis.model();
+    MultiArmSpec spec = shipped.spec;
+    const Eigen::VectorXd q_nominal = assembleMultiArm(model, analysis.system(), spec, shipped.R_WO, shipped.p_WO);
+    for (size_t k = 0; k < spec.arms.size(); ++k) {  // later samples start from the nominal assembly
+      const std::vector<int> idx = armCoordinates(model, analysis.system(), k);
+      for (size_t i = 0; i < idx.size(); ++i) spec.arms[k].q_guess(static_cast<Eigen::Index>(i)) = q_nominal(idx[i]);
+    }
+    std::mt19937 rng(static_cast<unsigned>(a.seed));
+    auto uni = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+    int ok = 0, unreached = 0;
+    double worst_L = 0, worst_mu = 0, worst_p = 0;
+    const bool planar = shipped.spec.object.planar;
+    auto last = std::chrono::steady_clock::now();
+    for (int k = 0; k < a.samples; ++k) {
+      const Eigen::Vector3d dp(uni(-0.1, 0.1), uni(-0.1, 0.1), planar ? 0.0 : uni(-0.05, 0.05));
+      const Eigen::Vector3d rot(planar ? 0.0 : uni(-0.2, 0.2), planar ? 0.0 : uni(-0.2, 0.2), uni(-0.3, 0.3));
+      const Eigen::Matrix3d R = (Eigen::AngleAxisd(rot(2), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(rot(1), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(rot(0), Eigen::Vector3d::UnitX())).toRotationMatrix() * shipped.R_WO;
+      Eigen::VectorXd qdot(model.nv());
+      for (Eigen::Index i = 0; i < qdot.size(); ++i) qdot(i) = uni(-1.0, 1.0);
+      Eigen::VectorXd q;
+      try {
+        q = assembleMultiArm(model, analysis.system(), spec, R, shipped.p_WO + dp);
+      } catch (const std::runtime_error&) {
+        ++unreached;
+        continue;
+      }
+      const AugmentedObjectReport r = analysis.at(q, qdot);
+      const double tol = 1e-11 * std::max(1.0, r.cond_Lambda);
+      const bool passed = r.lambda_error <= tol && r.mu_error <= tol && r.p_error <= tol && !r.singular_arm;
+      ok += passed ? 1 : 0;
+      all = all && passed;
+      worst_L = std::max(worst_L, r.lambda_error);
+      worst_mu = std::max(worst_mu, r.mu_error);
+      worst_p = std::max(worst_p, r.p_error);
+      if (csv.is_open()) {
+        const Eigen::Vector3d p = shipped.p_WO + dp;
+        csv << shipped.name << "," << k << "," << p(0) << "," << p(1) << "," << p(2) << "," << rot(0) << "," << rot(1) << ","
+            << rot(2) << "," << r.cond_Lambda << "," << r.lambda_error << "," << r.mu_error << "," << r.p_error << ","
+            << r.constraint_error << "," << tol << "," << (passed ? "yes" : "no") << "\n";
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (!a.quiet && now - last > std::chrono::seconds(1)) {
+        last = now;
+        std::cerr << "opspace theorem3: " << shipped.name << " " << k + 1 << "/" << a.samples << "\n";
+      }
+    }
+    std::cout << std::left << std::setw(18) << shipped.name << std::right << std::setw(6) << shipped.spec.arms.size()
+              << std::setw(8) << ok << std::setw(12) << unreached << std::setprecision(3) << std::setw(14) << worst_L
+              << std::setw(14) << worst_mu << std::setw(14) << worst_p << "\n";
+  }
+  std::cout << "\nLambda, mu, p: the largest relative difference between the additive model and the closed chain's\n"
+               "constrained dynamics (must be round-off). result: "
+            << (all ? "PASSED" : "FAILED") << "\n";
+  if (folder) {
+    csv.close();
+    nlohmann::json manifest = provenance();
+    manifest["study"] = "theorem3";
+    manifest["seed"] = a.seed;
+    manifest["samples_per_system"] = a.samples;
+    manifest["inputs"] = inputs;
+    manifest["passed"] = all;
+    manifest["outputs"] = {"theorem3.csv"};
+    std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
+    folder->commit();
+    std::cout << "wrote " << (folder->final() / "theorem3.csv").string() << " and manifest.json\n";
+  }
+  return all ? 0 : 1;
+}
+
+}  // namespace
+
+std::function<int()> addTheorem3Command(CLI::App& app) {
+  auto args = std::make_shared<Theorem3Args>();
+  CLI::App* sub = app.add_subcommand("theorem3", "Theorem 3 (augmented object) on the shipped multi-arm closed chains");
+  sub->add_option("systems", args->systems, "Shipped multi-arm systems (default: all)");
+  sub->add_option("--samples", args->samples, "Object poses per system (default 50)");
+  sub->add_option("--seed", args->seed, "Seed (default 20261213)");
+  sub->add_option("--out", args->out, "Run folder to create (theorem3.csv, manifest.json)");
+  sub->add_flag("--quiet", args->quiet, "No progress on stderr");
+  return [sub, args]() { return sub->parsed() ? runTheorem3(*args) : -1; };
+}
+
+}  // namespace opspace::cli
