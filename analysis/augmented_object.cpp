@@ -6,25 +6,13 @@
 #include <Eigen/Eigenvalues>
 #include <stdexcept>
 
+#include "opspace/augmented_object_model.hpp"
 #include "opspace/operational_space_model.hpp"
 #include "opspace/task_jacobian.hpp"
 
 namespace opspace {
 
 namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
-  return S;
-}
-Eigen::MatrixXd selectRows(const Eigen::MatrixXd& M, const std::vector<int>& rows) {
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), M.cols());
-  for (size_t i = 0; i < rows.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = M.row(rows[i]);
-  return out;
-}
-Eigen::MatrixXd selectBlock(const Eigen::MatrixXd& M, const std::vector<int>& rows) {
-  return selectRows(selectRows(M, rows).transpose(), rows).transpose();
-}
 double relative(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   const double scale = std::max(b.cwiseAbs().maxCoeff(), 1e-300);
   return (a - b).cwiseAbs().maxCoeff() / scale;
@@ -118,7 +106,7 @@ AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, cons
   r.cond_Lambda = ev(m - 1) / ev(0);
 
   // --- the additive route -------------------------------------------------------------------
-  // The object: a box of mass M centred on its frame, the point at r_P = R p (frame origin to P).
+  // The object's own terms in closed form (toolkit/opspace/augmented_object_model).
   SimTK::State sg = mg.defaultState();
   mg.setState(sg, q, qdot);
   OperationalPoint origin = point;
@@ -127,21 +115,8 @@ AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, cons
   TaskKinematics to;
   computeTaskKinematics(mg, sg, origin, to);
   const HeldObject& o = impl_->spec.object;
-  const Eigen::Matrix3d R = to.R_BL;
-  const Eigen::Vector3d w = (to.J_o * qdot).tail<3>();
-  const Eigen::Vector3d rc = -R * o.point;  // from P to the centre of mass
-  const double M = o.mass, a = o.size(0), b = o.size(1), c = o.size(2);
-  const Eigen::Matrix3d Ic = R * Eigen::Vector3d(M * (b * b + c * c) / 12, M * (a * a + c * c) / 12, M * (a * a + b * b) / 12).asDiagonal() * R.transpose();
-  Eigen::MatrixXd L6(6, 6);
-  L6 << M * Eigen::Matrix3d::Identity(), -M * skew(rc), M * skew(rc), Ic - M * skew(rc) * skew(rc);
-  Eigen::VectorXd mu6(6), p6(6);
-  const Eigen::Vector3d centripetal = w.cross(w.cross(rc));
-  mu6 << M * centripetal, w.cross(Ic * w) + M * rc.cross(centripetal);
-  const Eigen::Vector3d g = mg.options().gravity;
-  p6 << -M * g, rc.cross(-M * g);
-  r.object.Lambda = selectBlock(L6, rows);
-  r.object.mu = selectRows(mu6, rows);
-  r.object.p = selectRows(p6, rows);
+  const OperationalTerms obj = rigidObjectTerms(o, to.R_BL, (to.J_o * qdot).tail<3>(), mg.options().gravity, impl_->task);
+  r.object = {obj.Lambda, obj.mu, obj.p};
   r.additive = r.object;
   for (size_t k = 0; k < impl_->arms.size(); ++k) {
     const RobotModel& arm = *impl_->arms[k];

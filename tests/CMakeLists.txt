@@ -67,7 +67,8 @@ opspace_test(test_analysis analysis/test_dynamic_consistency.cpp analysis/test_s
 
 opspace_test(test_control control/test_motion_force.cpp control/test_operational_space_controller.cpp
   control/test_task_hierarchy.cpp control/test_singularity_control.cpp
-  control/test_dextrous_coordination.cpp control/test_force_distribution.cpp)
+  control/test_dextrous_coordination.cpp control/test_force_distribution.cpp
+  control/test_augmented_object_controller.cpp)
 
 # The study driver (studies/plots/run_study.py, Debian python3-matplotlib): runs its
 # simulations, writes summary.csv, the figure and the manifest. A short duration keeps it fast.

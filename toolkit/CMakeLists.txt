@@ -27,6 +27,7 @@ add_library(opspace_toolkit
   opspace/task_coordinates.cpp
   opspace/singularity_measures.cpp
   opspace/inverse_kinematics.cpp
+  opspace/augmented_object_model.cpp
   io/number_list.cpp
   control/motion_force.cpp
   control/operational_space_controller.cpp
@@ -34,6 +35,7 @@ add_library(opspace_toolkit
   control/singularity_control.cpp
   control/dextrous_coordination.cpp
   control/force_distribution.cpp
+  control/augmented_object_controller.cpp
   sim/controller.cpp
   sim/simulation.cpp
   sim/contact.cpp

@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include "macro_mini_systems.hpp"
+#include "multi_arm_systems.hpp"
 #include "shipped_robots.hpp"
 
 namespace opspace::cli {
@@ -208,14 +209,25 @@ Scenario loadScenario(const std::string& path) {
     } catch (const std::invalid_argument& e) {
       r.fail(rb->get("system"), "[robot] system", e.what());
     }
+  } else if (type == "multi-arm") {
+    const auto system = r.string(*rb, "[robot]", "system");
+    if (!system) r.fail(rb, "[robot] system", "required for type = \"multi-arm\" (a shipped multi-arm system)");
+    try {
+      const ShippedMultiArm shipped = findShippedMultiArm(*system);
+      sc.robot = shipped.spec.arms.front().source;
+      sc.multi_arm = *system;
+    } catch (const std::invalid_argument& e) {
+      r.fail(rb->get("system"), "[robot] system", e.what());
+    }
   } else {
-    r.fail(rb->get("type"), "[robot] type", "expected \"arm\", \"dual-arm\" or \"macro-mini\", got \"" + type + "\"");
+    r.fail(rb->get("type"), "[robot] type",
+           "expected \"arm\", \"dual-arm\", \"macro-mini\" or \"multi-arm\", got \"" + type + "\"");
   }
   sc.q0 = r.numbers(*rb, "[robot]", "q0");
   sc.lines["robot.q0"] = r.line(rb->get("q0"));
   sc.qdot0 = r.numbers(*rb, "[robot]", "qdot0");
   sc.lines["robot.qdot0"] = r.line(rb->get("qdot0"));
-  if (!sc.dual_arm && !sc.q0) r.fail(rb, "[robot] q0", "required");
+  if (!sc.dual_arm && !sc.multi_arm && !sc.q0) r.fail(rb, "[robot] q0", "required");
   sc.gravity = r.vec3(*rb, "[robot]", "gravity", sc.gravity);
 
   if (const toml::table* c = r.table(root, "controller", false)) {
@@ -236,10 +248,13 @@ Scenario loadScenario(const std::string& path) {
     } else if (sc.controller == "dextrous") {
       if (!sc.macro_mini) r.fail(c->get("type"), sec + " type", "\"dextrous\" needs [robot] type = \"macro-mini\"");
       r.onlyKeys(*c, sec, {"type", "kp", "kv", "k_dextrous", "k_limit", "limit_margin", "kd_null", "servo_rate", "trajectory"});
+    } else if (sc.controller == "augmented-object") {
+      if (!sc.multi_arm) r.fail(c->get("type"), sec + " type", "\"augmented-object\" needs [robot] type = \"multi-arm\"");
+      r.onlyKeys(*c, sec, {"type", "kp", "kv", "split", "squeeze", "servo_rate", "trajectory"});
     } else {
       r.fail(c->get("type"), sec + " type",
-             "expected \"none\", \"joint-pd\", \"operational-space\", \"singularity\" or \"dextrous\", got \"" +
-                 sc.controller + "\"");
+             "expected \"none\", \"joint-pd\", \"operational-space\", \"singularity\", \"dextrous\" or "
+             "\"augmented-object\", got \"" + sc.controller + "\"");
     }
     if (sc.controller == "joint-pd") {
       sc.q_desired = r.numbers(*c, sec, "q_desired");
@@ -384,6 +399,35 @@ Scenario loadScenario(const std::string& path) {
       g.dwell = r.nonNegative(*t, ts, "dwell", g.dwell);
       g.back_and_forth = r.boolean(*t, ts, "back_and_forth").value_or(false);
       sc.singularity = g;
+    }
+    if (sc.controller == "augmented-object") {
+      AugmentedScenario a;
+      a.gains.kp = r.nonNegative(*c, sec, "kp", a.gains.kp);
+      a.gains.kv = r.nonNegative(*c, sec, "kv", a.gains.kv);
+      if (const auto split = r.string(*c, sec, "split")) {
+        try {
+          a.gains.split = parseForceSplit(*split);
+        } catch (const std::invalid_argument& e) {
+          r.fail(c->get("split"), sec + " split", e.what());
+        }
+      }
+      a.squeeze = r.number(*c, sec, "squeeze").value_or(0.0);
+      if (const toml::table* t = r.table(*c, "trajectory", false)) {
+        const std::string ts = "[controller.trajectory]";
+        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period"});
+        const std::string trajectory_type = r.string(*t, ts, "type").value_or("circle");
+        if (trajectory_type != "circle")
+          r.fail(t->get("type"), ts + " type", "expected \"circle\", got \"" + trajectory_type + "\"");
+        a.axis = r.vec3(*t, ts, "axis", a.axis);
+        if (a.axis.norm() == 0) r.fail(t->get("axis"), ts + " axis", "the zero vector");
+        a.start_direction = r.vec3(*t, ts, "start_direction", a.start_direction);
+        if ((a.start_direction - a.start_direction.dot(a.axis.normalized()) * a.axis.normalized()).norm() < 1e-9)
+          r.fail(t->get("start_direction") ? t->get("start_direction") : t, ts + " start_direction",
+                 "must not be parallel to the axis");
+        a.radius = r.nonNegative(*t, ts, "radius", a.radius);
+        a.period = r.positive(*t, ts, "period", a.period);
+      }
+      sc.augmented = a;
     }
     if (sc.controller == "dextrous") {
       DextrousScenario d;

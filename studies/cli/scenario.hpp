@@ -12,6 +12,7 @@
 #include "control/operational_space_controller.hpp"
 #include "control/singularity_control.hpp"
 #include "control/dextrous_coordination.hpp"
+#include "control/augmented_object_controller.hpp"
 #include "dual_arm.hpp"
 #include "model/urdf_perturbation.hpp"
 #include "opspace/operational_point.hpp"
@@ -64,12 +65,22 @@ struct DextrousScenario {
   double radius = 0.1, period = 4.0;
 };
 
+/// [controller] type = "augmented-object" on a [robot] type = "multi-arm" system: the object's
+/// operational point follows a circle that starts where it is (radius 0: hold).
+struct AugmentedScenario {
+  AugmentedObjectGains gains;
+  double squeeze = 0.0;  ///< tension between grasps 1 and 2 (N)
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
+  double radius = 0.0, period = 4.0;
+};
+
 struct Scenario {
   std::string path, name, description;
   // [robot]
   std::string robot;            ///< shipped name or URDF path (resolved), or the arm of a dual-arm system
   bool dual_arm = false;
   std::optional<std::string> macro_mini;  ///< [robot] type = "macro-mini": the shipped system
+  std::optional<std::string> multi_arm;   ///< [robot] type = "multi-arm": the shipped closed chain
   DualArmSpec dual;             ///< when dual_arm
   std::optional<Eigen::VectorXd> q0, qdot0;
   Eigen::Vector3d gravity{0, 0, -9.81};
@@ -78,6 +89,7 @@ struct Scenario {
   std::optional<OscScenario> osc;
   std::optional<SingularityScenario> singularity;
   std::optional<DextrousScenario> dextrous;
+  std::optional<AugmentedScenario> augmented;
   std::optional<Eigen::VectorXd> q_desired;  ///< default: q0's actuated joints
   Eigen::VectorXd kp, kd;       ///< one value (all joints) or one per actuated joint
   bool gravity_compensation = true;

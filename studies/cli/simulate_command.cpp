@@ -18,6 +18,8 @@
 
 #include "inspect_command.hpp"
 #include "macro_mini_systems.hpp"
+#include "multi_arm_systems.hpp"
+#include "opspace/augmented_object_model.hpp"
 #include "opspace/inverse_kinematics.hpp"
 #include "opspace/task_jacobian.hpp"
 #include "io/json_eigen.hpp"
@@ -118,6 +120,11 @@ int runSimulate(const SimulateArgs& a) {
   } else if (sc.macro_mini) {
     urdf_xml = composeMacroMini(findShippedMacroMini(*sc.macro_mini).spec).urdf_xml;
     label = "macro-mini(" + *sc.macro_mini + ")";
+  } else if (sc.multi_arm) {
+    const MultiArmSystem sys = composeMultiArm(findShippedMultiArm(*sc.multi_arm).spec);
+    urdf_xml = sys.urdf_xml;
+    options.loop_welds = sys.options.loop_welds;
+    label = "multi-arm(" + *sc.multi_arm + ")";
   } else {
     std::ifstream in(sc.robot);
     urdf_xml.assign(std::istreambuf_iterator<char>(in), {});
@@ -133,7 +140,7 @@ int runSimulate(const SimulateArgs& a) {
   }
   std::unique_ptr<RobotModel> model;
   try {
-    model = std::make_unique<RobotModel>(RobotModel::fromUrdfString(urdf_xml, sc.dual_arm || sc.macro_mini ? label : sc.robot, options));
+    model = std::make_unique<RobotModel>(RobotModel::fromUrdfString(urdf_xml, sc.dual_arm || sc.macro_mini || sc.multi_arm ? label : sc.robot, options));
   } catch (const std::invalid_argument& e) {  // an unknown contact link
     std::string where = sc.path;
     for (const auto& cp : sc.contacts)
@@ -141,6 +148,14 @@ int runSimulate(const SimulateArgs& a) {
     throw UsageError(where + ": [[environment.contact]] " + e.what());
   }
   for (const auto& w : model->warnings()) std::cerr << "opspace: warning: " << w.message() << "\n";
+  if (sc.multi_arm) {  // assembled at the shipped object pose (Simbody's Assembler)
+    const ShippedMultiArm shipped = findShippedMultiArm(*sc.multi_arm);
+    try {
+      q0 = assembleMultiArm(*model, composeMultiArm(shipped.spec), shipped.spec, shipped.R_WO, shipped.p_WO);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(sc.path + ": [robot] system: " + e.what());
+    }
+  }
   if (sc.q0) q0 = *sc.q0;
   if (q0.size() != model->nq())
     throw UsageError(sc.where("robot.q0") + ": [robot] q0: has " + std::to_string(q0.size()) + " values; " +
@@ -271,6 +286,23 @@ int runSimulate(const SimulateArgs& a) {
       ctrl->setPosture(*g.posture);
     }
     controller = ctrl;
+  } else if (sc.controller == "augmented-object") {
+    const ShippedMultiArm shipped = findShippedMultiArm(*sc.multi_arm);
+    const MultiArmSystem sys = composeMultiArm(shipped.spec);
+    AugmentedScenario aug = *sc.augmented;
+    if (aug.squeeze != 0) aug.gains.squeeze = {SqueezePair{0, 1, aug.squeeze}};
+    SimTK::State s0 = model->defaultState();
+    model->setState(s0, q0, qdot0);
+    const AugmentedObjectModel m0 = computeAugmentedObjectModel(*model, s0, shipped.spec, sys, shipped.task);
+    const Eigen::Vector3d axis = aug.axis.normalized();
+    const Eigen::Vector3d u = (aug.start_direction - aug.start_direction.dot(axis) * axis).normalized();
+    const TaskTrajectory trajectory = aug.radius > 0 ? circleTrajectory(m0.p_P - aug.radius * u, axis, u, aug.radius, aug.period, m0.R_O, 0.0)
+                                                   : holdTrajectory(m0.p_P, m0.R_O);
+    try {
+      controller = std::make_shared<AugmentedObjectController>(shipped.spec, sys, shipped.task, trajectory, aug.gains);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(sc.path + ": [controller] " + e.what());
+    }
   } else if (sc.controller == "dextrous") {
     const ShippedMacroMini shipped = findShippedMacroMini(*sc.macro_mini);
     const DextrousScenario& d = *sc.dextrous;
@@ -393,6 +425,11 @@ int runSimulate(const SimulateArgs& a) {
     const CoordinatePartition part = partitionCoordinates(*model);
     manifest["system"]["macro_coordinates"] = part.macro;
     manifest["system"]["mini_coordinates"] = part.mini;
+  }
+  if (sc.augmented) {
+    manifest["controller"]["split"] = toString(sc.augmented->gains.split);
+    manifest["controller"]["squeeze_N"] = sc.augmented->squeeze;
+    manifest["system"]["multi_arm"] = *sc.multi_arm;
   }
   manifest["complete"] = result.completed;
   manifest["failure"] = result.completed ? nlohmann::json(nullptr) : nlohmann::json(result.message);

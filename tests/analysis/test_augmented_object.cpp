@@ -11,6 +11,8 @@
 
 #include "augmented_object.hpp"
 #include "multi_arm_systems.hpp"
+#include "opspace/augmented_object_model.hpp"
+#include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
 
 namespace opspace::test {
@@ -42,6 +44,15 @@ TEST(Theorem3, AdditiveAugmentedObjectEqualsTheConstrainedDynamics) {
       EXPECT_GT(r.constrained.p.norm(), 1.0) << shipped.name;  // gravity does work: p is not trivially 0
       // Additivity is not trivial either: every arm contributes to Lambda.
       for (const auto& arm : r.arms) EXPECT_GT(arm.Lambda.norm(), 1e-3 * r.object.Lambda.norm());
+      // The toolkit's block route (the controllers' model) equals both.
+      SimTK::State st = model.defaultState();
+      model.setState(st, q, qdot);
+      model.system().projectU(st, 1e-13);
+      model.system().realize(st, SimTK::Stage::Velocity);
+      const AugmentedObjectModel blocks = computeAugmentedObjectModel(model, st, shipped.spec, analysis.system(), shipped.task);
+      EXPECT_TRUE(matricesNear(blocks.total.Lambda, r.constrained.Lambda, tol)) << shipped.name;
+      EXPECT_TRUE(matricesNear(blocks.total.mu, r.additive.mu, 1e-12, 1e-12)) << shipped.name;
+      EXPECT_TRUE(matricesNear(blocks.total.p, r.constrained.p, tol)) << shipped.name;
       worst_L = std::max(worst_L, r.lambda_error);
       worst_mu = std::max(worst_mu, r.mu_error);
       worst_p = std::max(worst_p, r.p_error);

@@ -289,7 +289,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"NegativeDextrousGain", "planar_macro_mini_circle.toml", {{"k_dextrous", "-1.0"}},
                     "[controller] k_dextrous: must be >= 0"},
         BadScenario{"MacroMiniQ0WrongLength", "planar_macro_mini_circle.toml", {{"q0", "[0, 0]"}},
-                    "[robot] q0: has 2 values"}),
+                    "[robot] q0: has 2 values"},
+        BadScenario{"UnknownMultiArm", "dual_planar_carry.toml", {{"system", "\"four_arms\""}},
+                    "[robot] system: 'four_arms' is not a shipped multi-arm system"},
+        BadScenario{"AugmentedOnAnArm", "puma_track_circle.toml", {{"type(?= = \"operational)", "\"augmented-object\""}},
+                    "[controller] type: \"augmented-object\" needs [robot] type = \"multi-arm\""},
+        BadScenario{"BadForceSplit", "dual_planar_carry.toml", {{"split", "\"half\""}},
+                    "[controller] split: unknown force split 'half'"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST_F(Simulate, StrategyOverrideIsCheckedAndApplied) {
@@ -328,6 +334,21 @@ TEST_F(Simulate, MacroMiniScenarioRunsWithAndWithoutCoordination) {
   const CliResult bad = simulate(sc, "--k-dextrous -2");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--k-dextrous must be finite and >= 0"), std::string::npos) << bad.err;
+}
+
+TEST_F(Simulate, DualArmCarryRunsOnTheRealClosedChain) {
+  const fs::path sc = variant("dual_planar_carry.toml", {{"duration(?= = 3)", "0.5"}}, "carry.toml");
+  const CliResult r = simulate(sc);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv c = readCsv(dir_ / "run" / "trajectory.csv");
+  ASSERT_GT(c.rows.size(), 40u);
+  double worst_constraint = 0;
+  for (size_t i = 0; i < c.rows.size(); ++i) worst_constraint = std::max(worst_constraint, c.at(i, "position_constraint_error"));
+  EXPECT_LT(worst_constraint, 1e-8);
+  EXPECT_LT(c.at(c.rows.size() - 1, "ctrl_e_norm"), 1e-3);
+  const std::string manifest = readText(dir_ / "run" / "manifest.json");
+  EXPECT_NE(manifest.find("\"loop_welds\": 2"), std::string::npos) << manifest;
+  EXPECT_NE(manifest.find("\"split\": \"minimum-effort\""), std::string::npos);
 }
 
 TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {

@@ -1,0 +1,116 @@
+#include "control/augmented_object_controller.hpp"
+
+#include <Simbody.h>
+
+#include <Eigen/QR>
+#include <cmath>
+#include <stdexcept>
+
+#include "opspace/augmented_object_model.hpp"
+#include "opspace/joint_space_dynamics.hpp"
+#include "opspace/orientation_representation.hpp"
+
+namespace opspace {
+
+const char* toString(ForceSplit s) { return s == ForceSplit::MinimumEffort ? "minimum-effort" : "equal"; }
+
+ForceSplit parseForceSplit(const std::string& text) {
+  if (text == "minimum-effort") return ForceSplit::MinimumEffort;
+  if (text == "equal") return ForceSplit::EqualSplit;
+  throw std::invalid_argument("unknown force split '" + text + "' (expected minimum-effort or equal)");
+}
+
+void AugmentedObjectGains::validate(size_t arms) const {
+  for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}})
+    if (!std::isfinite(v) || v < 0)
+      throw std::invalid_argument(std::string("augmented object: ") + name + " must be finite and >= 0, got " + std::to_string(v));
+  for (const auto& p : squeeze) {
+    if (p.i < 0 || p.j < 0 || p.i >= static_cast<int>(arms) || p.j >= static_cast<int>(arms) || p.i == p.j)
+      throw std::invalid_argument("augmented object: squeeze pair (" + std::to_string(p.i + 1) + ", " + std::to_string(p.j + 1) +
+                                  ") does not name two different arms of " + std::to_string(arms));
+    if (!std::isfinite(p.tension)) throw std::invalid_argument("augmented object: non-finite squeeze tension");
+  }
+}
+
+AugmentedObjectController::AugmentedObjectController(MultiArmSpec spec, MultiArmSystem system, TaskSelection task,
+                                                     TaskTrajectory trajectory, AugmentedObjectGains gains)
+    : spec_(std::move(spec)), system_(std::move(system)), task_(std::move(task)), trajectory_(std::move(trajectory)),
+      gains_(std::move(gains)) {
+  gains_.validate(spec_.arms.size());
+  if (!trajectory_) throw std::invalid_argument("augmented object: no trajectory");
+}
+
+std::vector<Eigen::VectorXd> AugmentedObjectController::measuredGraspWrenches(const RobotModel& model,
+                                                                              const SimTK::State& state) const {
+  const AugmentedObjectModel m = computeAugmentedObjectModel(model, state, spec_, system_, task_);
+  JointSpaceDynamics d;
+  computeJointSpaceDynamics(model, state, d);
+  const Eigen::VectorXd qdd = model.qddot(state);
+  if (model.hasMimicJoints()) throw std::invalid_argument("augmented object: measured grasp wrenches need a model without mimic joints");
+  Eigen::VectorXd tau(model.nv());  // the applied joint forces (Simbody speeds = independent speeds here)
+  const SimTK::Vector& mobility = model.system().getMobilityForces(state, SimTK::Stage::Dynamics);
+  for (Eigen::Index i = 0; i < tau.size(); ++i) tau(i) = mobility[static_cast<int>(i)];
+  std::vector<Eigen::VectorXd> out;
+  for (size_t k = 0; k < m.J.size(); ++k) {
+    const std::vector<int>& idx = m.coordinates[k];
+    const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+    Eigen::VectorXd rhs(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const int c = idx[static_cast<size_t>(i)];
+      double Aq = 0;
+      for (int j : idx) Aq += d.A(c, j) * qdd(j);
+      rhs(i) = tau(c) - Aq - d.b(c) - d.g(c);
+    }
+    out.push_back(m.J[k].transpose().colPivHouseholderQr().solve(rhs));
+  }
+  return out;
+}
+
+void AugmentedObjectController::servo(const ControllerContext& ctx, Eigen::VectorXd& tau) {
+  const AugmentedObjectModel m = computeAugmentedObjectModel(ctx.model, ctx.state, spec_, system_, task_);
+  if (m.singular_arm) throw std::runtime_error("augmented object: an arm is singular at its grasp");
+  const TaskReference ref = trajectory_(ctx.t);
+  x_desired_ = ref.position;
+  Eigen::Matrix<double, 6, 1> e6, v6, a6;
+  e6 << ref.position - m.p_P, rotationVectorError(ref.rotation, m.R_O);
+  const Eigen::Index n = task_.size();
+  Eigen::VectorXd F_star(n), e(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int r = task_.rows[static_cast<size_t>(i)];
+    e(i) = e6(r);
+    F_star(i) = ref.acceleration(r) + gains_.kv * (ref.velocity(r) - m.xdot(i)) + gains_.kp * e6(r);
+  }
+  e_norm_ = e.norm();
+  const Eigen::VectorXd F_total = m.total.Lambda * F_star + m.total.mu + m.total.p;  // eq. 38
+  std::vector<Eigen::VectorXd> F;
+  if (gains_.split == ForceSplit::MinimumEffort) {
+    F = minimumEffortDistribution(m.J, F_total);
+  } else {
+    F.assign(m.J.size(), F_total / static_cast<double>(m.J.size()));
+  }
+  // Internal forces: the commanded tensions (virtual linkage), zero net wrench.
+  tension_cmd_ = gains_.squeeze.empty() ? 0.0 : gains_.squeeze[0].tension;
+  if (!gains_.squeeze.empty()) {
+    const auto internal = internalWrenches(m.grasp_points, m.p_P, gains_.squeeze, task_);
+    for (size_t k = 0; k < F.size(); ++k) F[k] += internal[k];
+  }
+  tau = Eigen::VectorXd::Zero(ctx.model.nv());
+  effort_ = 0;
+  for (size_t k = 0; k < F.size(); ++k) {
+    const Eigen::VectorXd gamma = m.J[k].transpose() * F[k];
+    effort_ += gamma.squaredNorm();
+    for (size_t i = 0; i < m.coordinates[k].size(); ++i) tau(m.coordinates[k][i]) = gamma(static_cast<Eigen::Index>(i));
+  }
+}
+
+std::vector<std::string> AugmentedObjectController::diagnosticNames() const {
+  return {"e_norm", "tension_command", "effort", "x_d", "y_d", "z_d"};
+}
+
+Eigen::VectorXd AugmentedObjectController::diagnostics() const {
+  Eigen::VectorXd d(6);
+  d << e_norm_, tension_cmd_, effort_, x_desired_;
+  return d;
+}
+
+}  // namespace opspace
