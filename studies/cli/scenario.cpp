@@ -250,7 +250,7 @@ Scenario loadScenario(const std::string& path) {
       r.onlyKeys(*c, sec, {"type", "kp", "kv", "k_dextrous", "k_limit", "limit_margin", "kd_null", "servo_rate", "trajectory"});
     } else if (sc.controller == "augmented-object") {
       if (!sc.multi_arm) r.fail(c->get("type"), sec + " type", "\"augmented-object\" needs [robot] type = \"multi-arm\"");
-      r.onlyKeys(*c, sec, {"type", "kp", "kv", "split", "squeeze", "servo_rate", "trajectory"});
+      r.onlyKeys(*c, sec, {"type", "kp", "kv", "kd_null", "split", "squeeze", "servo_rate", "trajectory"});
     } else {
       r.fail(c->get("type"), sec + " type",
              "expected \"none\", \"joint-pd\", \"operational-space\", \"singularity\", \"dextrous\" or "
@@ -404,6 +404,7 @@ Scenario loadScenario(const std::string& path) {
       AugmentedScenario a;
       a.gains.kp = r.nonNegative(*c, sec, "kp", a.gains.kp);
       a.gains.kv = r.nonNegative(*c, sec, "kv", a.gains.kv);
+      a.gains.kd_null = r.nonNegative(*c, sec, "kd_null", a.gains.kd_null);
       if (const auto split = r.string(*c, sec, "split")) {
         try {
           a.gains.split = parseForceSplit(*split);
@@ -414,7 +415,7 @@ Scenario loadScenario(const std::string& path) {
       a.squeeze = r.number(*c, sec, "squeeze").value_or(0.0);
       if (const toml::table* t = r.table(*c, "trajectory", false)) {
         const std::string ts = "[controller.trajectory]";
-        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period"});
+        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period", "amplitude"});
         const std::string trajectory_type = r.string(*t, ts, "type").value_or("circle");
         if (trajectory_type != "circle")
           r.fail(t->get("type"), ts + " type", "expected \"circle\", got \"" + trajectory_type + "\"");
@@ -426,6 +427,7 @@ Scenario loadScenario(const std::string& path) {
                  "must not be parallel to the axis");
         a.radius = r.nonNegative(*t, ts, "radius", a.radius);
         a.period = r.positive(*t, ts, "period", a.period);
+        a.amplitude = r.number(*t, ts, "amplitude").value_or(0.0);
       }
       sc.augmented = a;
     }

@@ -71,7 +71,7 @@ struct AugmentedScenario {
   AugmentedObjectGains gains;
   double squeeze = 0.0;  ///< tension between grasps 1 and 2 (N)
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
-  double radius = 0.0, period = 4.0;
+  double radius = 0.0, period = 4.0, amplitude = 0.0;  ///< amplitude: rotation about the axis (rad)
 };
 
 struct Scenario {

@@ -296,8 +296,10 @@ int runSimulate(const SimulateArgs& a) {
     const AugmentedObjectModel m0 = computeAugmentedObjectModel(*model, s0, shipped.spec, sys, shipped.task);
     const Eigen::Vector3d axis = aug.axis.normalized();
     const Eigen::Vector3d u = (aug.start_direction - aug.start_direction.dot(axis) * axis).normalized();
-    const TaskTrajectory trajectory = aug.radius > 0 ? circleTrajectory(m0.p_P - aug.radius * u, axis, u, aug.radius, aug.period, m0.R_O, 0.0)
-                                                   : holdTrajectory(m0.p_P, m0.R_O);
+    const TaskTrajectory trajectory =
+        aug.radius > 0 || aug.amplitude != 0
+            ? circleTrajectory(m0.p_P - aug.radius * u, axis, u, aug.radius, aug.period, m0.R_O, aug.amplitude)
+            : holdTrajectory(m0.p_P, m0.R_O);
     try {
       controller = std::make_shared<AugmentedObjectController>(shipped.spec, sys, shipped.task, trajectory, aug.gains);
     } catch (const std::invalid_argument& e) {

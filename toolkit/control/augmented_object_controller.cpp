@@ -2,6 +2,7 @@
 
 #include <Simbody.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <cmath>
 #include <stdexcept>
@@ -21,7 +22,7 @@ ForceSplit parseForceSplit(const std::string& text) {
 }
 
 void AugmentedObjectGains::validate(size_t arms) const {
-  for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}})
+  for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}, std::pair{"kd_null", kd_null}})
     if (!std::isfinite(v) || v < 0)
       throw std::invalid_argument(std::string("augmented object: ") + name + " must be finite and >= 0, got " + std::to_string(v));
   for (const auto& p : squeeze) {
@@ -97,7 +98,15 @@ void AugmentedObjectController::servo(const ControllerContext& ctx, Eigen::Vecto
   tau = Eigen::VectorXd::Zero(ctx.model.nv());
   effort_ = 0;
   for (size_t k = 0; k < F.size(); ++k) {
-    const Eigen::VectorXd gamma = m.J[k].transpose() * F[k];
+    Eigen::VectorXd gamma = m.J[k].transpose() * F[k];
+    if (m.J[k].cols() > m.J[k].rows() && gains_.kd_null > 0) {  // a redundant arm: damp its self-motion
+      const Eigen::MatrixXd& A = m.A[k];
+      Eigen::VectorXd v(m.J[k].cols());
+      for (Eigen::Index i = 0; i < v.size(); ++i) v(i) = ctx.qdot(m.coordinates[k][static_cast<size_t>(i)]);
+      const Eigen::MatrixXd Jbar = A.llt().solve(m.J[k].transpose()) * m.arms[k].Lambda;
+      const Eigen::MatrixXd NT = Eigen::MatrixXd::Identity(v.size(), v.size()) - m.J[k].transpose() * Jbar.transpose();
+      gamma += NT * (-A * (gains_.kd_null * v));
+    }
     effort_ += gamma.squaredNorm();
     for (size_t i = 0; i < m.coordinates[k].size(); ++i) tau(m.coordinates[k][i]) = gamma(static_cast<Eigen::Index>(i));
   }

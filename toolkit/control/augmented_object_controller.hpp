@@ -8,7 +8,9 @@
 //         sum to zero, so they change the forces the arms transmit to the object by exactly
 //         that pair and the motion not at all (test_control). Closed-loop regulation of the
 //         transmitted internal force is not implemented yet (issue #8).
-//   Gamma_i = J_i^T F_i on arm i's joints; the object's free joint gets nothing.
+//   Gamma_i = J_i^T F_i + N_i^T (-A_i kd_null qdot_i) on arm i's joints (the second term damps
+//         a redundant arm's self-motion in its dynamically consistent null space at P, which
+//         the object does not feel); the object's free joint gets nothing.
 // With a perfect model the object at its operational point behaves as the unit mass of eq. 39,
 // e'' + kv e' + kp e = 0, up to the sampling.
 
@@ -29,6 +31,7 @@ ForceSplit parseForceSplit(const std::string& text);  ///< "minimum-effort" | "e
 
 struct AugmentedObjectGains {
   double kp = 100.0, kv = 20.0;
+  double kd_null = 10.0;              ///< self-motion damping of redundant arms (1/s)
   ForceSplit split = ForceSplit::MinimumEffort;
   std::vector<SqueezePair> squeeze;   ///< commanded tensions between grasp pairs (N)
   void validate(size_t arms) const;   ///< throws std::invalid_argument naming the field

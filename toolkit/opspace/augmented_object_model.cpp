@@ -102,6 +102,7 @@ AugmentedObjectModel computeAugmentedObjectModel(const RobotModel& model, const 
     out.total.p += t.p;
     out.arms.push_back(t);
     out.J.push_back(J);
+    out.A.push_back(A);
     out.coordinates.push_back(idx);
     OperationalPoint tip;
     tip.link = sys.tip_links[k];

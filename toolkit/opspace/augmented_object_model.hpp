@@ -33,6 +33,7 @@ struct AugmentedObjectModel {
   OperationalTerms object;
   std::vector<OperationalTerms> arms;
   std::vector<Eigen::MatrixXd> J;         ///< each arm's Jacobian at P (task rows x its coordinates)
+  std::vector<Eigen::MatrixXd> A;         ///< each arm's block of the tree's A
   std::vector<std::vector<int>> coordinates;
   std::vector<Eigen::Vector3d> grasp_points;  ///< each tip frame's origin, base frame
   Eigen::Vector3d p_P;                    ///< P, base frame
