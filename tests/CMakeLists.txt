@@ -74,7 +74,7 @@ opspace_test(test_control control/test_motion_force.cpp control/test_operational
 # simulations, writes summary.csv, the figure and the manifest. A short duration keeps it fast.
 find_program(OPSPACE_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(OPSPACE_DEBIAN_PYTHON)
-  foreach(study null-space model-error track-circle press-slide singular-sweep singular-crossing macro-mini)
+  foreach(study null-space model-error track-circle press-slide singular-sweep singular-crossing macro-mini multi-arm)
     set(out "${CMAKE_CURRENT_BINARY_DIR}/study_${study}")
     add_test(NAME study_${study} COMMAND sh -c
       "rm -rf '${out}' && '${OPSPACE_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/studies/plots/run_study.py' ${study} --opspace '$<TARGET_FILE:opspace>' --out '${out}' --duration 0.3 --samples 2000 && test -s '${out}/summary.csv' && test -s '${out}/manifest.json' && ls '${out}'/*.png")

@@ -17,6 +17,10 @@
                  relative margins per eigenvalue), and the dextrous-coordination scenarios run
                  with and without coordination (mini excursion, time at the limits, saturation
                  events, tracking error, effective inertia along the path)
+  multi-arm      issue #8: the augmented-object controller on the real closed chains
+                 (dual_planar_carry with the minimum-effort and the equal split,
+                 three_planar_carry, panda_pair_carry): tracking error against the unit-mass
+                 response of eq. 39, weld (constraint) error, actuator effort
   singular-crossing issue #6: the crossing scenarios (PUMA wrist line, PUMA elbow stretch,
                  Panda elbow stretch) under the paper's method and the three usual fixes
                  (naive inverse, damped least squares, truncation): peak torque, peak torque
@@ -35,6 +39,7 @@ import datetime
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -359,10 +364,66 @@ def macro_mini(args):
     st.finish(header, summary, ["theorem2_summary.csv", "theorem2_margins.png", "dextrous_coordination.png"])
 
 
+def multi_arm(args):
+    st = Study(args, "multi_arm")
+    runs = [("dual_planar_carry", "minimum-effort"), ("dual_planar_carry", "equal"),
+            ("three_planar_carry", "minimum-effort"), ("panda_pair_carry", "minimum-effort")]
+    fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    header = ["scenario", "split", "completed", "max_error_after_1s", "final_error", "max_eq39_deviation",
+              "max_weld_error", "mean_effort"]
+    summary = []
+    for scenario, split in runs:
+        src = os.path.join(SCENARIOS, scenario + ".toml")
+        with open(src) as f:
+            text = f.read()
+        if split != "minimum-effort":
+            text = text.replace('split = "minimum-effort"', 'split = "%s"' % split)
+        path = os.path.join(st.staging, "%s_%s.toml" % (scenario, split))
+        with open(path, "w") as f:
+            f.write(text)
+        # The scenario file written here is the input; simulate() takes a path under SCENARIOS
+        # or an absolute one.
+        rows = st.simulate(os.path.abspath(path), "%s_%s" % (scenario, split), [])
+        m = st.run_manifest("%s_%s" % (scenario, split))
+        t = [float(r["t"]) for r in rows]
+        err = [float(r["ctrl_e_norm"]) for r in rows]
+        weld = [float(r["position_constraint_error"]) for r in rows]
+        effort = [float(r["ctrl_effort"]) for r in rows]
+        # eq. 39 with kp = w^2, kv = 2w and a circle that starts at rest with speed v0:
+        # e(t) = v0 t exp(-w t) (critically damped, e(0) = 0, de/dt(0) = v0).
+        kp = float(re.search(r"kp = ([0-9.eE+-]+)", text).group(1))
+        radius = float(re.search(r"radius = ([0-9.eE+-]+)", text).group(1))
+        period = float(re.search(r"period = ([0-9.eE+-]+)", text).group(1))
+        amp = re.search(r"amplitude = ([0-9.eE+-]+)", text)
+        amplitude = float(amp.group(1)) if amp else 0.0
+        w = math.sqrt(kp)
+        v0 = 2 * math.pi * math.hypot(radius, amplitude) / period  # |[v; w]| of the start (m, rad)
+        ideal = [v0 * tt * math.exp(-w * tt) for tt in t]
+        late = [e for tt, e in zip(t, err) if tt >= min(1.0, t[-1] / 2)]
+        label = "%s (%s)" % (scenario, split)
+        ax[0].semilogy(t[1:], [max(e, 1e-12) for e in err[1:]], label=label)
+        ax[1].semilogy(t[1:], [max(e, 1e-16) for e in weld[1:]], label=label)
+        ax[2].plot(t, effort, label=label)
+        summary.append([scenario, split, m["complete"], max(late), err[-1],
+                        max(abs(e - i) for e, i in zip(err, ideal)), max(weld), sum(effort) / len(effort)])
+    ax[0].semilogy([tt for tt in t[1:]], [max(v0 * tt * math.exp(-w * tt), 1e-12) for tt in t[1:]], "k--",
+                   label="eq. 39 unit mass (last scenario's v0)")
+    ax[0].set_ylabel("|task error|")
+    ax[1].set_ylabel("weld position error")
+    ax[2].set_ylabel("sum |Gamma_i|^2")
+    ax[2].set_xlabel("t (s)")
+    for a in ax:
+        a.legend(fontsize=7)
+    ax[0].set_title("augmented-object control on the real closed chains (eq. 38)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(st.staging, "multi_arm.png"), dpi=120)
+    st.finish(header, summary, ["multi_arm.png"])
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", choices=["track-circle", "null-space", "model-error", "press-slide", "singular-sweep",
-                                     "singular-crossing", "macro-mini"])
+                                     "singular-crossing", "macro-mini", "multi-arm"])
     p.add_argument("--opspace", default=os.path.join("build", "studies", "opspace"))
     p.add_argument("--out", default="")
     p.add_argument("--duration", type=float, default=0.0)
@@ -376,7 +437,7 @@ def main():
         fail("--samples must be positive")
     {"track-circle": track_circle, "null-space": null_space, "model-error": model_error,
      "press-slide": press_slide, "singular-sweep": singular_sweep, "singular-crossing": singular_crossing,
-     "macro-mini": macro_mini}[args.study](args)
+     "macro-mini": macro_mini, "multi-arm": multi_arm}[args.study](args)
 
 
 if __name__ == "__main__":
