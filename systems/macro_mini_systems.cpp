@@ -1,13 +1,14 @@
 #include "macro_mini_systems.hpp"
 
-#include <toml++/toml.h>
-
 #include <filesystem>
 #include <stdexcept>
 
+#include <Simbody.h>
+
 #include "model/urdf_compose.hpp"
+#include "opspace/task_jacobian.hpp"
 #include "shipped_robots.hpp"
-#include "toml_numbers.hpp"
+#include "registry_toml.hpp"
 
 namespace opspace {
 
@@ -26,41 +27,18 @@ OperationalPoint ShippedMacroMini::miniPoint() const {
 }
 
 std::vector<ShippedMacroMini> loadShippedMacroMini(const std::string& path) {
-  toml::table tbl;
-  try {
-    tbl = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw std::runtime_error(path + ": " + std::string(e.description()));
-  }
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   std::vector<ShippedMacroMini> out;
-  for (const auto& [key, node] : tbl) {
+  detail::forEachRegistryEntry(path, [&](const std::string& name, const std::string& where, const toml::table& t) {
     ShippedMacroMini s;
-    s.name = std::string(key.str());
-    const std::string where = path + ": [" + s.name + "]";
-    const toml::table* t = node.as_table();
-    if (!t) throw std::runtime_error(where + " is not a table");
-    auto text = [&](const char* field) {
-      const auto v = (*t)[field].value<std::string>();
-      if (!v) throw std::runtime_error(where + ": missing string field '" + field + "'");
-      return *v;
-    };
-    auto vec3 = [&](const char* field) {
-      const toml::array* a = (*t)[field].as_array();
-      if (!a) return Eigen::Vector3d(Eigen::Vector3d::Zero());
-      const Eigen::VectorXd v = detail::tomlNumbers(*a, where + "." + field);
-      if (v.size() != 3) throw std::runtime_error(where + "." + field + " needs 3 numbers");
-      return Eigen::Vector3d(v);
-    };
-    s.description = (*t)["description"].value_or(std::string());
-    s.macro_path = (dir / text("macro")).string();
-    s.mini_path = (dir / text("mini")).string();
-    s.tip = text("tip");
-    s.task = (*t)["task"].value_or(std::string("full"));
-    s.point = vec3("point");
-    const toml::array* q = (*t)["nominal_q"].as_array();
-    if (!q) throw std::runtime_error(where + ": missing array field 'nominal_q'");
-    s.nominal_q = detail::tomlNumbers(*q, where + ".nominal_q");
+    s.name = name;
+    s.description = t["description"].value_or(std::string());
+    s.macro_path = (dir / detail::requiredText(t, "macro", where)).string();
+    s.mini_path = (dir / detail::requiredText(t, "mini", where)).string();
+    s.tip = detail::requiredText(t, "tip", where);
+    s.task = t["task"].value_or(std::string("full"));
+    s.point = detail::optionalVec3(t, "point", where);
+    s.nominal_q = detail::requiredNumbers(t, "nominal_q", where);
     s.spec.name = s.name;
     s.spec.macro_source = s.macro_path;
     s.spec.mini_source = s.mini_path;
@@ -70,11 +48,11 @@ std::vector<ShippedMacroMini> loadShippedMacroMini(const std::string& path) {
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(where + ": " + e.what());
     }
-    s.spec.mount_link = text("mount_link");
-    s.spec.mount_xyz = vec3("mount_xyz");
-    s.spec.mount_R = rotationFromRpy(vec3("mount_rpy"));
+    s.spec.mount_link = detail::requiredText(t, "mount_link", where);
+    s.spec.mount_xyz = detail::optionalVec3(t, "mount_xyz", where);
+    s.spec.mount_R = rotationFromRpy(detail::optionalVec3(t, "mount_rpy", where));
     out.push_back(s);
-  }
+  });
   return out;
 }
 
@@ -83,12 +61,7 @@ std::vector<ShippedMacroMini> loadShippedMacroMini() {
 }
 
 ShippedMacroMini findShippedMacroMini(const std::string& name) {
-  std::string names;
-  for (auto& s : loadShippedMacroMini()) {
-    if (s.name == name) return s;
-    names += (names.empty() ? "" : ", ") + s.name;
-  }
-  throw std::invalid_argument("'" + name + "' is not a shipped macro/mini system (" + names + ")");
+  return detail::findByName(loadShippedMacroMini(), name, "macro/mini system");
 }
 
 MacroMiniModel loadMacroMini(const ShippedMacroMini& shipped, const ModelOptions& options) {
@@ -101,6 +74,21 @@ MacroMiniModel loadMacroMini(const ShippedMacroMini& shipped, const ModelOptions
     throw std::invalid_argument(shipped.name + ": nominal_q has " + std::to_string(shipped.nominal_q.size()) +
                                 " values; the system has " + std::to_string(m.model->nq()) + " coordinates");
   return m;
+}
+
+MiniAlone miniAloneAt(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
+  SimTK::State s = mm.model->defaultState();
+  mm.model->setState(s, q, Eigen::VectorXd::Zero(mm.model->nv()));
+  OperationalPoint mount;
+  mount.link = mm.system.mount_link;
+  mount.p_L = mm.shipped.spec.mount_xyz;
+  TaskKinematics tk;
+  computeTaskKinematics(*mm.model, s, mount, tk);
+  Eigen::VectorXd q_mini(static_cast<Eigen::Index>(mm.partition.mini.size()));
+  for (size_t i = 0; i < mm.partition.mini.size(); ++i) q_mini(static_cast<Eigen::Index>(i)) = q(mm.partition.mini[i]);
+  return {RobotModel::fromUrdfString(miniAloneUrdf(mm.shipped.spec, tk.R_BL * mm.shipped.spec.mount_R, tk.p_BP),
+                                     mm.shipped.name + " mini alone"),
+          q_mini};
 }
 
 }  // namespace opspace

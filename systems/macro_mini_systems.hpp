@@ -41,4 +41,13 @@ struct MacroMiniModel {
 };
 MacroMiniModel loadMacroMini(const ShippedMacroMini& shipped, const ModelOptions& options = {});
 
+/// The mini alone at a configuration q of the combined system: its base welded at the mount
+/// frame's pose there (the mount link's frame composed with the mount transform), and the
+/// mini's coordinates of q (the route Theorem 2's mini-alone matrix is checked against).
+struct MiniAlone {
+  RobotModel model;
+  Eigen::VectorXd q;
+};
+MiniAlone miniAloneAt(const MacroMiniModel& mm, const Eigen::VectorXd& q);
+
 }  // namespace opspace

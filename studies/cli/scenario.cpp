@@ -126,6 +126,19 @@ ContactSurface parseSurface(const Reader& r, const toml::table& t, const std::st
   return s;
 }
 
+// axis, start_direction, radius, period, amplitude of a [controller.trajectory] circle.
+void parseCircle(const Reader& r, const toml::table& t, const std::string& ts, CircleSpec& c) {
+  c.axis = r.vec3(t, ts, "axis", c.axis);
+  if (c.axis.norm() == 0) r.fail(t.get("axis"), ts + " axis", "the zero vector");
+  c.start_direction = r.vec3(t, ts, "start_direction", c.start_direction);
+  if ((c.start_direction - c.start_direction.dot(c.axis.normalized()) * c.axis.normalized()).norm() < 1e-9)
+    r.fail(t.get("start_direction") ? t.get("start_direction") : &t, ts + " start_direction",
+           "must not be parallel to the axis");
+  c.radius = r.nonNegative(t, ts, "radius", c.radius);
+  c.period = r.positive(t, ts, "period", c.period);
+  c.amplitude = r.number(t, ts, "amplitude").value_or(c.amplitude);
+}
+
 template <class F>
 void forEachTable(const Reader& r, const toml::table& parent, const std::string& key, const std::string& section, F f) {
   const toml::node* n = parent.get(key);
@@ -143,6 +156,17 @@ void forEachTable(const Reader& r, const toml::table& parent, const std::string&
 std::string Scenario::where(const std::string& key) const {
   auto it = lines.find(key);
   return path + (it != lines.end() && it->second > 0 ? ":" + std::to_string(it->second) : "");
+}
+
+Eigen::Vector3d CircleSpec::startUnit() const {
+  const Eigen::Vector3d a = axis.normalized();
+  return (start_direction - start_direction.dot(a) * a).normalized();
+}
+
+TaskTrajectory CircleSpec::from(const Eigen::Vector3d& start, const Eigen::Matrix3d& R0,
+                                const std::optional<Eigen::Vector3d>& center) const {
+  const Eigen::Vector3d u = startUnit();
+  return circleTrajectory(center.value_or(start - radius * u), axis.normalized(), u, radius, period, R0, amplitude);
 }
 
 Scenario loadScenario(const std::string& path) {
@@ -325,15 +349,7 @@ Scenario loadScenario(const std::string& path) {
         if (t->get("position")) o.position = r.vec3(*t, ts, "position", Eigen::Vector3d::Zero());
         if (t->get("rpy")) o.rpy = r.vec3(*t, ts, "rpy", Eigen::Vector3d::Zero());
         if (t->get("center")) o.center = r.vec3(*t, ts, "center", Eigen::Vector3d::Zero());
-        o.axis = r.vec3(*t, ts, "axis", o.axis);
-        if (o.axis.norm() == 0) r.fail(t->get("axis"), ts + " axis", "the zero vector");
-        o.start_direction = r.vec3(*t, ts, "start_direction", o.start_direction);
-        if ((o.start_direction - o.start_direction.dot(o.axis.normalized()) * o.axis.normalized()).norm() < 1e-9)
-          r.fail(t->get("start_direction") ? t->get("start_direction") : t, ts + " start_direction",
-                 "must not be parallel to the axis");
-        o.radius = r.nonNegative(*t, ts, "radius", o.radius);
-        o.period = r.positive(*t, ts, "period", o.period);
-        o.amplitude = r.number(*t, ts, "amplitude").value_or(0.0);
+        parseCircle(r, *t, ts, o.circle);
       }
       sc.osc = o;
     }
@@ -419,15 +435,7 @@ Scenario loadScenario(const std::string& path) {
         const std::string trajectory_type = r.string(*t, ts, "type").value_or("circle");
         if (trajectory_type != "circle")
           r.fail(t->get("type"), ts + " type", "expected \"circle\", got \"" + trajectory_type + "\"");
-        a.axis = r.vec3(*t, ts, "axis", a.axis);
-        if (a.axis.norm() == 0) r.fail(t->get("axis"), ts + " axis", "the zero vector");
-        a.start_direction = r.vec3(*t, ts, "start_direction", a.start_direction);
-        if ((a.start_direction - a.start_direction.dot(a.axis.normalized()) * a.axis.normalized()).norm() < 1e-9)
-          r.fail(t->get("start_direction") ? t->get("start_direction") : t, ts + " start_direction",
-                 "must not be parallel to the axis");
-        a.radius = r.nonNegative(*t, ts, "radius", a.radius);
-        a.period = r.positive(*t, ts, "period", a.period);
-        a.amplitude = r.number(*t, ts, "amplitude").value_or(0.0);
+        parseCircle(r, *t, ts, a.circle);
       }
       sc.augmented = a;
     }
@@ -446,14 +454,7 @@ Scenario loadScenario(const std::string& path) {
         const std::string trajectory_type = r.string(*t, ts, "type").value_or("circle");
         if (trajectory_type != "circle")
           r.fail(t->get("type"), ts + " type", "expected \"circle\", got \"" + trajectory_type + "\"");
-        d.axis = r.vec3(*t, ts, "axis", d.axis);
-        if (d.axis.norm() == 0) r.fail(t->get("axis"), ts + " axis", "the zero vector");
-        d.start_direction = r.vec3(*t, ts, "start_direction", d.start_direction);
-        if ((d.start_direction - d.start_direction.dot(d.axis.normalized()) * d.axis.normalized()).norm() < 1e-9)
-          r.fail(t->get("start_direction") ? t->get("start_direction") : t, ts + " start_direction",
-                 "must not be parallel to the axis");
-        d.radius = r.nonNegative(*t, ts, "radius", d.radius);
-        d.period = r.positive(*t, ts, "period", d.period);
+        parseCircle(r, *t, ts, d.circle);
       }
       sc.dextrous = d;
     }

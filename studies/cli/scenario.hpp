@@ -22,6 +22,19 @@
 
 namespace opspace::cli {
 
+/// [controller.trajectory] type = "circle": a circle of radius r about `axis`, period T, starting
+/// along start_direction from the circle's centre; the orientation rocks by `amplitude` about
+/// the axis (circleTrajectory).
+struct CircleSpec {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
+  double radius = 0.05, period = 2.0, amplitude = 0.0;
+  /// The unit start direction, made orthogonal to the axis.
+  Eigen::Vector3d startUnit() const;
+  /// The circle whose first point is `start` (or whose centre is `center`), orientation R0.
+  TaskTrajectory from(const Eigen::Vector3d& start, const Eigen::Matrix3d& R0,
+                      const std::optional<Eigen::Vector3d>& center = std::nullopt) const;
+};
+
 /// [controller] type = "operational-space" (docs/simulation.md).
 struct OscScenario {
   std::string tip;
@@ -34,8 +47,7 @@ struct OscScenario {
   std::optional<Eigen::VectorXd> posture;
   std::string trajectory = "hold";  ///< "hold" | "circle"
   std::optional<Eigen::Vector3d> position, rpy, center;  ///< default: the initial pose
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
-  double radius = 0.05, period = 2.0, amplitude = 0.0;
+  CircleSpec circle;
   InertialPerturbation estimate;  ///< the controller's model error (mass_scale 1: exact)
   std::optional<Eigen::Matrix<double, 6, 1>> force_step;  ///< desired force after force_step_time
   double force_step_time = 0.0;
@@ -61,8 +73,7 @@ struct SingularityScenario {
 /// point of the shipped system follows a circle that starts at its initial position.
 struct DextrousScenario {
   DextrousGains gains;
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
-  double radius = 0.1, period = 4.0;
+  CircleSpec circle{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.1, 4.0, 0.0};
 };
 
 /// [controller] type = "augmented-object" on a [robot] type = "multi-arm" system: the object's
@@ -70,8 +81,7 @@ struct DextrousScenario {
 struct AugmentedScenario {
   AugmentedObjectGains gains;
   double squeeze = 0.0;  ///< tension between grasps 1 and 2 (N)
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
-  double radius = 0.0, period = 4.0, amplitude = 0.0;  ///< amplitude: rotation about the axis (rad)
+  CircleSpec circle{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.0, 4.0, 0.0};  ///< radius 0, amplitude 0: hold
 };
 
 struct Scenario {

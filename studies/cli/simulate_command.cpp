@@ -18,6 +18,7 @@
 
 #include "inspect_command.hpp"
 #include "macro_mini_systems.hpp"
+#include "model/urdf_compose.hpp"
 #include "multi_arm_systems.hpp"
 #include "opspace/augmented_object_model.hpp"
 #include "opspace/inverse_kinematics.hpp"
@@ -196,24 +197,15 @@ int runSimulate(const SimulateArgs& a) {
     model->setState(s0, q0, qdot0);
     TaskKinematics tk;
     computeTaskKinematics(*model, s0, point, tk);
-    auto rpy = [](const Eigen::Vector3d& angles) {
-      return Eigen::Matrix3d(Eigen::AngleAxisd(angles(2), Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(angles(1), Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(angles(0), Eigen::Vector3d::UnitX()));
-    };
-    const Eigen::Matrix3d R0 = o.rpy ? rpy(*o.rpy) : tk.R_BL;
+    const Eigen::Matrix3d R0 = o.rpy ? rotationFromRpy(*o.rpy) : tk.R_BL;
     TaskTrajectory trajectory;
     if (o.trajectory == "hold") {
       trajectory = holdTrajectory(o.position.value_or(tk.p_BP), R0);
     } else {
-      const Eigen::Vector3d axis = o.axis.normalized();
-      Eigen::Vector3d u = o.start_direction - o.start_direction.dot(axis) * axis;
-      u.normalize();
-      const Eigen::Vector3d center = o.center.value_or(tk.p_BP - o.radius * u);
-      trajectory = circleTrajectory(center, axis, u, o.radius, o.period, R0, o.amplitude);
+      trajectory = o.circle.from(tk.p_BP, R0, o.center);
     }
     auto osc = std::make_shared<OperationalSpaceController>(point, trajectory, o.gains,
-                                                            GeneralizedSelection::parse(o.force_axes, rpy(o.force_frame_rpy)),
+                                                            GeneralizedSelection::parse(o.force_axes, rotationFromRpy(o.force_frame_rpy)),
                                                             o.desired_force, o.null_space);
     if (o.force_step) {
       const Eigen::Matrix<double, 6, 1> before = o.desired_force, after = *o.force_step;
@@ -294,12 +286,9 @@ int runSimulate(const SimulateArgs& a) {
     SimTK::State s0 = model->defaultState();
     model->setState(s0, q0, qdot0);
     const AugmentedObjectModel m0 = computeAugmentedObjectModel(*model, s0, shipped.spec, sys, shipped.task);
-    const Eigen::Vector3d axis = aug.axis.normalized();
-    const Eigen::Vector3d u = (aug.start_direction - aug.start_direction.dot(axis) * axis).normalized();
-    const TaskTrajectory trajectory =
-        aug.radius > 0 || aug.amplitude != 0
-            ? circleTrajectory(m0.p_P - aug.radius * u, axis, u, aug.radius, aug.period, m0.R_O, aug.amplitude)
-            : holdTrajectory(m0.p_P, m0.R_O);
+    const TaskTrajectory trajectory = aug.circle.radius > 0 || aug.circle.amplitude != 0
+                                          ? aug.circle.from(m0.p_P, m0.R_O)
+                                          : holdTrajectory(m0.p_P, m0.R_O);
     try {
       controller = std::make_shared<AugmentedObjectController>(shipped.spec, sys, shipped.task, trajectory, aug.gains);
     } catch (const std::invalid_argument& e) {
@@ -313,11 +302,9 @@ int runSimulate(const SimulateArgs& a) {
     model->setState(s0, q0, qdot0);
     TaskKinematics tk;
     computeTaskKinematics(*model, s0, point, tk);
-    const Eigen::Vector3d axis = d.axis.normalized();
-    const Eigen::Vector3d u = (d.start_direction - d.start_direction.dot(axis) * axis).normalized();
     try {
       controller = std::make_shared<DextrousCoordinationController>(
-          point, circleTrajectory(tk.p_BP - d.radius * u, axis, u, d.radius, d.period, tk.R_BL, 0.0),
+          point, d.circle.from(tk.p_BP, tk.R_BL),
           partitionCoordinates(*model).mini, d.gains);
     } catch (const std::invalid_argument& e) {
       throw UsageError(sc.path + ": [controller] " + e.what());

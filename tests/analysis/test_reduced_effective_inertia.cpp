@@ -77,17 +77,8 @@ TEST(Theorem2, MiniAloneFromASeparateModelMatchesTheBlockFormula) {
     RandomConfigurations rnd;
     for (int k = 0; k < 5; ++k) {
       const Eigen::VectorXd q = rnd.q(*mm.model);
-      const SimTK::State s = stateAt(*mm.model, q);
-      OperationalPoint mount;
-      mount.link = mm.system.mount_link;
-      mount.p_L = shipped.spec.mount_xyz;
-      TaskKinematics tk;
-      computeTaskKinematics(*mm.model, s, mount, tk);
-      const RobotModel alone = RobotModel::fromUrdfString(
-          miniAloneUrdf(shipped.spec, tk.R_BL * shipped.spec.mount_R, tk.p_BP), shipped.name + " mini alone");
-      Eigen::VectorXd q_mini(static_cast<Eigen::Index>(mm.partition.mini.size()));
-      for (size_t i = 0; i < mm.partition.mini.size(); ++i) q_mini(static_cast<Eigen::Index>(i)) = q(mm.partition.mini[i]);
-      const OperationalSpaceModel mini = osmAt(alone, stateAt(alone, q_mini), shipped.miniPoint());
+      const MiniAlone alone = miniAloneAt(mm, q);
+      const OperationalSpaceModel mini = osmAt(alone.model, stateAt(alone.model, alone.q), shipped.miniPoint());
       const ReducedInertiaCheck c = checkAt(mm, q);
       EXPECT_TRUE(matricesNear(c.Lambda_mini_inv, mini.Lambda_inv, 1e-11, 1e-13)) << shipped.name;
     }

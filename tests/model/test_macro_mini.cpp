@@ -41,18 +41,10 @@ TEST(MacroMini, MiniAloneAtTheMountPoseIsTheCombinedSystemsMiniBlock) {
     for (int k = 0; k < 5; ++k) {
       const Eigen::VectorXd q = rnd.q(*mm.model);
       const SimTK::State s = stateAt(*mm.model, q);
-      // The mount frame's pose: the mount link's frame composed with the mount transform.
-      OperationalPoint mount;
-      mount.link = mm.system.mount_link;
-      mount.p_L = shipped.spec.mount_xyz;
-      TaskKinematics tk;
-      computeTaskKinematics(*mm.model, s, mount, tk);
-      const RobotModel alone = RobotModel::fromUrdfString(
-          miniAloneUrdf(shipped.spec, tk.R_BL * shipped.spec.mount_R, tk.p_BP), shipped.name + " mini alone");
-      Eigen::VectorXd q_mini(static_cast<Eigen::Index>(mm.partition.mini.size()));
-      for (size_t i = 0; i < mm.partition.mini.size(); ++i) q_mini(static_cast<Eigen::Index>(i)) = q(mm.partition.mini[i]);
+      const MiniAlone alone = miniAloneAt(mm, q);
       const OperationalSpaceModel full = osmAt(*mm.model, s, shipped.operationalPoint());
-      const OperationalSpaceModel mini = osmAt(alone, stateAt(alone, q_mini), shipped.miniPoint());
+      const OperationalSpaceModel mini = osmAt(alone.model, stateAt(alone.model, alone.q), shipped.miniPoint());
+      const Eigen::VectorXd& q_mini = alone.q;
       Eigen::MatrixXd A_mm(q_mini.size(), q_mini.size()), J_m(full.task.J.rows(), q_mini.size());
       for (Eigen::Index i = 0; i < q_mini.size(); ++i) {
         J_m.col(i) = full.task.J.col(mm.partition.mini[static_cast<size_t>(i)]);

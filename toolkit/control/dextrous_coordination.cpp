@@ -70,8 +70,8 @@ void DextrousCoordinationController::servo(const ControllerContext& ctx, Eigen::
     v_d(i) = ref.velocity(r);
   }
   const Eigen::VectorXd F = *osm.Lambda * F_star + *osm.mu + *osm.p;
-  const Eigen::VectorXd gamma0 = dextrousTorque(ctx.model, ctx.q) +
-                                 jointLimitTorque(ctx.model, ctx.q, gains_.k_limit, gains_.limit_margin) -
+  const Eigen::VectorXd dextrous = dextrousTorque(ctx.model, ctx.q);
+  const Eigen::VectorXd gamma0 = dextrous + jointLimitTorque(ctx.model, ctx.q, gains_.k_limit, gains_.limit_margin) -
                                  osm.joint.A * (gains_.kd_null * ctx.qdot);
   null_torque_ = *osm.N_T * (osm.joint.g + gamma0);
   tau = osm.task.J.transpose() * F + null_torque_;
@@ -86,7 +86,7 @@ void DextrousCoordinationController::servo(const ControllerContext& ctx, Eigen::
     deviation_ = std::max(deviation_, std::abs(ctx.q(i) - mid) / half);
     V_ += (ctx.q(i) - mid) * (ctx.q(i) - mid);
   }
-  nd_norm_ = (*osm.N_T * dextrousTorque(ctx.model, ctx.q)).norm();
+  nd_norm_ = (*osm.N_T * dextrous).norm();
   m_combined_ = m_mini_ = 0;
   if (v_d.norm() > 1e-9) {
     const Eigen::VectorXd u = v_d.normalized();
