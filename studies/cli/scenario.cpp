@@ -240,6 +240,7 @@ Scenario loadScenario(const std::string& path) {
       const ShippedMultiArm shipped = findShippedMultiArm(*system);
       sc.robot = shipped.spec.arms.front().source;
       sc.multi_arm = *system;
+      sc.gravity = shipped.gravity;  // planar systems move in a vertical plane; [robot] gravity overrides
     } catch (const std::invalid_argument& e) {
       r.fail(rb->get("system"), "[robot] system", e.what());
     }
@@ -274,7 +275,7 @@ Scenario loadScenario(const std::string& path) {
       r.onlyKeys(*c, sec, {"type", "kp", "kv", "k_dextrous", "k_limit", "limit_margin", "kd_null", "servo_rate", "trajectory"});
     } else if (sc.controller == "augmented-object") {
       if (!sc.multi_arm) r.fail(c->get("type"), sec + " type", "\"augmented-object\" needs [robot] type = \"multi-arm\"");
-      r.onlyKeys(*c, sec, {"type", "kp", "kv", "kd_null", "split", "squeeze", "servo_rate", "trajectory"});
+      r.onlyKeys(*c, sec, {"type", "kp", "kv", "kd_null", "split", "squeeze", "tension_ki", "estimate_mass_scale", "servo_rate", "trajectory"});
     } else {
       r.fail(c->get("type"), sec + " type",
              "expected \"none\", \"joint-pd\", \"operational-space\", \"singularity\", \"dextrous\" or "
@@ -429,6 +430,8 @@ Scenario loadScenario(const std::string& path) {
         }
       }
       a.squeeze = r.number(*c, sec, "squeeze").value_or(0.0);
+      a.gains.tension_ki = r.nonNegative(*c, sec, "tension_ki", a.gains.tension_ki);
+      a.estimate_mass_scale = r.positive(*c, sec, "estimate_mass_scale", 1.0);
       if (const toml::table* t = r.table(*c, "trajectory", false)) {
         const std::string ts = "[controller.trajectory]";
         r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period", "amplitude"});

@@ -81,6 +81,7 @@ struct DextrousScenario {
 struct AugmentedScenario {
   AugmentedObjectGains gains;
   double squeeze = 0.0;  ///< tension between grasps 1 and 2 (N)
+  double estimate_mass_scale = 1.0;  ///< the controller's estimate of every link's and the object's mass, as a multiple
   CircleSpec circle{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.0, 4.0, 0.0};  ///< radius 0, amplitude 0: hold
 };
 

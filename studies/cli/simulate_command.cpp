@@ -6,6 +6,7 @@
 #include <Simbody.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -39,6 +40,9 @@ namespace fs = std::filesystem;
 struct SimulateArgs {
   std::string scenario, out, integrator, run_id, null_space, decoupling, strategy;
   double estimate_mass_scale = 0.0;  ///< 0: as in the scenario
+  double tension_ki = 0.0;
+  bool tension_ki_given = false;
+  std::string split;                 ///< empty: as in the scenario
   double duration = 0.0;             ///< 0: as in the scenario
   double k_dextrous = -1.0;          ///< < 0: as in the scenario
   double k_limit = -1.0;
@@ -67,10 +71,25 @@ int runSimulate(const SimulateArgs& a) {
     sc.duration = a.duration;
   }
   if (a.estimate_mass_scale != 0.0) {
-    if (!sc.osc) throw UsageError("--estimate-mass-scale: the scenario's controller is not operational-space");
+    if (!sc.osc && !sc.augmented)
+      throw UsageError("--estimate-mass-scale: the scenario's controller is not operational-space or augmented-object");
     if (!(a.estimate_mass_scale > 0) || !std::isfinite(a.estimate_mass_scale))
       throw UsageError("--estimate-mass-scale must be positive, got " + std::to_string(a.estimate_mass_scale));
-    sc.osc->estimate.mass_scale = a.estimate_mass_scale;
+    if (sc.osc) sc.osc->estimate.mass_scale = a.estimate_mass_scale;
+    if (sc.augmented) sc.augmented->estimate_mass_scale = a.estimate_mass_scale;
+  }
+  if (a.tension_ki_given) {
+    if (!sc.augmented) throw UsageError("--tension-ki: the scenario's controller is not augmented-object");
+    if (!(a.tension_ki >= 0) || !std::isfinite(a.tension_ki)) throw UsageError("--tension-ki must be finite and >= 0, got " + std::to_string(a.tension_ki));
+    sc.augmented->gains.tension_ki = a.tension_ki;
+  }
+  if (!a.split.empty()) {
+    if (!sc.augmented) throw UsageError("--split: the scenario's controller is not augmented-object");
+    try {
+      sc.augmented->gains.split = parseForceSplit(a.split);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--split: ") + e.what());
+    }
   }
   if (!a.decoupling.empty()) {
     if (!sc.osc) throw UsageError("--decoupling: the scenario's controller is not operational-space");
@@ -290,7 +309,17 @@ int runSimulate(const SimulateArgs& a) {
                                           ? aug.circle.from(m0.p_P, m0.R_O)
                                           : holdTrajectory(m0.p_P, m0.R_O);
     try {
-      controller = std::make_shared<AugmentedObjectController>(shipped.spec, sys, shipped.task, trajectory, aug.gains);
+      auto aoc = std::make_shared<AugmentedObjectController>(shipped.spec, sys, shipped.task, trajectory, aug.gains);
+      if (aug.estimate_mass_scale != 1.0) {
+        ModelOptions est_options = sys.options;
+        est_options.gravity = sc.gravity;
+        InertialPerturbation pert;
+        pert.mass_scale = aug.estimate_mass_scale;
+        aoc->setEstimate(std::make_shared<RobotModel>(RobotModel::fromUrdfString(perturbInertialParameters(sys.urdf_xml, shipped.name, pert),
+                                                                                 shipped.name + " (perturbed estimate)", est_options)),
+                         aug.estimate_mass_scale);
+      }
+      controller = aoc;
     } catch (const std::invalid_argument& e) {
       throw UsageError(sc.path + ": [controller] " + e.what());
     }
@@ -371,7 +400,8 @@ int runSimulate(const SimulateArgs& a) {
                           {"fnv1a64", fileHash(sc.path)},
                           {"text", std::string(std::istreambuf_iterator<char>(scenario_text), {})}};
   manifest["system"] = {{"label", label}, {"urdf", sc.robot}, {"urdf_fnv1a64", fileHash(sc.robot)},
-                        {"nq", model->nq()}, {"nv", model->nv()}, {"loop_welds", model->loopWeldCount()}};
+                        {"nq", model->nq()}, {"nv", model->nv()}, {"loop_welds", model->loopWeldCount()},
+                        {"gravity", std::vector<double>{sc.gravity.x(), sc.gravity.y(), sc.gravity.z()}}};
   manifest["integrator"] = integratorJson(sc.integrator);
   manifest["seed"] = sc.seed;
   manifest["duration"] = sc.duration;
@@ -418,6 +448,8 @@ int runSimulate(const SimulateArgs& a) {
   if (sc.augmented) {
     manifest["controller"]["split"] = toString(sc.augmented->gains.split);
     manifest["controller"]["squeeze_N"] = sc.augmented->squeeze;
+    manifest["controller"]["tension_ki"] = sc.augmented->gains.tension_ki;
+    manifest["controller"]["estimate_mass_scale"] = sc.augmented->estimate_mass_scale;
     manifest["system"]["multi_arm"] = *sc.multi_arm;
   }
   manifest["complete"] = result.completed;
@@ -466,6 +498,10 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
   sub->add_option("--estimate-mass-scale", args->estimate_mass_scale,
                   "Override an operational-space controller's model error: every mass and inertia of its "
                   "estimate scaled by this");
+  sub->add_option_function<double>(
+      "--tension-ki", [args](const double& v) { args->tension_ki = v, args->tension_ki_given = true; },
+      "Override an augmented-object controller's integral gain on the transmitted tension (1/s; 0: feed-forward only)");
+  sub->add_option("--split", args->split, "Override an augmented-object controller's force split: minimum-effort | equal");
   sub->add_option("--run-id", args->run_id, "Name of the run folder (default: UTC time and integrator)");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
   return [sub, args]() { return sub->parsed() ? runSimulate(*args) : -1; };

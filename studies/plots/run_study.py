@@ -19,8 +19,10 @@
                  events, tracking error, effective inertia along the path)
   multi-arm      issue #8: the augmented-object controller on the real closed chains
                  (dual_planar_carry with the minimum-effort and the equal split,
-                 three_planar_carry, panda_pair_carry): tracking error against the unit-mass
-                 response of eq. 39, weld (constraint) error, actuator effort
+                 three_planar_carry, also with a 30 % heavy estimate with and without the
+                 tension integral, panda_pair_carry): tracking error against the unit-mass
+                 response of eq. 39, transmitted-tension error, weld (constraint) error,
+                 actuator effort
   singular-crossing issue #6: the crossing scenarios (PUMA wrist line, PUMA elbow stretch,
                  Panda elbow stretch) under the paper's method and the three usual fixes
                  (naive inverse, damped least squares, truncation): peak torque, peak torque
@@ -366,29 +368,31 @@ def macro_mini(args):
 
 def multi_arm(args):
     st = Study(args, "multi_arm")
-    runs = [("dual_planar_carry", "minimum-effort"), ("dual_planar_carry", "equal"),
-            ("three_planar_carry", "minimum-effort"), ("panda_pair_carry", "minimum-effort")]
-    fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    header = ["scenario", "split", "completed", "max_error_after_1s", "final_error", "max_eq39_deviation",
-              "max_weld_error", "mean_effort"]
+    # (scenario, label, CLI overrides); the wrong-model pair shows the internal-force regulation.
+    runs = [("dual_planar_carry", "minimum-effort", []),
+            ("dual_planar_carry", "equal", ["--split", "equal"]),
+            ("three_planar_carry", "minimum-effort", []),
+            ("three_planar_carry", "30% heavy estimate, feed-forward squeeze",
+             ["--estimate-mass-scale", "1.3", "--tension-ki", "0"]),
+            ("three_planar_carry", "30% heavy estimate, tension integral",
+             ["--estimate-mass-scale", "1.3", "--tension-ki", "50"]),
+            ("panda_pair_carry", "minimum-effort", [])]
+    fig, ax = plt.subplots(4, 1, figsize=(8, 11), sharex=True)
+    header = ["scenario", "case", "completed", "max_error_after_1s", "final_error", "max_eq39_deviation",
+              "max_tension_error_after_0.5s", "max_weld_error", "mean_effort"]
     summary = []
-    for scenario, split in runs:
-        src = os.path.join(SCENARIOS, scenario + ".toml")
-        with open(src) as f:
+    for k, (scenario, case, extra) in enumerate(runs):
+        with open(os.path.join(SCENARIOS, scenario + ".toml")) as f:
             text = f.read()
-        if split != "minimum-effort":
-            text = text.replace('split = "minimum-effort"', 'split = "%s"' % split)
-        path = os.path.join(st.staging, "%s_%s.toml" % (scenario, split))
-        with open(path, "w") as f:
-            f.write(text)
-        # The scenario file written here is the input; simulate() takes a path under SCENARIOS
-        # or an absolute one.
-        rows = st.simulate(os.path.abspath(path), "%s_%s" % (scenario, split), [])
-        m = st.run_manifest("%s_%s" % (scenario, split))
+        label = "%s_%d" % (scenario, k)
+        rows = st.simulate(scenario + ".toml", label, extra)
+        m = st.run_manifest(label)
         t = [float(r["t"]) for r in rows]
         err = [float(r["ctrl_e_norm"]) for r in rows]
         weld = [float(r["position_constraint_error"]) for r in rows]
         effort = [float(r["ctrl_effort"]) for r in rows]
+        squeeze = float(re.search(r"squeeze = ([0-9.eE+-]+)", text).group(1))
+        tension_err = [abs(float(r["ctrl_tension_measured"]) - squeeze) for r in rows]
         # eq. 39 with kp = w^2, kv = 2w and a circle that starts at rest with speed v0:
         # e(t) = v0 t exp(-w t) (critically damped, e(0) = 0, de/dt(0) = v0).
         kp = float(re.search(r"kp = ([0-9.eE+-]+)", text).group(1))
@@ -400,20 +404,24 @@ def multi_arm(args):
         v0 = 2 * math.pi * math.hypot(radius, amplitude) / period  # |[v; w]| of the start (m, rad)
         ideal = [v0 * tt * math.exp(-w * tt) for tt in t]
         late = [e for tt, e in zip(t, err) if tt >= min(1.0, t[-1] / 2)]
-        label = "%s (%s)" % (scenario, split)
-        ax[0].semilogy(t[1:], [max(e, 1e-12) for e in err[1:]], label=label)
-        ax[1].semilogy(t[1:], [max(e, 1e-16) for e in weld[1:]], label=label)
-        ax[2].plot(t, effort, label=label)
-        summary.append([scenario, split, m["complete"], max(late), err[-1],
-                        max(abs(e - i) for e, i in zip(err, ideal)), max(weld), sum(effort) / len(effort)])
+        late_tension = [e for tt, e in zip(t, tension_err) if tt >= min(0.5, t[-1] / 2)]
+        name = "%s (%s)" % (scenario, case)
+        ax[0].semilogy(t[1:], [max(e, 1e-12) for e in err[1:]], label=name)
+        ax[1].semilogy(t[1:], [max(e, 1e-9) for e in tension_err[1:]], label=name)
+        ax[2].semilogy(t[1:], [max(e, 1e-16) for e in weld[1:]], label=name)
+        ax[3].plot(t, effort, label=name)
+        summary.append([scenario, case, m["complete"], max(late), err[-1],
+                        max(abs(e - i) for e, i in zip(err, ideal)), max(late_tension), max(weld),
+                        sum(effort) / len(effort)])
     ax[0].semilogy([tt for tt in t[1:]], [max(v0 * tt * math.exp(-w * tt), 1e-12) for tt in t[1:]], "k--",
                    label="eq. 39 unit mass (last scenario's v0)")
     ax[0].set_ylabel("|task error|")
-    ax[1].set_ylabel("weld position error")
-    ax[2].set_ylabel("sum |Gamma_i|^2")
-    ax[2].set_xlabel("t (s)")
+    ax[1].set_ylabel("|transmitted tension - squeeze| (N)")
+    ax[2].set_ylabel("weld position error")
+    ax[3].set_ylabel("sum |Gamma_i|^2")
+    ax[3].set_xlabel("t (s)")
     for a in ax:
-        a.legend(fontsize=7)
+        a.legend(fontsize=6)
     ax[0].set_title("augmented-object control on the real closed chains (eq. 38)")
     fig.tight_layout()
     fig.savefig(os.path.join(st.staging, "multi_arm.png"), dpi=120)

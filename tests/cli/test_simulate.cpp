@@ -295,7 +295,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"AugmentedOnAnArm", "puma_track_circle.toml", {{"type(?= = \"operational)", "\"augmented-object\""}},
                     "[controller] type: \"augmented-object\" needs [robot] type = \"multi-arm\""},
         BadScenario{"BadForceSplit", "dual_planar_carry.toml", {{"split", "\"half\""}},
-                    "[controller] split: unknown force split 'half'"}),
+                    "[controller] split: unknown force split 'half'"},
+        BadScenario{"NegativeTensionGain", "dual_planar_carry.toml", {{"squeeze", "10.0\ntension_ki = -5.0"}},
+                    "[controller] tension_ki: must be >= 0"},
+        BadScenario{"ZeroEstimateMassScale", "dual_planar_carry.toml", {{"squeeze", "10.0\nestimate_mass_scale = 0.0"}},
+                    "[controller] estimate_mass_scale: must be positive"}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST_F(Simulate, StrategyOverrideIsCheckedAndApplied) {
@@ -349,6 +353,41 @@ TEST_F(Simulate, DualArmCarryRunsOnTheRealClosedChain) {
   const std::string manifest = readText(dir_ / "run" / "manifest.json");
   EXPECT_NE(manifest.find("\"loop_welds\": 2"), std::string::npos) << manifest;
   EXPECT_NE(manifest.find("\"split\": \"minimum-effort\""), std::string::npos);
+  // The shipped planar systems move in a vertical plane: the scenario gets their gravity.
+  EXPECT_NE(manifest.find("\"gravity\": [\n      0.0,\n      -9.81,\n      0.0\n    ]"), std::string::npos) << manifest;
+}
+
+// The internal-force regulation through the CLI: a 30 % heavy estimate on the three-arm carry,
+// with the tension integral off and on; the transmitted tension (ctrl_tension_measured) is
+// regulated to the 10 N squeeze only with it on. Bad overrides are refused.
+TEST_F(Simulate, TensionRegulationOverridesAreCheckedAndApplied) {
+  const fs::path sc = variant("three_planar_carry.toml", {{"duration(?= = 3)", "0.6"}}, "three.toml");
+  double worst[2] = {0, 0};
+  for (int on = 0; on < 2; ++on) {
+    fs::remove_all(dir_ / "run");
+    const CliResult r = simulate(sc, std::string("--estimate-mass-scale 1.3 --tension-ki ") + (on ? "50" : "0"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Csv c = readCsv(dir_ / "run" / "trajectory.csv");
+    for (size_t i = 0; i < c.rows.size(); ++i)
+      if (c.at(i, "t") >= 0.4) worst[on] = std::max(worst[on], std::abs(c.at(i, "ctrl_tension_measured") - 10.0));
+    const std::string manifest = readText(dir_ / "run" / "manifest.json");
+    EXPECT_NE(manifest.find("\"estimate_mass_scale\": 1.3"), std::string::npos) << manifest;
+  }
+  EXPECT_GT(worst[0], 0.3);
+  EXPECT_LT(worst[1], 0.1 * worst[0]);
+  for (const auto& [flag, message] : {std::pair{"--tension-ki -1", "--tension-ki must be finite and >= 0"},
+                                      std::pair{"--split half", "--split: unknown force split 'half'"},
+                                      std::pair{"--estimate-mass-scale -2", "--estimate-mass-scale must be positive"}}) {
+    fs::remove_all(dir_ / "run");
+    const CliResult bad = simulate(sc, flag);
+    EXPECT_EQ(bad.code, 2) << flag;
+    EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir_ / "run")) << flag;
+  }
+  const fs::path pd = variant("puma_joint_pd.toml", {{"duration", "0.01"}});
+  const CliResult wrong = simulate(pd, "--tension-ki 5");
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_NE(wrong.err.find("--tension-ki: the scenario's controller is not augmented-object"), std::string::npos) << wrong.err;
 }
 
 TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {

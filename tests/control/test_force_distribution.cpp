@@ -1,11 +1,13 @@
 // Force distribution among the arms of the augmented object (toolkit/control/force_distribution,
 // eq. 37): the minimum-effort split against a brute-force constrained least-squares (KKT) solve,
-// the sum property, and virtual-linkage internal forces (zero net wrench, the commanded tension
-// read back) on the shipped planar and Panda closed chains.
+// the sum property, and the virtual linkage (zero net wrench, tensions read back, none in a
+// rigid-body distribution, the closed form for two grasps, the tension-constrained minimum effort
+// against its own KKT solve) on the shipped planar and Panda closed chains.
 
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 #include "augmented_object.hpp"
@@ -97,27 +99,156 @@ TEST(ForceDistribution, MinimumEffortMatchesABruteForceKktSolveAndSums) {
   }
 }
 
-TEST(ForceDistribution, InternalSqueezeHasZeroNetWrenchAndIsReadBack) {
+// Stacks per-arm wrenches [F_1; ...; F_N].
+Eigen::VectorXd stack(const std::vector<Eigen::VectorXd>& F) {
+  Eigen::VectorXd x(static_cast<Eigen::Index>(F.size()) * F[0].size());
+  for (size_t k = 0; k < F.size(); ++k) x.segment(static_cast<Eigen::Index>(k) * F[0].size(), F[0].size()) = F[k];
+  return x;
+}
+
+double effort(const Grasped& g, const std::vector<Eigen::VectorXd>& F) {
+  double e = 0;
+  for (size_t k = 0; k < F.size(); ++k) e += (g.J[k].transpose() * F[k]).squaredNorm();
+  return e;
+}
+
+// The rigid-body part of grasp forces, f_i = a + w x (g_i - c), plus arbitrary grasp moments:
+// it carries a resultant and no tension.
+std::vector<Eigen::VectorXd> rigidDistribution(const Grasped& g, RandomConfigurations& rnd) {
+  Eigen::Vector3d a, w, c;
+  for (int i = 0; i < 3; ++i) a(i) = rnd.uniform(-10, 10), w(i) = rnd.uniform(-10, 10), c(i) = rnd.uniform(-0.5, 0.5);
+  std::vector<Eigen::VectorXd> F;
+  for (const auto& gi : g.grasps) {
+    Eigen::Matrix<double, 6, 1> wr;
+    const Eigen::Vector3d f = a + w.cross(gi - c);
+    Eigen::Vector3d m_grasp;
+    for (int i = 0; i < 3; ++i) m_grasp(i) = rnd.uniform(-3, 3);
+    wr << f, (gi - g.P).cross(f) + m_grasp;
+    Eigen::VectorXd x(g.task.size());
+    for (int r = 0; r < g.task.size(); ++r) x(r) = wr(g.task.rows[static_cast<size_t>(r)]);
+    F.push_back(x);
+  }
+  return F;
+}
+
+TEST(VirtualLinkage, TensionsAreReadBackAndRigidForcesCarryNone) {
+  RandomConfigurations rnd;
   for (const auto& s : loadShippedMultiArm()) {
     const Grasped g = at(s);
     const Eigen::Index m = g.task.size();
-    const auto w = internalWrenches(g.grasps, g.P, {SqueezePair{0, 1, 12.5}}, g.task);
-    Eigen::VectorXd net = Eigen::VectorXd::Zero(m);
-    for (const auto& x : w) net += x;
-    EXPECT_LT(net.norm(), 1e-12) << s.name;
-    EXPECT_GT(w[0].norm(), 12.0) << s.name;
-    Eigen::VectorXd F = Eigen::VectorXd::Constant(m, 3.0);
-    auto split = minimumEffortDistribution(g.J, F);
-    for (size_t k = 0; k < split.size(); ++k) split[k] += w[k];
-    if (g.J.size() == 2) {
-      EXPECT_NEAR(measuredTension(g.J, split, g.grasps, g.P, {0, 1, 0}, g.task), 12.5, 1e-9) << s.name;
+    const VirtualLinkage vl(g.grasps, g.P, g.task);
+    const size_t N = g.grasps.size();
+    ASSERT_EQ(vl.members(), N * (N - 1) / 2);
+    for (int trial = 0; trial < 10; ++trial) {
+      // Commanded tensions on every member, read back.
+      std::vector<SqueezePair> pairs;
+      Eigen::VectorXd t(static_cast<Eigen::Index>(vl.members()));
+      for (size_t k = 0; k < vl.members(); ++k) {
+        pairs.push_back(vl.memberPair(k));
+        pairs.back().tension = t(static_cast<Eigen::Index>(k)) = rnd.uniform(-20, 20);
+      }
+      const auto w = internalWrenches(g.grasps, g.P, pairs, g.task);
+      Eigen::VectorXd net = Eigen::VectorXd::Zero(m);
+      for (const auto& x : w) net += x;
+      EXPECT_LT(net.norm(), 1e-12) << s.name;
+      const auto rigid = rigidDistribution(g, rnd);
+      EXPECT_LT(vl.tensions(rigid).norm(), 1e-10) << s.name;
+      std::vector<Eigen::VectorXd> both = rigid;
+      for (size_t k = 0; k < N; ++k) both[k] += w[k];
+      EXPECT_TRUE(matricesNear(vl.tensions(both), t, 1e-10, 1e-10)) << s.name << ": " << vl.tensions(both).transpose() << " vs " << t.transpose();
+      if (N == 2) {  // the closed form: t = e_12 . (f_1 - f_2) / 2 on the force rows
+        const Eigen::Vector3d e = (g.grasps[1] - g.grasps[0]).normalized();
+        double closed = 0;
+        for (int r = 0; r < m; ++r) {
+          const int row = g.task.rows[static_cast<size_t>(r)];
+          if (row < 3) closed += e(row) * (both[0](r) - both[1](r)) / 2;
+        }
+        EXPECT_NEAR(vl.tensions(both)(0), closed, 1e-10) << s.name;
+      }
     }
   }
+}
+
+TEST(VirtualLinkage, MinimumEffortWithCommandedTensionsMatchesAKktSolveAndIsOptimal) {
+  RandomConfigurations rnd;
+  for (const auto& s : loadShippedMultiArm()) {
+    const Grasped g = at(s);
+    const Eigen::Index m = g.task.size(), N = static_cast<Eigen::Index>(g.J.size());
+    const VirtualLinkage vl(g.grasps, g.P, g.task);
+    Eigen::VectorXd F(m);
+    for (Eigen::Index i = 0; i < m; ++i) F(i) = rnd.uniform(-20, 20);
+    const std::vector<SqueezePair> cmd = {SqueezePair{1, 0, 12.5}};  // either order names the member
+    const auto split = minimumEffortDistribution(g.J, F, vl, cmd);
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
+    for (const auto& f : split) sum += f;
+    EXPECT_TRUE(matricesNear(sum, F, 1e-10, 1e-10)) << s.name;
+    EXPECT_NEAR(vl.tensions(split)(static_cast<Eigen::Index>(vl.member(0, 1))), 12.5, 1e-9) << s.name;
+    // Brute force: the stacked KKT system of min |B x|^2 s.t. [I ... I; R] x = [F; t].
+    Eigen::Index nJ = 0;
+    for (const auto& J : g.J) nJ += J.cols();
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nJ, N * m), C = Eigen::MatrixXd::Zero(m + 1, N * m);
+    Eigen::Index r = 0;
+    for (Eigen::Index k = 0; k < N; ++k) {
+      B.block(r, k * m, g.J[static_cast<size_t>(k)].cols(), m) = g.J[static_cast<size_t>(k)].transpose();
+      r += g.J[static_cast<size_t>(k)].cols();
+      C.block(0, k * m, m, m) = Eigen::MatrixXd::Identity(m, m);
+    }
+    C.bottomRows(1) = vl.tensionReader({vl.member(0, 1)});
+    const Eigen::Index c = C.rows();
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(N * m + c, N * m + c);
+    K.topLeftCorner(N * m, N * m) = 2 * B.transpose() * B;
+    K.topRightCorner(N * m, c) = C.transpose();
+    K.bottomLeftCorner(c, N * m) = C;
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(N * m + c);
+    rhs.segment(N * m, m) = F;
+    rhs(N * m + m) = 12.5;
+    const Eigen::VectorXd x = K.fullPivLu().solve(rhs);
+    EXPECT_TRUE(matricesNear(stack(split), x.head(N * m), 1e-8, 1e-9)) << s.name;
+    // Optimal among the feasible: a rigid redistribution with zero net (it keeps every
+    // tension) or a free member's tension (three arms) costs more.
+    auto rigid = rigidDistribution(g, rnd);
+    Eigen::VectorXd rnet = Eigen::VectorXd::Zero(m);
+    for (const auto& f : rigid) rnet += f;
+    for (auto& f : rigid) f -= rnet / static_cast<double>(N);  // zero net, still no tension
+    std::vector<Eigen::VectorXd> moved = split;
+    for (size_t k = 0; k < moved.size(); ++k) moved[k] += 1e-2 * rigid[k];
+    EXPECT_NEAR(vl.tensions(moved)(static_cast<Eigen::Index>(vl.member(0, 1))), 12.5, 1e-9) << s.name;
+    EXPECT_LT(effort(g, split), effort(g, moved)) << s.name;
+    if (N == 3) {
+      std::vector<Eigen::VectorXd> other = split;
+      const auto w = internalWrenches(g.grasps, g.P, {SqueezePair{1, 2, 0.5}}, g.task);
+      for (size_t k = 0; k < other.size(); ++k) other[k] += w[k];
+      EXPECT_LT(effort(g, split), effort(g, other)) << s.name;
+    }
+    // The equal split with its tension set: same net, the commanded tension.
+    std::vector<Eigen::VectorXd> equal(g.J.size(), F / static_cast<double>(N));
+    vl.setTensions(equal, cmd);
+    Eigen::VectorXd esum = Eigen::VectorXd::Zero(m);
+    for (const auto& f : equal) esum += f;
+    EXPECT_TRUE(matricesNear(esum, F, 1e-10, 1e-10)) << s.name;
+    EXPECT_NEAR(vl.tensions(equal)(static_cast<Eigen::Index>(vl.member(0, 1))), 12.5, 1e-9) << s.name;
+    EXPECT_LT(effort(g, split), effort(g, equal)) << s.name;
+  }
+}
+
+TEST(VirtualLinkage, BadInputIsRejected) {
   const Grasped g = at(findShippedMultiArm("two_planar_3r"));
   EXPECT_THROW(internalWrenches(g.grasps, g.P, {SqueezePair{0, 0, 1.0}}, g.task), std::invalid_argument);
   EXPECT_THROW(internalWrenches(g.grasps, g.P, {SqueezePair{0, 5, 1.0}}, g.task), std::invalid_argument);
   EXPECT_THROW(minimumEffortDistribution({g.J[0]}, Eigen::VectorXd::Zero(3)), std::invalid_argument);
   EXPECT_THROW(minimumEffortDistribution(g.J, Eigen::VectorXd::Zero(4)), std::invalid_argument);
+  EXPECT_THROW(VirtualLinkage({g.grasps[0]}, g.P, g.task), std::invalid_argument);
+  EXPECT_THROW(VirtualLinkage({g.grasps[0], g.grasps[0]}, g.P, g.task), std::invalid_argument);
+  EXPECT_THROW(VirtualLinkage(g.grasps, g.P, TaskSelection::orientation()), std::invalid_argument);
+  const VirtualLinkage vl(g.grasps, g.P, g.task);
+  EXPECT_THROW(vl.member(0, 2), std::invalid_argument);
+  EXPECT_THROW(minimumEffortDistribution(g.J, Eigen::VectorXd::Ones(3), vl, {SqueezePair{0, 1, 1.0}, SqueezePair{1, 0, 2.0}}),
+               std::invalid_argument);
+  EXPECT_THROW(vl.tensions({Eigen::VectorXd::Zero(3)}), std::invalid_argument);
+  // A singular arm at its grasp: W = J J^T is not invertible.
+  std::vector<Eigen::MatrixXd> J = g.J;
+  J[1].row(2) = J[1].row(0);
+  EXPECT_THROW(minimumEffortDistribution(J, Eigen::VectorXd::Ones(3)), std::invalid_argument);
 }
 
 }  // namespace

@@ -240,6 +240,32 @@ TEST(UrdfLoading, PlanarJointLoads) {
   EXPECT_EQ(model.speedNames()[1], "slide/x");
 }
 
+// A planar joint's x and y coordinates translate along the joint frame's own x and y (axis z),
+// including a joint frame turned about z, and a joint about x slides in the frame's y-z plane.
+TEST(UrdfLoading, PlanarJointCoordinatesAreTheJointFramesAxes) {
+  struct Case {
+    const char* rpy;
+    const char* axis;
+    Eigen::Vector3d along_x, along_y;  // world directions of the x and y coordinates
+  };
+  for (const Case& c : {Case{"0 0 0", "0 0 1", Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()},
+                        Case{"0 0 1.5707963267948966", "0 0 1", Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitX()},
+                        Case{"0 0 0", "1 0 0", Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()}}) {
+    const std::string xml = robotXml(linkXml("world", "") + linkXml("puck") +
+                                     jointXml("slide", "planar", "world", "puck", "0.1 0.2 0.3", c.rpy, c.axis));
+    const RobotModel model = RobotModel::fromUrdfString(xml, "planar");
+    const Eigen::Vector3d origin(0.1, 0.2, 0.3);
+    for (int k = 1; k <= 2; ++k) {
+      Eigen::Vector3d q = Eigen::Vector3d::Zero();
+      q(k) = 0.25;
+      const auto osm = osmAt(model, stateAt(model, q), pointOn("puck"));
+      const Eigen::Vector3d expected = origin + 0.25 * (k == 1 ? c.along_x : c.along_y);
+      EXPECT_TRUE(matricesNear(osm.task.p_BP, expected, 1e-14, 1e-14)) << c.rpy << " axis " << c.axis << " coordinate " << k << ": "
+                                                                        << osm.task.p_BP.transpose();
+    }
+  }
+}
+
 TEST(UrdfLoading, RosStyleDescriptionMatchesReference) {
   // Visuals, meshes, materials, transmissions, gazebo tags, a world link and fixed chains.
   std::ifstream in(std::string(OPSPACE_TEST_DATA) + "/ros_style_arm.urdf");

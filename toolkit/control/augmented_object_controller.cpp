@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -22,7 +23,7 @@ ForceSplit parseForceSplit(const std::string& text) {
 }
 
 void AugmentedObjectGains::validate(size_t arms) const {
-  for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}, std::pair{"kd_null", kd_null}})
+  for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}, std::pair{"kd_null", kd_null}, std::pair{"tension_ki", tension_ki}})
     if (!std::isfinite(v) || v < 0)
       throw std::invalid_argument(std::string("augmented object: ") + name + " must be finite and >= 0, got " + std::to_string(v));
   for (const auto& p : squeeze) {
@@ -39,15 +40,35 @@ AugmentedObjectController::AugmentedObjectController(MultiArmSpec spec, MultiArm
       gains_(std::move(gains)) {
   gains_.validate(spec_.arms.size());
   if (!trajectory_) throw std::invalid_argument("augmented object: no trajectory");
+  for (size_t a = 0; a < gains_.squeeze.size(); ++a)
+    for (size_t b = 0; b < a; ++b)
+      if (std::minmax(gains_.squeeze[a].i, gains_.squeeze[a].j) == std::minmax(gains_.squeeze[b].i, gains_.squeeze[b].j))
+        throw std::invalid_argument("augmented object: squeeze pair (" + std::to_string(gains_.squeeze[a].i + 1) + ", " +
+                                    std::to_string(gains_.squeeze[a].j + 1) + ") is given twice");
+  estimate_spec_ = spec_;
+  integral_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(gains_.squeeze.size()));
+}
+
+void AugmentedObjectController::setEstimate(std::shared_ptr<const RobotModel> model, double object_mass_scale) {
+  if (!(object_mass_scale > 0) || !std::isfinite(object_mass_scale))
+    throw std::invalid_argument("augmented object: the object mass scale must be positive, got " + std::to_string(object_mass_scale));
+  estimate_model_ = std::move(model);
+  estimate_spec_ = spec_;
+  estimate_spec_.object.mass = spec_.object.mass * object_mass_scale;
 }
 
 std::vector<Eigen::VectorXd> AugmentedObjectController::measuredGraspWrenches(const RobotModel& model,
                                                                               const SimTK::State& state) const {
-  const AugmentedObjectModel m = computeAugmentedObjectModel(model, state, spec_, system_, task_);
+  return graspWrenches(model, state, computeAugmentedObjectModel(model, state, spec_, system_, task_));
+}
+
+// m supplies the kinematics only (J_i at P, the coordinates): an estimate model has the same.
+std::vector<Eigen::VectorXd> AugmentedObjectController::graspWrenches(const RobotModel& model, const SimTK::State& state,
+                                                                      const AugmentedObjectModel& m) const {
+  if (model.hasMimicJoints()) throw std::invalid_argument("augmented object: measured grasp wrenches need a model without mimic joints");
   JointSpaceDynamics d;
   computeJointSpaceDynamics(model, state, d);
   const Eigen::VectorXd qdd = model.qddot(state);
-  if (model.hasMimicJoints()) throw std::invalid_argument("augmented object: measured grasp wrenches need a model without mimic joints");
   Eigen::VectorXd tau(model.nv());  // the applied joint forces (Simbody speeds = independent speeds here)
   const SimTK::Vector& mobility = model.system().getMobilityForces(state, SimTK::Stage::Dynamics);
   for (Eigen::Index i = 0; i < tau.size(); ++i) tau(i) = mobility[static_cast<int>(i)];
@@ -68,7 +89,14 @@ std::vector<Eigen::VectorXd> AugmentedObjectController::measuredGraspWrenches(co
 }
 
 void AugmentedObjectController::servo(const ControllerContext& ctx, Eigen::VectorXd& tau) {
-  const AugmentedObjectModel m = computeAugmentedObjectModel(ctx.model, ctx.state, spec_, system_, task_);
+  AugmentedObjectModel m;
+  if (estimate_model_) {
+    SimTK::State es = estimate_model_->defaultState();
+    estimate_model_->setState(es, ctx.q, ctx.qdot);
+    m = computeAugmentedObjectModel(*estimate_model_, es, estimate_spec_, system_, task_);
+  } else {
+    m = computeAugmentedObjectModel(ctx.model, ctx.state, estimate_spec_, system_, task_);
+  }
   if (m.singular_arm) throw std::runtime_error("augmented object: an arm is singular at its grasp");
   const TaskReference ref = trajectory_(ctx.t);
   x_desired_ = ref.position;
@@ -83,17 +111,38 @@ void AugmentedObjectController::servo(const ControllerContext& ctx, Eigen::Vecto
   }
   e_norm_ = e.norm();
   const Eigen::VectorXd F_total = m.total.Lambda * F_star + m.total.mu + m.total.p;  // eq. 38
+  // Internal forces: the tensions transmitted now (sensor), the integral correction, and the
+  // commanded tensions t_c = t_d + I for the distribution.
+  std::vector<SqueezePair> commanded = gains_.squeeze;
+  tension_cmd_ = gains_.squeeze.empty() ? 0.0 : gains_.squeeze[0].tension;
   std::vector<Eigen::VectorXd> F;
-  if (gains_.split == ForceSplit::MinimumEffort) {
+  if (!commanded.empty()) {
+    const VirtualLinkage linkage(m.grasp_points, m.p_P, task_);
+    const Eigen::VectorXd t = linkage.tensions(graspWrenches(ctx.model, ctx.state, m));
+    for (size_t k = 0; k < commanded.size(); ++k) {
+      const double measured = t(static_cast<Eigen::Index>(linkage.member(commanded[k].i, commanded[k].j)));
+      if (k == 0) tension_measured_ = measured;
+      // The first tick reads the torques held before the controller started: nothing to correct.
+      if (measured_once_) integral_(static_cast<Eigen::Index>(k)) += gains_.tension_ki * servoPeriod() * (commanded[k].tension - measured);
+      commanded[k].tension += integral_(static_cast<Eigen::Index>(k));
+    }
+    measured_once_ = true;
+    // The arms spend Lambda_i F* + mu_i + p_i on their own dynamics; what they transmit to the
+    // object is F_i minus that, so the tensions are constrained on F_i - own_i.
+    std::vector<Eigen::VectorXd> own;
+    for (const auto& a : m.arms) own.push_back(a.Lambda * F_star + a.mu + a.p);
+    const Eigen::VectorXd t_own = linkage.tensions(own);
+    for (auto& c : commanded) c.tension += t_own(static_cast<Eigen::Index>(linkage.member(c.i, c.j)));
+    if (gains_.split == ForceSplit::MinimumEffort) {
+      F = minimumEffortDistribution(m.J, F_total, linkage, commanded);
+    } else {
+      F.assign(m.J.size(), F_total / static_cast<double>(m.J.size()));
+      linkage.setTensions(F, commanded);
+    }
+  } else if (gains_.split == ForceSplit::MinimumEffort) {
     F = minimumEffortDistribution(m.J, F_total);
   } else {
     F.assign(m.J.size(), F_total / static_cast<double>(m.J.size()));
-  }
-  // Internal forces: the commanded tensions (virtual linkage), zero net wrench.
-  tension_cmd_ = gains_.squeeze.empty() ? 0.0 : gains_.squeeze[0].tension;
-  if (!gains_.squeeze.empty()) {
-    const auto internal = internalWrenches(m.grasp_points, m.p_P, gains_.squeeze, task_);
-    for (size_t k = 0; k < F.size(); ++k) F[k] += internal[k];
   }
   tau = Eigen::VectorXd::Zero(ctx.model.nv());
   effort_ = 0;
@@ -113,12 +162,12 @@ void AugmentedObjectController::servo(const ControllerContext& ctx, Eigen::Vecto
 }
 
 std::vector<std::string> AugmentedObjectController::diagnosticNames() const {
-  return {"e_norm", "tension_command", "effort", "x_d", "y_d", "z_d"};
+  return {"e_norm", "tension_command", "effort", "x_d", "y_d", "z_d", "tension_measured"};
 }
 
 Eigen::VectorXd AugmentedObjectController::diagnostics() const {
-  Eigen::VectorXd d(6);
-  d << e_norm_, tension_cmd_, effort_, x_desired_;
+  Eigen::VectorXd d(7);
+  d << e_norm_, tension_cmd_, effort_, x_desired_, tension_measured_;
   return d;
 }
 

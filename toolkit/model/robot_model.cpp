@@ -232,7 +232,12 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
               break;
             }
             case JointType::Planar: {
-              const SimTK::Transform R(SimTK::Rotation(a, SimTK::ZAxis));
+              // z along the axis and x as close as possible to the joint frame's x (its y when the
+              // axis is x), so that for the usual axis = z the coordinates x, y are the joint
+              // frame's own x and y.
+              const bool along_x = std::abs(axis.x()) > 1.0 - 1e-9;
+              const SimTK::Transform R(along_x ? SimTK::Rotation(a, SimTK::ZAxis, SimTK::Vec3(0, 1, 0), SimTK::XAxis)
+                                               : SimTK::Rotation(a, SimTK::ZAxis, SimTK::Vec3(1, 0, 0), SimTK::XAxis));
               mob = SimTK::MobilizedBody::Planar(body, X_PJ * R, rigid, R);
               break;
             }
