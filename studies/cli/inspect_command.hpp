@@ -21,4 +21,6 @@ std::function<int()> addTheorem3Command(CLI::App& app);
 std::function<int()> addSingularitiesCommand(CLI::App& app);
 /// Registers `opspace robots`.
 std::function<int()> addRobotsCommand(CLI::App& app);
+/// `opspace study list | run | merge` (study_command.cpp).
+std::function<int()> addStudyCommand(CLI::App& app);
 }  // namespace opspace::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   const auto singularities = opspace::cli::addSingularitiesCommand(app);
   const auto theorem2 = opspace::cli::addTheorem2Command(app);
   const auto theorem3 = opspace::cli::addTheorem3Command(app);
+  const auto study = opspace::cli::addStudyCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities, theorem2, theorem3}) {
+    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities, theorem2, theorem3, study}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

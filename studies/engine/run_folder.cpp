@@ -35,17 +35,33 @@ void RunFolder::commit() {
   committed_ = true;
 }
 
-std::string fileHash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+std::string textHash(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
-  char c;
-  while (in.get(c)) {
+  for (char c : bytes) {
     h ^= static_cast<unsigned char>(c);
     h *= 1099511628211ull;
   }
   std::ostringstream s;
   s << std::hex << std::setw(16) << std::setfill('0') << h;
   return s.str();
+}
+
+std::string fileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return textHash(os.str());
+}
+
+void writeFileAtomically(const std::filesystem::path& path, const std::string& bytes) {
+  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << bytes;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::filesystem::rename(tmp, path);
 }
 
 std::string utcStamp() {

@@ -29,6 +29,10 @@ class RunFolder {
 
 /// 64-bit FNV-1a of a file's bytes, hex.
 std::string fileHash(const std::string& path);
+/// 64-bit FNV-1a of bytes, hex.
+std::string textHash(const std::string& bytes);
+/// Writes `<dir>/.<name>.tmp` and renames it over `path`: the file appears whole or not at all.
+void writeFileAtomically(const std::filesystem::path& path, const std::string& bytes);
 /// "2026-12-13T09:41:16Z".
 std::string utcStamp();
 /// {"opspace_version", "git", "created_utc", and the linked library versions}.

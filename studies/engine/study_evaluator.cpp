@@ -1,0 +1,219 @@
+#include "study_evaluator.hpp"
+
+#include <Simbody.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "macro_mini_systems.hpp"
+#include "model/urdf_perturbation.hpp"
+#include "opspace/operational_space_model.hpp"
+#include "opspace/singularity_measures.hpp"
+#include "run_folder.hpp"
+#include "shipped_robots.hpp"
+#include "sweep_quantities.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+
+struct StudyEvaluator::Point {
+  std::shared_ptr<RobotModel> model;
+  std::unique_ptr<SimTK::State> state;
+  OperationalPoint op;
+  std::vector<int> macro, mini;
+  std::string analytic_robot;
+  OperationalSpaceModel osm;
+};
+
+namespace {
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<double> StudyEvaluator::parameterValues(long p) const {
+  // The parameter grid, the first parameter varying slowest.
+  std::vector<double> v(spec_.parameters.size());
+  long rest = p;
+  for (size_t k = 0; k < spec_.parameters.size(); ++k) {
+    long stride = 1;
+    for (size_t m = k + 1; m < spec_.parameters.size(); ++m) stride *= static_cast<long>(spec_.parameters[m].values.size());
+    v[k] = spec_.parameters[k].values[static_cast<size_t>(rest / stride)];
+    rest %= stride;
+  }
+  return v;
+}
+
+StudyEvaluator::Point& StudyEvaluator::point(long p) {
+  auto it = points_.find(p);
+  if (it != points_.end()) return *it->second;
+  double mass_scale = 1.0, mini_mass_scale = 1.0;
+  const std::vector<double> values = parameterValues(p);
+  for (size_t k = 0; k < values.size(); ++k) (spec_.parameters[k].name == "mass_scale" ? mass_scale : mini_mass_scale) = values[k];
+  auto pt = std::make_unique<Point>();
+  ModelOptions options;
+  options.gravity = spec_.gravity;
+  auto scaled = [](const std::string& xml, const std::string& source, double scale) {
+    if (scale == 1.0) return xml;
+    InertialPerturbation pert;
+    pert.mass_scale = scale;
+    return perturbInertialParameters(xml, source, pert);
+  };
+  if (spec_.system_type == "arm") {
+    pt->model = std::make_shared<RobotModel>(
+        RobotModel::fromUrdfString(scaled(readAll(spec_.robot), spec_.robot, mass_scale), spec_.robot, options));
+    pt->op.link = spec_.tip;
+    pt->op.p_L = spec_.point;
+    try {
+      pt->op.task = TaskSelection::parse(spec_.task);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(spec_.where("system.task") + ": [system] task: " + e.what());
+    }
+    if (!pt->model->hasLink(spec_.tip)) {
+      std::string links;
+      for (const auto& l : pt->model->linkNames()) links += (links.empty() ? "" : ", ") + l;
+      throw UsageError(spec_.where("system.tip") + ": [system] tip: unknown link '" + spec_.tip + "' (links: " + links + ")");
+    }
+    if (spec_.robot_label.find('/') == std::string::npos && spec_.robot_label.find(".urdf") == std::string::npos &&
+        analyticFactorsApply(spec_.robot_label, pt->op))
+      pt->analytic_robot = spec_.robot_label;
+  } else {
+    ShippedMacroMini shipped = findShippedMacroMini(spec_.robot);
+    shipped.spec.macro_urdf_xml = scaled(shipped.spec.macro_urdf_xml, shipped.spec.macro_source, mass_scale);
+    shipped.spec.mini_urdf_xml = scaled(shipped.spec.mini_urdf_xml, shipped.spec.mini_source, mass_scale * mini_mass_scale);
+    const MacroMiniModel mm = loadMacroMini(shipped, options);
+    pt->model = mm.model;
+    pt->op = shipped.operationalPoint();
+    pt->macro = mm.partition.macro;
+    pt->mini = mm.partition.mini;
+  }
+  pt->state = std::make_unique<SimTK::State>(pt->model->defaultState());
+  return *points_.emplace(p, std::move(pt)).first->second;
+}
+
+StudyEvaluator::~StudyEvaluator() = default;
+
+StudyEvaluator::StudyEvaluator(const StudySpec& spec) : spec_(spec) {
+  for (const auto& a : spec_.parameters) parameter_points_ *= static_cast<long>(a.values.size());
+  Point& p0 = point(0);
+  const RobotModel& model = *p0.model;
+  if (model.nq() != model.nv())
+    throw UsageError(spec_.path + ": [system]: the model has a floating joint (nq != nv); sweeps take joint angles and lengths");
+  coordinate_names_ = model.coordinateNames();
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  auto index = [&](const std::string& name, const std::string& key) {
+    for (size_t i = 0; i < coordinate_names_.size(); ++i)
+      if (coordinate_names_[i] == name) return static_cast<int>(i);
+    std::string list;
+    for (const auto& n : coordinate_names_) list += (list.empty() ? "" : ", ") + n;
+    throw UsageError(spec_.where(key) + ": [sweep] unknown coordinate '" + name + "' (coordinates: " + list + ")");
+  };
+  if (spec_.all_coordinates) {
+    for (int i = 0; i < model.nq(); ++i) domain_.swept.push_back(i);
+  } else {
+    for (const auto& n : spec_.coordinates) {
+      const int i = index(n, "sweep.coordinates");
+      for (int s : domain_.swept)
+        if (s == i) throw UsageError(spec_.where("sweep.coordinates") + ": [sweep] coordinates: '" + n + "' is listed twice");
+      domain_.swept.push_back(i);
+    }
+  }
+  std::vector<double> range_lo(static_cast<size_t>(model.nq())), range_hi(static_cast<size_t>(model.nq()));
+  for (int i = 0; i < model.nq(); ++i) {
+    range_lo[static_cast<size_t>(i)] = std::isfinite(lo(i)) ? lo(i) : -M_PI;
+    range_hi[static_cast<size_t>(i)] = std::isfinite(hi(i)) ? hi(i) : M_PI;
+  }
+  for (const auto& [name, r] : spec_.ranges) {
+    const int i = index(name, "sweep.ranges." + name);
+    range_lo[static_cast<size_t>(i)] = r.first;
+    range_hi[static_cast<size_t>(i)] = r.second;
+  }
+  if (spec_.fixed) {
+    if (spec_.fixed->size() != model.nq())
+      throw UsageError(spec_.where("sweep.fixed") + ": [sweep] fixed: has " + std::to_string(spec_.fixed->size()) +
+                       " values; the model has " + std::to_string(model.nq()) + " coordinates");
+    domain_.fixed = *spec_.fixed;
+  } else {
+    domain_.fixed = Eigen::VectorXd(model.nq());
+    for (int i = 0; i < model.nq(); ++i)
+      domain_.fixed(i) = std::isfinite(lo(i)) && std::isfinite(hi(i)) ? 0.5 * (lo(i) + hi(i)) : 0.0;
+  }
+  for (int i : domain_.swept) {
+    domain_.lo.push_back(range_lo[static_cast<size_t>(i)]);
+    domain_.hi.push_back(range_hi[static_cast<size_t>(i)]);
+  }
+  sampler_ = std::make_unique<SweepSampler>(spec_.method, spec_.method == SweepMethod::Grid ? spec_.points : spec_.samples, spec_.seed,
+                                            domain_);
+  // Columns, and every quantity checked against the task once.
+  columns_.push_back("sample");
+  for (const auto& a : spec_.parameters) columns_.push_back("param_" + a.name);
+  for (const auto& n : coordinate_names_) columns_.push_back("q_" + n);
+  const Eigen::VectorXd q0 = sampler_->configuration(0);
+  model.setState(*p0.state, q0, Eigen::VectorXd::Zero(model.nv()));
+  computeOperationalSpaceModel(model, *p0.state, p0.op, OperationalSpaceOptions(), p0.osm);
+  const SweepContext ctx{p0.osm, p0.op, q0, spec_.directions, p0.macro.empty() ? nullptr : &p0.macro,
+                         p0.mini.empty() ? nullptr : &p0.mini, p0.analytic_robot};
+  for (const auto& name : spec_.quantities) {
+    const SweepQuantity& q = *findSweepQuantity(name);
+    try {
+      checkSweepQuantity(q, ctx);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(spec_.path + ": [record] quantities: " + e.what());
+    }
+    for (const auto& c : q.columns(ctx)) columns_.push_back(c);
+  }
+}
+
+void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
+  const long S = sampler_->configurations();
+  const long p = i / S, j = i % S;
+  Point& pt = point(p);
+  const Eigen::VectorXd q = sampler_->configuration(j);
+  row.clear();
+  row.push_back(static_cast<double>(i));
+  for (double v : parameterValues(p)) row.push_back(v);
+  for (Eigen::Index k = 0; k < q.size(); ++k) row.push_back(q(k));
+  pt.model->setState(*pt.state, q, Eigen::VectorXd::Zero(pt.model->nv()));
+  computeOperationalSpaceModel(*pt.model, *pt.state, pt.op, OperationalSpaceOptions(), pt.osm);
+  const SweepContext ctx{pt.osm, pt.op, q, spec_.directions, pt.macro.empty() ? nullptr : &pt.macro,
+                         pt.mini.empty() ? nullptr : &pt.mini, pt.analytic_robot};
+  for (const auto& name : spec_.quantities) findSweepQuantity(name)->evaluate(ctx, row);
+  if (row.size() != columns_.size()) throw std::logic_error("study: a quantity wrote the wrong number of values");
+  for (size_t c = 0; c < row.size(); ++c)
+    if (std::isnan(row[c])) throw std::runtime_error("study: sample " + std::to_string(i) + ": column " + columns_[c] + " is NaN");
+}
+
+nlohmann::json StudyEvaluator::describe() const {
+  nlohmann::json j;
+  j["system_type"] = spec_.system_type;
+  j["system"] = spec_.robot_label;
+  if (spec_.system_type == "arm") {
+    j["urdf"] = spec_.robot;
+    j["urdf_fnv1a64"] = fileHash(spec_.robot);
+    j["tip"] = spec_.tip;
+    j["task"] = spec_.task;
+  } else {
+    const ShippedMacroMini s = findShippedMacroMini(spec_.robot);
+    j["macro_urdf"] = s.macro_path;
+    j["macro_fnv1a64"] = fileHash(s.macro_path);
+    j["mini_urdf"] = s.mini_path;
+    j["mini_fnv1a64"] = fileHash(s.mini_path);
+  }
+  j["coordinates"] = coordinate_names_;
+  nlohmann::json swept = nlohmann::json::array();
+  for (size_t k = 0; k < domain_.swept.size(); ++k)
+    swept.push_back({{"coordinate", coordinate_names_[static_cast<size_t>(domain_.swept[k])]}, {"lo", domain_.lo[k]}, {"hi", domain_.hi[k]}});
+  j["swept"] = swept;
+  j["fixed"] = std::vector<double>(domain_.fixed.data(), domain_.fixed.data() + domain_.fixed.size());
+  j["configurations_per_parameter_point"] = sampler_->configurations();
+  j["parameter_points"] = parameter_points_;
+  return j;
+}
+
+}  // namespace opspace::cli

@@ -1,0 +1,75 @@
+#pragma once
+// Study specs (issue #9): a TOML file names the system, the sweep, the quantities to record and
+// the plot. Built-in studies are the files in studies/specs/ (registered by name: the file's
+// stem), so adding a study is one spec file, and adding a quantity is one entry in
+// analysis/sweep_quantities. docs/studies.md lists every key.
+//
+//   [study]      name, description, seed, chunk (samples per checkpoint), plot
+//   [system]     type = "arm" (robot, tip, point, task, gravity) | "macro-mini" (system)
+//   [sweep]      method = "grid" | "random" | "halton"; samples (random, halton) or points
+//                (grid, per swept coordinate); coordinates = "all" or a list of names; fixed
+//                (the full q for the coordinates that are not swept; default mid-range);
+//                [sweep.ranges] name = [lo, hi] (default: the joint limits, else [-pi, pi])
+//   [[parameter]] name = "mass_scale" | "mini_mass_scale", values = [...]: an outer sweep
+//                (each value with the same configurations)
+//   [record]     quantities = [...], directions = [[x, y, z], ...] (effective_mass)
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace opspace::cli {
+
+enum class SweepMethod { Grid, Random, Halton };
+const char* toString(SweepMethod m);
+
+struct ParameterAxis {
+  std::string name;             ///< mass_scale | mini_mass_scale
+  std::vector<double> values;   ///< each > 0
+};
+
+struct StudySpec {
+  std::string path, text;       ///< the file and its bytes (for the manifest and resume checks)
+  std::string name, description, plot;
+  std::uint64_t seed = 20261213;
+  long chunk = 256;
+  // [system]
+  std::string system_type = "arm";  ///< arm | macro-mini
+  std::string robot;                ///< arm: shipped name or URDF path (resolved); macro-mini: the system
+  std::string robot_label;          ///< as written in the spec
+  std::string tip, task = "full";
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+  // [sweep]
+  SweepMethod method = SweepMethod::Random;
+  long samples = 0;                 ///< random, halton
+  long points = 0;                  ///< grid: per swept coordinate
+  bool all_coordinates = true;
+  std::vector<std::string> coordinates;  ///< when not all
+  std::optional<Eigen::VectorXd> fixed;
+  std::map<std::string, std::pair<double, double>> ranges;
+  std::map<std::string, int> lines;      ///< "sweep.coordinates", ... -> line, for later errors
+  std::vector<ParameterAxis> parameters;
+  // [record]
+  std::vector<std::string> quantities;
+  std::vector<Eigen::Vector3d> directions;
+
+  /// "file:line: key" for errors found after parsing (line 0: file only).
+  std::string where(const std::string& key) const;
+};
+
+/// Throws UsageError naming the file, the line, the key and the expected form.
+StudySpec parseStudySpec(const std::string& path);
+
+/// studies/specs in the source tree.
+std::string studySpecsDirectory();
+/// A built-in study's name or a spec path -> the path. Throws UsageError listing the names.
+std::string resolveStudySpec(const std::string& name_or_path);
+/// The built-in study names, sorted.
+std::vector<std::string> builtinStudies();
+
+}  // namespace opspace::cli

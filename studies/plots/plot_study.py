@@ -1,0 +1,205 @@
+#!/usr/bin/python3
+"""Draws the plot of a finished study run folder (issue #9; `opspace study run` calls it).
+
+  /usr/bin/python3 studies/plots/plot_study.py notebooks-data/<study>/<run-id>
+
+The spec's [study] plot names the figure:
+  eigenvalues  histograms of log10 of each eigenvalue of Lambda, and cond(Lambda) against
+               sigma_min(J)
+  ellipses     the translational inertia ellipses (planar tasks) or the ellipsoids'
+               cross-sections in the x-z plane (3-D tasks), drawn at the operational point over
+               the workspace; semi-axes proportional to the square root of the effective mass
+  anisotropy   the effective-mass anisotropy m_max / m_min against sigma_min / sigma_max of J
+  margins      Theorem 2's relative margins: a histogram per eigenvalue and the worst
+  mass-ratio   Theorem 2's worst margin (minimum, median, maximum over the configurations)
+               against the mini mass scale
+Each figure is written as <study>.png and <study>.svg, atomically (a temporary name, then a
+rename). Uses Debian's python3-matplotlib (Agg backend) and python3-numpy.
+"""
+
+import csv
+import math
+import os
+import sys
+import textwrap
+import tomllib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Ellipse  # noqa: E402
+
+
+def fail(message):
+    sys.stderr.write("plot_study: error: " + message + "\n")
+    sys.exit(2)
+
+
+def load(folder):
+    with open(os.path.join(folder, "spec.toml"), "rb") as f:
+        spec = tomllib.load(f)
+    with open(os.path.join(folder, "samples.csv"), newline="") as f:
+        rows = list(csv.reader(f))
+    if len(rows) < 2:
+        fail(folder + "/samples.csv: no samples")
+    header = rows[0]
+    data = np.array([[float(v) for v in r] for r in rows[1:]])
+    return spec, {name: data[:, i] for i, name in enumerate(header)}
+
+
+def save(fig, folder, stem):
+    for ext in ("png", "svg"):
+        final = os.path.join(folder, stem + "." + ext)
+        tmp = os.path.join(folder, "." + stem + ".tmp." + ext)
+        fig.savefig(tmp, dpi=120, format=ext)
+        os.replace(tmp, final)
+    plt.close(fig)
+
+
+def wrap(text):
+    return "\n".join(textwrap.wrap(text, 80))
+
+
+def numbered(cols, stem):
+    k = 1
+    out = []
+    while "%s%d" % (stem, k) in cols:
+        out.append("%s%d" % (stem, k))
+        k += 1
+    return out
+
+
+def plot_eigenvalues(spec, c, ax_title):
+    lam = numbered(c, "lambda_")
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
+    for name in lam:
+        v = c[name][np.isfinite(c[name])]
+        ax[0].hist(np.log10(v), bins=60, histtype="step", label=name)
+    ax[0].set_xlabel("log10 eigenvalue of Lambda (kg, kg m^2)")
+    ax[0].set_ylabel("samples")
+    ax[0].legend(fontsize=7)
+    ax[0].set_title(wrap(ax_title), fontsize=9)
+    if "cond_lambda" in c and "sigma_min_J" in c:
+        ok = np.isfinite(c["cond_lambda"])
+        ax[1].loglog(c["sigma_min_J"][ok], c["cond_lambda"][ok], ".", ms=1.5, alpha=0.5)
+        ax[1].set_xlabel("sigma_min(J)")
+        ax[1].set_ylabel("cond(Lambda)")
+        ax[1].set_title("conditioning against the distance to singularity")
+    fig.tight_layout()
+    return fig
+
+
+def plot_ellipses(spec, c, title):
+    axes = numbered(c, "axis_")
+    d = len([a for a in c if a.startswith("axis_") and a.endswith("_mass")])
+    x, y, z = c["x"], c["y"], c["z"]
+    planar = d == 2
+    horiz, vert = (x, y) if planar else (x, z)
+    n = len(x)
+    span = max(np.ptp(horiz), np.ptp(vert))
+    spacing = span / max(1.0, math.sqrt(n))
+    # The ellipse of each sample: Q = sum_k d_k d_k^T / s_k^2 with s_k = sqrt(m_k); for 3-D the
+    # cross-section of the ellipsoid u^T Q u = 1 by the x-z plane.
+    semis = []
+    for i in range(n):
+        Q = np.zeros((3, 3))
+        for k in range(1, d + 1):
+            m = c["axis_%d_mass" % k][i]
+            v = np.array([c["axis_%d_x" % k][i], c["axis_%d_y" % k][i], c["axis_%d_z" % k][i]])
+            Q += np.outer(v, v) / (math.sqrt(m) ** 2 if np.isfinite(m) else np.inf)
+        idx = [0, 1] if planar else [0, 2]
+        Q2 = Q[np.ix_(idx, idx)]
+        w, V = np.linalg.eigh(Q2)
+        w = np.maximum(w, 1e-300)
+        semis.append((1 / np.sqrt(w), V))
+    # One scale for the whole map, set by the 90th percentile of the largest semi-axis, so that
+    # the few ellipses near a singularity do not shrink all the others; those are clipped to the
+    # grid spacing (drawn dashed).
+    reference = np.percentile([s[0].max() for s in semis], 90)
+    scale = 0.45 * spacing / reference
+    fig, ax = plt.subplots(figsize=(8, 7))
+    for i in range(n):
+        s, V = semis[i]
+        clipped = scale * s.max() > 0.9 * spacing
+        a = np.minimum(scale * s, 0.9 * spacing)
+        angle = math.degrees(math.atan2(V[1, 0], V[0, 0]))
+        ax.add_patch(Ellipse((horiz[i], vert[i]), 2 * a[0], 2 * a[1], angle=angle, fill=False, lw=0.8,
+                             color="tab:red" if clipped else "tab:blue", ls="--" if clipped else "-"))
+    colour = c.get("sigma_ratio_J", c.get("cond_lambda"))
+    sc = ax.scatter(horiz, vert, c=np.log10(np.maximum(colour, 1e-16)), s=6, cmap="viridis", zorder=3)
+    fig.colorbar(sc, ax=ax, label="log10 sigma_min/sigma_max of J" if "sigma_ratio_J" in c else "log10 cond(Lambda)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)" if planar else "z (m)")
+    ax.set_title(wrap(title) + "\nsemi-axes proportional to sqrt(effective mass); red dashed: clipped", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_anisotropy(spec, c, title):
+    ok = np.isfinite(c["mass_anisotropy"])
+    fig, ax = plt.subplots(figsize=(7, 5))
+    ax.loglog(c["sigma_ratio_J"][ok], c["mass_anisotropy"][ok], ".", ms=1.5, alpha=0.5)
+    ax.set_xlabel("sigma_min / sigma_max of J (distance to singularity)")
+    ax.set_ylabel("effective-mass anisotropy m_max / m_min")
+    ax.set_title(wrap(title), fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_margins(spec, c, title):
+    margins = numbered(c, "relative_margin_")
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
+    for name in margins:
+        ax[0].hist(c[name], bins=60, histtype="step", label=name.replace("relative_margin_", "k = "))
+    ax[0].set_xlabel("relative margin 1 - lambda_k(combined) / lambda_k(mini)")
+    ax[0].set_ylabel("samples")
+    ax[0].legend(fontsize=7)
+    ax[0].set_title(wrap(title), fontsize=9)
+    ax[1].hist(c["worst_margin"], bins=60, color="tab:red")
+    held = int(c["holds"].sum())
+    ax[1].set_title("worst margin per sample; eq. 29 holds in %d of %d" % (held, len(c["holds"])))
+    ax[1].set_xlabel("worst relative margin")
+    fig.tight_layout()
+    return fig
+
+
+def plot_mass_ratio(spec, c, title):
+    scales = np.unique(c["param_mini_mass_scale"])
+    lo, med, hi = [], [], []
+    for s in scales:
+        w = c["worst_margin"][c["param_mini_mass_scale"] == s]
+        lo.append(w.min())
+        med.append(np.median(w))
+        hi.append(w.max())
+    fig, ax = plt.subplots(figsize=(7, 5))
+    ax.semilogx(scales, med, "o-", label="median over configurations")
+    ax.fill_between(scales, lo, hi, alpha=0.25, label="min .. max")
+    ax.set_xlabel("mini mass scale (x the shipped mini's masses and inertias)")
+    ax.set_ylabel("worst relative margin of eq. 29")
+    ax.set_title(wrap(title), fontsize=9)
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def main():
+    if len(sys.argv) != 2:
+        fail("usage: plot_study.py RUN_FOLDER")
+    folder = sys.argv[1]
+    if not os.path.isfile(os.path.join(folder, "samples.csv")):
+        fail(folder + ": no samples.csv (not a finished study run)")
+    spec, c = load(folder)
+    study = spec["study"]
+    kind = study.get("plot", "")
+    draw = {"eigenvalues": plot_eigenvalues, "ellipses": plot_ellipses, "anisotropy": plot_anisotropy,
+            "margins": plot_margins, "mass-ratio": plot_mass_ratio}.get(kind)
+    if draw is None:
+        fail("%s: unknown plot '%s'" % (folder, kind))
+    save(draw(spec, c, study.get("description", study["name"])), folder, study["name"])
+
+
+if __name__ == "__main__":
+    main()
