@@ -62,6 +62,11 @@ target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opsp
   OPSPACE_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/studies/scenarios")
 add_dependencies(test_simulate opspace)
 
+opspace_test(test_study cli/test_study.cpp)
+target_compile_definitions(test_study PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
+target_link_libraries(test_study PRIVATE opspace::systems)
+add_dependencies(test_study opspace)
+
 opspace_test(test_analysis analysis/test_dynamic_consistency.cpp analysis/test_singularity_analysis.cpp
   analysis/test_reduced_effective_inertia.cpp analysis/test_augmented_object.cpp)
 

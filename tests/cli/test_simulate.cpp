@@ -27,32 +27,6 @@ std::string readText(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  double at(size_t row, const std::string& col) const {
-    for (size_t i = 0; i < header.size(); ++i)
-      if (header[i] == col) return rows.at(row).at(i);
-    throw std::runtime_error("no column " + col);
-  }
-};
-
-Csv readCsv(const fs::path& p) {
-  std::ifstream in(p);
-  Csv c;
-  std::string line;
-  std::getline(in, line);
-  std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ',');) c.header.push_back(cell);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::vector<double> r;
-    for (std::string cell; std::getline(ls, cell, ',');) r.push_back(std::stod(cell));
-    c.rows.push_back(r);
-  }
-  return c;
-}
-
 class Simulate : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace opspace::test {
 
@@ -26,5 +27,15 @@ Eigen::MatrixXd jsonMatrix(const nlohmann::json& j);
 
 /// Comma-separated, 17 significant digits: the form `--q=` expects.
 std::string csv(const Eigen::VectorXd& v);
+
+/// A CSV file with a header row and numeric cells ("inf" allowed).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  /// Throws std::runtime_error for an unknown column.
+  double at(size_t row, const std::string& col) const;
+  size_t column(const std::string& col) const;
+};
+Csv readCsv(const std::string& path);
 
 }  // namespace opspace::test

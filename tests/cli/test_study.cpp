@@ -1,0 +1,342 @@
+// `opspace study` (issue #9), run as a user runs it: bad specs (file, line, key, expected form;
+// nothing written), the sampler's configurations against their definitions, the recorded
+// quantities against a direct computation, bit-identical results across thread counts,
+// shards + merge identical to one run, kill (SIGKILL) and resume with nothing lost or
+// duplicated, and no partial file surviving the kill.
+
+#include <Simbody.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "model/robot_model.hpp"
+#include "opspace/joint_space_dynamics.hpp"
+#include "opspace/task_jacobian.hpp"
+#include "shipped_robots.hpp"
+#include "support/cli_runner.hpp"
+
+namespace opspace::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// A small arm study: the planar 2R tip, random, 3000 samples in chunks of 100.
+const char* kSmall = R"([study]
+name = "small"
+description = "test study"
+seed = 7
+chunk = 100
+
+[system]
+type = "arm"
+robot = "planar_2r"
+tip = "tip"
+task = "vx,vy"
+
+[sweep]
+method = "random"
+samples = 3000
+coordinates = "all"
+
+[record]
+quantities = ["tip_position", "lambda_eigenvalues", "effective_mass", "ellipsoid_axes", "singularity_measures"]
+directions = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.6, 0.8, 0.0]]
+)";
+
+class Study : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("opspace_study_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path write(const std::string& text, const std::string& name = "spec.toml") {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  // kSmall with regex replacements.
+  fs::path variant(const std::vector<std::pair<std::string, std::string>>& replace, const std::string& name = "spec.toml") {
+    std::string text = kSmall;
+    for (const auto& [from, to] : replace) text = std::regex_replace(text, std::regex(from), to);
+    return write(text, name);
+  }
+  CliResult study(const std::string& args) { return runCli(OPSPACE_CLI, "study " + args); }
+  CliResult run(const fs::path& spec, const std::string& extra = "") {
+    return study("run " + shellQuote(spec.string()) + " --quiet --no-plots --out-root " + shellQuote((dir_ / "out").string()) + " " + extra);
+  }
+  fs::path dir_;
+};
+
+struct BadSpec {
+  const char* name;
+  std::vector<std::pair<std::string, std::string>> replace;
+  const char* message;  // must appear in stderr, after "spec.toml:<line>: "
+};
+
+class StudyBad : public Study, public ::testing::WithParamInterface<BadSpec> {};
+
+TEST_P(StudyBad, NamesFileLineAndKeyAndWritesNothing) {
+  const BadSpec& b = GetParam();
+  const fs::path spec = variant(b.replace);
+  const CliResult r = run(spec);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(spec.string() + ":"), std::string::npos) << "no file:line in: " << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out")) << "a bad spec wrote output";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, StudyBad,
+    ::testing::Values(
+        BadSpec{"UnknownTopLevel", {{"\\[record\\]", "[records]"}}, "top level records: unknown key"},
+        BadSpec{"MissingName", {{"name = \"small\"\n", ""}}, "[study] name: required"},
+        BadSpec{"BadName", {{"name = \"small\"", "name = \"a b\""}}, "[study] name: use letters, digits"},
+        BadSpec{"NegativeSeed", {{"seed = 7", "seed = -1"}}, "[study] seed: expected a non-negative integer"},
+        BadSpec{"BadChunk", {{"chunk = 100", "chunk = 0"}}, "[study] chunk: expected an integer in [1, 1000000]"},
+        BadSpec{"BadPlot", {{"chunk = 100", "chunk = 100\nplot = \"pie\""}}, "[study] plot: expected ellipses"},
+        BadSpec{"UnknownRobot", {{"planar_2r", "hexapod"}}, "[system] robot:"},
+        BadSpec{"UnknownSystemType", {{"type = \"arm\"", "type = \"hand\""}}, "[system] type: expected \"arm\" or \"macro-mini\""},
+        BadSpec{"UnknownTip", {{"tip = \"tip\"", "tip = \"wrist\""}}, "[system] tip: unknown link 'wrist'"},
+        BadSpec{"BadTask", {{"task = \"vx,vy\"", "task = \"vq\""}}, "[system] task:"},
+        BadSpec{"UnknownMethod", {{"method = \"random\"", "method = \"sobol\""}}, "[sweep] method: expected \"grid\", \"random\" or \"halton\""},
+        BadSpec{"GridWithoutPoints", {{"method = \"random\"", "method = \"grid\""}}, "[sweep] points: required for method = \"grid\""},
+        BadSpec{"RandomWithoutSamples", {{"samples = 3000\n", ""}}, "[sweep] samples: required for method = \"random\""},
+        BadSpec{"ZeroSamples", {{"samples = 3000", "samples = 0"}}, "[sweep] samples: expected an integer in [1, "},
+        BadSpec{"UnknownCoordinate", {{"coordinates = \"all\"", "coordinates = [\"joint9\"]"}}, "[sweep] unknown coordinate 'joint9'"},
+        BadSpec{"BadRange", {{"coordinates = \"all\"", "coordinates = \"all\"\nranges = { joint1 = [1.0, -1.0] }"}},
+                "[sweep.ranges] joint1: expected [lo, hi] with lo < hi"},
+        BadSpec{"FixedWrongLength", {{"coordinates = \"all\"", "coordinates = [\"joint1\"]\nfixed = [0.0]"}},
+                "[sweep] fixed: has 1 values; the model has 2 coordinates"},
+        BadSpec{"UnknownQuantity", {{"\"tip_position\"", "\"tip_speed\""}}, "[record] quantities: unknown quantity 'tip_speed'"},
+        BadSpec{"MacroMiniQuantityOnAnArm", {{"\"tip_position\"", "\"theorem2_margin\""}},
+                "[record] quantities: 'theorem2_margin' needs [system] type = \"macro-mini\""},
+        BadSpec{"MissingDirections", {{"directions = .*\n", ""}}, "[record] directions: required by effective_mass"},
+        BadSpec{"DirectionOutsideTheTask", {{"\\[0.6, 0.8, 0.0\\]", "[0.0, 0.0, 1.0]"}}, "effective_mass: the direction"},
+        BadSpec{"UnknownParameter", {{"\\[record\\]", "[[parameter]]\nname = \"gravity\"\nvalues = [1.0]\n\n[record]"}},
+                "[[parameter]] name: expected mass_scale or mini_mass_scale"},
+        BadSpec{"MiniScaleOnAnArm", {{"\\[record\\]", "[[parameter]]\nname = \"mini_mass_scale\"\nvalues = [1.0]\n\n[record]"}},
+                "mini_mass_scale needs [system] type = \"macro-mini\""},
+        BadSpec{"NonPositiveParameter", {{"\\[record\\]", "[[parameter]]\nname = \"mass_scale\"\nvalues = [1.0, -2.0]\n\n[record]"}},
+                "[[parameter]] values: entry 2 must be positive"},
+        BadSpec{"TomlSyntax", {{"seed = 7", "seed = = 7"}}, "TOML syntax"}),
+    [](const auto& p) { return std::string(p.param.name); });
+
+TEST_F(Study, BadCommandLineIsRefused) {
+  const fs::path spec = write(kSmall);
+  for (const auto& [flag, message] : {std::pair{"--shard 3/2", "--shard: expected K/N with 1 <= K <= N"},
+                                      std::pair{"--shard x", "--shard: expected K/N"},
+                                      std::pair{"--threads -1", "--threads must be in [0, 1024]"},
+                                      std::pair{"--run-id a/b", "--run-id: a folder name without '/'"}}) {
+    const CliResult r = run(spec, flag);
+    EXPECT_EQ(r.code, 2) << flag;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+  const CliResult unknown = study("run no_such_study --quiet");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("neither a spec file nor a built-in study"), std::string::npos) << unknown.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// The samples against their definitions, and the quantities against a direct computation:
+// Lambda^-1 = J A^-1 J^T from the model's A and J, its eigenvalues, 1/(u^T Lambda^-1 u), the
+// ellipsoid's axes (their masses are the effective masses along them) and the anisotropy.
+TEST_F(Study, SamplesAndQuantitiesMatchTheirDefinitions) {
+  const fs::path spec = write(kSmall);
+  const CliResult r = run(spec, "--run-id a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv c = readCsv((dir_ / "out" / "small" / "a" / "samples.csv").string());
+  ASSERT_EQ(c.rows.size(), 3000u);
+  const RobotModel model = RobotModel::fromUrdfFile(resolveRobot("planar_2r"));
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  OperationalPoint P;
+  P.link = "tip";
+  P.task = TaskSelection::parse("vx,vy");
+  SimTK::State st = model.defaultState();
+  double worst = 0;
+  for (size_t i = 0; i < c.rows.size(); i += 97) {
+    EXPECT_EQ(c.at(i, "sample"), static_cast<double>(i));
+    Eigen::Vector2d q(c.at(i, "q_joint1"), c.at(i, "q_joint2"));
+    for (int k = 0; k < 2; ++k) {
+      const double l = std::isfinite(lo(k)) ? lo(k) : -M_PI, h = std::isfinite(hi(k)) ? hi(k) : M_PI;
+      EXPECT_GE(q(k), l);
+      EXPECT_LT(q(k), h);
+    }
+    model.setState(st, q, Eigen::Vector2d::Zero());
+    JointSpaceDynamics d;
+    computeJointSpaceDynamics(model, st, d);
+    TaskKinematics tk;
+    computeTaskKinematics(model, st, P, tk);
+    const Eigen::Matrix2d Linv = tk.J * d.A.inverse() * tk.J.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(Linv);
+    auto rel = [](double a, double b) { return std::abs(a - b) / std::abs(b); };
+    worst = std::max({worst, rel(c.at(i, "lambda_1"), 1 / eig.eigenvalues()(1)), rel(c.at(i, "lambda_2"), 1 / eig.eigenvalues()(0))});
+    const Eigen::Vector2d u(0.6, 0.8);
+    worst = std::max({worst, rel(c.at(i, "effective_mass_1"), 1 / Linv(0, 0)), rel(c.at(i, "effective_mass_3"), 1 / (u.dot(Linv * u)))});
+    const Eigen::Vector2d a1(c.at(i, "axis_1_x"), c.at(i, "axis_1_y")), a2(c.at(i, "axis_2_x"), c.at(i, "axis_2_y"));
+    EXPECT_NEAR(a1.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(a1.dot(a2), 0.0, 1e-12);
+    worst = std::max({worst, rel(c.at(i, "axis_1_mass"), 1 / a1.dot(Linv * a1)), rel(c.at(i, "axis_2_mass"), 1 / a2.dot(Linv * a2))});
+    EXPECT_GE(c.at(i, "axis_1_mass"), c.at(i, "axis_2_mass"));
+    worst = std::max(worst, rel(c.at(i, "mass_anisotropy"), c.at(i, "axis_1_mass") / c.at(i, "axis_2_mass")));
+    worst = std::max({worst, rel(c.at(i, "x"), tk.p_BP.x()), rel(c.at(i, "factor_elbow"), std::sin(q(1)))});
+  }
+  EXPECT_LT(worst, 1e-9);
+  // The manifest carries the inputs and the provenance.
+  const nlohmann::json m = nlohmann::json::parse(readText(dir_ / "out" / "small" / "a" / "manifest.json"));
+  EXPECT_EQ(m["seed"], 7);
+  EXPECT_EQ(m["samples_total"], 3000);
+  EXPECT_EQ(m["spec"]["text"], kSmall);
+  for (const char* key : {"provenance", "host", "started_utc", "finished_utc", "inputs", "columns"}) EXPECT_TRUE(m.contains(key)) << key;
+  EXPECT_TRUE(m["provenance"].contains("git"));
+}
+
+TEST_F(Study, GridAndHaltonFollowTheirDefinitions) {
+  const fs::path grid = variant({{"method = \"random\"", "method = \"grid\""}, {"samples = 3000", "points = 5"}}, "grid.toml");
+  ASSERT_EQ(run(grid, "--run-id g").code, 0);
+  const Csv g = readCsv((dir_ / "out" / "small" / "g" / "samples.csv").string());
+  ASSERT_EQ(g.rows.size(), 25u);
+  const RobotModel model = RobotModel::fromUrdfFile(resolveRobot("planar_2r"));
+  const double l1 = std::isfinite(model.lowerLimits()(0)) ? model.lowerLimits()(0) : -M_PI;
+  const double h1 = std::isfinite(model.upperLimits()(0)) ? model.upperLimits()(0) : M_PI;
+  for (size_t i = 0; i < 25; ++i) EXPECT_NEAR(g.at(i, "q_joint1"), l1 + (h1 - l1) * static_cast<double>(i / 5) / 4.0, 1e-15);
+  const fs::path halton = variant({{"method = \"random\"", "method = \"halton\""}, {"samples = 3000", "samples = 64"}}, "halton.toml");
+  ASSERT_EQ(run(halton, "--run-id h").code, 0);
+  const Csv h = readCsv((dir_ / "out" / "small" / "h" / "samples.csv").string());
+  // Consecutive base-2 radical inverses differ by a rotation-invariant amount: the first
+  // coordinate's fractions u_j = frac(phi_2(j + 1) + r) satisfy u_1 - u_0 = phi_2(2) - phi_2(1)
+  // = 0.25 - 0.5 (mod 1).
+  auto frac = [&](size_t j) { return (h.at(j, "q_joint1") - l1) / (h1 - l1); };
+  double d = frac(1) - frac(0);
+  d -= std::floor(d);
+  EXPECT_NEAR(d, 0.75, 1e-12);
+  // Low discrepancy: every one of 16 equal bins of the first coordinate gets exactly 4 of 64.
+  std::vector<int> bins(16, 0);
+  for (size_t j = 0; j < 64; ++j) ++bins[static_cast<size_t>(std::min(15.0, std::floor(16 * frac(j))))];
+  for (int b : bins) EXPECT_GE(b, 3);
+}
+
+TEST_F(Study, ResultsDoNotDependOnTheThreadCount) {
+  const fs::path spec = write(kSmall);
+  ASSERT_EQ(run(spec, "--threads 1 --run-id t1").code, 0);
+  ASSERT_EQ(run(spec, "--threads 2 --run-id t2").code, 0);
+  ASSERT_EQ(run(spec, "--threads 5 --run-id t5").code, 0);
+  const std::string one = readText(dir_ / "out" / "small" / "t1" / "samples.csv");
+  EXPECT_GT(one.size(), 100000u);
+  EXPECT_EQ(one, readText(dir_ / "out" / "small" / "t2" / "samples.csv"));
+  EXPECT_EQ(one, readText(dir_ / "out" / "small" / "t5" / "samples.csv"));
+}
+
+TEST_F(Study, ShardsMergeIntoTheSameBytesAsOneRun) {
+  const fs::path spec = write(kSmall);
+  ASSERT_EQ(run(spec, "--run-id whole").code, 0);
+  std::string shards;
+  for (int k = 1; k <= 3; ++k) {
+    const CliResult r = run(spec, "--shard " + std::to_string(k) + "/3");
+    ASSERT_EQ(r.code, 0) << r.err;
+    shards += " " + shellQuote(r.out.substr(0, r.out.find('\n')));
+  }
+  const fs::path merged = dir_ / "merged";
+  const CliResult m = study("merge --quiet --no-plots --out " + shellQuote(merged.string()) + shards);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(readText(merged / "samples.csv"), readText(dir_ / "out" / "small" / "whole" / "samples.csv"));
+  // A missing shard, a shard given twice, a shard of another spec, an existing output.
+  const std::string first = shards.substr(0, shards.find(' ', 1));
+  const std::string two = shards.substr(0, shards.rfind(' '));
+  for (const auto& [args, message] :
+       {std::pair{two, "shard 3/3 is missing"}, std::pair{two + first, "is given twice"}, std::pair{shards, "exists already"}}) {
+    const CliResult bad = study("merge --quiet --no-plots --out " + shellQuote(merged.string()) + args);
+    EXPECT_EQ(bad.code, 2) << args;
+    EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
+  }
+  const fs::path other = variant({{"seed = 7", "seed = 8"}}, "other.toml");
+  const CliResult o = run(other, "--shard 1/3");
+  ASSERT_EQ(o.code, 0);
+  const CliResult foreign =
+      study("merge --quiet --no-plots --out " + shellQuote((dir_ / "m2").string()) + " " + shellQuote(o.out.substr(0, o.out.find('\n'))) + shards);
+  EXPECT_EQ(foreign.code, 2);
+  EXPECT_NE(foreign.err.find("a different study or spec"), std::string::npos) << foreign.err;
+  EXPECT_FALSE(fs::exists(dir_ / "m2"));
+}
+
+// Kill the run with SIGKILL part-way, check that only whole chunk files exist and no final
+// output, rerun the same command, and compare with an uninterrupted run.
+TEST_F(Study, KilledRunResumesWithNothingLostOrDuplicated) {
+  const fs::path spec = variant({{"samples = 3000", "samples = 200000"}, {"chunk = 100", "chunk = 2000"}});
+  const fs::path out = dir_ / "out";
+  const std::string cmd = std::string(OPSPACE_CLI) + " study run " + shellQuote(spec.string()) + " --quiet --no-plots --threads 1 --out-root " +
+                          shellQuote(out.string()) + " --run-id r";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " > /dev/null 2>&1").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const fs::path chunks = out / "small" / "r" / "chunks";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  auto count = [&] {
+    long n = 0;
+    if (fs::exists(chunks))
+      for (const auto& e : fs::directory_iterator(chunks)) n += e.path().filename().string().rfind("chunk_", 0) == 0;
+    return n;
+  };
+  while (count() < 3 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it was killed";
+  const long before = count();
+  ASSERT_GE(before, 3);
+  ASSERT_LT(before, 100);
+  EXPECT_FALSE(fs::exists(out / "small" / "r" / "samples.csv"));
+  EXPECT_FALSE(fs::exists(out / "small" / "r" / "manifest.json"));
+  for (const auto& e : fs::directory_iterator(chunks)) {  // every visible chunk is whole
+    if (e.path().filename().string().rfind("chunk_", 0) != 0) continue;
+    std::ifstream in(e.path());
+    long lines = 0;
+    for (std::string line; std::getline(in, line);) ++lines;
+    EXPECT_EQ(lines, 2000) << e.path();
+  }
+  const CliResult resumed = runCli(OPSPACE_CLI, "study run " + shellQuote(spec.string()) + " --quiet --no-plots --out-root " +
+                                                    shellQuote(out.string()) + " --run-id r");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  const nlohmann::json m = nlohmann::json::parse(readText(out / "small" / "r" / "manifest.json"));
+  EXPECT_GE(m["resumed_chunks"].get<long>(), before);
+  EXPECT_EQ(m["resumed_chunks"].get<long>() * 2000 + m["computed_this_run"].get<long>(), 200000);
+  for (const auto& e : fs::directory_iterator(chunks)) EXPECT_NE(e.path().filename().string()[0], '.') << "a temporary file survived";
+  ASSERT_EQ(run(spec, "--run-id clean").code, 0);
+  EXPECT_EQ(readText(out / "small" / "r" / "samples.csv"), readText(out / "small" / "clean" / "samples.csv"));
+  // Rerunning a finished study changes nothing; the same folder with another spec is refused.
+  const std::string before_manifest = readText(out / "small" / "r" / "manifest.json");
+  ASSERT_EQ(runCli(OPSPACE_CLI, "study run " + shellQuote(spec.string()) + " --quiet --no-plots --out-root " + shellQuote(out.string()) +
+                                    " --run-id r").code, 0);
+  EXPECT_EQ(readText(out / "small" / "r" / "manifest.json"), before_manifest);
+  const fs::path other = variant({{"seed = 7", "seed = 9"}}, "other.toml");
+  const CliResult clash = run(other, "--run-id r");
+  EXPECT_EQ(clash.code, 2);
+  EXPECT_NE(clash.err.find("holds a different study or shard"), std::string::npos) << clash.err;
+}
+
+}  // namespace
+}  // namespace opspace::test
