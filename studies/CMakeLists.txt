@@ -24,7 +24,7 @@ endif()
 # The study engine (specs, sweeps, the runner, checkpoints, shards, merge, run folders): shared
 # by the opspace command line and the optional MPI driver.
 add_library(opspace_studies STATIC engine/run_folder.cpp engine/study_spec.cpp engine/sweep_sampler.cpp
-  engine/study_evaluator.cpp engine/study_runner.cpp)
+  engine/study_evaluator.cpp engine/study_runner.cpp engine/csv_table.cpp)
 add_library(opspace::studies ALIAS opspace_studies)
 target_include_directories(opspace_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
 target_compile_definitions(opspace_studies PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
@@ -37,10 +37,11 @@ target_link_libraries(opspace_studies PUBLIC opspace::analysis opspace::systems 
 add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/inspect_command.cpp
   cli/invariance_command.cpp cli/simulate_command.cpp cli/scenario.cpp cli/theorem1_command.cpp
   cli/singularities_command.cpp cli/theorem2_command.cpp cli/theorem3_command.cpp
-  cli/summary_command.cpp cli/study_command.cpp)
+  cli/summary_command.cpp cli/study_command.cpp cli/paper_command.cpp)
 target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
-  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
+  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}"
+  OPSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(opspace PRIVATE opspace::studies opspace::analysis opspace::systems CLI11::CLI11 tomlplusplus::tomlplusplus
   opspace_compile_options)
 

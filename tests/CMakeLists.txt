@@ -5,7 +5,7 @@ include(GoogleTest)
 add_library(opspace_test_support STATIC support/reference_dynamics.cpp support/cli_runner.cpp)
 target_include_directories(opspace_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(opspace_test_support
-  PUBLIC opspace::toolkit GTest::gtest
+  PUBLIC opspace::toolkit opspace::studies GTest::gtest
   PRIVATE opspace_compile_options urdfdom::urdfdom_model tinyxml2::tinyxml2
   PUBLIC nlohmann_json::nlohmann_json)
 

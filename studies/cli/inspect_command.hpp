@@ -23,4 +23,6 @@ std::function<int()> addSingularitiesCommand(CLI::App& app);
 std::function<int()> addRobotsCommand(CLI::App& app);
 /// `opspace study list | run | merge` (study_command.cpp).
 std::function<int()> addStudyCommand(CLI::App& app);
+/// `opspace paper` (paper_command.cpp): the main job.
+std::function<int()> addPaperCommand(CLI::App& app);
 }  // namespace opspace::cli

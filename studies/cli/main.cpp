@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   const auto theorem2 = opspace::cli::addTheorem2Command(app);
   const auto theorem3 = opspace::cli::addTheorem3Command(app);
   const auto study = opspace::cli::addStudyCommand(app);
+  const auto paper = opspace::cli::addPaperCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities, theorem2, theorem3, study}) {
+    for (const auto& run : {inspect, summary, robots, invariance, simulate, theorem1, singularities, theorem2, theorem3, study, paper}) {
       const int rc = run();
       if (rc >= 0) return rc;
     }

@@ -22,6 +22,7 @@ struct StudyArgs {
   std::string spec, shard = "1/1", run_id, out_root = "notebooks-data", merge_out;
   std::vector<std::string> merge_inputs;
   int threads = 0;
+  long samples = 0;
   bool quiet = false, no_plots = false;
 };
 
@@ -36,6 +37,7 @@ std::function<int()> addStudyCommand(CLI::App& app) {
   run->add_option("spec", args->spec, "A built-in study's name or a spec file")->required();
   run->add_option("--threads", args->threads, "Worker threads (default: all cores); the results do not depend on it");
   run->add_option("--shard", args->shard, "Compute only shard K of N (K/N), into its own folder; join with `study merge`");
+  run->add_option("--samples", args->samples, "Override the spec's [sweep] samples (random, halton)");
   run->add_option("--run-id", args->run_id, "The run folder's name (default: s<seed>-<spec hash>, so a rerun resumes)");
   run->add_option("--out-root", args->out_root, "Where the study folders go (default notebooks-data)");
   run->add_flag("--no-plots", args->no_plots, "Skip the plot script");
@@ -60,6 +62,7 @@ std::function<int()> addStudyCommand(CLI::App& app) {
       o.out_root = args->out_root;
       o.run_id = args->run_id;
       o.threads = args->threads;
+      o.samples = args->samples;
       std::tie(o.shard, o.shards) = parseShard(args->shard);
       o.quiet = args->quiet;
       o.plots = !args->no_plots;

@@ -145,7 +145,11 @@ std::pair<int, int> parseShard(const std::string& text) {
   return {k, n};
 }
 
-StudyRunResult runStudy(const StudySpec& spec, const StudyRunOptions& o) {
+StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
+  StudySpec spec = spec_in;
+  if (o.samples < 0) throw UsageError("--samples must be positive, got " + std::to_string(o.samples));
+  const bool overridden = o.samples > 0 && spec.method != SweepMethod::Grid;
+  if (overridden) spec.samples = o.samples;
   if (o.threads < 0 || o.threads > 1024) throw UsageError("--threads must be in [0, 1024], got " + std::to_string(o.threads));
   if (o.shards < 1 || o.shard < 1 || o.shard > o.shards) throw UsageError("--shard: expected 1 <= K <= N");
   StudyEvaluator ev(spec);  // every spec error surfaces here, before anything is written
@@ -156,7 +160,7 @@ StudyRunResult runStudy(const StudySpec& spec, const StudyRunOptions& o) {
     if (k % o.shards == o.shard - 1) mine.push_back(k);
   std::string run_id = o.run_id;
   if (run_id.empty()) {
-    run_id = "s" + std::to_string(spec.seed) + "-" + textHash(spec.text).substr(0, 8);
+    run_id = "s" + std::to_string(spec.seed) + "-" + textHash(spec.text + (overridden ? "#samples=" + std::to_string(spec.samples) : "")).substr(0, 8);
     if (o.shards > 1) run_id += "-shard" + std::to_string(o.shard) + "of" + std::to_string(o.shards);
   }
   if (run_id.find('/') != std::string::npos || run_id == "." || run_id == "..")
@@ -168,13 +172,14 @@ StudyRunResult runStudy(const StudySpec& spec, const StudyRunOptions& o) {
   header += "\n";
   const nlohmann::json shard_info = {{"k", o.shard}, {"n", o.shards}, {"chunks", mine}};
   // The folder's identity: a rerun must be the same study, shard and columns.
-  const std::string identity = spec.text + "\n#shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards);
+  const std::string identity = spec.text + "\n#shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards) +
+                               (overridden ? "\n#samples " + std::to_string(spec.samples) : "");
   if (fs::exists(res.folder)) {
     if (!fs::exists(res.folder / "identity.txt") || readAll(res.folder / "identity.txt") != identity)
       throw UsageError("run folder " + res.folder.string() + " holds a different study or shard; give another --run-id");
     if (fs::exists(res.folder / "manifest.json")) {
       res.already_complete = true;
-      res.samples = static_cast<long>(mine.size()) * C;
+      for (long k : mine) res.samples += std::min(C, total - k * C);
       if (!o.quiet) std::cerr << "opspace: study " << spec.name << " is already complete in " << res.folder.string() << "\n";
       return res;
     }
@@ -262,6 +267,7 @@ StudyRunResult runStudy(const StudySpec& spec, const StudyRunOptions& o) {
   m["chunks"] = static_cast<long>(mine.size());
   m["threads"] = threads;
   m["shard"] = shard_info;
+  m["samples_override"] = overridden ? spec.samples : 0;
   if (o.shards == 1) {
     std::vector<fs::path> files;
     for (long k : mine) files.push_back(res.folder / "chunks" / chunkName(k));
@@ -277,6 +283,7 @@ StudyRunResult runStudy(const StudySpec& spec, const StudyRunOptions& o) {
 StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::path& out, bool plots, bool quiet) {
   if (shards.empty()) throw UsageError("study merge: give the shard folders");
   std::string spec_text;
+  long override_samples = 0;
   int n = 0;
   std::set<int> seen;
   std::map<long, fs::path> chunks;
@@ -285,8 +292,10 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
       throw UsageError("study merge: " + dir.string() + " is not a finished study run (no manifest.json)");
     const nlohmann::json m = nlohmann::json::parse(readAll(dir / "manifest.json"));
     const std::string text = m["spec"]["text"].get<std::string>();
-    if (spec_text.empty()) spec_text = text;
-    else if (text != spec_text) throw UsageError("study merge: " + dir.string() + " is a shard of a different study or spec");
+    const long ov = m.value("samples_override", 0L);
+    if (spec_text.empty()) spec_text = text, override_samples = ov;
+    else if (text != spec_text || ov != override_samples)
+      throw UsageError("study merge: " + dir.string() + " is a shard of a different study or spec");
     const int k = m["shard"]["k"].get<int>(), nn = m["shard"]["n"].get<int>();
     if (n == 0) n = nn;
     else if (nn != n) throw UsageError("study merge: " + dir.string() + " is shard " + std::to_string(k) + "/" + std::to_string(nn) +
@@ -303,6 +312,7 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
   if (fs::exists(out)) throw UsageError("study merge: " + out.string() + " exists already");
   const fs::path spec_file = shards.front() / "spec.toml";
   StudySpec spec = parseStudySpec(spec_file.string());
+  if (override_samples > 0) spec.samples = override_samples;
   StudyEvaluator ev(spec);
   const long total = ev.total(), n_chunks = (total + spec.chunk - 1) / spec.chunk;
   if (static_cast<long>(chunks.size()) != n_chunks)
@@ -319,7 +329,8 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
     }
     fs::copy_file(shards.front() / "header.csv", staging / "header.csv");
     writeFileAtomically(staging / "spec.toml", spec_text);
-    writeFileAtomically(staging / "identity.txt", spec_text + "\n#shard 1/1");
+    writeFileAtomically(staging / "identity.txt", spec_text + "\n#shard 1/1" +
+                                                      (override_samples > 0 ? "\n#samples " + std::to_string(override_samples) : ""));
     assembleSamples(staging, files);
     nlohmann::json m = baseManifest(spec, ev);
     m["spec"]["path"] = spec_file.string();
@@ -327,6 +338,7 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
     m["samples_in_folder"] = total;
     m["chunks"] = n_chunks;
     m["shard"] = {{"k", 1}, {"n", 1}, {"merged_from", n}};
+    m["samples_override"] = override_samples;
     nlohmann::json from = nlohmann::json::array();
     for (const auto& d : shards) from.push_back(d.string());
     m["merged_shards"] = from;

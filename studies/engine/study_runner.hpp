@@ -27,6 +27,7 @@ struct StudyRunOptions {
   int shard = 1, shards = 1;   ///< 1-based
   bool quiet = false;
   bool plots = true;
+  long samples = 0;            ///< overrides [sweep] samples (random, halton); 0: the spec's
 };
 
 struct StudyRunResult {

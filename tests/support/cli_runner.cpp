@@ -57,29 +57,4 @@ std::string csv(const Eigen::VectorXd& v) {
   return os.str();
 }
 
-size_t Csv::column(const std::string& col) const {
-  for (size_t i = 0; i < header.size(); ++i)
-    if (header[i] == col) return i;
-  throw std::runtime_error("no column " + col);
-}
-
-double Csv::at(size_t row, const std::string& col) const { return rows.at(row).at(column(col)); }
-
-Csv readCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  Csv c;
-  std::string line;
-  std::getline(in, line);
-  std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ',');) c.header.push_back(cell);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::vector<double> r;
-    for (std::string cell; std::getline(ls, cell, ',');) r.push_back(std::stod(cell));
-    c.rows.push_back(r);
-  }
-  return c;
-}
-
 }  // namespace opspace::test

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include <Eigen/Core>
+
+#include "csv_table.hpp"
 #include <string>
 #include <vector>
 
@@ -28,14 +30,8 @@ Eigen::MatrixXd jsonMatrix(const nlohmann::json& j);
 /// Comma-separated, 17 significant digits: the form `--q=` expects.
 std::string csv(const Eigen::VectorXd& v);
 
-/// A CSV file with a header row and numeric cells ("inf" allowed).
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  /// Throws std::runtime_error for an unknown column.
-  double at(size_t row, const std::string& col) const;
-  size_t column(const std::string& col) const;
-};
-Csv readCsv(const std::string& path);
+/// A numeric CSV file with a header row (studies/engine/csv_table).
+using Csv = cli::CsvTable;
+inline Csv readCsv(const std::string& path) { return cli::readCsvTable(path); }
 
 }  // namespace opspace::test

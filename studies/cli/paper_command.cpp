@@ -1,0 +1,400 @@
+// `opspace paper`: the main job (issue #9). Reproduces the paper's claims on the shipped
+// systems and writes notebooks-data/paper/<run-id>/ (complete or not at all):
+//   report.md        a pass/fail table with one row per claim, the evidence, the command that
+//                    reproduces it, and the figures inline
+//   claims.json      the same, machine-readable
+//   manifest.json    settings, provenance, host, times
+//   <step>/          each step's own outputs (CSV, manifests, figures); logs/ its console
+// The steps run the other subcommands as child processes (the same executable) and the
+// studies in process. Defaults finish in a few minutes on 2 cores; --full runs the large
+// sweeps. Exit 0 when every claim holds, 1 when one fails, 2 for bad arguments.
+
+#include <CLI/CLI.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "csv_table.hpp"
+#include "inspect_command.hpp"
+#include "run_folder.hpp"
+#include "study_runner.hpp"
+#include "study_spec.hpp"
+#include "usage_error.hpp"
+
+namespace opspace::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PaperArgs {
+  std::string out_root = "notebooks-data", run_id;
+  bool full = false, quiet = false;
+  int threads = 0;
+};
+
+struct Claim {
+  std::string id, section, statement;
+  bool pass = false;
+  std::string evidence, command;
+  std::string details;               ///< the console tables of the step (report code block)
+  std::vector<std::string> figures;  ///< relative to the paper folder
+  double seconds = 0;
+};
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string fixed(double v, int digits = 3) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
+class Paper {
+ public:
+  Paper(fs::path staging, const PaperArgs& a) : dir_(std::move(staging)), a_(a) {
+    self_ = fs::read_symlink("/proc/self/exe").string();
+    fs::create_directories(dir_ / "logs");
+  }
+
+  /// Runs `opspace <args>` with its console in logs/<name>.log; returns the exit code.
+  int sub(const std::string& name, const std::string& args) {
+    const std::string log = (dir_ / "logs" / (name + ".log")).string();
+    const std::string cmd = quote(self_) + " " + args + " > " + quote(log) + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+  }
+  /// The step's verdict line ("result: ..."), or its last line.
+  std::string resultLine(const std::string& name) const {
+    std::ifstream in(dir_ / "logs" / (name + ".log"));
+    std::string line, last, result;
+    while (std::getline(in, line)) {
+      if (!line.empty()) last = line;
+      const auto at = line.find("result:");
+      if (at != std::string::npos) result = line.substr(at);
+    }
+    return result.empty() ? last : result;
+  }
+  /// The step's console without progress and "wrote" lines.
+  std::string table(const std::string& name) const {
+    std::ifstream in(dir_ / "logs" / (name + ".log"));
+    std::string line, out;
+    while (std::getline(in, line))
+      if (line.rfind("wrote ", 0) != 0 && line.find("samples/s") == std::string::npos) out += line + "\n";
+    return out;
+  }
+  fs::path path(const std::string& rel) const { return dir_ / rel; }
+  void progress(const std::string& what) const {
+    if (!a_.quiet) std::cerr << "opspace paper: " << what << "\n";
+  }
+  /// A built-in study into studies/, with `samples` (0: the spec's).
+  fs::path study(const std::string& name, long samples) {
+    StudyRunOptions o;
+    o.out_root = dir_ / "studies";
+    o.run_id = "run";
+    o.threads = a_.threads;
+    o.quiet = true;
+    o.samples = samples;
+    return runStudy(parseStudySpec(resolveStudySpec(name)), o).folder;
+  }
+  std::string rel(const fs::path& p) const { return fs::relative(p, dir_).string(); }
+
+ private:
+  fs::path dir_;
+  PaperArgs a_;
+  std::string self_;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::string reportMarkdown(const std::vector<Claim>& claims, const nlohmann::json& manifest) {
+  std::ostringstream md;
+  long passed = std::count_if(claims.begin(), claims.end(), [](const Claim& c) { return c.pass; });
+  md << "# opspace: the paper's claims, reproduced\n\n"
+     << "O. Khatib, *The Operational Space Framework*, JSME Int. J. C 36(3), 1993. Section numbers refer to it.\n\n"
+     << "- opspace " << manifest["provenance"]["opspace_version"].get<std::string>() << ", git "
+     << manifest["provenance"]["git"].get<std::string>() << "; host " << manifest["host"].get<std::string>() << "\n"
+     << "- started " << manifest["started_utc"].get<std::string>() << ", finished " << manifest["finished_utc"].get<std::string>()
+     << "; mode " << manifest["mode"].get<std::string>() << "\n"
+     << "- **" << passed << " of " << claims.size() << " claims hold.**\n\n"
+     << "| # | claim | section | verdict | evidence | time (s) |\n|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < claims.size(); ++i) {
+    const Claim& c = claims[i];
+    md << "| " << i + 1 << " | " << c.statement << " | " << c.section << " | " << (c.pass ? "PASS" : "**FAIL**") << " | " << c.evidence
+       << " | " << fixed(c.seconds, 2) << " |\n";
+  }
+  md << "\n";
+  for (size_t i = 0; i < claims.size(); ++i) {
+    const Claim& c = claims[i];
+    md << "## " << i + 1 << ". " << c.statement << "\n\n"
+       << "Section " << c.section << ". Verdict: **" << (c.pass ? "PASS" : "FAIL") << "**. " << c.evidence << "\n\n"
+       << "Reproduce: `" << c.command << "`\n\n";
+    if (!c.details.empty()) md << "```\n" << c.details << "```\n\n";
+    for (const auto& f : c.figures) md << "![" << c.id << "](" << f << ")\n\n";
+  }
+  return md.str();
+}
+
+int runPaper(const PaperArgs& a) {
+  if (a.threads < 0) throw UsageError("--threads must be >= 0");
+  const std::string run_id = a.run_id.empty() ? utcStamp() + (a.full ? "-full" : "") : a.run_id;
+  if (run_id.find('/') != std::string::npos) throw UsageError("--run-id: a folder name without '/'");
+  RunFolder folder(fs::path(a.out_root) / "paper" / run_id);
+  Paper p(folder.staging(), a);
+  const std::string started = utcStamp();
+  std::vector<Claim> claims;
+  auto timed = [&](const std::string& id, const std::string& section, const std::string& statement,
+                   const std::function<void(Claim&)>& body) {
+    Claim c;
+    c.id = id;
+    c.section = section;
+    c.statement = statement;
+    p.progress(c.statement);
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      body(c);
+    } catch (const std::exception& e) {
+      c.pass = false;
+      c.evidence = std::string("error: ") + e.what();
+    }
+    c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (size_t at; (at = c.evidence.find(folder.staging().string())) != std::string::npos;)  // name the final folder
+      c.evidence.replace(at, folder.staging().string().size(), folder.final().string());
+    claims.push_back(c);
+  };
+  const bool full = a.full;
+  const std::string S1 = full ? "500" : "50", S2 = full ? "100000" : "2000", S3 = full ? "500" : "50";
+
+  timed("identities", "3-5", "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26: J Jbar = I, N^T idempotent, J A^-1 N^T = 0, ...)",
+        [&](Claim& c) {
+          c.command = "opspace summary --out DIR";
+          const int rc = p.sub("summary", "summary --out " + quote(p.path("summary").string()));
+          c.pass = rc == 0;
+          c.evidence = "exit " + std::to_string(rc) + "; the largest residuals are in the table below";
+          c.details = p.table("summary");
+        });
+  timed("theorem1", "5.1", "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one",
+        [&](Claim& c) {
+          c.command = "opspace theorem1 --samples " + S1 + " --out DIR";
+          const int rc = p.sub("theorem1", "theorem1 --samples " + S1 + " --out " + quote(p.path("theorem1").string()));
+          c.pass = rc == 0;
+          c.evidence = "exit " + std::to_string(rc) + "; " + p.resultLine("theorem1") + " (" + S1 + " configurations per robot)";
+          c.details = p.table("theorem1");
+        });
+  timed("invariance", "3", "Lambda, mu and p do not depend on the orientation representation (E(x)): PUMA 560 and Panda",
+        [&](Claim& c) {
+          c.command = "opspace invariance puma560 --tip link6 --samples " + S1 + " (and panda --tip panda_link8)";
+          const int r1 = p.sub("invariance_puma560", "invariance puma560 --tip link6 --samples " + S1);
+          const int r2 = p.sub("invariance_panda", "invariance panda --tip panda_link8 --point 0,0,0.1 --samples " + S1);
+          c.pass = r1 == 0 && r2 == 0;
+          c.evidence = "exit " + std::to_string(r1) + " / " + std::to_string(r2) + "; PUMA " + p.resultLine("invariance_puma560") +
+                       ", Panda " + p.resultLine("invariance_panda");
+          c.details = p.table("invariance_puma560") + "\n" + p.table("invariance_panda");
+        });
+  timed("theorem2", "6", "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone",
+        [&](Claim& c) {
+          c.command = "opspace theorem2 --samples " + S2 + " --out DIR; opspace study run theorem2_margins";
+          const int rc = p.sub("theorem2", "theorem2 --samples " + S2 + " --out " + quote(p.path("theorem2").string()));
+          const fs::path s = p.study("theorem2_margins", full ? 0 : 4000);
+          const CsvTable t = readCsvTable((s / "samples.csv").string());
+          const std::vector<double> holds = t.values("holds"), worst = t.values("worst_margin");
+          const long held = static_cast<long>(std::count(holds.begin(), holds.end(), 1.0));
+          c.pass = rc == 0 && held == static_cast<long>(holds.size());
+          c.evidence = "theorem2 exit " + std::to_string(rc) + " over the 4 shipped systems (" + S2 + " samples each); spatial 3R on PUMA: holds at " +
+                       std::to_string(held) + " of " + std::to_string(holds.size()) + " Halton samples, smallest margin " +
+                       fixed(*std::min_element(worst.begin(), worst.end())) + ", median " + fixed(median(worst));
+          c.details = p.table("theorem2");
+          c.figures.push_back(p.rel(s / "theorem2_margins.png"));
+        });
+  timed("mass_ratio", "6", "Theorem 2 holds at every mini/macro mass ratio (mini masses x0.01 .. x100)",
+        [&](Claim& c) {
+          c.command = "opspace study run theorem2_mass_ratio";
+          const fs::path s = p.study("theorem2_mass_ratio", full ? 0 : 500);
+          const CsvTable t = readCsvTable((s / "samples.csv").string());
+          const std::vector<double> holds = t.values("holds"), scale = t.values("param_mini_mass_scale"), worst = t.values("worst_margin");
+          const long held = static_cast<long>(std::count(holds.begin(), holds.end(), 1.0));
+          std::vector<double> at_small, at_large;
+          for (size_t i = 0; i < scale.size(); ++i) (scale[i] <= 0.011 ? at_small : scale[i] >= 99 ? at_large : at_small).push_back(worst[i]);
+          c.pass = held == static_cast<long>(holds.size());
+          c.evidence = "holds at " + std::to_string(held) + " of " + std::to_string(holds.size()) + " samples; median worst margin " +
+                       fixed(median(at_small)) + " at x0.01 against " + fixed(median(at_large)) + " at x100";
+          c.figures.push_back(p.rel(s / "theorem2_mass_ratio.png"));
+        });
+  timed("theorem3", "7", "Theorem 3 (eqs. 33-36): the augmented object's Lambda, mu and p are the sums of the parts, against Simbody's constrained dynamics",
+        [&](Claim& c) {
+          c.command = "opspace theorem3 --samples " + S3 + " --out DIR";
+          const int rc = p.sub("theorem3", "theorem3 --samples " + S3 + " --out " + quote(p.path("theorem3").string()));
+          c.pass = rc == 0;
+          c.evidence = "exit " + std::to_string(rc) + "; " + p.resultLine("theorem3") + " (" + S3 + " object poses per system)";
+          c.details = p.table("theorem3");
+        });
+  timed("ellipses", "4", "Inertia ellipses and ellipsoid cross-sections over the workspace: Lambda positive definite at every grid point (planar 2R, PUMA 560)",
+        [&](Claim& c) {
+          c.command = "opspace study run planar_2r_ellipses; opspace study run puma_ellipses";
+          long bad = 0, total = 0;
+          for (const char* name : {"planar_2r_ellipses", "puma_ellipses"}) {
+            const fs::path s = p.study(name, 0);
+            const CsvTable t = readCsvTable((s / "samples.csv").string());
+            for (const auto& col : t.header)
+              if (col.size() > 5 && col.substr(col.size() - 5) == "_mass")
+                for (double m : t.values(col)) bad += !(m > 0 && std::isfinite(m));
+            total += static_cast<long>(t.rows.size());
+            c.figures.push_back(p.rel(s / (std::string(name) + ".png")));
+          }
+          c.pass = bad == 0;
+          c.evidence = std::to_string(total) + " grid points, " + std::to_string(bad) + " non-positive or infinite axis masses";
+        });
+  timed("anisotropy", "5.3", "Near a singularity the effective mass along the singular direction grows without bound (PUMA 560, random joint space)",
+        [&](Claim& c) {
+          c.command = "opspace study run puma_anisotropy";
+          const fs::path s = p.study("puma_anisotropy", full ? 0 : 5000);
+          const CsvTable t = readCsvTable((s / "samples.csv").string());
+          std::vector<std::pair<double, double>> v;
+          for (size_t i = 0; i < t.rows.size(); ++i) v.emplace_back(t.at(i, "sigma_ratio_J"), t.at(i, "mass_anisotropy"));
+          std::sort(v.begin(), v.end());
+          const size_t d = v.size() / 10;
+          std::vector<double> low, high;
+          for (size_t i = 0; i < d; ++i) low.push_back(v[i].second), high.push_back(v[v.size() - 1 - i].second);
+          const double ratio = median(low) / median(high);
+          c.pass = ratio > 100;
+          c.evidence = "median anisotropy m_max/m_min " + fixed(median(low)) + " in the decile nearest to singularity against " +
+                       fixed(median(high)) + " in the farthest (" + fixed(ratio) + "x)";
+          c.figures.push_back(p.rel(s / "puma_anisotropy.png"));
+        });
+  timed("panda_lambda", "3", "The Panda's 6-D Lambda is positive definite over its joint space (eigenvalue study)",
+        [&](Claim& c) {
+          c.command = "opspace study run panda_lambda_eigenvalues";
+          const fs::path s = p.study("panda_lambda_eigenvalues", full ? 0 : 5000);
+          const CsvTable t = readCsvTable((s / "samples.csv").string());
+          long bad = 0;
+          double lo = INFINITY, hi = 0;
+          for (const auto& col : t.header)
+            if (col.rfind("lambda_", 0) == 0)
+              for (double l : t.values(col)) {
+                bad += !(l > 0 && std::isfinite(l));
+                lo = std::min(lo, l);
+                hi = std::max(hi, l);
+              }
+          c.pass = bad == 0;
+          c.evidence = std::to_string(t.rows.size()) + " configurations; eigenvalues from " + fixed(lo) + " to " + fixed(hi) + "; " +
+                       std::to_string(bad) + " not positive and finite";
+          c.figures.push_back(p.rel(s / "panda_lambda_eigenvalues.png"));
+        });
+  // Control scenarios on the simulated systems (CVODE).
+  auto scenario = [&](const std::string& file, const std::string& name, const std::string& extra) {
+    const fs::path out = p.path("scenarios/" + name);
+    const int rc = p.sub("scenario_" + name, "simulate " + quote(std::string(OPSPACE_SOURCE_DIR) + "/studies/scenarios/" + file + ".toml") +
+                                                 " --quiet --out " + quote(out.string()) + " " + extra);
+    if (rc != 0) throw std::runtime_error("simulate " + name + " exited " + std::to_string(rc) + " (logs/scenario_" + name + ".log)");
+    return readCsvTable((out / "trajectory.csv").string());
+  };
+  timed("tracking", "4", "Unified motion control (eq. 15): the PUMA tracks a 6-D circle",
+        [&](Claim& c) {
+          c.command = "opspace simulate studies/scenarios/puma_track_circle.toml";
+          const CsvTable t = scenario("puma_track_circle", "puma_track_circle", "");
+          double worst = 0;
+          for (size_t i = 0; i < t.rows.size(); ++i)
+            if (t.at(i, "t") >= 2.0)
+              worst = std::max(worst, std::hypot(t.at(i, "ctrl_e_x"), t.at(i, "ctrl_e_y"), t.at(i, "ctrl_e_z")));
+          c.pass = worst < 1e-4;
+          c.evidence = "largest position error after 2 s " + fixed(worst) + " m (bound 1e-4)";
+        });
+  timed("singularity", "5.3", "The singularity-consistent controller carries the PUMA through its elbow singularity",
+        [&](Claim& c) {
+          c.command = "opspace simulate studies/scenarios/puma_elbow_stretch.toml";
+          const CsvTable t = scenario("puma_elbow_stretch", "puma_elbow_stretch", "");
+          double step = 0, perp = 0;
+          for (size_t i = 0; i < t.rows.size(); ++i) {
+            step = std::max(step, t.at(i, "ctrl_peak_torque_step"));
+            perp = std::max(perp, t.at(i, "ctrl_e_perpendicular"));
+          }
+          const double s0 = t.at(0, "ctrl_s"), s1 = t.at(t.rows.size() - 1, "ctrl_s");
+          c.pass = s0 * s1 < 0 && step <= 1.0 && perp < 1e-3;
+          c.evidence = "elbow factor " + fixed(s0) + " -> " + fixed(s1) + " (crossed), largest torque step per tick " + fixed(step) +
+                       " N m, error orthogonal to the singular direction " + fixed(perp) + " m";
+        });
+  timed("dextrous", "6.1", "Dextrous dynamic coordination (eqs. 30-32) keeps the mini near mid-range without disturbing the task",
+        [&](Claim& c) {
+          const std::string dur = full ? "" : "--duration 4";
+          c.command = "opspace simulate studies/scenarios/planar_macro_mini_circle.toml [--k-dextrous 0]";
+          const CsvTable with = scenario("planar_macro_mini_circle", "planar_macro_mini_circle", dur);
+          const CsvTable without = scenario("planar_macro_mini_circle", "planar_macro_mini_circle_uncoordinated", dur + " --k-dextrous 0");
+          auto mean = [](const std::vector<double>& v) { double s = 0; for (double x : v) s += x; return s / static_cast<double>(v.size()); };
+          const double dw = mean(with.values("ctrl_mini_deviation")), dn = mean(without.values("ctrl_mini_deviation"));
+          double ew = 0;
+          for (size_t i = 0; i < with.rows.size(); ++i)
+            if (with.at(i, "t") >= 1.0) ew = std::max(ew, with.at(i, "ctrl_e_norm"));
+          c.pass = dw < 0.5 * dn && ew < 5e-3;
+          c.evidence = "mean mini deviation " + fixed(dw) + " with coordination against " + fixed(dn) + " without; task error after 1 s " + fixed(ew) + " m";
+        });
+  timed("augmented", "7", "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held",
+        [&](Claim& c) {
+          c.command = "opspace simulate studies/scenarios/dual_planar_carry.toml";
+          const CsvTable t = scenario("dual_planar_carry", "dual_planar_carry", full ? "" : "--duration 1.5");
+          double e = 0, weld = 0, tension = 0;
+          for (size_t i = 0; i < t.rows.size(); ++i) {
+            weld = std::max(weld, t.at(i, "position_constraint_error"));
+            if (t.at(i, "t") >= 1.0) e = std::max(e, t.at(i, "ctrl_e_norm"));
+            if (t.at(i, "t") >= 0.5) tension = std::max(tension, std::abs(t.at(i, "ctrl_tension_measured") - t.at(i, "ctrl_tension_command")));
+          }
+          c.pass = e < 1e-4 && weld < 1e-8 && tension < 0.01;
+          c.evidence = "tracking error after 1 s " + fixed(e) + ", weld error " + fixed(weld) + ", tension error " + fixed(tension) + " N";
+        });
+  nlohmann::json manifest;
+  manifest["job"] = "paper";
+  manifest["mode"] = full ? "full" : "default";
+  manifest["provenance"] = provenance();
+  manifest["host"] = [] {
+    char buf[256] = {0};
+    return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown");
+  }();
+  manifest["started_utc"] = started;
+  manifest["finished_utc"] = utcStamp();
+  manifest["threads"] = a.threads;
+  nlohmann::json cj = nlohmann::json::array();
+  for (const auto& c : claims)
+    cj.push_back({{"id", c.id}, {"section", c.section}, {"statement", c.statement}, {"pass", c.pass}, {"evidence", c.evidence},
+                  {"command", c.command}, {"figures", c.figures}, {"seconds", c.seconds}});
+  manifest["claims"] = cj;
+  writeFileAtomically(folder.staging() / "claims.json", cj.dump(2) + "\n");
+  writeFileAtomically(folder.staging() / "manifest.json", manifest.dump(2) + "\n");
+  writeFileAtomically(folder.staging() / "report.md", reportMarkdown(claims, manifest));
+  folder.commit();
+  const long passed = std::count_if(claims.begin(), claims.end(), [](const Claim& c) { return c.pass; });
+  std::cout << "paper: " << passed << " of " << claims.size() << " claims hold; report: " << (folder.final() / "report.md").string() << "\n";
+  for (const auto& c : claims) std::cout << "  " << (c.pass ? "PASS " : "FAIL ") << c.id << ": " << c.evidence << "\n";
+  return passed == static_cast<long>(claims.size()) ? 0 : 1;
+}
+
+}  // namespace
+
+std::function<int()> addPaperCommand(CLI::App& app) {
+  auto args = std::make_shared<PaperArgs>();
+  CLI::App* sub = app.add_subcommand("paper", "Reproduce the paper's claims on the shipped systems: notebooks-data/paper/<run-id>/report.md");
+  sub->add_flag("--full", args->full, "The large sweeps and the full scenario durations");
+  sub->add_option("--out-root", args->out_root, "Where the paper folder goes (default notebooks-data)");
+  sub->add_option("--run-id", args->run_id, "The folder's name (default: UTC time)");
+  sub->add_option("--threads", args->threads, "Study threads (default: all cores)");
+  sub->add_flag("--quiet", args->quiet, "No progress on stderr");
+  return [sub, args]() { return sub->parsed() ? runPaper(*args) : -1; };
+}
+
+}  // namespace opspace::cli
