@@ -45,6 +45,19 @@ target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
 target_link_libraries(opspace PRIVATE opspace::studies opspace::analysis opspace::systems CLI11::CLI11 tomlplusplus::tomlplusplus
   opspace_compile_options)
 
+# The MPI driver (optional: Debian libopenmpi-dev). Off, or without MPI, everything else builds.
+option(OPSPACE_BUILD_MPI "Build opspace-mpi when MPI is found" ON)
+if(OPSPACE_BUILD_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    add_executable(opspace-mpi mpi/opspace_mpi.cpp)
+    target_link_libraries(opspace-mpi PRIVATE opspace::studies MPI::MPI_CXX CLI11::CLI11 opspace_compile_options)
+    message(STATUS "opspace: building opspace-mpi (MPI ${MPI_CXX_VERSION})")
+  else()
+    message(STATUS "opspace: MPI not found; opspace-mpi is not built")
+  endif()
+endif()
+
 if(OPSPACE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()

@@ -64,6 +64,11 @@ add_dependencies(test_simulate opspace)
 
 opspace_test(test_study cli/test_study.cpp)
 target_compile_definitions(test_study PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
+if(TARGET opspace-mpi)  # the MPI path with 2 ranks (Debian OpenMPI)
+  target_compile_definitions(test_study PRIVATE OPSPACE_MPI_DRIVER="$<TARGET_FILE:opspace-mpi>"
+    OPSPACE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_study opspace-mpi)
+endif()
 target_link_libraries(test_study PRIVATE opspace::systems)
 add_dependencies(test_study opspace)
 
@@ -84,4 +89,15 @@ if(OPSPACE_DEBIAN_PYTHON)
     add_test(NAME study_${study} COMMAND sh -c
       "rm -rf '${out}' && '${OPSPACE_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/studies/plots/run_study.py' ${study} --opspace '$<TARGET_FILE:opspace>' --out '${out}' --duration 0.3 --samples 2000 && test -s '${out}/summary.csv' && test -s '${out}/manifest.json' && ls '${out}'/*.png")
   endforeach()
+endif()
+
+# The notebooks (notebooks-data/*.ipynb), executed headless by Debian's jupyter-nbconvert on
+# fresh study and paper runs (.ci/install-deps installs Jupyter, so CI always runs it).
+find_program(OPSPACE_JUPYTER jupyter)
+if(OPSPACE_JUPYTER)
+  add_test(NAME notebooks COMMAND bash ${PROJECT_SOURCE_DIR}/tests/notebooks/run_notebooks.sh $<TARGET_FILE:opspace>
+    ${PROJECT_SOURCE_DIR})
+  set_tests_properties(notebooks PROPERTIES TIMEOUT 600)
+else()
+  message(STATUS "opspace: jupyter not found; the notebooks test is not registered")
 endif()

@@ -7,3 +7,7 @@ target_link_libraries(bench_opspace PRIVATE opspace::systems benchmark::benchmar
 # A harness (whole simulations), documented in docs/simulation.md.
 add_executable(bench_simulation bench_simulation.cpp)
 target_link_libraries(bench_simulation PRIVATE opspace::systems opspace_compile_options)
+
+# The study engine's sweep throughput (docs/studies.md).
+add_executable(bench_study bench_study.cpp)
+target_link_libraries(bench_study PRIVATE opspace::studies benchmark::benchmark opspace_compile_options)

@@ -24,12 +24,9 @@ import sys
 import textwrap
 import tomllib
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Ellipse  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Ellipse
 
 
 def fail(message):
@@ -186,6 +183,7 @@ def plot_mass_ratio(spec, c, title):
 
 
 def main():
+    plt.switch_backend("Agg")  # no display; the notebooks import this module with their own backend
     if len(sys.argv) != 2:
         fail("usage: plot_study.py RUN_FOLDER")
     folder = sys.argv[1]

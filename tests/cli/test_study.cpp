@@ -338,5 +338,56 @@ TEST_F(Study, KilledRunResumesWithNothingLostOrDuplicated) {
   EXPECT_NE(clash.err.find("holds a different study or shard"), std::string::npos) << clash.err;
 }
 
+#ifdef OPSPACE_MPI_DRIVER
+// The MPI driver with 2 ranks: each computes its shard, rank 0 gathers them over MPI and merges;
+// the samples are the bytes of a one-process run.
+TEST_F(Study, MpiWithTwoRanksGivesTheBytesOfOneRun) {
+  const fs::path spec = write(kSmall);
+  ASSERT_EQ(run(spec, "--run-id single").code, 0);
+  const std::string ranks = "--allow-run-as-root --oversubscribe -np 2 " + shellQuote(OPSPACE_MPI_DRIVER) + " ";
+  const CliResult r = runCli(OPSPACE_MPIEXEC, ranks + shellQuote(spec.string()) + " --no-plots --run-id mpi --out-root " +
+                                                  shellQuote((dir_ / "out").string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("merged 2 shards"), std::string::npos) << r.err;
+  EXPECT_EQ(readText(dir_ / "out" / "small" / "mpi" / "samples.csv"), readText(dir_ / "out" / "small" / "single" / "samples.csv"));
+  const nlohmann::json m = nlohmann::json::parse(readText(dir_ / "out" / "small" / "mpi" / "manifest.json"));
+  EXPECT_EQ(m["shard"]["merged_from"], 2);
+  // A bad spec fails on every rank with exit 2 and writes nothing.
+  const fs::path bad = variant({{"method = \"random\"", "method = \"sobol\""}}, "bad.toml");
+  const CliResult b = runCli(OPSPACE_MPIEXEC, ranks + shellQuote(bad.string()) + " --out-root " + shellQuote((dir_ / "bad").string()));
+  EXPECT_EQ(b.code, 2) << b.err;
+  EXPECT_NE(b.err.find("[sweep] method"), std::string::npos) << b.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+#endif
+
+// The main job: every claim is present in report.md and claims.json, holds, and its figures
+// exist; the folder appears whole.
+TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
+  const CliResult r = runCli(OPSPACE_CLI, "paper --quiet --run-id p --out-root " + shellQuote((dir_ / "nb").string()));
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const fs::path folder = dir_ / "nb" / "paper" / "p";
+  const nlohmann::json claims = nlohmann::json::parse(readText(folder / "claims.json"));
+  const std::string report = readText(folder / "report.md");
+  const std::vector<std::string> expected = {"identities", "theorem1", "invariance", "theorem2", "mass_ratio", "theorem3", "ellipses",
+                                             "anisotropy", "panda_lambda", "tracking", "singularity", "dextrous", "augmented"};
+  ASSERT_EQ(claims.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) {
+    const auto& c = claims[i];
+    EXPECT_EQ(c["id"], expected[i]);
+    EXPECT_TRUE(c["pass"].get<bool>()) << c["id"] << ": " << c["evidence"];
+    EXPECT_NE(report.find("| " + std::to_string(i + 1) + " | " + c["statement"].get<std::string>() + " |"), std::string::npos) << c["id"];
+    for (const auto& f : c["figures"]) {
+      EXPECT_TRUE(fs::exists(folder / f.get<std::string>())) << f;
+      EXPECT_NE(report.find("](" + f.get<std::string>() + ")"), std::string::npos) << f;
+    }
+  }
+  EXPECT_NE(report.find("13 of 13 claims hold"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "nb" / "paper" / "p.partial"));
+  const CliResult again = runCli(OPSPACE_CLI, "paper --quiet --run-id p --out-root " + shellQuote((dir_ / "nb").string()));
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
+}
+
 }  // namespace
 }  // namespace opspace::test

@@ -1,0 +1,88 @@
+// Sweep throughput of the study engine (issue #9; docs/studies.md), for the 7-DOF arm's
+// Lambda-eigenvalue study (studies/specs/panda_lambda_eigenvalues.toml), in one run:
+//   BM_OpspaceModelOnlyFixedQ  the baseline: the operational-space model alone, at a new
+//                         configuration each time (what every sample needs at least)
+//   BM_StudySample        one sample through the engine: the configuration from its index, the
+//                         model, the recorded quantities (eigenvalues, condition numbers, the
+//                         ellipsoid) and the NaN check
+//   BM_StudyChunk         a whole 500-sample chunk including the CSV text
+// Samples per second per core = items_per_second (one thread). Report the ratios.
+//   ./build/studies/benchmarks/bench_study --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+#include <Simbody.h>
+#include <benchmark/benchmark.h>
+
+#include <charconv>
+#include <string>
+
+#include "opspace/operational_space_model.hpp"
+#include "shipped_robots.hpp"
+#include "study_evaluator.hpp"
+#include "study_spec.hpp"
+
+namespace {
+
+using namespace opspace;
+using namespace opspace::cli;
+
+StudySpec pandaSpec() { return parseStudySpec(resolveStudySpec("panda_lambda_eigenvalues")); }
+
+void BM_OpspaceModelOnlyFixedQ(benchmark::State& st) {
+  const RobotModel model = RobotModel::fromUrdfFile(resolveRobot("panda"));
+  SimTK::State s = model.defaultState();
+  OperationalPoint P;
+  P.link = "panda_link8";
+  P.p_L = Eigen::Vector3d(0, 0, 0.1);
+  OperationalSpaceModel osm;
+  Eigen::VectorXd q(7);
+  q << 0.1, -0.6, 0.2, -2.0, 0.3, 1.5, 0.7;
+  long i = 0;
+  for (auto _ : st) {
+    q(0) = 0.1 + 1e-6 * static_cast<double>(i++ % 1000);  // a new configuration every time
+    model.setState(s, q, Eigen::VectorXd::Zero(7));
+    computeOperationalSpaceModel(model, s, P, OperationalSpaceOptions(), osm);
+    benchmark::DoNotOptimize(osm.Lambda_inv.data());
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+void BM_StudySample(benchmark::State& st) {
+  StudyEvaluator ev(pandaSpec());
+  std::vector<double> row;
+  long i = 0;
+  for (auto _ : st) {
+    ev.evaluate(i++ % ev.total(), row);
+    benchmark::DoNotOptimize(row.data());
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
+void BM_StudyChunk(benchmark::State& st) {
+  StudyEvaluator ev(pandaSpec());
+  std::vector<double> row;
+  std::string text;
+  long base = 0;
+  for (auto _ : st) {
+    text.clear();
+    for (long i = base; i < base + 500; ++i) {
+      ev.evaluate(i % ev.total(), row);
+      for (size_t c = 0; c < row.size(); ++c) {
+        char buf[32];
+        const auto r = std::to_chars(buf, buf + sizeof buf, row[c]);
+        if (c) text += ',';
+        text.append(buf, r.ptr);
+      }
+      text += '\n';
+    }
+    base += 500;
+    benchmark::DoNotOptimize(text.data());
+  }
+  st.SetItemsProcessed(st.iterations() * 500);
+}
+
+}  // namespace
+
+BENCHMARK(BM_OpspaceModelOnlyFixedQ);
+BENCHMARK(BM_StudySample);
+BENCHMARK(BM_StudyChunk)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();

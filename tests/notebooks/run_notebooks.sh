@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Executes the notebooks in notebooks-data/ headless (jupyter nbconvert) on fresh data: two
+# built-in studies and a paper run in a temporary folder. Fails when a cell raises, or when a
+# redrawn figure is missing. Usage: run_notebooks.sh OPSPACE_EXECUTABLE SOURCE_DIR
+set -euo pipefail
+opspace=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$opspace" study run planar_2r_ellipses --out-root "$tmp/data" --quiet > /dev/null
+"$opspace" study run theorem2_mass_ratio --samples 100 --out-root "$tmp/data" --quiet > /dev/null
+"$opspace" paper --out-root "$tmp/data" --run-id nb --quiet > /dev/null
+cd "$src/notebooks-data"
+export OPSPACE_NOTEBOOK_DATA="$tmp/data" OPSPACE_NOTEBOOK_FIGURES="$tmp/figures" OPSPACE_REPO="$src" PYDEVD_DISABLE_FILE_VALIDATION=1
+for nb in studies.ipynb paper.ipynb; do
+  jupyter nbconvert --to notebook --execute --output "$tmp/out_$nb" "$nb"
+done
+for f in planar_2r_ellipses.png theorem2_mass_ratio.png paper_claims.png; do
+  test -s "$tmp/figures/$f" || { echo "run_notebooks: $f was not redrawn" >&2; exit 1; }
+done
+echo "run_notebooks: both notebooks ran; figures redrawn"
