@@ -54,20 +54,47 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
   auto it = points_.find(p);
   if (it != points_.end()) return *it->second;
   double mass_scale = 1.0, mini_mass_scale = 1.0;
+  std::vector<std::pair<std::string, double>> link_scales;  // (link as the model names it, scale)
   const std::vector<double> values = parameterValues(p);
-  for (size_t k = 0; k < values.size(); ++k) (spec_.parameters[k].name == "mass_scale" ? mass_scale : mini_mass_scale) = values[k];
+  for (size_t k = 0; k < values.size(); ++k) {
+    const ParameterAxis& a = spec_.parameters[k];
+    if (a.name == "mass_scale") mass_scale = values[k];
+    else if (a.name == "mini_mass_scale") mini_mass_scale = values[k];
+    else link_scales.emplace_back(a.link, values[k]);
+  }
   auto pt = std::make_unique<Point>();
   ModelOptions options;
   options.gravity = spec_.gravity;
-  auto scaled = [](const std::string& xml, const std::string& source, double scale) {
-    if (scale == 1.0) return xml;
-    InertialPerturbation pert;
-    pert.mass_scale = scale;
-    return perturbInertialParameters(xml, source, pert);
+  // The URDF with every link scaled by `scale`, then each listed link (own name) by its own.
+  auto scaled = [&](std::string xml, const std::string& source, double scale, const std::string& prefix) {
+    if (scale != 1.0) {
+      InertialPerturbation pert;
+      pert.mass_scale = scale;
+      xml = perturbInertialParameters(xml, source, pert);
+    }
+    for (const auto& [link, s] : link_scales) {
+      if (link.rfind(prefix, 0) != 0) continue;
+      InertialPerturbation pert;
+      pert.mass_scale = s;
+      pert.scaled_link = link.substr(prefix.size());
+      try {
+        xml = perturbInertialParameters(xml, source, pert);
+      } catch (const std::invalid_argument& e) {
+        int line = 0;
+        for (const auto& a : spec_.parameters)
+          if (a.link == link) line = a.line;
+        throw UsageError(spec_.path + (line > 0 ? ":" + std::to_string(line) : "") + ": [[parameter]] link: " + e.what());
+      }
+    }
+    return xml;
   };
+  if (spec_.system_type == "macro-mini")
+    for (const auto& [link, s] : link_scales)
+      if (link.rfind(MacroMiniSystem::kMacroPrefix, 0) != 0 && link.rfind(MacroMiniSystem::kMiniPrefix, 0) != 0)
+        throw UsageError(spec_.path + ": [[parameter]] link: '" + link + "' is neither a macro/ nor a mini/ link");
   if (spec_.system_type == "arm") {
     pt->model = std::make_shared<RobotModel>(
-        RobotModel::fromUrdfString(scaled(readAll(spec_.robot), spec_.robot, mass_scale), spec_.robot, options));
+        RobotModel::fromUrdfString(scaled(readAll(spec_.robot), spec_.robot, mass_scale, ""), spec_.robot, options));
     pt->op.link = spec_.tip;
     pt->op.p_L = spec_.point;
     try {
@@ -85,8 +112,9 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
       pt->analytic_robot = spec_.robot_label;
   } else {
     ShippedMacroMini shipped = findShippedMacroMini(spec_.robot);
-    shipped.spec.macro_urdf_xml = scaled(shipped.spec.macro_urdf_xml, shipped.spec.macro_source, mass_scale);
-    shipped.spec.mini_urdf_xml = scaled(shipped.spec.mini_urdf_xml, shipped.spec.mini_source, mass_scale * mini_mass_scale);
+    shipped.spec.macro_urdf_xml = scaled(shipped.spec.macro_urdf_xml, shipped.spec.macro_source, mass_scale, MacroMiniSystem::kMacroPrefix);
+    shipped.spec.mini_urdf_xml =
+        scaled(shipped.spec.mini_urdf_xml, shipped.spec.mini_source, mass_scale * mini_mass_scale, MacroMiniSystem::kMiniPrefix);
     const MacroMiniModel mm = loadMacroMini(shipped, options);
     pt->model = mm.model;
     pt->op = shipped.operationalPoint();
@@ -152,7 +180,7 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec) : spec_(spec) {
                                             domain_);
   // Columns, and every quantity checked against the task once.
   columns_.push_back("sample");
-  for (const auto& a : spec_.parameters) columns_.push_back("param_" + a.name);
+  for (const auto& a : spec_.parameters) columns_.push_back(a.column());
   for (const auto& n : coordinate_names_) columns_.push_back("q_" + n);
   const Eigen::VectorXd q0 = sampler_->configuration(0);
   model.setState(*p0.state, q0, Eigen::VectorXd::Zero(model.nv()));

@@ -177,17 +177,24 @@ StudySpec parseStudySpec(const std::string& path) {
     if (!n->is_array_of_tables()) r.fail(n, "[[parameter]]", "expected an array of tables ([[parameter]] blocks)");
     for (const auto& e : *n->as_array()) {
       const toml::table& t = *e.as_table();
-      r.onlyKeys(t, "[[parameter]]", {"name", "values"});
+      r.onlyKeys(t, "[[parameter]]", {"name", "link", "values"});
       ParameterAxis p;
+      p.line = r.line(&e);
       const auto pname = r.string(t, "[[parameter]]", "name");
-      if (!pname) r.fail(&t, "[[parameter]] name", "required: mass_scale or mini_mass_scale");
-      if (*pname != "mass_scale" && *pname != "mini_mass_scale")
-        r.fail(t.get("name"), "[[parameter]] name", "expected mass_scale or mini_mass_scale, got '" + *pname + "'");
+      if (!pname) r.fail(&t, "[[parameter]] name", "required: mass_scale, mini_mass_scale or link_mass_scale");
+      if (*pname != "mass_scale" && *pname != "mini_mass_scale" && *pname != "link_mass_scale")
+        r.fail(t.get("name"), "[[parameter]] name", "expected mass_scale, mini_mass_scale or link_mass_scale, got '" + *pname + "'");
       if (*pname == "mini_mass_scale" && sp.system_type != "macro-mini")
         r.fail(t.get("name"), "[[parameter]] name", "mini_mass_scale needs [system] type = \"macro-mini\"");
-      for (const auto& q : sp.parameters)
-        if (q.name == *pname) r.fail(t.get("name"), "[[parameter]] name", "'" + *pname + "' is given twice");
+      const auto link = r.string(t, "[[parameter]]", "link");
+      if (*pname == "link_mass_scale" && (!link || link->empty()))
+        r.fail(&t, "[[parameter]] link", "required for link_mass_scale: the link whose mass and inertia are scaled");
+      if (*pname != "link_mass_scale" && link) r.fail(t.get("link"), "[[parameter]] link", "only for link_mass_scale");
       p.name = *pname;
+      p.link = link.value_or("");
+      for (const auto& q : sp.parameters)
+        if (q.name == p.name && q.link == p.link)
+          r.fail(t.get("name"), "[[parameter]] name", "'" + p.name + (p.link.empty() ? "" : " " + p.link) + "' is given twice");
       const auto values = r.numbers(t, "[[parameter]]", "values");
       if (!values || values->size() == 0) r.fail(&t, "[[parameter]] values", "required: a non-empty list of positive numbers");
       for (Eigen::Index i = 0; i < values->size(); ++i) {

@@ -10,8 +10,8 @@
 //                (grid, per swept coordinate); coordinates = "all" or a list of names; fixed
 //                (the full q for the coordinates that are not swept; default mid-range);
 //                [sweep.ranges] name = [lo, hi] (default: the joint limits, else [-pi, pi])
-//   [[parameter]] name = "mass_scale" | "mini_mass_scale", values = [...]: an outer sweep
-//                (each value with the same configurations)
+//   [[parameter]] name = "mass_scale" | "mini_mass_scale" | "link_mass_scale" (with link = "..."),
+//                values = [...]: an outer sweep (each value with the same configurations)
 //   [record]     quantities = [...], directions = [[x, y, z], ...] (effective_mass)
 
 #include <Eigen/Core>
@@ -28,8 +28,11 @@ enum class SweepMethod { Grid, Random, Halton };
 const char* toString(SweepMethod m);
 
 struct ParameterAxis {
-  std::string name;             ///< mass_scale | mini_mass_scale
+  std::string name;             ///< mass_scale | mini_mass_scale | link_mass_scale
+  std::string link;             ///< link_mass_scale: the link (as the model names it)
   std::vector<double> values;   ///< each > 0
+  int line = 0;
+  std::string column() const { return "param_" + name + (link.empty() ? "" : "_" + link); }
 };
 
 struct StudySpec {

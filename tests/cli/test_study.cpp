@@ -135,7 +135,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"MissingDirections", {{"directions = .*\n", ""}}, "[record] directions: required by effective_mass"},
         BadSpec{"DirectionOutsideTheTask", {{"\\[0.6, 0.8, 0.0\\]", "[0.0, 0.0, 1.0]"}}, "effective_mass: the direction"},
         BadSpec{"UnknownParameter", {{"\\[record\\]", "[[parameter]]\nname = \"gravity\"\nvalues = [1.0]\n\n[record]"}},
-                "[[parameter]] name: expected mass_scale or mini_mass_scale"},
+                "[[parameter]] name: expected mass_scale, mini_mass_scale or link_mass_scale"},
+        BadSpec{"LinkScaleWithoutLink", {{"\\[record\\]", "[[parameter]]\nname = \"link_mass_scale\"\nvalues = [1.0]\n\n[record]"}},
+                "[[parameter]] link: required for link_mass_scale"},
+        BadSpec{"UnknownScaledLink",
+                {{"\\[record\\]", "[[parameter]]\nname = \"link_mass_scale\"\nlink = \"link9\"\nvalues = [1.0]\n\n[record]"}},
+                "[[parameter]] link:"},
         BadSpec{"MiniScaleOnAnArm", {{"\\[record\\]", "[[parameter]]\nname = \"mini_mass_scale\"\nvalues = [1.0]\n\n[record]"}},
                 "mini_mass_scale needs [system] type = \"macro-mini\""},
         BadSpec{"NonPositiveParameter", {{"\\[record\\]", "[[parameter]]\nname = \"mass_scale\"\nvalues = [1.0, -2.0]\n\n[record]"}},
@@ -235,6 +240,35 @@ TEST_F(Study, GridAndHaltonFollowTheirDefinitions) {
   std::vector<int> bins(16, 0);
   for (size_t j = 0; j < 64; ++j) ++bins[static_cast<size_t>(std::min(15.0, std::floor(16 * frac(j))))];
   for (int b : bins) EXPECT_GE(b, 3);
+}
+
+// Mass parameters against physics: scaling every mass by s scales Lambda by exactly s; adding
+// mass to one link can only raise every eigenvalue of Lambda (A grows in the Loewner order, so
+// Lambda^-1 = J A^-1 J^T shrinks). The same configurations are used for every value.
+TEST_F(Study, MassParametersScaleLambdaAsPhysicsRequires) {
+  const fs::path spec = variant({{"samples = 3000", "samples = 200"},
+                                 {"\\[record\\]", "[[parameter]]\nname = \"mass_scale\"\nvalues = [1.0, 3.0]\n\n"
+                                                    "[[parameter]]\nname = \"link_mass_scale\"\nlink = \"link2\"\nvalues = [1.0, 2.5]\n\n[record]"}});
+  const CliResult r = run(spec, "--run-id m");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv c = readCsv((dir_ / "out" / "small" / "m" / "samples.csv").string());
+  ASSERT_EQ(c.rows.size(), 800u);  // (mass_scale, link_mass_scale) = (1,1), (1,2.5), (3,1), (3,2.5), 200 each
+  double worst_scale = 0;
+  long checked = 0;
+  for (size_t j = 0; j < 200; ++j) {
+    const size_t base = j, link = 200 + j, all = 400 + j;
+    EXPECT_EQ(c.at(base, "param_mass_scale"), 1.0);
+    EXPECT_EQ(c.at(link, "param_link_mass_scale_link2"), 2.5);
+    EXPECT_EQ(c.at(all, "param_mass_scale"), 3.0);
+    EXPECT_EQ(c.at(all, "q_joint1"), c.at(base, "q_joint1"));
+    for (const char* l : {"lambda_1", "lambda_2"}) {
+      worst_scale = std::max(worst_scale, std::abs(c.at(all, l) / c.at(base, l) - 3.0));
+      EXPECT_GE(c.at(link, l), c.at(base, l) * (1 - 1e-12)) << "sample " << j << " " << l;
+      ++checked;
+    }
+  }
+  EXPECT_LT(worst_scale, 1e-9);  // round-off, amplified by cond(Lambda) near the elbow singularity
+  EXPECT_EQ(checked, 400);
 }
 
 TEST_F(Study, ResultsDoNotDependOnTheThreadCount) {

@@ -19,9 +19,14 @@ std::string perturbInertialParameters(const std::string& urdf_xml, const std::st
     throw std::invalid_argument(source + ": malformed XML: " + std::string(doc.ErrorStr()));
   tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   if (!robot) throw std::invalid_argument(source + ": no <robot> element");
-  bool payload_link_found = p.payload_link.empty();
+  bool payload_link_found = p.payload_link.empty(), scaled_link_found = p.scaled_link.empty();
   for (auto* link = robot->FirstChildElement("link"); link; link = link->NextSiblingElement("link")) {
-    if (!p.payload_link.empty() && p.payload_link == link->Attribute("name")) payload_link_found = true;
+    const char* name = link->Attribute("name");
+    if (!p.payload_link.empty() && name && p.payload_link == name) payload_link_found = true;
+    if (!p.scaled_link.empty()) {
+      if (!name || p.scaled_link != name) continue;
+      scaled_link_found = true;
+    }
     auto* inertial = link->FirstChildElement("inertial");
     if (!inertial) continue;
     if (auto* mass = inertial->FirstChildElement("mass")) mass->SetAttribute("value", mass->DoubleAttribute("value") * p.mass_scale);
@@ -30,6 +35,7 @@ std::string perturbInertialParameters(const std::string& urdf_xml, const std::st
         if (I->Attribute(a)) I->SetAttribute(a, I->DoubleAttribute(a) * p.mass_scale);
   }
   if (!payload_link_found) throw std::invalid_argument(source + ": payload link '" + p.payload_link + "' does not exist");
+  if (!scaled_link_found) throw std::invalid_argument(source + ": link '" + p.scaled_link + "' does not exist");
   if (!p.payload_link.empty() && p.payload_mass > 0) {
     // A small solid sphere (radius 1 cm) of the payload mass, welded to the link.
     const double r = 0.01, i = 0.4 * p.payload_mass * r * r;
