@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "augmented_object.hpp"
 #include "reduced_effective_inertia.hpp"
 #include "opspace/singularity_measures.hpp"
 
@@ -50,32 +51,32 @@ std::vector<std::string> numbered(const std::string& stem, long n, const std::st
 
 std::vector<SweepQuantity> makeRegistry() {
   std::vector<SweepQuantity> q;
-  q.push_back({"tip_position", "x, y, z of the operational point (base frame)", false,
+  q.push_back({"tip_position", "x, y, z of the operational point (base frame)", SweepSystem::Model,
                [](const SweepContext&) { return std::vector<std::string>{"x", "y", "z"}; },
                [](const SweepContext& c, std::vector<double>& out) {
-                 for (int i = 0; i < 3; ++i) out.push_back(c.osm.task.p_BP(i));
+                 for (int i = 0; i < 3; ++i) out.push_back(c.osm->task.p_BP(i));
                }});
-  q.push_back({"lambda_eigenvalues", "the eigenvalues of Lambda, ascending (+inf where Lambda^-1 is singular)", false,
+  q.push_back({"lambda_eigenvalues", "the eigenvalues of Lambda, ascending (+inf where Lambda^-1 is singular)", SweepSystem::Model,
                [](const SweepContext& c) { return numbered("lambda_", c.point.task.size()); },
                [](const SweepContext& c, std::vector<double>& out) {
-                 const Eigen::VectorXd& mu = c.osm.Lambda_inv_eigenvalues;  // ascending
+                 const Eigen::VectorXd& mu = c.osm->Lambda_inv_eigenvalues;  // ascending
                  const double tol = 1e-12 * std::max(mu.maxCoeff(), 0.0);
                  for (Eigen::Index k = mu.size() - 1; k >= 0; --k) out.push_back(mu(k) > tol ? 1.0 / mu(k) : kInf);
                }});
-  q.push_back({"condition_number", "cond(Lambda), sigma_min and sigma_max of J", false,
+  q.push_back({"condition_number", "cond(Lambda), sigma_min and sigma_max of J", SweepSystem::Model,
                [](const SweepContext&) { return std::vector<std::string>{"cond_lambda", "sigma_min_J", "sigma_max_J"}; },
                [](const SweepContext& c, std::vector<double>& out) {
-                 const JacobianSvd svd = analyzeJacobian(c.osm.task.J);
-                 out.push_back(c.osm.cond_Lambda_inv);
+                 const JacobianSvd svd = analyzeJacobian(c.osm->task.J);
+                 out.push_back(c.osm->cond_Lambda_inv);
                  out.push_back(svd.sigma(svd.sigma.size() - 1));
                  out.push_back(svd.sigma(0));
                }});
-  q.push_back({"effective_mass", "1 / (u^T Lambda^-1 u) along each [record] direction", false,
+  q.push_back({"effective_mass", "1 / (u^T Lambda^-1 u) along each [record] direction", SweepSystem::Model,
                [](const SweepContext& c) { return numbered("effective_mass_", static_cast<long>(c.directions.size())); },
                [](const SweepContext& c, std::vector<double>& out) {
-                 for (const auto& d : c.directions) out.push_back(effectiveMass(c.osm.Lambda_inv, taskDirection(c.point.task, d)));
+                 for (const auto& d : c.directions) out.push_back(effectiveMass(c.osm->Lambda_inv, taskDirection(c.point.task, d)));
                }});
-  q.push_back({"ellipsoid_axes", "the translational inertia ellipsoid: per axis the mass and its direction, and the anisotropy", false,
+  q.push_back({"ellipsoid_axes", "the translational inertia ellipsoid: per axis the mass and its direction, and the anisotropy", SweepSystem::Model,
                [](const SweepContext& c) {
                  std::vector<std::string> cols;
                  const long d = static_cast<long>(forceRows(c.point.task).size());
@@ -90,7 +91,7 @@ std::vector<SweepQuantity> makeRegistry() {
                  const Eigen::Index d = static_cast<Eigen::Index>(rows.size());
                  Eigen::MatrixXd P(d, d);
                  for (Eigen::Index i = 0; i < d; ++i)
-                   for (Eigen::Index j = 0; j < d; ++j) P(i, j) = c.osm.Lambda_inv(rows[static_cast<size_t>(i)], rows[static_cast<size_t>(j)]);
+                   for (Eigen::Index j = 0; j < d; ++j) P(i, j) = c.osm->Lambda_inv(rows[static_cast<size_t>(i)], rows[static_cast<size_t>(j)]);
                  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (P + P.transpose()));
                  const double tol = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 0.0);
                  for (Eigen::Index k = 0; k < d; ++k) {  // ascending mu: the largest mass first
@@ -107,7 +108,7 @@ std::vector<SweepQuantity> makeRegistry() {
                  const double lo = eig.eigenvalues()(0), hi = eig.eigenvalues()(d - 1);
                  out.push_back(lo > tol ? hi / lo : kInf);
                }});
-  q.push_back({"singularity_measures", "sigma_min / sigma_max of J, the Jacobian measure, the analytic factors", false,
+  q.push_back({"singularity_measures", "sigma_min / sigma_max of J, the Jacobian measure, the analytic factors", SweepSystem::Model,
                [](const SweepContext& c) {
                  std::vector<std::string> cols{"sigma_ratio_J", "jacobian_measure"};
                  if (!c.analytic_robot.empty())
@@ -115,7 +116,7 @@ std::vector<SweepQuantity> makeRegistry() {
                  return cols;
                },
                [](const SweepContext& c, std::vector<double>& out) {
-                 const JacobianSvd svd = analyzeJacobian(c.osm.task.J);
+                 const JacobianSvd svd = analyzeJacobian(c.osm->task.J);
                  out.push_back(svd.sigma(0) > 0 ? svd.sigma(svd.sigma.size() - 1) / svd.sigma(0) : 0.0);
                  out.push_back(svd.measure);
                  if (!c.analytic_robot.empty()) {
@@ -123,20 +124,44 @@ std::vector<SweepQuantity> makeRegistry() {
                    for (const auto& f : a->factors) out.push_back(f.value);
                  }
                }});
-  q.push_back({"theorem2_margin", "Theorem 2 (eq. 29): relative margins, the worst, the Loewner minimum, holds", true,
+  q.push_back({"theorem2_margin", "Theorem 2 (eq. 29): relative margins, the worst, the Loewner minimum, holds", SweepSystem::MacroMini,
                [](const SweepContext& c) {
                  std::vector<std::string> cols = numbered("relative_margin_", c.point.task.size());
                  for (const char* s : {"worst_margin", "worst_k", "loewner_min", "mini_singular", "holds"}) cols.push_back(s);
                  return cols;
                },
                [](const SweepContext& c, std::vector<double>& out) {
-                 const ReducedInertiaCheck r = checkReducedInertia(c.osm.joint.A, c.osm.task.J, *c.macro, *c.mini);
+                 const ReducedInertiaCheck r = checkReducedInertia(c.osm->joint.A, c.osm->task.J, *c.macro, *c.mini);
                  for (Eigen::Index k = 0; k < r.relative_margin.size(); ++k) out.push_back(r.relative_margin(k));
                  out.push_back(r.worst_margin);
                  out.push_back(r.worst_k);
                  out.push_back(r.loewner_min);
                  out.push_back(r.mini_singular ? 1.0 : 0.0);
                  out.push_back(r.holds ? 1.0 : 0.0);
+               }});
+  q.push_back({"theorem3_margin", "Theorem 3 (eqs. 33-36): the additive augmented object against Simbody's constrained dynamics",
+               SweepSystem::MultiArm,
+               [](const SweepContext&) {
+                 return std::vector<std::string>{"reached", "cond_lambda_plus", "lambda_error", "mu_error", "p_error",
+                                                 "tolerance", "constraint_error", "holds"};
+               },
+               [](const SweepContext& c, std::vector<double>& out) {
+                 if (!c.theorem3) {
+                   out.push_back(0.0);
+                   for (int i = 0; i < 6; ++i) out.push_back(kInf);
+                   out.push_back(0.0);
+                   return;
+                 }
+                 const AugmentedObjectReport& r = *c.theorem3;
+                 const double tol = 1e-11 * std::max(1.0, r.cond_Lambda);  // as opspace theorem3
+                 out.push_back(1.0);
+                 out.push_back(r.cond_Lambda);
+                 out.push_back(r.lambda_error);
+                 out.push_back(r.mu_error);
+                 out.push_back(r.p_error);
+                 out.push_back(tol);
+                 out.push_back(r.constraint_error);
+                 out.push_back(r.lambda_error <= tol && r.mu_error <= tol && r.p_error <= tol && !r.singular_arm ? 1.0 : 0.0);
                }});
   return q;
 }
@@ -161,11 +186,15 @@ std::string quantityNamesList() {
 }
 
 void checkSweepQuantity(const SweepQuantity& quantity, const SweepContext& ctx) {
+  if (quantity.needs == SweepSystem::MultiArm && !ctx.multi_arm)
+    throw std::invalid_argument(quantity.name + ": needs a multi-arm system");
+  if (quantity.needs != SweepSystem::MultiArm && ctx.multi_arm)
+    throw std::invalid_argument(quantity.name + ": not available for a multi-arm system (record theorem3_margin)");
   if (quantity.name == "effective_mass")
     for (const auto& d : ctx.directions) taskDirection(ctx.point.task, d);
   if (quantity.name == "ellipsoid_axes" && forceRows(ctx.point.task).empty())
     throw std::invalid_argument("ellipsoid_axes: the task " + ctx.point.task.describe() + " has no force rows");
-  if (quantity.macro_mini_only && (!ctx.macro || !ctx.mini))
+  if (quantity.needs == SweepSystem::MacroMini && (!ctx.macro || !ctx.mini))
     throw std::invalid_argument(quantity.name + ": needs a macro/mini system");
 }
 

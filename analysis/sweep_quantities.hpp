@@ -16,6 +16,11 @@
 //                        analytic factors when they describe the task
 //   theorem2_margin      macro/mini systems: Theorem 2 (eq. 29) by checkReducedInertia: the
 //                        relative margin per k, the worst, the Loewner minimum, holds
+//   theorem3_margin      multi-arm closed chains: Theorem 3 (eqs. 33-36) by
+//                        AugmentedObjectAnalysis, the additive model against Simbody's
+//                        constrained dynamics: reached, cond(Lambda_+), the relative Lambda, mu
+//                        and p differences, the tolerance, the weld error, holds (an unreachable
+//                        pose: reached = 0, +inf errors, holds = 0)
 // No value is ever NaN (the runner refuses a NaN and names the sample and the column).
 
 #include <functional>
@@ -28,19 +33,27 @@
 
 namespace opspace {
 
+struct AugmentedObjectReport;
+
+/// What a quantity needs: the operational-space model of an arm or a macro/mini system, a
+/// macro/mini partition, or a multi-arm closed chain's Theorem 3 report.
+enum class SweepSystem { Model, MacroMini, MultiArm };
+
 struct SweepContext {
-  const OperationalSpaceModel& osm;
+  const OperationalSpaceModel* osm;                ///< nullptr for multi-arm systems
   const OperationalPoint& point;
   const Eigen::VectorXd& q;
   const std::vector<Eigen::Vector3d>& directions;  ///< unit, base frame (effective_mass)
   const std::vector<int>* macro = nullptr;         ///< macro/mini partition (theorem2_margin)
   const std::vector<int>* mini = nullptr;
   std::string analytic_robot;                      ///< shipped name for analytic factors ("" none)
+  const AugmentedObjectReport* theorem3 = nullptr; ///< multi-arm: the report (nullptr: pose not reached)
+  bool multi_arm = false;
 };
 
 struct SweepQuantity {
   std::string name, description;
-  bool macro_mini_only = false;
+  SweepSystem needs = SweepSystem::Model;
   /// The column names (they may depend on the task size and the directions).
   std::function<std::vector<std::string>(const SweepContext&)> columns;
   /// Appends exactly columns(ctx).size() values.

@@ -2,11 +2,15 @@
 
 #include <Simbody.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
+#include "augmented_object.hpp"
 #include "macro_mini_systems.hpp"
+#include "multi_arm_systems.hpp"
 #include "model/urdf_perturbation.hpp"
 #include "opspace/operational_space_model.hpp"
 #include "opspace/singularity_measures.hpp"
@@ -18,7 +22,11 @@
 namespace opspace::cli {
 
 struct StudyEvaluator::Point {
-  std::shared_ptr<RobotModel> model;
+  std::shared_ptr<RobotModel> model;               ///< arm, macro-mini
+  std::unique_ptr<AugmentedObjectAnalysis> analysis;  ///< multi-arm (owns its closed chain)
+  MultiArmSpec arms;                               ///< multi-arm: guesses from the nominal assembly
+  Eigen::Matrix3d R_WO = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();
   std::unique_ptr<SimTK::State> state;
   OperationalPoint op;
   std::vector<int> macro, mini;
@@ -53,13 +61,15 @@ std::vector<double> StudyEvaluator::parameterValues(long p) const {
 StudyEvaluator::Point& StudyEvaluator::point(long p) {
   auto it = points_.find(p);
   if (it != points_.end()) return *it->second;
-  double mass_scale = 1.0, mini_mass_scale = 1.0;
+  double mass_scale = 1.0, mini_mass_scale = 1.0, grasp_width = 1.0, object_mass_scale = 1.0;
   std::vector<std::pair<std::string, double>> link_scales;  // (link as the model names it, scale)
   const std::vector<double> values = parameterValues(p);
   for (size_t k = 0; k < values.size(); ++k) {
     const ParameterAxis& a = spec_.parameters[k];
     if (a.name == "mass_scale") mass_scale = values[k];
     else if (a.name == "mini_mass_scale") mini_mass_scale = values[k];
+    else if (a.name == "grasp_width") grasp_width = values[k];
+    else if (a.name == "object_mass_scale") object_mass_scale = values[k];
     else link_scales.emplace_back(a.link, values[k]);
   }
   auto pt = std::make_unique<Point>();
@@ -110,6 +120,29 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
     if (spec_.robot_label.find('/') == std::string::npos && spec_.robot_label.find(".urdf") == std::string::npos &&
         analyticFactorsApply(spec_.robot_label, pt->op))
       pt->analytic_robot = spec_.robot_label;
+  } else if (spec_.system_type == "multi-arm") {
+    // grasp_width moves every grasp away from the object's operational point by that factor.
+    ShippedMultiArm shipped = findShippedMultiArm(spec_.robot);
+    for (auto& arm : shipped.spec.arms) arm.p_grasp = shipped.spec.object.point + grasp_width * (arm.p_grasp - shipped.spec.object.point);
+    shipped.spec.object.mass *= object_mass_scale;
+    pt->analysis = std::make_unique<AugmentedObjectAnalysis>(shipped.spec, shipped.task, shipped.gravity);
+    const RobotModel& model = pt->analysis->model();
+    Eigen::VectorXd q_nominal;
+    try {
+      q_nominal = assembleMultiArm(model, pt->analysis->system(), shipped.spec, shipped.R_WO, shipped.p_WO);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error("study: parameter point " + std::to_string(p) + " (grasp_width " + std::to_string(grasp_width) +
+                               "): the nominal pose cannot be assembled: " + e.what());
+    }
+    for (size_t k = 0; k < shipped.spec.arms.size(); ++k) {  // later samples start from the nominal assembly
+      const std::vector<int> idx = armCoordinates(model, pt->analysis->system(), k);
+      for (size_t i = 0; i < idx.size(); ++i) shipped.spec.arms[k].q_guess(static_cast<Eigen::Index>(i)) = q_nominal(idx[i]);
+    }
+    pt->arms = shipped.spec;
+    pt->R_WO = shipped.R_WO;
+    pt->p_WO = shipped.p_WO;
+    pt->op = pt->analysis->objectPoint();
+    return *points_.emplace(p, std::move(pt)).first->second;
   } else {
     ShippedMacroMini shipped = findShippedMacroMini(spec_.robot);
     shipped.spec.macro_urdf_xml = scaled(shipped.spec.macro_urdf_xml, shipped.spec.macro_source, mass_scale, MacroMiniSystem::kMacroPrefix);
@@ -130,32 +163,50 @@ StudyEvaluator::~StudyEvaluator() = default;
 StudyEvaluator::StudyEvaluator(const StudySpec& spec) : spec_(spec) {
   for (const auto& a : spec_.parameters) parameter_points_ *= static_cast<long>(a.values.size());
   Point& p0 = point(0);
-  const RobotModel& model = *p0.model;
-  if (model.nq() != model.nv())
-    throw UsageError(spec_.path + ": [system]: the model has a floating joint (nq != nv); sweeps take joint angles and lengths");
-  coordinate_names_ = model.coordinateNames();
-  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  const bool multi = spec_.system_type == "multi-arm";
+  std::vector<double> range_lo, range_hi, fixed_default;
+  if (multi) {
+    // The object pose offsets from the nominal pose (planar systems: in their plane).
+    const bool planar = findShippedMultiArm(spec_.robot).spec.object.planar;
+    const std::vector<std::pair<std::string, double>> axes =
+        planar ? std::vector<std::pair<std::string, double>>{{"object_x", 0.1}, {"object_y", 0.1}, {"object_yaw", 0.3}}
+               : std::vector<std::pair<std::string, double>>{{"object_x", 0.1},    {"object_y", 0.1},     {"object_z", 0.05},
+                                                             {"object_roll", 0.2}, {"object_pitch", 0.2}, {"object_yaw", 0.3}};
+    for (const auto& [name, half] : axes) {
+      coordinate_names_.push_back(name);
+      range_lo.push_back(-half);
+      range_hi.push_back(half);
+      fixed_default.push_back(0.0);
+    }
+  } else {
+    const RobotModel& model = *p0.model;
+    if (model.nq() != model.nv())
+      throw UsageError(spec_.path + ": [system]: the model has a floating joint (nq != nv); sweeps take joint angles and lengths");
+    coordinate_names_ = model.coordinateNames();
+    const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+    for (int i = 0; i < model.nq(); ++i) {
+      range_lo.push_back(std::isfinite(lo(i)) ? lo(i) : -M_PI);
+      range_hi.push_back(std::isfinite(hi(i)) ? hi(i) : M_PI);
+      fixed_default.push_back(std::isfinite(lo(i)) && std::isfinite(hi(i)) ? 0.5 * (lo(i) + hi(i)) : 0.0);
+    }
+  }
+  const int n = static_cast<int>(coordinate_names_.size());
   auto index = [&](const std::string& name, const std::string& key) {
     for (size_t i = 0; i < coordinate_names_.size(); ++i)
       if (coordinate_names_[i] == name) return static_cast<int>(i);
     std::string list;
-    for (const auto& n : coordinate_names_) list += (list.empty() ? "" : ", ") + n;
+    for (const auto& c : coordinate_names_) list += (list.empty() ? "" : ", ") + c;
     throw UsageError(spec_.where(key) + ": [sweep] unknown coordinate '" + name + "' (coordinates: " + list + ")");
   };
   if (spec_.all_coordinates) {
-    for (int i = 0; i < model.nq(); ++i) domain_.swept.push_back(i);
+    for (int i = 0; i < n; ++i) domain_.swept.push_back(i);
   } else {
-    for (const auto& n : spec_.coordinates) {
-      const int i = index(n, "sweep.coordinates");
+    for (const auto& c : spec_.coordinates) {
+      const int i = index(c, "sweep.coordinates");
       for (int s : domain_.swept)
-        if (s == i) throw UsageError(spec_.where("sweep.coordinates") + ": [sweep] coordinates: '" + n + "' is listed twice");
+        if (s == i) throw UsageError(spec_.where("sweep.coordinates") + ": [sweep] coordinates: '" + c + "' is listed twice");
       domain_.swept.push_back(i);
     }
-  }
-  std::vector<double> range_lo(static_cast<size_t>(model.nq())), range_hi(static_cast<size_t>(model.nq()));
-  for (int i = 0; i < model.nq(); ++i) {
-    range_lo[static_cast<size_t>(i)] = std::isfinite(lo(i)) ? lo(i) : -M_PI;
-    range_hi[static_cast<size_t>(i)] = std::isfinite(hi(i)) ? hi(i) : M_PI;
   }
   for (const auto& [name, r] : spec_.ranges) {
     const int i = index(name, "sweep.ranges." + name);
@@ -163,14 +214,12 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec) : spec_(spec) {
     range_hi[static_cast<size_t>(i)] = r.second;
   }
   if (spec_.fixed) {
-    if (spec_.fixed->size() != model.nq())
+    if (spec_.fixed->size() != n)
       throw UsageError(spec_.where("sweep.fixed") + ": [sweep] fixed: has " + std::to_string(spec_.fixed->size()) +
-                       " values; the model has " + std::to_string(model.nq()) + " coordinates");
+                       " values; the model has " + std::to_string(n) + " coordinates");
     domain_.fixed = *spec_.fixed;
   } else {
-    domain_.fixed = Eigen::VectorXd(model.nq());
-    for (int i = 0; i < model.nq(); ++i)
-      domain_.fixed(i) = std::isfinite(lo(i)) && std::isfinite(hi(i)) ? 0.5 * (lo(i) + hi(i)) : 0.0;
+    domain_.fixed = Eigen::Map<const Eigen::VectorXd>(fixed_default.data(), n);
   }
   for (int i : domain_.swept) {
     domain_.lo.push_back(range_lo[static_cast<size_t>(i)]);
@@ -181,12 +230,15 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec) : spec_(spec) {
   // Columns, and every quantity checked against the task once.
   columns_.push_back("sample");
   for (const auto& a : spec_.parameters) columns_.push_back(a.column());
-  for (const auto& n : coordinate_names_) columns_.push_back("q_" + n);
+  for (const auto& c : coordinate_names_) columns_.push_back("q_" + c);
   const Eigen::VectorXd q0 = sampler_->configuration(0);
-  model.setState(*p0.state, q0, Eigen::VectorXd::Zero(model.nv()));
-  computeOperationalSpaceModel(model, *p0.state, p0.op, OperationalSpaceOptions(), p0.osm);
-  const SweepContext ctx{p0.osm, p0.op, q0, spec_.directions, p0.macro.empty() ? nullptr : &p0.macro,
-                         p0.mini.empty() ? nullptr : &p0.mini, p0.analytic_robot};
+  const SweepContext ctx = [&] {
+    if (multi) return SweepContext{nullptr, p0.op, q0, spec_.directions, nullptr, nullptr, "", nullptr, true};
+    p0.model->setState(*p0.state, q0, Eigen::VectorXd::Zero(p0.model->nv()));
+    computeOperationalSpaceModel(*p0.model, *p0.state, p0.op, OperationalSpaceOptions(), p0.osm);
+    return SweepContext{&p0.osm, p0.op, q0, spec_.directions, p0.macro.empty() ? nullptr : &p0.macro,
+                        p0.mini.empty() ? nullptr : &p0.mini, p0.analytic_robot};
+  }();
   for (const auto& name : spec_.quantities) {
     const SweepQuantity& q = *findSweepQuantity(name);
     try {
@@ -207,10 +259,35 @@ void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
   row.push_back(static_cast<double>(i));
   for (double v : parameterValues(p)) row.push_back(v);
   for (Eigen::Index k = 0; k < q.size(); ++k) row.push_back(q(k));
-  pt.model->setState(*pt.state, q, Eigen::VectorXd::Zero(pt.model->nv()));
-  computeOperationalSpaceModel(*pt.model, *pt.state, pt.op, OperationalSpaceOptions(), pt.osm);
-  const SweepContext ctx{pt.osm, pt.op, q, spec_.directions, pt.macro.empty() ? nullptr : &pt.macro,
-                         pt.mini.empty() ? nullptr : &pt.mini, pt.analytic_robot};
+  std::optional<AugmentedObjectReport> report;
+  if (pt.analysis) {
+    // The object pose from the offsets (as opspace theorem3), and joint speeds in [-1, 1) from
+    // the configuration index (the same for every parameter point).
+    auto value = [&](const char* name) {
+      for (size_t k = 0; k < coordinate_names_.size(); ++k)
+        if (coordinate_names_[k] == name) return q(static_cast<Eigen::Index>(k));
+      return 0.0;
+    };
+    const Eigen::Vector3d dp(value("object_x"), value("object_y"), value("object_z"));
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(value("object_yaw"), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(value("object_pitch"), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(value("object_roll"), Eigen::Vector3d::UnitX())).toRotationMatrix() * pt.R_WO;
+    const RobotModel& model = pt.analysis->model();
+    Eigen::VectorXd qdot(model.nv());
+    for (Eigen::Index k = 0; k < qdot.size(); ++k) qdot(k) = 2.0 * hashUniform(spec_.seed, static_cast<std::uint64_t>(j), 1000 + static_cast<std::uint64_t>(k)) - 1.0;
+    try {
+      const Eigen::VectorXd qc = assembleMultiArm(model, pt.analysis->system(), pt.arms, R, pt.p_WO + dp);
+      report = pt.analysis->at(qc, qdot);
+    } catch (const std::runtime_error&) {
+      // unreachable pose: reported as reached = 0
+    }
+  } else {
+    pt.model->setState(*pt.state, q, Eigen::VectorXd::Zero(pt.model->nv()));
+    computeOperationalSpaceModel(*pt.model, *pt.state, pt.op, OperationalSpaceOptions(), pt.osm);
+  }
+  const SweepContext ctx = pt.analysis ? SweepContext{nullptr, pt.op, q, spec_.directions, nullptr, nullptr, "", report ? &*report : nullptr, true}
+                                       : SweepContext{&pt.osm, pt.op, q, spec_.directions, pt.macro.empty() ? nullptr : &pt.macro,
+                                                      pt.mini.empty() ? nullptr : &pt.mini, pt.analytic_robot};
   for (const auto& name : spec_.quantities) findSweepQuantity(name)->evaluate(ctx, row);
   if (row.size() != columns_.size()) throw std::logic_error("study: a quantity wrote the wrong number of values");
   for (size_t c = 0; c < row.size(); ++c)
@@ -226,6 +303,10 @@ nlohmann::json StudyEvaluator::describe() const {
     j["urdf_fnv1a64"] = fileHash(spec_.robot);
     j["tip"] = spec_.tip;
     j["task"] = spec_.task;
+  } else if (spec_.system_type == "multi-arm") {
+    nlohmann::json arms = nlohmann::json::array();
+    for (const auto& arm : findShippedMultiArm(spec_.robot).spec.arms) arms.push_back({{"urdf", arm.source}, {"fnv1a64", fileHash(arm.source)}});
+    j["arms"] = arms;
   } else {
     const ShippedMacroMini s = findShippedMacroMini(spec_.robot);
     j["macro_urdf"] = s.macro_path;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "macro_mini_systems.hpp"
+#include "multi_arm_systems.hpp"
 #include "shipped_robots.hpp"
 #include "sweep_quantities.hpp"
 #include "toml_reader.hpp"
@@ -74,8 +75,9 @@ StudySpec parseStudySpec(const std::string& path) {
   sp.description = r.string(*st, "[study]", "description").value_or("");
   sp.plot = r.string(*st, "[study]", "plot").value_or("");
   if (!sp.plot.empty() && sp.plot != "ellipses" && sp.plot != "anisotropy" && sp.plot != "margins" && sp.plot != "mass-ratio" &&
-      sp.plot != "eigenvalues")
-    r.fail(st->get("plot"), "[study] plot", "expected ellipses, anisotropy, margins, mass-ratio or eigenvalues, got '" + sp.plot + "'");
+      sp.plot != "eigenvalues" && sp.plot != "theorem3")
+    r.fail(st->get("plot"), "[study] plot",
+           "expected ellipses, anisotropy, margins, mass-ratio, eigenvalues or theorem3, got '" + sp.plot + "'");
   if (const toml::node* n = st->get("seed")) {
     if (!n->is_integer() || n->value<std::int64_t>().value() < 0)
       r.fail(n, "[study] seed", "expected a non-negative integer");
@@ -118,8 +120,18 @@ StudySpec parseStudySpec(const std::string& path) {
       r.fail(sy->get("system"), "[system] system", e.what());
     }
     sp.robot = sp.robot_label = *system;
+  } else if (sp.system_type == "multi-arm") {
+    r.onlyKeys(*sy, "[system]", {"type", "system"});
+    const auto system = r.string(*sy, "[system]", "system");
+    if (!system) r.fail(sy, "[system] system", "required for type = \"multi-arm\" (a shipped multi-arm system)");
+    try {
+      findShippedMultiArm(*system);
+    } catch (const std::invalid_argument& e) {
+      r.fail(sy->get("system"), "[system] system", e.what());
+    }
+    sp.robot = sp.robot_label = *system;
   } else {
-    r.fail(sy->get("type"), "[system] type", "expected \"arm\" or \"macro-mini\", got \"" + sp.system_type + "\"");
+    r.fail(sy->get("type"), "[system] type", "expected \"arm\", \"macro-mini\" or \"multi-arm\", got \"" + sp.system_type + "\"");
   }
   // [sweep]
   const toml::table* sw = r.table(root, "sweep", true);
@@ -181,9 +193,15 @@ StudySpec parseStudySpec(const std::string& path) {
       ParameterAxis p;
       p.line = r.line(&e);
       const auto pname = r.string(t, "[[parameter]]", "name");
-      if (!pname) r.fail(&t, "[[parameter]] name", "required: mass_scale, mini_mass_scale or link_mass_scale");
-      if (*pname != "mass_scale" && *pname != "mini_mass_scale" && *pname != "link_mass_scale")
-        r.fail(t.get("name"), "[[parameter]] name", "expected mass_scale, mini_mass_scale or link_mass_scale, got '" + *pname + "'");
+      if (!pname) r.fail(&t, "[[parameter]] name", "required: mass_scale, mini_mass_scale, link_mass_scale, grasp_width or object_mass_scale");
+      const bool multi = *pname == "grasp_width" || *pname == "object_mass_scale";
+      if (*pname != "mass_scale" && *pname != "mini_mass_scale" && *pname != "link_mass_scale" && !multi)
+        r.fail(t.get("name"), "[[parameter]] name",
+               "expected mass_scale, mini_mass_scale, link_mass_scale, grasp_width or object_mass_scale, got '" + *pname + "'");
+      if (multi != (sp.system_type == "multi-arm"))
+        r.fail(t.get("name"), "[[parameter]] name",
+               multi ? *pname + " needs [system] type = \"multi-arm\""
+                     : "a multi-arm system takes grasp_width and object_mass_scale, not " + *pname);
       if (*pname == "mini_mass_scale" && sp.system_type != "macro-mini")
         r.fail(t.get("name"), "[[parameter]] name", "mini_mass_scale needs [system] type = \"macro-mini\"");
       const auto link = r.string(t, "[[parameter]]", "link");
@@ -215,8 +233,12 @@ StudySpec parseStudySpec(const std::string& path) {
     const std::string q = e.value<std::string>().value();
     const SweepQuantity* known = findSweepQuantity(q);
     if (!known) r.fail(&e, "[record] quantities", "unknown quantity '" + q + "' (known: " + quantityNamesList() + ")");
-    if (known->macro_mini_only && sp.system_type != "macro-mini")
+    if (known->needs == SweepSystem::MacroMini && sp.system_type != "macro-mini")
       r.fail(&e, "[record] quantities", "'" + q + "' needs [system] type = \"macro-mini\"");
+    if (known->needs == SweepSystem::MultiArm && sp.system_type != "multi-arm")
+      r.fail(&e, "[record] quantities", "'" + q + "' needs [system] type = \"multi-arm\"");
+    if (known->needs != SweepSystem::MultiArm && sp.system_type == "multi-arm")
+      r.fail(&e, "[record] quantities", "'" + q + "' is not available for a multi-arm system (theorem3_margin is)");
     if (std::find(sp.quantities.begin(), sp.quantities.end(), q) != sp.quantities.end())
       r.fail(&e, "[record] quantities", "'" + q + "' is listed twice");
     sp.quantities.push_back(q);

@@ -5,7 +5,10 @@
 // analysis/sweep_quantities. docs/studies.md lists every key.
 //
 //   [study]      name, description, seed, chunk (samples per checkpoint), plot
-//   [system]     type = "arm" (robot, tip, point, task, gravity) | "macro-mini" (system)
+//   [system]     type = "arm" (robot, tip, point, task, gravity) | "macro-mini" (system) |
+//                "multi-arm" (system): its sweep coordinates are the object pose offsets from the
+//                nominal pose, object_x/y/z (m) and object_roll/pitch/yaw (rad; planar
+//                systems: x, y, yaw), with random joint speeds per sample
 //   [sweep]      method = "grid" | "random" | "halton"; samples (random, halton) or points
 //                (grid, per swept coordinate); coordinates = "all" or a list of names; fixed
 //                (the full q for the coordinates that are not swept; default mid-range);
@@ -28,7 +31,7 @@ enum class SweepMethod { Grid, Random, Halton };
 const char* toString(SweepMethod m);
 
 struct ParameterAxis {
-  std::string name;             ///< mass_scale | mini_mass_scale | link_mass_scale
+  std::string name;             ///< mass_scale | mini_mass_scale | link_mass_scale | grasp_width | object_mass_scale
   std::string link;             ///< link_mass_scale: the link (as the model names it)
   std::vector<double> values;   ///< each > 0
   int line = 0;
@@ -41,7 +44,7 @@ struct StudySpec {
   std::uint64_t seed = 20261213;
   long chunk = 256;
   // [system]
-  std::string system_type = "arm";  ///< arm | macro-mini
+  std::string system_type = "arm";  ///< arm | macro-mini | multi-arm
   std::string robot;                ///< arm: shipped name or URDF path (resolved); macro-mini: the system
   std::string robot_label;          ///< as written in the spec
   std::string tip, task = "full";

@@ -13,6 +13,8 @@ The spec's [study] plot names the figure:
   margins      Theorem 2's relative margins: a histogram per eigenvalue and the worst
   mass-ratio   Theorem 2's worst margin (minimum, median, maximum over the configurations)
                against the mini mass scale
+  theorem3     Theorem 3's relative Lambda, mu and p differences (additive against Simbody's
+               constrained dynamics) against cond(Lambda_+), per grasp width
 Each figure is written as <study>.png and <study>.svg, atomically (a temporary name, then a
 rename). Uses Debian's python3-matplotlib (Agg backend) and python3-numpy.
 """
@@ -182,6 +184,31 @@ def plot_mass_ratio(spec, c, title):
     return fig
 
 
+def plot_theorem3(spec, c, title):
+    ok = c["reached"] == 1
+    widths = np.unique(c["param_grasp_width"]) if "param_grasp_width" in c else [None]
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
+    for w in widths:
+        sel = ok if w is None else ok & (c["param_grasp_width"] == w)
+        label = "all" if w is None else "grasp width x%g" % w
+        worst = np.maximum(np.maximum(c["lambda_error"][sel], c["mu_error"][sel]), c["p_error"][sel])
+        ax[0].loglog(c["cond_lambda_plus"][sel], np.maximum(worst, 1e-17), ".", ms=3, label=label)
+    ax[0].set_xlabel("cond(Lambda_+)")
+    ax[0].set_ylabel("largest relative difference (Lambda, mu, p)")
+    ax[0].legend(fontsize=7)
+    ax[0].set_title(wrap(title), fontsize=9)
+    if widths[0] is not None:
+        med = [np.median(c["cond_lambda_plus"][ok & (c["param_grasp_width"] == w)]) for w in widths]
+        ax[1].plot(widths, med, "o-")
+        ax[1].set_xlabel("grasp width (x the shipped grasp distance)")
+        ax[1].set_ylabel("median cond(Lambda_+)")
+    held = int(c["holds"].sum())
+    ax[1].set_title("Theorem 3 holds at %d of %d reached poses (%d unreachable)" % (held, int(ok.sum()), int((~ok).sum())),
+                    fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def main():
     plt.switch_backend("Agg")  # no display; the notebooks import this module with their own backend
     if len(sys.argv) != 2:
@@ -193,7 +220,7 @@ def main():
     study = spec["study"]
     kind = study.get("plot", "")
     draw = {"eigenvalues": plot_eigenvalues, "ellipses": plot_ellipses, "anisotropy": plot_anisotropy,
-            "margins": plot_margins, "mass-ratio": plot_mass_ratio}.get(kind)
+            "margins": plot_margins, "mass-ratio": plot_mass_ratio, "theorem3": plot_theorem3}.get(kind)
     if draw is None:
         fail("%s: unknown plot '%s'" % (folder, kind))
     save(draw(spec, c, study.get("description", study["name"])), folder, study["name"])

@@ -135,7 +135,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"MissingDirections", {{"directions = .*\n", ""}}, "[record] directions: required by effective_mass"},
         BadSpec{"DirectionOutsideTheTask", {{"\\[0.6, 0.8, 0.0\\]", "[0.0, 0.0, 1.0]"}}, "effective_mass: the direction"},
         BadSpec{"UnknownParameter", {{"\\[record\\]", "[[parameter]]\nname = \"gravity\"\nvalues = [1.0]\n\n[record]"}},
-                "[[parameter]] name: expected mass_scale, mini_mass_scale or link_mass_scale"},
+                "[[parameter]] name: expected mass_scale, mini_mass_scale, link_mass_scale, grasp_width or object_mass_scale"},
         BadSpec{"LinkScaleWithoutLink", {{"\\[record\\]", "[[parameter]]\nname = \"link_mass_scale\"\nvalues = [1.0]\n\n[record]"}},
                 "[[parameter]] link: required for link_mass_scale"},
         BadSpec{"UnknownScaledLink",
@@ -145,6 +145,14 @@ INSTANTIATE_TEST_SUITE_P(
                 "mini_mass_scale needs [system] type = \"macro-mini\""},
         BadSpec{"NonPositiveParameter", {{"\\[record\\]", "[[parameter]]\nname = \"mass_scale\"\nvalues = [1.0, -2.0]\n\n[record]"}},
                 "[[parameter]] values: entry 2 must be positive"},
+        BadSpec{"UnknownMultiArm", {{"type = \"arm\"\nrobot = \"planar_2r\"\ntip = \"tip\"\ntask = \"vx,vy\"", "type = \"multi-arm\"\nsystem = \"four_arms\""}},
+                "[system] system: 'four_arms' is not a shipped multi-arm system"},
+        BadSpec{"ArmQuantityOnAMultiArm", {{"type = \"arm\"\nrobot = \"planar_2r\"\ntip = \"tip\"\ntask = \"vx,vy\"", "type = \"multi-arm\"\nsystem = \"two_planar_3r\""}},
+                "[record] quantities: 'tip_position' is not available for a multi-arm system"},
+        BadSpec{"Theorem3OnAnArm", {{"\"tip_position\"", "\"theorem3_margin\""}},
+                "[record] quantities: 'theorem3_margin' needs [system] type = \"multi-arm\""},
+        BadSpec{"GraspWidthOnAnArm", {{"\\[record\\]", "[[parameter]]\nname = \"grasp_width\"\nvalues = [1.0]\n\n[record]"}},
+                "[[parameter]] name: grasp_width needs [system] type = \"multi-arm\""},
         BadSpec{"TomlSyntax", {{"seed = 7", "seed = = 7"}}, "TOML syntax"}),
     [](const auto& p) { return std::string(p.param.name); });
 
@@ -269,6 +277,58 @@ TEST_F(Study, MassParametersScaleLambdaAsPhysicsRequires) {
   }
   EXPECT_LT(worst_scale, 1e-9);  // round-off, amplified by cond(Lambda) near the elbow singularity
   EXPECT_EQ(checked, 400);
+}
+
+// A multi-arm study: Theorem 3 over object poses and the grasp width. Every reached pose holds
+// (the additive model against Simbody's constrained dynamics), the poses are the same for every
+// width, an unknown pose coordinate is refused, and the width changes the augmented object.
+TEST_F(Study, MultiArmTheorem3StudyHoldsAtEveryPoseAndWidth) {
+  const std::string text = R"([study]
+name = "t3"
+seed = 3
+chunk = 10
+
+[system]
+type = "multi-arm"
+system = "two_planar_3r"
+
+[sweep]
+method = "random"
+samples = 30
+coordinates = "all"
+
+[[parameter]]
+name = "grasp_width"
+values = [0.8, 1.2]
+
+[record]
+quantities = ["theorem3_margin"]
+)";
+  const fs::path spec = write(text);
+  const CliResult r = run(spec, "--run-id m");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv c = readCsv((dir_ / "out" / "t3" / "m" / "samples.csv").string());
+  ASSERT_EQ(c.rows.size(), 60u);
+  EXPECT_EQ(c.header[2], "q_object_x");
+  long reached = 0, differ = 0;
+  for (size_t i = 0; i < 60; ++i) {
+    if (c.at(i, "reached") != 1.0) continue;
+    ++reached;
+    EXPECT_EQ(c.at(i, "holds"), 1.0) << i;
+    EXPECT_LT(std::max({c.at(i, "lambda_error"), c.at(i, "mu_error"), c.at(i, "p_error")}), c.at(i, "tolerance")) << i;
+    EXPECT_LT(c.at(i, "constraint_error"), 1e-9);
+    EXPECT_LE(std::abs(c.at(i, "q_object_x")), 0.1);
+    if (i < 30) {
+      EXPECT_EQ(c.at(i, "q_object_yaw"), c.at(i + 30, "q_object_yaw"));
+      differ += std::abs(c.at(i, "cond_lambda_plus") - c.at(i + 30, "cond_lambda_plus")) > 1e-3;
+    }
+  }
+  EXPECT_GE(reached, 55);
+  EXPECT_GE(differ, 25);
+  const fs::path bad = write(std::regex_replace(text, std::regex("coordinates = \"all\""), "coordinates = [\"object_z\"]"), "bad.toml");
+  const CliResult b = run(bad);
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.err.find("unknown coordinate 'object_z' (coordinates: object_x, object_y, object_yaw)"), std::string::npos) << b.err;
 }
 
 TEST_F(Study, ResultsDoNotDependOnTheThreadCount) {
