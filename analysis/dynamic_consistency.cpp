@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -90,7 +91,9 @@ DynamicConsistencyReport checkDynamicConsistency(const OperationalSpaceModel& os
       const double d0 = sigmaMax(D);
       if (d0 == 0) continue;
       const Eigen::MatrixXd Jsharp = Jbar + (scale / d0) * D;
-      if ((J * Jsharp - I_m).cwiseAbs().maxCoeff() > 1e-8)
+      // A sanity check of the construction, relative to the sizes involved (ill-conditioned
+      // configurations make ||Jbar|| large, and the round-off of J J# with it).
+      if ((J * Jsharp - I_m).cwiseAbs().maxCoeff() > 1e-8 * std::max(1.0, sigmaMax(J) * sigmaMax(Jsharp)))
         throw std::logic_error("checkDynamicConsistency: constructed J# is not a generalized inverse");
       r.uniqueness.push_back({sigmaMax(Jsharp - Jbar), eq20(Jsharp)});
     }

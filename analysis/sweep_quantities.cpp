@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "augmented_object.hpp"
+#include "dynamic_consistency.hpp"
 #include "reduced_effective_inertia.hpp"
 #include "opspace/singularity_measures.hpp"
 
@@ -123,6 +124,30 @@ std::vector<SweepQuantity> makeRegistry() {
                    const std::optional<AnalyticSingularities> a = analyticSingularities(c.analytic_robot, c.q);
                    for (const auto& f : a->factors) out.push_back(f.value);
                  }
+               }});
+  q.push_back({"theorem1_residuals", "Theorem 1 (eqs. 19-21): J Jbar = I, the eq. 20 residual of Jbar, of J+ and of DLS, passed", SweepSystem::Model,
+               [](const SweepContext&) {
+                 return std::vector<std::string>{"singular", "generalized_inverse", "eq20_jbar", "eq20_pseudo_inverse", "eq20_damped",
+                                                 "minimum_energy", "tolerance", "passed"};
+               },
+               [](const SweepContext& c, std::vector<double>& out) {
+                 if (c.osm->singular || !c.osm->Lambda) {  // Jbar is not defined there
+                   out.push_back(1.0);
+                   for (int i = 0; i < 6; ++i) out.push_back(kInf);
+                   out.push_back(0.0);
+                   return;
+                 }
+                 DynamicConsistencyOptions o;
+                 o.uniqueness_samples = 4;
+                 const DynamicConsistencyReport r = checkDynamicConsistency(*c.osm, o);
+                 out.push_back(0.0);
+                 out.push_back(r.generalized_inverse);
+                 out.push_back(r.eq20);
+                 out.push_back(r.eq20_pseudo_inverse);
+                 out.push_back(r.eq20_damped);
+                 out.push_back(r.minimum_energy);
+                 out.push_back(r.tolerance);
+                 out.push_back(r.passed() ? 1.0 : 0.0);
                }});
   q.push_back({"theorem2_margin", "Theorem 2 (eq. 29): relative margins, the worst, the Loewner minimum, holds", SweepSystem::MacroMini,
                [](const SweepContext& c) {

@@ -14,6 +14,10 @@
 //                        m_max / m_min
 //   singularity_measures sigma_min / sigma_max of J, the measure of analyzeJacobian, and the
 //                        analytic factors when they describe the task
+//   theorem1_residuals   Theorem 1 (eqs. 19-21) by checkDynamicConsistency: J Jbar = I, the
+//                        eq. 20 residual of Jbar and of the usual alternatives J+ and DLS, the
+//                        minimum-energy check, passed (singular = 1 and +inf where Jbar is
+//                        undefined)
 //   theorem2_margin      macro/mini systems: Theorem 2 (eq. 29) by checkReducedInertia: the
 //                        relative margin per k, the worst, the Loewner minimum, holds
 //   theorem3_margin      multi-arm closed chains: Theorem 3 (eqs. 33-36) by

@@ -63,7 +63,7 @@ target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opsp
 add_dependencies(test_simulate opspace)
 
 opspace_test(test_study cli/test_study.cpp)
-target_compile_definitions(test_study PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
+target_compile_definitions(test_study PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>" OPSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET opspace-mpi)  # the MPI path with 2 ranks (Debian OpenMPI)
   target_compile_definitions(test_study PRIVATE OPSPACE_MPI_DRIVER="$<TARGET_FILE:opspace-mpi>"
     OPSPACE_MPIEXEC="${MPIEXEC_EXECUTABLE}")

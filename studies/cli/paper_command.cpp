@@ -193,10 +193,23 @@ int runPaper(const PaperArgs& a) {
         });
   timed("theorem1", "5.1", "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one",
         [&](Claim& c) {
-          c.command = "opspace theorem1 --samples " + S1 + " --out DIR";
+          c.command = "opspace theorem1 --samples " + S1 + " --out DIR; opspace study run theorem1_panda";
           const int rc = p.sub("theorem1", "theorem1 --samples " + S1 + " --out " + quote(p.path("theorem1").string()));
-          c.pass = rc == 0;
-          c.evidence = "exit " + std::to_string(rc) + "; " + p.resultLine("theorem1") + " (" + S1 + " configurations per robot)";
+          const fs::path s = p.study("theorem1_panda", full ? 0 : 1000);
+          const CsvTable t = readCsvTable((s / "samples.csv").string());
+          long regular = 0, passed = 0;
+          double leak = INFINITY;
+          for (size_t i = 0; i < t.rows.size(); ++i)
+            if (t.at(i, "singular") == 0.0) {
+              ++regular;
+              passed += t.at(i, "passed") == 1.0;
+              leak = std::min(leak, t.at(i, "eq20_pseudo_inverse"));
+            }
+          c.pass = rc == 0 && passed == regular && regular > 0;
+          c.evidence = "exit " + std::to_string(rc) + "; " + p.resultLine("theorem1") + " (" + S1 + " configurations per robot); Panda: holds at " +
+                       std::to_string(passed) + " of " + std::to_string(regular) + " regular Halton samples, the pseudo-inverse leaks at least " +
+                       fixed(leak);
+          c.figures.push_back(p.rel(s / "theorem1_panda.png"));
           c.details = p.table("theorem1");
         });
   timed("invariance", "3", "Lambda, mu and p do not depend on the orientation representation (E(x)): PUMA 560 and Panda",

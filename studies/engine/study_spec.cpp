@@ -75,9 +75,9 @@ StudySpec parseStudySpec(const std::string& path) {
   sp.description = r.string(*st, "[study]", "description").value_or("");
   sp.plot = r.string(*st, "[study]", "plot").value_or("");
   if (!sp.plot.empty() && sp.plot != "ellipses" && sp.plot != "anisotropy" && sp.plot != "margins" && sp.plot != "mass-ratio" &&
-      sp.plot != "eigenvalues" && sp.plot != "theorem3")
+      sp.plot != "eigenvalues" && sp.plot != "theorem1" && sp.plot != "theorem3")
     r.fail(st->get("plot"), "[study] plot",
-           "expected ellipses, anisotropy, margins, mass-ratio, eigenvalues or theorem3, got '" + sp.plot + "'");
+           "expected ellipses, anisotropy, margins, mass-ratio, eigenvalues, theorem1 or theorem3, got '" + sp.plot + "'");
   if (const toml::node* n = st->get("seed")) {
     if (!n->is_integer() || n->value<std::int64_t>().value() < 0)
       r.fail(n, "[study] seed", "expected a non-negative integer");

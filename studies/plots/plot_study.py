@@ -13,6 +13,7 @@ The spec's [study] plot names the figure:
   margins      Theorem 2's relative margins: a histogram per eigenvalue and the worst
   mass-ratio   Theorem 2's worst margin (minimum, median, maximum over the configurations)
                against the mini mass scale
+  theorem1     Theorem 1's eq. 20 residual of Jbar, J+ and DLS against cond(Lambda)
   theorem3     Theorem 3's relative Lambda, mu and p differences (additive against Simbody's
                constrained dynamics) against cond(Lambda_+), per grasp width
 Each figure is written as <study>.png and <study>.svg, atomically (a temporary name, then a
@@ -184,6 +185,20 @@ def plot_mass_ratio(spec, c, title):
     return fig
 
 
+def plot_theorem1(spec, c, title):
+    ok = c["singular"] == 0
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for col, label in (("eq20_jbar", "Jbar (dynamically consistent)"), ("eq20_pseudo_inverse", "J+ (pseudo-inverse)"),
+                       ("eq20_damped", "damped least squares")):
+        ax.loglog(c["cond_lambda"][ok], np.maximum(c[col][ok], 1e-17), ".", ms=2, label=label)
+    ax.set_xlabel("cond(Lambda)")
+    ax.set_ylabel("eq. 20 residual ||J A^-1 (I - J^T J#^T)|| / ||J A^-1||")
+    ax.set_title(wrap(title) + "\nTheorem 1 holds at %d of %d samples" % (int(c["passed"].sum()), int(ok.sum())), fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def plot_theorem3(spec, c, title):
     ok = c["reached"] == 1
     widths = np.unique(c["param_grasp_width"]) if "param_grasp_width" in c else [None]
@@ -220,7 +235,8 @@ def main():
     study = spec["study"]
     kind = study.get("plot", "")
     draw = {"eigenvalues": plot_eigenvalues, "ellipses": plot_ellipses, "anisotropy": plot_anisotropy,
-            "margins": plot_margins, "mass-ratio": plot_mass_ratio, "theorem3": plot_theorem3}.get(kind)
+            "margins": plot_margins, "mass-ratio": plot_mass_ratio, "theorem1": plot_theorem1,
+            "theorem3": plot_theorem3}.get(kind)
     if draw is None:
         fail("%s: unknown plot '%s'" % (folder, kind))
     save(draw(spec, c, study.get("description", study["name"])), folder, study["name"])

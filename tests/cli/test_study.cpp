@@ -117,7 +117,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"BadChunk", {{"chunk = 100", "chunk = 0"}}, "[study] chunk: expected an integer in [1, 1000000]"},
         BadSpec{"BadPlot", {{"chunk = 100", "chunk = 100\nplot = \"pie\""}}, "[study] plot: expected ellipses"},
         BadSpec{"UnknownRobot", {{"planar_2r", "hexapod"}}, "[system] robot:"},
-        BadSpec{"UnknownSystemType", {{"type = \"arm\"", "type = \"hand\""}}, "[system] type: expected \"arm\" or \"macro-mini\""},
+        BadSpec{"UnknownSystemType", {{"type = \"arm\"", "type = \"hand\""}}, "[system] type: expected \"arm\", \"macro-mini\" or \"multi-arm\""},
         BadSpec{"UnknownTip", {{"tip = \"tip\"", "tip = \"wrist\""}}, "[system] tip: unknown link 'wrist'"},
         BadSpec{"BadTask", {{"task = \"vx,vy\"", "task = \"vq\""}}, "[system] task:"},
         BadSpec{"UnknownMethod", {{"method = \"random\"", "method = \"sobol\""}}, "[sweep] method: expected \"grid\", \"random\" or \"halton\""},
@@ -329,6 +329,27 @@ quantities = ["theorem3_margin"]
   const CliResult b = run(bad);
   EXPECT_EQ(b.code, 2);
   EXPECT_NE(b.err.find("unknown coordinate 'object_z' (coordinates: object_x, object_y, object_yaw)"), std::string::npos) << b.err;
+}
+
+// Theorem 1 as a study quantity on the redundant Panda: Jbar's eq. 20 residual is round-off,
+// the pseudo-inverse and DLS leak at every sample.
+TEST_F(Study, Theorem1ResidualsSeparateJbarFromTheAlternatives) {
+  const fs::path spec = write(std::regex_replace(readText(fs::path(OPSPACE_SOURCE_DIR) / "studies/specs/theorem1_panda.toml"),
+                                                 std::regex("samples = 5000"), "samples = 300"));
+  const CliResult r = run(spec, "--run-id t1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv c = readCsv((dir_ / "out" / "theorem1_panda" / "t1" / "samples.csv").string());
+  ASSERT_EQ(c.rows.size(), 300u);
+  long regular = 0;
+  for (size_t i = 0; i < c.rows.size(); ++i) {
+    if (c.at(i, "singular") != 0.0) continue;
+    ++regular;
+    EXPECT_EQ(c.at(i, "passed"), 1.0) << i;
+    EXPECT_LE(c.at(i, "eq20_jbar"), c.at(i, "tolerance")) << i;
+    EXPECT_GT(c.at(i, "eq20_pseudo_inverse"), 1e3 * c.at(i, "tolerance")) << i;
+    EXPECT_GT(c.at(i, "eq20_damped"), 1e3 * c.at(i, "tolerance")) << i;
+  }
+  EXPECT_GE(regular, 295);
 }
 
 TEST_F(Study, ResultsDoNotDependOnTheThreadCount) {
