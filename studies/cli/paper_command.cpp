@@ -51,12 +51,6 @@ struct Claim {
   double seconds = 0;
 };
 
-std::string quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 std::string fixed(double v, int digits = 3) {
   std::ostringstream os;
   os.precision(digits);
@@ -74,7 +68,7 @@ class Paper {
   /// Runs `opspace <args>` with its console in logs/<name>.log; returns the exit code.
   int sub(const std::string& name, const std::string& args) {
     const std::string log = (dir_ / "logs" / (name + ".log")).string();
-    const std::string cmd = quote(self_) + " " + args + " > " + quote(log) + " 2>&1";
+    const std::string cmd = shellQuoted(self_) + " " + args + " > " + shellQuoted(log) + " 2>&1";
     const int rc = std::system(cmd.c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
   }
@@ -186,7 +180,7 @@ int runPaper(const PaperArgs& a) {
   timed("identities", "3-5", "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26: J Jbar = I, N^T idempotent, J A^-1 N^T = 0, ...)",
         [&](Claim& c) {
           c.command = "opspace summary --out DIR";
-          const int rc = p.sub("summary", "summary --out " + quote(p.path("summary").string()));
+          const int rc = p.sub("summary", "summary --out " + shellQuoted(p.path("summary").string()));
           c.pass = rc == 0;
           c.evidence = "exit " + std::to_string(rc) + "; the largest residuals are in the table below";
           c.details = p.table("summary");
@@ -194,7 +188,7 @@ int runPaper(const PaperArgs& a) {
   timed("theorem1", "5.1", "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one",
         [&](Claim& c) {
           c.command = "opspace theorem1 --samples " + S1 + " --out DIR; opspace study run theorem1_panda";
-          const int rc = p.sub("theorem1", "theorem1 --samples " + S1 + " --out " + quote(p.path("theorem1").string()));
+          const int rc = p.sub("theorem1", "theorem1 --samples " + S1 + " --out " + shellQuoted(p.path("theorem1").string()));
           const fs::path s = p.study("theorem1_panda", full ? 0 : 1000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           long regular = 0, passed = 0;
@@ -225,7 +219,7 @@ int runPaper(const PaperArgs& a) {
   timed("theorem2", "6", "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone",
         [&](Claim& c) {
           c.command = "opspace theorem2 --samples " + S2 + " --out DIR; opspace study run theorem2_margins";
-          const int rc = p.sub("theorem2", "theorem2 --samples " + S2 + " --out " + quote(p.path("theorem2").string()));
+          const int rc = p.sub("theorem2", "theorem2 --samples " + S2 + " --out " + shellQuoted(p.path("theorem2").string()));
           const fs::path s = p.study("theorem2_margins", full ? 0 : 4000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           const std::vector<double> holds = t.values("holds"), worst = t.values("worst_margin");
@@ -254,7 +248,7 @@ int runPaper(const PaperArgs& a) {
   timed("theorem3", "7", "Theorem 3 (eqs. 33-36): the augmented object's Lambda, mu and p are the sums of the parts, against Simbody's constrained dynamics",
         [&](Claim& c) {
           c.command = "opspace theorem3 --samples " + S3 + " --out DIR; opspace study run theorem3_grasp_width";
-          const int rc = p.sub("theorem3", "theorem3 --samples " + S3 + " --out " + quote(p.path("theorem3").string()));
+          const int rc = p.sub("theorem3", "theorem3 --samples " + S3 + " --out " + shellQuoted(p.path("theorem3").string()));
           const fs::path s = p.study("theorem3_grasp_width", full ? 0 : 60);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           const std::vector<double> holds = t.values("holds"), reached = t.values("reached");
@@ -322,8 +316,8 @@ int runPaper(const PaperArgs& a) {
   // Control scenarios on the simulated systems (CVODE).
   auto scenario = [&](const std::string& file, const std::string& name, const std::string& extra) {
     const fs::path out = p.path("scenarios/" + name);
-    const int rc = p.sub("scenario_" + name, "simulate " + quote(std::string(OPSPACE_SOURCE_DIR) + "/studies/scenarios/" + file + ".toml") +
-                                                 " --quiet --out " + quote(out.string()) + " " + extra);
+    const int rc = p.sub("scenario_" + name, "simulate " + shellQuoted(std::string(OPSPACE_SOURCE_DIR) + "/studies/scenarios/" + file + ".toml") +
+                                                 " --quiet --out " + shellQuoted(out.string()) + " " + extra);
     if (rc != 0) throw std::runtime_error("simulate " + name + " exited " + std::to_string(rc) + " (logs/scenario_" + name + ".log)");
     return readCsvTable((out / "trajectory.csv").string());
   };

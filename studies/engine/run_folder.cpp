@@ -64,6 +64,12 @@ void writeFileAtomically(const std::filesystem::path& path, const std::string& b
   std::filesystem::rename(tmp, path);
 }
 
+std::string shellQuoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 std::string utcStamp() {
   const std::time_t now = std::time(nullptr);
   char stamp[32];

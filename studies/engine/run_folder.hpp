@@ -33,6 +33,8 @@ std::string fileHash(const std::string& path);
 std::string textHash(const std::string& bytes);
 /// Writes `<dir>/.<name>.tmp` and renames it over `path`: the file appears whole or not at all.
 void writeFileAtomically(const std::filesystem::path& path, const std::string& bytes);
+/// A string single-quoted for the shell.
+std::string shellQuoted(const std::string& s);
 /// "2026-12-13T09:41:16Z".
 std::string utcStamp();
 /// {"opspace_version", "git", "created_utc", and the linked library versions}.

@@ -95,7 +95,7 @@ class Progress {
 void runPlots(const StudySpec& spec, const fs::path& folder, bool plots, nlohmann::json& manifest) {
   if (spec.plot.empty() || !plots) return;
   const std::string script = std::string(OPSPACE_SOURCE_DIR) + "/studies/plots/plot_study.py";
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + folder.string() + "' 1>&2";
+  const std::string cmd = "/usr/bin/python3 " + shellQuoted(script) + " " + shellQuoted(folder.string()) + " 1>&2";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) throw std::runtime_error("study: the plot script failed (" + cmd + "); the samples are complete in " + folder.string());
   manifest["plots"] = nlohmann::json::array();
