@@ -1,7 +1,6 @@
 #include "dual_arm.hpp"
 
 #include <Simbody.h>
-#include <tinyxml2.h>
 
 #include <Eigen/Geometry>
 #include <stdexcept>
@@ -46,29 +45,9 @@ DualArmSystem makeDualArm(const DualArmSpec& spec) {
     composer.fixedJoint(std::string(side.prefix) + "base_weld", "world", root, Eigen::Vector3d(0, side.y, 0),
                         Eigen::Matrix3d::Identity());
   }
-  tinyxml2::XMLDocument& out = composer.document();
-  tinyxml2::XMLElement* robot = composer.robot();
   // The object: a uniform box, 0.1 m x (tip distance) x height.
-  const double m = spec.object_mass, a = 0.1, b = (p_l - p_r).norm(), c = spec.object_height;
-  auto* obj = out.NewElement("link");
-  obj->SetAttribute("name", "object");
-  auto* inertial = obj->InsertNewChildElement("inertial");
-  inertial->InsertNewChildElement("origin")->SetAttribute("xyz", "0 0 0");
-  inertial->InsertNewChildElement("mass")->SetAttribute("value", m);
-  auto* I = inertial->InsertNewChildElement("inertia");
-  I->SetAttribute("ixx", m * (b * b + c * c) / 12);
-  I->SetAttribute("iyy", m * (a * a + c * c) / 12);
-  I->SetAttribute("izz", m * (a * a + b * b) / 12);
-  I->SetAttribute("ixy", 0.0);
-  I->SetAttribute("ixz", 0.0);
-  I->SetAttribute("iyz", 0.0);
-  robot->InsertEndChild(obj);
-  auto* free = out.NewElement("joint");
-  free->SetAttribute("name", "object_free");
-  free->SetAttribute("type", "floating");
-  free->InsertNewChildElement("parent")->SetAttribute("link", "world");
-  free->InsertNewChildElement("child")->SetAttribute("link", "object");
-  robot->InsertEndChild(free);
+  composer.freeBox("object", spec.object_mass, Eigen::Vector3d(0.1, (p_l - p_r).norm(), spec.object_height), "object_free", "world",
+                   false);
 
   DualArmSystem sys;
   sys.urdf_xml = composer.str();

@@ -24,18 +24,32 @@
 namespace opspace::test {
 namespace {
 
+// A shipped closed chain loaded with its gravity and assembled at its nominal object pose.
+struct ClosedChain {
+  ShippedMultiArm s;
+  MultiArmSystem sys;
+  RobotModel model;
+  Eigen::VectorXd q0;
+};
+
+ClosedChain loadChain(const std::string& name) {
+  ShippedMultiArm s = findShippedMultiArm(name);
+  MultiArmSystem sys = composeMultiArm(s.spec);
+  ModelOptions options = sys.options;
+  options.gravity = s.gravity;
+  RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, s.name, options);
+  Eigen::VectorXd q0 = assembleMultiArm(model, sys, s.spec, s.R_WO, s.p_WO);
+  return ClosedChain{std::move(s), std::move(sys), std::move(model), std::move(q0)};
+}
+
 struct HoldRun {
   bool completed = false;
   double eq39_deviation = 0, constraint_error = 0, effort = 0, final_error = 0;
 };
 
 HoldRun holdWithOffset(ForceSplit split, double squeeze, double servo_rate) {
-  const ShippedMultiArm s = findShippedMultiArm("two_planar_3r");
-  MultiArmSystem sys = composeMultiArm(s.spec);
-  ModelOptions options = sys.options;
-  options.gravity = s.gravity;
-  const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, s.name, options);
-  const Eigen::VectorXd q0 = assembleMultiArm(model, sys, s.spec, s.R_WO, s.p_WO);
+  const ClosedChain chain = loadChain("two_planar_3r");
+  const auto& [s, sys, model, q0] = chain;
   SimTK::State st = model.defaultState();
   model.setState(st, q0, Eigen::VectorXd::Zero(model.nv()));
   const AugmentedObjectModel m0 = computeAugmentedObjectModel(model, st, s.spec, sys, s.task);
@@ -89,12 +103,9 @@ TEST(AugmentedObjectController, ObjectBehavesAsTheUnitMassOfEq39WithOrWithoutASq
 // The grasp wrenches read from the arms' own equations of motion against the object's own
 // Newton-Euler balance: sum of grasp wrenches + gravity = Lambda_L xddot + mu_L at P.
 TEST(AugmentedObjectController, WeldWrenchesBalanceTheObjectsNewtonEuler) {
-  for (const auto& s : loadShippedMultiArm()) {
-    const MultiArmSystem sys = composeMultiArm(s.spec);
-    ModelOptions options = sys.options;
-    options.gravity = s.gravity;
-    const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, s.name, options);
-    const Eigen::VectorXd q = assembleMultiArm(model, sys, s.spec, s.R_WO, s.p_WO);
+  for (const auto& shipped : loadShippedMultiArm()) {
+    const ClosedChain chain = loadChain(shipped.name);
+    const auto& [s, sys, model, q] = chain;
     SimTK::State st = model.defaultState();
     Eigen::VectorXd qdot = Eigen::VectorXd::LinSpaced(model.nv(), -0.5, 0.7);
     model.setState(st, q, qdot);
@@ -127,12 +138,8 @@ TEST(AugmentedObjectController, WeldWrenchesBalanceTheObjectsNewtonEuler) {
 // acceleration is the same as without the squeeze.
 TEST(AugmentedObjectController, CommandedSqueezeIsTransmittedExactlyAndMovesNothing) {
   for (const char* name : {"two_planar_3r", "three_planar_3r", "two_panda"}) {
-    const ShippedMultiArm s = findShippedMultiArm(name);
-    const MultiArmSystem sys = composeMultiArm(s.spec);
-    ModelOptions options = sys.options;
-    options.gravity = s.gravity;
-    const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, s.name, options);
-    const Eigen::VectorXd q = assembleMultiArm(model, sys, s.spec, s.R_WO, s.p_WO);
+    const ClosedChain chain = loadChain(name);
+    const auto& [s, sys, model, q] = chain;
     SimTK::State st = model.defaultState();
     model.setState(st, q, Eigen::VectorXd::LinSpaced(model.nv(), -0.4, 0.6));
     model.system().projectU(st, 1e-13);
@@ -183,12 +190,8 @@ struct SqueezeRun {
 };
 
 SqueezeRun carryWithSqueeze(const CarryCase& cc) {
-  const ShippedMultiArm s = findShippedMultiArm(cc.system);
-  const MultiArmSystem sys = composeMultiArm(s.spec);
-  ModelOptions options = sys.options;
-  options.gravity = s.gravity;
-  const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, s.name, options);
-  const Eigen::VectorXd q0 = assembleMultiArm(model, sys, s.spec, s.R_WO, s.p_WO);
+  const ClosedChain chain = loadChain(cc.system);
+  const auto& [s, sys, model, q0] = chain;
   SimTK::State st = model.defaultState();
   model.setState(st, q0, Eigen::VectorXd::Zero(model.nv()));
   const AugmentedObjectModel m0 = computeAugmentedObjectModel(model, st, s.spec, sys, s.task);
@@ -289,11 +292,8 @@ TEST(AugmentedObjectController, TwoPandasTrackTheSixDimensionalCircleToTheSampli
 // q2 = 0. The model flags it, the controller refuses with a clear error, and the distribution
 // refuses too. A box 2 cm closer is regular again.
 TEST(AugmentedObjectController, ASingularArmAtTheGraspIsFlaggedAndRefused) {
-  const ShippedMultiArm s = findShippedMultiArm("two_planar_3r");
-  const MultiArmSystem sys = composeMultiArm(s.spec);
-  ModelOptions options = sys.options;
-  options.gravity = s.gravity;
-  const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, s.name, options);
+  const ClosedChain chain = loadChain("two_planar_3r");
+  const auto& [s, sys, model, q_nominal] = chain;
   auto at = [&](double x, const MultiArmSpec& spec) {
     const Eigen::VectorXd q = assembleMultiArm(model, sys, spec, s.R_WO, Eigen::Vector3d(x, 0, 0));
     SimTK::State st = model.defaultState();

@@ -1,7 +1,6 @@
 #include "model/multi_arm.hpp"
 
 #include <Simbody.h>
-#include <tinyxml2.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -48,28 +47,7 @@ MultiArmSystem composeMultiArm(const MultiArmSpec& spec) {
     w.p_b = a.p_grasp;
     sys.options.loop_welds.push_back(w);
   }
-  tinyxml2::XMLDocument& doc = composer.document();
-  auto* obj = doc.NewElement("link");
-  obj->SetAttribute("name", sys.object_link.c_str());
-  auto* inertial = obj->InsertNewChildElement("inertial");
-  inertial->InsertNewChildElement("origin")->SetAttribute("xyz", "0 0 0");
-  inertial->InsertNewChildElement("mass")->SetAttribute("value", o.mass);
-  const double a = o.size(0), b = o.size(1), c = o.size(2), m = o.mass;
-  auto* I = inertial->InsertNewChildElement("inertia");
-  I->SetAttribute("ixx", m * (b * b + c * c) / 12);
-  I->SetAttribute("iyy", m * (a * a + c * c) / 12);
-  I->SetAttribute("izz", m * (a * a + b * b) / 12);
-  I->SetAttribute("ixy", 0.0);
-  I->SetAttribute("ixz", 0.0);
-  I->SetAttribute("iyz", 0.0);
-  composer.robot()->InsertEndChild(obj);
-  auto* free = doc.NewElement("joint");
-  free->SetAttribute("name", "object_free");
-  free->SetAttribute("type", o.planar ? "planar" : "floating");
-  free->InsertNewChildElement("parent")->SetAttribute("link", "world");
-  free->InsertNewChildElement("child")->SetAttribute("link", sys.object_link.c_str());
-  if (o.planar) free->InsertNewChildElement("axis")->SetAttribute("xyz", "0 0 1");
-  composer.robot()->InsertEndChild(free);
+  composer.freeBox(sys.object_link, o.mass, o.size, "object_free", "world", o.planar);
   sys.urdf_xml = composer.str();
   return sys;
 }

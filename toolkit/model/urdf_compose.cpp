@@ -62,6 +62,31 @@ std::string UrdfComposer::append(const std::string& urdf_xml, const std::string&
   return prefix + root;
 }
 
+void UrdfComposer::freeBox(const std::string& link, double mass, const Eigen::Vector3d& size, const std::string& joint,
+                           const std::string& parent, bool planar) {
+  auto* obj = doc_->NewElement("link");
+  obj->SetAttribute("name", link.c_str());
+  auto* inertial = obj->InsertNewChildElement("inertial");
+  inertial->InsertNewChildElement("origin")->SetAttribute("xyz", "0 0 0");
+  inertial->InsertNewChildElement("mass")->SetAttribute("value", mass);
+  const double a = size(0), b = size(1), c = size(2);
+  auto* I = inertial->InsertNewChildElement("inertia");
+  I->SetAttribute("ixx", mass * (b * b + c * c) / 12);
+  I->SetAttribute("iyy", mass * (a * a + c * c) / 12);
+  I->SetAttribute("izz", mass * (a * a + b * b) / 12);
+  I->SetAttribute("ixy", 0.0);
+  I->SetAttribute("ixz", 0.0);
+  I->SetAttribute("iyz", 0.0);
+  robot()->InsertEndChild(obj);
+  auto* j = doc_->NewElement("joint");
+  j->SetAttribute("name", joint.c_str());
+  j->SetAttribute("type", planar ? "planar" : "floating");
+  j->InsertNewChildElement("parent")->SetAttribute("link", parent.c_str());
+  j->InsertNewChildElement("child")->SetAttribute("link", link.c_str());
+  if (planar) j->InsertNewChildElement("axis")->SetAttribute("xyz", "0 0 1");
+  robot()->InsertEndChild(j);
+}
+
 void UrdfComposer::fixedJoint(const std::string& name, const std::string& parent, const std::string& child,
                               const Eigen::Vector3d& xyz, const Eigen::Matrix3d& R) {
   auto* j = doc_->NewElement("joint");

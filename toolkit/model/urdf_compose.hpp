@@ -29,7 +29,11 @@ class UrdfComposer {
   /// A fixed joint `name` from `parent` to `child` at origin (xyz, R) in the parent's frame.
   void fixedJoint(const std::string& name, const std::string& parent, const std::string& child,
                   const Eigen::Vector3d& xyz, const Eigen::Matrix3d& R);
-  /// For custom elements (e.g. a free object): the document and its <robot> element.
+  /// A uniform box `link` (mass, size a x b x c, centred on its frame) on a joint `joint` from
+  /// `parent`: floating, or planar (motion in the parent's x-y plane).
+  void freeBox(const std::string& link, double mass, const Eigen::Vector3d& size, const std::string& joint,
+               const std::string& parent, bool planar);
+  /// For custom elements: the document and its <robot> element.
   tinyxml2::XMLDocument& document();
   tinyxml2::XMLElement* robot();
   std::string str() const;
