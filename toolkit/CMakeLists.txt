@@ -22,6 +22,7 @@ add_library(opspace_toolkit
   opspace/operational_point.cpp
   opspace/joint_space_dynamics.cpp
   opspace/task_jacobian.cpp
+  opspace/kinematic_tree.cpp
   opspace/operational_space_model.cpp
   opspace/orientation_representation.cpp
   opspace/task_coordinates.cpp

@@ -1,0 +1,149 @@
+#include "opspace/kinematic_tree.hpp"
+
+#include <Simbody.h>
+
+#include <Eigen/Geometry>
+#include <stdexcept>
+
+
+namespace opspace {
+
+namespace {
+
+Eigen::Matrix3d rotation(const SimTK::Rotation& R) {
+  Eigen::Matrix3d out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = R[i][j];
+  return out;
+}
+Eigen::Vector3d vec(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+}  // namespace
+
+KinematicTree KinematicTree::compile(const RobotModel& model) {
+  if (model.hasMimicJoints()) throw std::invalid_argument("kinematic tree: " + model.name() + " has mimic joints (not supported yet)");
+  KinematicTree t;
+  t.nq_ = model.nq();
+  t.gravity_ = model.options().gravity;
+  const SimTK::SimbodyMatterSubsystem& matter = model.matter();
+  // Independent coordinate of each Simbody q, found by setting one coordinate at a time.
+  SimTK::State s = model.defaultState();
+  std::vector<int> independent(static_cast<size_t>(s.getNQ()), -1);
+  for (int k = 0; k < model.nq(); ++k) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq());
+    q(k) = 0.5;
+    model.setState(s, q, Eigen::VectorXd::Zero(model.nv()));
+    for (int i = 0; i < s.getNQ(); ++i)
+      if (s.getQ()[i] != 0.0) independent[static_cast<size_t>(i)] = k;
+  }
+  std::vector<int> index_of(static_cast<size_t>(matter.getNumBodies()), -1);
+  for (int i = 1; i < matter.getNumBodies(); ++i) {
+    const SimTK::MobilizedBody& mb = matter.getMobilizedBody(SimTK::MobilizedBodyIndex(i));
+    TreeBody b;
+    const int parent = mb.getParentMobilizedBody().getMobilizedBodyIndex();
+    b.parent = parent == 0 ? -1 : index_of[static_cast<size_t>(parent)];
+    if (SimTK::MobilizedBody::Pin::isInstanceOf(mb)) b.kind = TreeBody::Kind::Revolute;
+    else if (SimTK::MobilizedBody::Slider::isInstanceOf(mb)) b.kind = TreeBody::Kind::Prismatic;
+    else if (SimTK::MobilizedBody::Weld::isInstanceOf(mb)) b.kind = TreeBody::Kind::Weld;
+    else throw std::invalid_argument("kinematic tree: " + model.name() + ": body " + std::to_string(i) + " has an unsupported mobilizer");
+    if (b.kind != TreeBody::Kind::Weld) b.q = independent[static_cast<size_t>(mb.getFirstQIndex(s))];
+    const SimTK::Transform X_PF = mb.getDefaultInboardFrame(), X_BM = mb.getDefaultOutboardFrame();
+    b.R_PF = rotation(X_PF.R());
+    b.p_PF = vec(X_PF.p());
+    const SimTK::Transform X_MB = ~X_BM;
+    b.R_MB = rotation(X_MB.R());
+    b.p_MB = vec(X_MB.p());
+    const SimTK::MassProperties mp = mb.getBody().getDefaultRigidBodyMassProperties();
+    b.mass = mp.getMass();
+    b.com = vec(mp.getMassCenter());
+    const SimTK::Vec3 moments = mp.getInertia().getMoments(), products = mp.getInertia().getProducts();  // xx yy zz; xy xz yz
+    Eigen::Matrix3d I_B;
+    I_B << moments[0], products[0], products[1], products[0], moments[1], products[2], products[1], products[2], moments[2];
+    b.I_com = I_B - b.mass * (b.com.squaredNorm() * Eigen::Matrix3d::Identity() - b.com * b.com.transpose());
+    index_of[static_cast<size_t>(i)] = static_cast<int>(t.bodies_.size());
+    t.simbody_index_.push_back(i);
+    t.bodies_.push_back(b);
+  }
+  for (const auto& name : model.linkNames()) t.links_.emplace_back(name, model.linkFrame(name));
+  return t;
+}
+
+int KinematicTree::body(const std::string& link, Eigen::Matrix3d* R_BL, Eigen::Vector3d* p_BL) const {
+  for (const auto& [name, f] : links_)
+    if (name == link) {
+      if (R_BL) *R_BL = f.R_BL;
+      if (p_BL) *p_BL = f.p_BL;
+      if (f.body == 0) return -1;
+      for (size_t k = 0; k < simbody_index_.size(); ++k)
+        if (simbody_index_[k] == f.body) return static_cast<int>(k);
+    }
+  throw std::invalid_argument("kinematic tree: unknown link '" + link + "'");
+}
+
+void KinematicTree::forwardKinematics(const Eigen::VectorXd& q, Pose& pose) const {
+  const size_t n = bodies_.size();
+  pose.R.resize(n);
+  pose.p.resize(n);
+  pose.axis.resize(n);
+  pose.origin.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const TreeBody& b = bodies_[i];
+    const Eigen::Matrix3d R_P = b.parent < 0 ? Eigen::Matrix3d::Identity() : pose.R[static_cast<size_t>(b.parent)];
+    const Eigen::Vector3d p_P = b.parent < 0 ? Eigen::Vector3d::Zero() : pose.p[static_cast<size_t>(b.parent)];
+    const Eigen::Matrix3d R_F = R_P * b.R_PF;
+    const Eigen::Vector3d p_F = p_P + R_P * b.p_PF;
+    Eigen::Matrix3d R_M = R_F;
+    Eigen::Vector3d p_M = p_F;
+    if (b.kind == TreeBody::Kind::Revolute) {  // Simbody's Pin: about F's z
+      R_M = R_F * Eigen::AngleAxisd(q(b.q), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      pose.axis[i] = R_F.col(2);
+    } else if (b.kind == TreeBody::Kind::Prismatic) {  // Simbody's Slider: along F's x
+      p_M = p_F + q(b.q) * R_F.col(0);
+      pose.axis[i] = R_F.col(0);
+    }
+    pose.origin[i] = p_F;
+    pose.R[i] = R_M * b.R_MB;
+    pose.p[i] = p_M + R_M * b.p_MB;
+  }
+}
+
+void KinematicTree::jacobian(const Pose& pose, int b, const Eigen::Vector3d& p_B, Eigen::MatrixXd& J) const {
+  J.setZero(6, nq_);
+  if (b < 0) return;
+  const Eigen::Vector3d point = pose.p[static_cast<size_t>(b)] + pose.R[static_cast<size_t>(b)] * p_B;
+  for (int i = b; i >= 0; i = bodies_[static_cast<size_t>(i)].parent) {
+    const TreeBody& body = bodies_[static_cast<size_t>(i)];
+    const Eigen::Vector3d& a = pose.axis[static_cast<size_t>(i)];
+    if (body.kind == TreeBody::Kind::Revolute) {
+      J.block<3, 1>(0, body.q) += a.cross(point - pose.origin[static_cast<size_t>(i)]);
+      J.block<3, 1>(3, body.q) += a;
+    } else if (body.kind == TreeBody::Kind::Prismatic) {
+      J.block<3, 1>(0, body.q) += a;
+    }
+  }
+}
+
+void KinematicTree::massMatrix(const Pose& pose, Eigen::MatrixXd& A) const {
+  A.setZero(nq_, nq_);
+  Eigen::MatrixXd J;
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    const TreeBody& b = bodies_[i];
+    if (b.mass == 0) continue;
+    jacobian(pose, static_cast<int>(i), b.com, J);
+    const Eigen::Matrix3d I_world = pose.R[i] * b.I_com * pose.R[i].transpose();
+    A += b.mass * J.topRows<3>().transpose() * J.topRows<3>() + J.bottomRows<3>().transpose() * I_world * J.bottomRows<3>();
+  }
+}
+
+void KinematicTree::gravity(const Pose& pose, Eigen::VectorXd& g) const {
+  g.setZero(nq_);
+  Eigen::MatrixXd J;
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    const TreeBody& b = bodies_[i];
+    if (b.mass == 0) continue;
+    jacobian(pose, static_cast<int>(i), b.com, J);
+    g -= b.mass * J.topRows<3>().transpose() * gravity_;
+  }
+}
+
+}  // namespace opspace
