@@ -1,6 +1,7 @@
 // The compiled kinematic tree (toolkit/opspace/kinematic_tree, issue #10, work in progress)
 // against the Simbody route on every shipped robot at seeded random configurations within the
-// joint limits: link poses, the basic Jacobian of an offset point, A and g.
+// joint limits and random speeds: link poses, the basic Jacobian of an offset point and its
+// Jdot qdot, A, g and b.
 
 #include <Simbody.h>
 #include <gtest/gtest.h>
@@ -24,8 +25,8 @@ TEST(KinematicTree, MatchesTheSimbodyRouteOnEveryShippedRobot) {
     SimTK::State s = model.defaultState();
     KinematicTree::Pose pose;
     for (int trial = 0; trial < 20; ++trial) {
-      const Eigen::VectorXd q = rnd.q(model);
-      model.setState(s, q, Eigen::VectorXd::Zero(model.nv()));
+      const Eigen::VectorXd q = rnd.q(model), qdot = rnd.qdot(model);
+      model.setState(s, q, qdot);
       tree.forwardKinematics(q, pose);
       OperationalPoint P;
       P.link = robot.tip;
@@ -49,6 +50,14 @@ TEST(KinematicTree, MatchesTheSimbodyRouteOnEveryShippedRobot) {
       tree.gravity(pose, g);
       EXPECT_TRUE(matricesNear(A, d.A, 1e-11, 1e-12)) << robot.name << "\n" << A << "\nvs\n" << d.A;
       EXPECT_TRUE(matricesNear(g, d.g, 1e-11, 1e-11)) << robot.name << " " << g.transpose() << " vs " << d.g.transpose();
+      KinematicTree::Motion motion;
+      tree.motion(pose, qdot, motion);
+      Eigen::VectorXd b_tree;
+      tree.coriolis(pose, motion, b_tree);
+      EXPECT_TRUE(matricesNear(b_tree, d.b, 1e-11, 1e-11)) << robot.name << " " << b_tree.transpose() << " vs " << d.b.transpose();
+      const Eigen::Matrix<double, 6, 1> jdq = tree.jdotQdot(pose, motion, b, p_BL + R_BL * P.p_L);
+      EXPECT_TRUE(matricesNear(Eigen::VectorXd(jdq), tk.Jdot_qdot_o, 1e-11, 1e-11)) << robot.name << " " << jdq.transpose() << " vs "
+                                                                                     << tk.Jdot_qdot_o.transpose();
     }
   }
 }

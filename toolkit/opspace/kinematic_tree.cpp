@@ -146,4 +146,72 @@ void KinematicTree::gravity(const Pose& pose, Eigen::VectorXd& g) const {
   }
 }
 
+void KinematicTree::motion(const Pose& pose, const Eigen::VectorXd& qdot, Motion& m) const {
+  const size_t n = bodies_.size();
+  m.w.assign(n, Eigen::Vector3d::Zero());
+  m.alpha.assign(n, Eigen::Vector3d::Zero());
+  m.v.assign(n, Eigen::Vector3d::Zero());
+  m.a.assign(n, Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < n; ++i) {
+    const TreeBody& b = bodies_[i];
+    Eigen::Vector3d wp = Eigen::Vector3d::Zero(), ap = wp, vp = wp, acp = wp, pp = wp;
+    if (b.parent >= 0) {
+      const size_t P = static_cast<size_t>(b.parent);
+      wp = m.w[P], ap = m.alpha[P], vp = m.v[P], acp = m.a[P], pp = pose.p[P];
+    }
+    // A point x fixed in the parent moves with v = vp + wp x (x - pp), a = acp + ap x r + wp x (wp x r).
+    auto vel = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(vp + wp.cross(x - pp)); };
+    auto acc = [&](const Eigen::Vector3d& x) {
+      const Eigen::Vector3d r = x - pp;
+      return Eigen::Vector3d(acp + ap.cross(r) + wp.cross(wp.cross(r)));
+    };
+    const Eigen::Vector3d& pi = pose.p[i];
+    if (b.kind == TreeBody::Kind::Revolute) {
+      const Eigen::Vector3d& o = pose.origin[i];
+      const Eigen::Vector3d u = pose.axis[i] * qdot(b.q);  // relative angular velocity, axis fixed in the parent
+      m.w[i] = wp + u;
+      m.alpha[i] = ap + wp.cross(u);
+      const Eigen::Vector3d r = pi - o;  // o is on the axis: fixed in the parent and in the body
+      m.v[i] = vel(o) + m.w[i].cross(r);
+      m.a[i] = acc(o) + m.alpha[i].cross(r) + m.w[i].cross(m.w[i].cross(r));
+    } else if (b.kind == TreeBody::Kind::Prismatic) {
+      const Eigen::Vector3d u = pose.axis[i] * qdot(b.q);  // relative velocity, along an axis fixed in the parent
+      m.w[i] = wp;
+      m.alpha[i] = ap;
+      m.v[i] = vel(pi) + u;
+      m.a[i] = acc(pi) + 2.0 * wp.cross(u);
+    } else {
+      m.w[i] = wp;
+      m.alpha[i] = ap;
+      m.v[i] = vel(pi);
+      m.a[i] = acc(pi);
+    }
+  }
+}
+
+void KinematicTree::coriolis(const Pose& pose, const Motion& m, Eigen::VectorXd& b) const {
+  b.setZero(nq_);
+  Eigen::MatrixXd J;
+  for (size_t i = 0; i < bodies_.size(); ++i) {
+    const TreeBody& body = bodies_[i];
+    if (body.mass == 0) continue;
+    const Eigen::Vector3d r = pose.R[i] * body.com;
+    const Eigen::Vector3d a_com = m.a[i] + m.alpha[i].cross(r) + m.w[i].cross(m.w[i].cross(r));
+    const Eigen::Matrix3d I_world = pose.R[i] * body.I_com * pose.R[i].transpose();
+    jacobian(pose, static_cast<int>(i), body.com, J);
+    b += J.topRows<3>().transpose() * (body.mass * a_com) +
+         J.bottomRows<3>().transpose() * (I_world * m.alpha[i] + m.w[i].cross(I_world * m.w[i]));
+  }
+}
+
+Eigen::Matrix<double, 6, 1> KinematicTree::jdotQdot(const Pose& pose, const Motion& m, int b, const Eigen::Vector3d& p_B) const {
+  Eigen::Matrix<double, 6, 1> out = Eigen::Matrix<double, 6, 1>::Zero();
+  if (b < 0) return out;
+  const size_t i = static_cast<size_t>(b);
+  const Eigen::Vector3d r = pose.R[i] * p_B;
+  out.head<3>() = m.a[i] + m.alpha[i].cross(r) + m.w[i].cross(m.w[i].cross(r));
+  out.tail<3>() = m.alpha[i];
+  return out;
+}
+
 }  // namespace opspace

@@ -4,7 +4,8 @@
 // mobilizers' inboard and outboard frames and its bodies' mass properties), so it is the same
 // model; the kernel's outputs are cross-checked against the Simbody route (test_opspace
 // KinematicTree.*). This stage: forward kinematics, the basic Jacobian of a point, A (from the
-// body Jacobians) and g. Not yet: b and Jdot qdot (RNEA), the recursive routes, fixed sizes.
+// body Jacobians), g, b and Jdot qdot (a recursive velocity and acceleration pass). Not yet:
+// the recursive inertia routes, fixed sizes, the workspace without allocation, the benchmarks.
 
 #include <Eigen/Core>
 #include <string>
@@ -51,6 +52,18 @@ class KinematicTree {
   void massMatrix(const Pose& pose, Eigen::MatrixXd& A) const;
   /// g = -sum over bodies of J_v(com)^T m gravity: the torque that holds the arm still.
   void gravity(const Pose& pose, Eigen::VectorXd& g) const;
+
+  /// The velocity-dependent motion at qddot = 0, base frame: each body's angular velocity and
+  /// acceleration, and its origin's velocity and acceleration (one recursive pass).
+  struct Motion {
+    std::vector<Eigen::Vector3d> w, alpha, v, a;
+  };
+  void motion(const Pose& pose, const Eigen::VectorXd& qdot, Motion& m) const;
+  /// b = sum over bodies of J_v(com)^T m a_com + J_w^T (I alpha + w x I w), with the
+  /// accelerations of `motion` (qddot = 0): the Newton-Euler equations in Jacobian form.
+  void coriolis(const Pose& pose, const Motion& m, Eigen::VectorXd& b) const;
+  /// Jdot qdot [v; w] (base frame) of the point p_B fixed in body b.
+  Eigen::Matrix<double, 6, 1> jdotQdot(const Pose& pose, const Motion& m, int b, const Eigen::Vector3d& p_B) const;
 
  private:
   std::vector<TreeBody> bodies_;
