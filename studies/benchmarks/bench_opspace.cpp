@@ -59,7 +59,7 @@ void BM_OpspaceModel(benchmark::State& st, const std::string& robot) {
 // p) with the compiled KinematicTree instead of Simbody's realize/calc operators; the algebra
 // is the same Eigen code path as computeOperationalSpaceModel's. Dynamic sizes, allocating:
 // the first stage, before the fixed-size, allocation-free kernel.
-void BM_KinematicTreeUpdate(benchmark::State& st, const std::string& robot) {
+void BM_KinematicTreeUpdate(benchmark::State& st, const std::string& robot, bool crba) {
   Fixture f(robot);
   const opspace::KinematicTree tree = opspace::KinematicTree::compile(f.model);
   Eigen::Matrix3d R_BL;
@@ -77,7 +77,8 @@ void BM_KinematicTreeUpdate(benchmark::State& st, const std::string& robot) {
     tree.jacobian(pose, b, p_B, J);
     tree.motion(pose, f.qdot, motion);
     const Eigen::Matrix<double, 6, 1> jdq = tree.jdotQdot(pose, motion, b, p_B);
-    tree.massMatrix(pose, A);
+    if (crba) tree.massMatrixCrba(pose, A);
+    else tree.massMatrix(pose, A);
     tree.gravity(pose, g);
     tree.coriolis(pose, motion, bias);
     const Eigen::LLT<Eigen::MatrixXd> llt(A);
@@ -166,7 +167,8 @@ BENCHMARK_CAPTURE(BM_RealizeVelocity, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_FastServoLayer, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_OpspaceModel, panda, std::string("panda"));
-BENCHMARK_CAPTURE(BM_KinematicTreeUpdate, panda, std::string("panda"));
+BENCHMARK_CAPTURE(BM_KinematicTreeUpdate, panda_jacobian_A, std::string("panda"), false);
+BENCHMARK_CAPTURE(BM_KinematicTreeUpdate, panda_crba, std::string("panda"), true);
 BENCHMARK_CAPTURE(BM_RealizeVelocity, puma560, std::string("puma560"));
 BENCHMARK_CAPTURE(BM_FastServoLayer, puma560, std::string("puma560"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, puma560, std::string("puma560"));

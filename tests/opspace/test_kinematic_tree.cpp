@@ -53,6 +53,9 @@ TEST(KinematicTree, MatchesTheSimbodyRouteOnEveryShippedRobot) {
       tree.massMatrix(pose, A);
       tree.gravity(pose, g);
       EXPECT_TRUE(matricesNear(A, d.A, 1e-11, 1e-12)) << robot.name << "\n" << A << "\nvs\n" << d.A;
+      Eigen::MatrixXd A_crba;
+      tree.massMatrixCrba(pose, A_crba);
+      EXPECT_TRUE(matricesNear(A_crba, d.A, 1e-11, 1e-12)) << robot.name << " (CRBA)\n" << A_crba << "\nvs\n" << d.A;
       EXPECT_TRUE(matricesNear(g, d.g, 1e-11, 1e-11)) << robot.name << " " << g.transpose() << " vs " << d.g.transpose();
       KinematicTree::Motion motion;
       tree.motion(pose, qdot, motion);
@@ -150,6 +153,9 @@ TEST(KinematicTree, MatchesTheSimbodyRouteOnRandomChains) {
         EXPECT_TRUE(matricesNear(J, tk.J_o, 1e-11, 1e-11)) << what;
         EXPECT_TRUE(matricesNear(Eigen::VectorXd(tree.jdotQdot(pose, motion, b, p_BL)), tk.Jdot_qdot_o, 1e-10, 1e-10)) << what;
         EXPECT_TRUE(matricesNear(A, d.A, 1e-10, 1e-11)) << what;
+        Eigen::MatrixXd A_crba;
+        tree.massMatrixCrba(pose, A_crba);
+        EXPECT_TRUE(matricesNear(A_crba, d.A, 1e-10, 1e-11)) << what << " (CRBA)";
         EXPECT_TRUE(matricesNear(g, d.g, 1e-10, 1e-10)) << what;
         EXPECT_TRUE(matricesNear(bias, d.b, 1e-10, 1e-10)) << what << "\n" << bias.transpose() << "\n" << d.b.transpose();
         ++compared;

@@ -135,6 +135,46 @@ void KinematicTree::massMatrix(const Pose& pose, Eigen::MatrixXd& A) const {
   }
 }
 
+void KinematicTree::massMatrixCrba(const Pose& pose, Eigen::MatrixXd& A) const {
+  const size_t n = bodies_.size();
+  A.setZero(nq_, nq_);
+  std::vector<Eigen::Matrix<double, 6, 6>> Ic(n);
+  std::vector<Eigen::Matrix<double, 6, 1>> S(n, Eigen::Matrix<double, 6, 1>::Zero());
+  auto skew = [](const Eigen::Vector3d& v) {
+    Eigen::Matrix3d m;
+    m << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
+    return m;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const TreeBody& b = bodies_[i];
+    const Eigen::Vector3d c = pose.p[i] + pose.R[i] * b.com;
+    const Eigen::Matrix3d C = skew(c), I_c = pose.R[i] * b.I_com * pose.R[i].transpose();
+    Ic[i].topLeftCorner<3, 3>() = I_c - b.mass * C * C;
+    Ic[i].topRightCorner<3, 3>() = b.mass * C;
+    Ic[i].bottomLeftCorner<3, 3>() = -b.mass * C;
+    Ic[i].bottomRightCorner<3, 3>() = b.mass * Eigen::Matrix3d::Identity();
+    if (b.kind == TreeBody::Kind::Revolute) {
+      S[i].head<3>() = pose.axis[i];
+      S[i].tail<3>() = pose.origin[i].cross(pose.axis[i]);
+    } else if (b.kind == TreeBody::Kind::Prismatic) {
+      S[i].tail<3>() = pose.axis[i];
+    }
+  }
+  for (size_t k = n; k-- > 0;)
+    if (bodies_[k].parent >= 0) Ic[static_cast<size_t>(bodies_[k].parent)] += Ic[k];
+  for (size_t i = 0; i < n; ++i) {
+    const TreeBody& b = bodies_[i];
+    if (b.q < 0) continue;
+    const Eigen::Matrix<double, 6, 1> F = Ic[i] * S[i];
+    A(b.q, b.q) = S[i].dot(F);
+    for (int j = b.parent; j >= 0; j = bodies_[static_cast<size_t>(j)].parent) {
+      const TreeBody& bj = bodies_[static_cast<size_t>(j)];
+      if (bj.q < 0) continue;
+      A(b.q, bj.q) = A(bj.q, b.q) = S[static_cast<size_t>(j)].dot(F);
+    }
+  }
+}
+
 void KinematicTree::gravity(const Pose& pose, Eigen::VectorXd& g) const {
   g.setZero(nq_);
   Eigen::MatrixXd J;

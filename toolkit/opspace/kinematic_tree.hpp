@@ -50,6 +50,10 @@ class KinematicTree {
   void jacobian(const Pose& pose, int b, const Eigen::Vector3d& p_B, Eigen::MatrixXd& J) const;
   /// A = sum over bodies of J_v^T m J_v + J_w^T I J_w at the mass centres.
   void massMatrix(const Pose& pose, Eigen::MatrixXd& A) const;
+  /// A by the composite-rigid-body algorithm, in Plucker coordinates about the base origin
+  /// (motion [w; v_O], each joint's axis s = [a; o x a] or [0; a]; composite inertias summed
+  /// tip to base, A_ij = s_j^T Ic_i s_i for j on i's path). O(n) inertias and O(n d) products.
+  void massMatrixCrba(const Pose& pose, Eigen::MatrixXd& A) const;
   /// g = -sum over bodies of J_v(com)^T m gravity: the torque that holds the arm still.
   void gravity(const Pose& pose, Eigen::VectorXd& g) const;
 
