@@ -21,7 +21,9 @@ opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp m
 target_compile_definitions(test_model PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operational_space_model.cpp
   opspace/test_orientation_representation.cpp opspace/test_task_coordinates.cpp
-  opspace/test_singularity_measures.cpp opspace/test_kinematic_tree.cpp)
+  opspace/test_singularity_measures.cpp opspace/test_kinematic_tree.cpp opspace/test_operational_space_kernel.cpp)
+# Its own binary: it replaces the global operator new to count allocations.
+opspace_test(test_kernel_allocations opspace/test_kernel_allocations.cpp)
 
 opspace_test(test_cli cli/test_cli.cpp)
 target_compile_definitions(test_cli PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"

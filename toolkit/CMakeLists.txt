@@ -19,10 +19,12 @@ add_library(opspace_toolkit
   model/urdf_compose.cpp
   model/macro_mini.cpp
   model/multi_arm.cpp
+  model/random_chain.cpp
   opspace/operational_point.cpp
   opspace/joint_space_dynamics.cpp
   opspace/task_jacobian.cpp
   opspace/kinematic_tree.cpp
+  opspace/operational_space_kernel.cpp
   opspace/operational_space_model.cpp
   opspace/orientation_representation.cpp
   opspace/task_coordinates.cpp

@@ -1,4 +1,4 @@
-// The compiled kinematic tree (toolkit/opspace/kinematic_tree, issue #10, work in progress)
+// The compiled kinematic tree (toolkit/opspace/kinematic_tree, the kernel's compile stage)
 // against the Simbody route on every shipped robot at seeded random configurations within the
 // joint limits and random speeds: link poses, the basic Jacobian of an offset point and its
 // Jdot qdot, A, g and b.
@@ -7,15 +7,15 @@
 #include <gtest/gtest.h>
 
 #include "opspace/joint_space_dynamics.hpp"
+#include "model/random_chain.hpp"
 #include "opspace/kinematic_tree.hpp"
 #include "opspace/task_jacobian.hpp"
 #include "shipped_robots.hpp"
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
-#include "support/urdf_snippets.hpp"
 
 #include <Eigen/Geometry>
-#include <sstream>
+#include <random>
 
 namespace opspace::test {
 namespace {
@@ -69,60 +69,15 @@ TEST(KinematicTree, MatchesTheSimbodyRouteOnEveryShippedRobot) {
   }
 }
 
-// A random serial chain of n joints: revolute, continuous or prismatic at random, random unit
-// axes, random joint origins and orientations, and random positive-definite inertias (principal
-// moments that satisfy the triangle inequality, in a random principal frame, about an offset
-// mass centre). Occasionally a fixed joint with a massive link in between (merged by the loader).
-std::string randomChain(int n, RandomConfigurations& rnd) {
-  auto num = [](double v) {
-    std::ostringstream os;
-    os.precision(17);
-    os << v;
-    return os.str();
-  };
-  auto triple = [&](double lo, double hi) { return num(rnd.uniform(lo, hi)) + " " + num(rnd.uniform(lo, hi)) + " " + num(rnd.uniform(lo, hi)); };
-  auto inertia = [&]() {
-    const double a = rnd.uniform(0.01, 0.1), b = rnd.uniform(0.01, 0.1), c = rnd.uniform(std::abs(a - b) + 1e-3, a + b - 1e-3);
-    const Eigen::Matrix3d R = (Eigen::AngleAxisd(rnd.uniform(-3, 3), Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(rnd.uniform(-3, 3), Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(rnd.uniform(-3, 3), Eigen::Vector3d::UnitX())).toRotationMatrix();
-    const Eigen::Matrix3d I = R * Eigen::Vector3d(a, b, c).asDiagonal() * R.transpose();
-    return inertialXml(rnd.uniform(0.2, 3.0), triple(-0.2, 0.2), "0 0 0",
-                       "ixx=\"" + num(I(0, 0)) + "\" ixy=\"" + num(I(0, 1)) + "\" ixz=\"" + num(I(0, 2)) + "\" iyy=\"" + num(I(1, 1)) +
-                           "\" iyz=\"" + num(I(1, 2)) + "\" izz=\"" + num(I(2, 2)) + "\"");
-  };
-  std::string body = linkXml("base", "");
-  std::string parent = "base";
-  for (int k = 1; k <= n; ++k) {
-    const double kind = rnd.uniform(0, 1);
-    const std::string type = kind < 0.5 ? "revolute" : kind < 0.7 ? "continuous" : "prismatic";
-    Eigen::Vector3d axis(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1));
-    axis.normalize();
-    const std::string link = "l" + std::to_string(k);
-    body += linkXml(link, inertia());
-    body += jointXml("j" + std::to_string(k), type, parent, link, triple(-0.3, 0.3), triple(-3, 3),
-                     num(axis(0)) + " " + num(axis(1)) + " " + num(axis(2)));
-    parent = link;
-    if (rnd.uniform(0, 1) < 0.2) {  // a fixed joint to a massive link
-      const std::string f = "f" + std::to_string(k);
-      body += linkXml(f, inertia());
-      body += jointXml("jf" + std::to_string(k), "fixed", parent, f, triple(-0.2, 0.2), triple(-3, 3));
-      parent = f;
-    }
-  }
-  body += linkXml("tip", "");
-  body += jointXml("tip_joint", "fixed", parent, "tip", triple(-0.2, 0.2), triple(-3, 3));
-  return robotXml(body, "chain");
-}
-
 // The property test of issue #10: random chains with n = 2 ... 12, every output of the tree
 // against the Simbody route at random states.
 TEST(KinematicTree, MatchesTheSimbodyRouteOnRandomChains) {
   RandomConfigurations rnd;
+  std::mt19937 chain_rng(rnd.seed());
   long compared = 0;
   for (int n = 2; n <= 12; ++n) {
     for (int chain = 0; chain < 3; ++chain) {
-      const std::string xml = randomChain(n, rnd);
+      const std::string xml = randomChainUrdf(n, chain_rng);
       const RobotModel model = RobotModel::fromUrdfString(xml, "chain n=" + std::to_string(n));
       ASSERT_EQ(model.nq(), n);
       const KinematicTree tree = KinematicTree::compile(model);

@@ -32,6 +32,11 @@ void computeOperationalSpaceModel(const RobotModel& model, const SimTK::State& s
                                   OperationalSpaceModel& out) {
   computeJointSpaceDynamics(model, state, out.joint);
   computeTaskKinematics(model, state, point, out.task);
+  completeOperationalSpaceModel(model.name(), options, out);
+}
+
+void completeOperationalSpaceModel(const std::string& model_name, const OperationalSpaceOptions& options,
+                                   OperationalSpaceModel& out) {
   const Eigen::MatrixXd& A = out.joint.A;
   const Eigen::MatrixXd& J = out.task.J;
   const int m = static_cast<int>(J.rows());
@@ -39,7 +44,7 @@ void computeOperationalSpaceModel(const RobotModel& model, const SimTK::State& s
 
   const Eigen::LLT<Eigen::MatrixXd> A_llt(A);
   if (A_llt.info() != Eigen::Success)
-    throw SingularMassMatrix("the joint-space inertia A of '" + model.name() +
+    throw SingularMassMatrix("the joint-space inertia A of '" + model_name +
                              "' is not positive definite (is a moving link massless?)");
 
   // eq. (17): Lambda^-1 = J A^-1 J^T, formed from A^-1 J^T so it is reused by eq. (21).

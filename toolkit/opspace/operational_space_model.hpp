@@ -64,4 +64,11 @@ void computeOperationalSpaceModel(const RobotModel& model, const SimTK::State& s
                                   const OperationalSpaceOptions& options,
                                   OperationalSpaceModel& out);
 
+/// The part of computeOperationalSpaceModel after A, b, g and the task kinematics: from
+/// out.joint and out.task, Lambda^-1, its eigen-based rank test, Lambda under `options`' policy,
+/// Jbar, N^T, mu and p. Shared by the Simbody route and the kernel's report
+/// (operational_space_kernel.hpp). Throws SingularMassMatrix naming `model_name`.
+void completeOperationalSpaceModel(const std::string& model_name, const OperationalSpaceOptions& options,
+                                   OperationalSpaceModel& out);
+
 }  // namespace opspace

@@ -1,0 +1,114 @@
+// Zero heap allocations per kernel update and per servo step (issue #10), counted by replacing
+// the global operator new of this test binary. The counter is checked to count (a vector
+// allocation registers), so a zero is a measurement, not an absence of one.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "model/random_chain.hpp"
+#include "opspace/operational_space_kernel.hpp"
+#include "shipped_robots.hpp"
+#include "support/random_configurations.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, std::align_val_t align) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace opspace::test {
+namespace {
+
+long allocationsDuring(const std::function<void()>& f) {
+  const long before = g_allocations.load();
+  f();
+  return g_allocations.load() - before;
+}
+
+TEST(KernelAllocations, TheCounterCounts) {
+  EXPECT_GE(allocationsDuring([] {
+              std::vector<double> v(100);
+              v[3] = 1;
+              EXPECT_EQ(v[3], 1.0);
+            }),
+            1);
+}
+
+template <int MaxDof>
+void expectNoAllocation(const RobotModel& model, const OperationalPoint& P, const std::string& what) {
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(model, P);
+  auto ws = std::make_unique<KernelWorkspace<MaxDof>>();
+  auto c = std::make_unique<ServoCoefficients<MaxDof>>();
+  auto io = std::make_unique<ServoIO<MaxDof>>();
+  kernel.prepare(*ws);
+  kernel.prepare(*io);
+  RandomConfigurations rnd;
+  std::vector<Eigen::VectorXd> qs, qdots;
+  for (int i = 0; i < 50; ++i) qs.push_back(rnd.q(model)), qdots.push_back(rnd.qdot(model));
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6> Linv;
+  EXPECT_EQ(allocationsDuring([&] {
+              for (size_t i = 0; i < qs.size(); ++i) kernel.update(qs[i], qdots[i], *ws);
+            }),
+            0)
+      << what << ": update";
+  EXPECT_EQ(allocationsDuring([&] {
+              for (size_t i = 0; i < qs.size(); ++i) kernel.updateCoefficients(qs[i], *ws, *c);
+            }),
+            0)
+      << what << ": slow layer";
+  EXPECT_EQ(allocationsDuring([&] {
+              for (size_t i = 0; i < qs.size(); ++i) servo(*c, qdots[i], *io);
+            }),
+            0)
+      << what << ": servo step";
+  EXPECT_EQ(allocationsDuring([&] {
+              for (size_t i = 0; i < qs.size(); ++i) kernel.inverseInertiaRecursive(qs[i], *ws, Linv);
+            }),
+            0)
+      << what << ": articulated-body Lambda^-1";
+  EXPECT_TRUE(ws->mu.allFinite() && io->Gamma.allFinite()) << what;
+}
+
+TEST(KernelAllocations, NoneInTheUpdateTheSlowLayerOrTheServoStep) {
+  for (const std::string name : {"panda", "puma560", "planar_3r"}) {
+    const ShippedRobot robot = findShippedRobot(name);
+    OperationalPoint P;
+    P.link = robot.tip;
+    P.p_L = robot.point;
+    P.task = TaskSelection::parse(robot.task);
+    const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+    expectNoAllocation<kKernelSmallDof>(model, P, name);
+    expectNoAllocation<kKernelLargeDof>(model, P, name + " (MaxDof 16)");
+  }
+  std::mt19937 rng(11);
+  OperationalPoint tip;
+  tip.link = "tip";
+  expectNoAllocation<kKernelLargeDof>(RobotModel::fromUrdfString(randomChainUrdf(12, rng), "chain12"), tip, "12-joint chain");
+}
+
+}  // namespace
+}  // namespace opspace::test

@@ -1,0 +1,471 @@
+#include "opspace/operational_space_kernel.hpp"
+
+#include <Simbody.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "opspace/kinematic_tree.hpp"
+
+namespace opspace {
+
+namespace {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
+  return m;
+}
+
+// Spatial motion cross product  v x m  for v = [w; u], m = [a; b] (Plucker, [angular; linear]).
+inline Vector6 crossMotion(const Vector6& v, const Vector6& m) {
+  Vector6 out;
+  const Eigen::Vector3d w = v.head<3>(), u = v.tail<3>(), a = m.head<3>(), b = m.tail<3>();
+  out.head<3>() = w.cross(a);
+  out.tail<3>() = u.cross(a) + w.cross(b);
+  return out;
+}
+// Spatial force cross product  v x* f  for f = [n; F].
+inline Vector6 crossForce(const Vector6& v, const Vector6& f) {
+  Vector6 out;
+  const Eigen::Vector3d w = v.head<3>(), u = v.tail<3>(), n = f.head<3>(), F = f.tail<3>();
+  out.head<3>() = w.cross(n) + u.cross(F);
+  out.tail<3>() = w.cross(F);
+  return out;
+}
+
+}  // namespace
+
+OperationalSpaceKernel OperationalSpaceKernel::compile(const RobotModel& model, const OperationalPoint& point) {
+  if (model.hasMimicJoints())
+    throw std::invalid_argument("operational-space kernel: " + model.name() + " has mimic joints (not supported; use the Simbody route)");
+  if (model.matter().getNumConstraints() > 0)
+    throw std::invalid_argument("operational-space kernel: " + model.name() +
+                                " has constraints (closed chains stay on the Simbody route)");
+  const KinematicTree tree = KinematicTree::compile(model);
+  OperationalSpaceKernel k;
+  k.name_ = model.name();
+  k.n_ = tree.nq();
+  k.gravity_ = model.options().gravity;
+  const std::vector<TreeBody>& bodies = tree.bodies();
+  // Each tree body's frame B in the moving frame M of the kernel joint that carries it.
+  std::vector<int> owner(bodies.size(), -1);
+  std::vector<Eigen::Matrix3d> R_OB(bodies.size());
+  std::vector<Eigen::Vector3d> p_OB(bodies.size());
+  // Mass, first moment and inertia about M's origin, accumulated per joint.
+  std::vector<Eigen::Matrix3d> I_origin;
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    const TreeBody& b = bodies[i];
+    Eigen::Matrix3d R_OP = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d p_OP = Eigen::Vector3d::Zero();
+    int o = -1;
+    if (b.parent >= 0) {
+      const size_t P = static_cast<size_t>(b.parent);
+      o = owner[P], R_OP = R_OB[P], p_OP = p_OB[P];
+    }
+    const Eigen::Matrix3d R_OF = R_OP * b.R_PF;
+    const Eigen::Vector3d p_OF = p_OP + R_OP * b.p_PF;
+    if (b.kind == TreeBody::Kind::Weld) {
+      owner[i] = o;
+      R_OB[i] = R_OF * b.R_MB;
+      p_OB[i] = p_OF + R_OF * b.p_MB;
+    } else {
+      KernelJoint j;
+      j.parent = o;
+      j.revolute = b.kind == TreeBody::Kind::Revolute;
+      j.q = b.q;
+      j.R_PF = R_OF;
+      j.p_PF = p_OF;
+      owner[i] = static_cast<int>(k.joints_.size());
+      R_OB[i] = b.R_MB;
+      p_OB[i] = b.p_MB;
+      k.joints_.push_back(j);
+      I_origin.emplace_back(Eigen::Matrix3d::Zero());
+    }
+    if (owner[i] < 0 || b.mass == 0) continue;  // bodies welded to the base never move
+    KernelJoint& j = k.joints_[static_cast<size_t>(owner[i])];
+    const Eigen::Vector3d c = p_OB[i] + R_OB[i] * b.com;
+    j.mass += b.mass;
+    j.mass_moment += b.mass * c;
+    I_origin[static_cast<size_t>(owner[i])] +=
+        R_OB[i] * b.I_com * R_OB[i].transpose() + b.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  }
+  for (size_t j = 0; j < k.joints_.size(); ++j) k.joints_[j].I_M = I_origin[j];
+  if (static_cast<int>(k.joints_.size()) != k.n_)
+    throw std::invalid_argument("operational-space kernel: " + model.name() + ": coordinates and joints do not match");
+
+  Eigen::Matrix3d R_BL;
+  Eigen::Vector3d p_BL;
+  const int b = tree.body(point.link, &R_BL, &p_BL);  // throws for an unknown link
+  if (b < 0) {
+    k.body_ = -1;
+    k.R_ML_ = R_BL;
+    k.p_M_ = p_BL + R_BL * point.p_L;
+  } else {
+    const size_t bi = static_cast<size_t>(b);
+    k.body_ = owner[bi];
+    k.R_ML_ = R_OB[bi] * R_BL;
+    k.p_M_ = p_OB[bi] + R_OB[bi] * (p_BL + R_BL * point.p_L);
+  }
+  k.R_TB_ = point.R_BT.transpose();
+  k.rows_ = point.task.rows;
+  return k;
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::prepare(KernelWorkspace<MaxDof>& ws, double relative_tolerance) const {
+  if (n_ > MaxDof)
+    throw std::invalid_argument("operational-space kernel: " + name_ + " has " + std::to_string(n_) +
+                                " joints, more than the workspace bound " + std::to_string(MaxDof));
+  const int m = taskSize();
+  ws.relative_tolerance = relative_tolerance;
+  ws.A.setZero(n_, n_);
+  ws.b.setZero(n_);
+  ws.g.setZero(n_);
+  ws.J_o.setZero(6, n_);
+  ws.J.setZero(m, n_);
+  ws.Jdot_qdot.setZero(m);
+  ws.Lambda_inv.setZero(m, m);
+  ws.Lambda.setZero(m, m);
+  ws.Jbar.setZero(n_, m);
+  ws.N_T.setZero(n_, n_);
+  ws.mu.setZero(m);
+  ws.p.setZero(m);
+  ws.X.setZero(n_, m);
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws) const {
+  for (int i = 0; i < n_; ++i) {
+    const KernelJoint& j = joints_[static_cast<size_t>(i)];
+    const size_t I = static_cast<size_t>(i);
+    Eigen::Matrix3d R_F = j.R_PF;
+    Eigen::Vector3d p_F = j.p_PF;
+    if (j.parent >= 0) {
+      const size_t P = static_cast<size_t>(j.parent);
+      R_F = ws.R[P] * j.R_PF;
+      p_F = ws.origin[P] + ws.R[P] * j.p_PF;
+    }
+    const double qi = q(j.q);
+    if (j.revolute) {  // Simbody's Pin: M = F rotated about F's z
+      const double c = std::cos(qi), s = std::sin(qi);
+      ws.R[I].col(0) = c * R_F.col(0) + s * R_F.col(1);
+      ws.R[I].col(1) = c * R_F.col(1) - s * R_F.col(0);
+      ws.R[I].col(2) = R_F.col(2);
+      ws.origin[I] = p_F;
+      ws.S[I].template head<3>() = R_F.col(2);
+      ws.S[I].template tail<3>() = p_F.cross(R_F.col(2));
+    } else {  // Simbody's Slider: M = F moved along F's x
+      ws.R[I] = R_F;
+      ws.origin[I] = p_F + qi * R_F.col(0);
+      ws.S[I].template head<3>().setZero();
+      ws.S[I].template tail<3>() = R_F.col(0);
+    }
+    // The body's spatial inertia about the base origin, base axes.
+    const Eigen::Vector3d h = ws.origin[I] * j.mass + ws.R[I] * j.mass_moment;  // m c
+    const Eigen::Vector3d o = ws.origin[I];
+    const Eigen::Matrix3d H = skew(h);
+    // I_O = R I_M R^T + m [o]x[o]x^T + [o]x [Rh']x^T + [Rh']x [o]x^T with h' the moment in M;
+    // written through m c = m o + R h' as  R I_M R^T - [o]x [h]x - [h]x [o]x + m [o]x [o]x.
+    const Eigen::Matrix3d Ox = skew(o);
+    Matrix6& Ib = ws.Ic[I];  // body inertia here; turned into the composite inertia later
+    Ib.template topLeftCorner<3, 3>() = ws.R[I] * j.I_M * ws.R[I].transpose() - Ox * H - H * Ox + j.mass * Ox * Ox;
+    Ib.template topRightCorner<3, 3>() = H;
+    Ib.template bottomLeftCorner<3, 3>() = -H;
+    Ib.template bottomRightCorner<3, 3>() = j.mass * Eigen::Matrix3d::Identity();
+  }
+  // The operational point and its Jacobian (base frame, [v; w]), then task frame and rows.
+  if (body_ < 0) {
+    ws.p_BP = p_M_;
+    ws.R_BL = R_ML_;
+  } else {
+    const size_t K = static_cast<size_t>(body_);
+    ws.p_BP = ws.origin[K] + ws.R[K] * p_M_;
+    ws.R_BL = ws.R[K] * R_ML_;
+  }
+  ws.J_o.setZero(6, n_);
+  for (int i = body_; i >= 0; i = joints_[static_cast<size_t>(i)].parent) {
+    const Vector6& S = ws.S[static_cast<size_t>(i)];
+    const Eigen::Vector3d w = S.template head<3>();
+    const int c = joints_[static_cast<size_t>(i)].q;
+    ws.J_o.template block<3, 1>(0, c) = R_TB_ * (S.template tail<3>() + w.cross(ws.p_BP));
+    ws.J_o.template block<3, 1>(3, c) = R_TB_ * w;
+  }
+  for (size_t r = 0; r < rows_.size(); ++r) ws.J.row(static_cast<Eigen::Index>(r)) = ws.J_o.row(rows_[r]);
+}
+
+// Spatial velocities V, velocity-product accelerations a (qddot = 0) and the Newton-Euler
+// body forces f = I a + V x* I V, base to tip; then Jdot qdot of the point.
+template <int MaxDof>
+void OperationalSpaceKernel::velocityTerms(const Eigen::Ref<const Eigen::VectorXd>& qdot, KernelWorkspace<MaxDof>& ws) const {
+  for (int i = 0; i < n_; ++i) {
+    const KernelJoint& j = joints_[static_cast<size_t>(i)];
+    const size_t I = static_cast<size_t>(i);
+    const Vector6 vJ = ws.S[I] * qdot(j.q);
+    if (j.parent >= 0) {
+      const size_t P = static_cast<size_t>(j.parent);
+      ws.V[I] = ws.V[P] + vJ;
+      ws.a[I] = ws.a[P] + crossMotion(ws.V[P], vJ);
+    } else {
+      ws.V[I] = vJ;
+      ws.a[I].setZero();
+    }
+    // f = I a + V x* (I V); the body inertia is ws.Ic[I] until the backward pass.
+    ws.f[I].noalias() = ws.Ic[I] * ws.a[I];
+    ws.f[I] += crossForce(ws.V[I], ws.Ic[I] * ws.V[I]);
+  }
+  Vector6 jdq = Vector6::Zero();
+  if (body_ >= 0) {
+    const size_t K = static_cast<size_t>(body_);
+    const Eigen::Vector3d w = ws.V[K].template head<3>(), alpha = ws.a[K].template head<3>();
+    const Eigen::Vector3d v = ws.V[K].template tail<3>() + w.cross(ws.p_BP);
+    jdq.template head<3>() = R_TB_ * (ws.a[K].template tail<3>() + alpha.cross(ws.p_BP) + w.cross(v));
+    jdq.template tail<3>() = R_TB_ * alpha;
+  }
+  ws.Jdot_qdot_o = jdq;
+  for (size_t r = 0; r < rows_.size(); ++r) ws.Jdot_qdot(static_cast<Eigen::Index>(r)) = jdq(rows_[r]);
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::taskRows(KernelWorkspace<MaxDof>& ws) const {
+  // The algebra, with A = L L^T factored once. Returns with ws.singular set when Lambda^-1
+  // is not safely positive definite.
+  const int m = taskSize();
+  ws.A_llt.compute(ws.A);
+  if (ws.A_llt.info() != Eigen::Success)
+    throw SingularMassMatrix("the joint-space inertia A of '" + name_ + "' is not positive definite (is a moving link massless?)");
+  ws.X = ws.J.transpose();
+  ws.A_llt.matrixL().solveInPlace(ws.X);                        // X = L^-1 J^T
+  ws.Lambda_inv.noalias() = ws.X.transpose().lazyProduct(ws.X);   // eq. (17)
+  ws.Linv_llt.compute(ws.Lambda_inv);
+  double dmax = 0, pmin = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < m; ++r) {
+    dmax = std::max(dmax, ws.Lambda_inv(r, r));
+    const double l = ws.Linv_llt.matrixLLT()(r, r);
+    pmin = std::min(pmin, l * l);
+  }
+  ws.singular = ws.Linv_llt.info() != Eigen::Success || !(pmin > ws.relative_tolerance * dmax);
+  if (ws.singular) return;
+  ws.Lambda.setIdentity(m, m);
+  ws.Linv_llt.solveInPlace(ws.Lambda);
+  ws.Jbar.noalias() = ws.X.lazyProduct(ws.Lambda);
+  ws.A_llt.matrixU().solveInPlace(ws.Jbar);                        // eq. (21): A^-1 J^T Lambda
+  ws.N_T.setIdentity(n_, n_);
+  ws.N_T.noalias() -= ws.J.transpose().lazyProduct(ws.Jbar.transpose());  // eq. (26)
+  ws.p.noalias() = ws.Jbar.transpose().lazyProduct(ws.g);                  // eq. (24)
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::update(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qdot,
+                                    KernelWorkspace<MaxDof>& ws) const {
+  kinematics(q, ws);
+  velocityTerms(qdot, ws);
+  // Backward pass: composite inertias (CRBA), accumulated forces (b), gravity (g).
+  const Eigen::Vector3d minus_g = -gravity_;
+  for (int i = n_ - 1; i >= 0; --i) {
+    const KernelJoint& j = joints_[static_cast<size_t>(i)];
+    const size_t I = static_cast<size_t>(i);
+    const Vector6& S = ws.S[I];
+    const Matrix6& Ic = ws.Ic[I];  // complete: every descendant has a larger index
+    const Vector6 F = Ic * S;
+    ws.A(j.q, j.q) = S.dot(F);
+    for (int a = j.parent; a >= 0; a = joints_[static_cast<size_t>(a)].parent) {
+      const double v = ws.S[static_cast<size_t>(a)].dot(F);
+      ws.A(j.q, joints_[static_cast<size_t>(a)].q) = v;
+      ws.A(joints_[static_cast<size_t>(a)].q, j.q) = v;
+    }
+    ws.b(j.q) = S.dot(ws.f[I]);
+    ws.g(j.q) = S.dot(Ic.template rightCols<3>() * minus_g);
+    if (j.parent >= 0) {
+      const size_t P = static_cast<size_t>(j.parent);
+      ws.Ic[P] += Ic;
+      ws.f[P] += ws.f[I];
+    }
+  }
+  taskRows(ws);
+  if (ws.singular) return;
+  ws.mu.noalias() = ws.Jbar.transpose().lazyProduct(ws.b);  // eq. (23)
+  ws.mu.noalias() -= ws.Lambda.lazyProduct(ws.Jdot_qdot);
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::inverseInertiaRecursive(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws,
+                                                     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>& Lambda_inv) const {
+  kinematics(q, ws);
+  // Articulated-body inertias, tip to base (ws.Ic becomes I^A), with U = I^A S, D = S^T U.
+  std::array<Vector6, MaxDof>& U = ws.f;  // reuse scratch
+  std::array<double, MaxDof> D{};
+  for (int i = n_ - 1; i >= 0; --i) {
+    const size_t I = static_cast<size_t>(i);
+    U[I].noalias() = ws.Ic[I] * ws.S[I];
+    D[I] = ws.S[I].dot(U[I]);
+    const int P = joints_[I].parent;
+    if (P >= 0) ws.Ic[static_cast<size_t>(P)].noalias() += ws.Ic[I] - U[I] * (U[I].transpose() / D[I]);
+  }
+  // Inverse operational-space inertia of each body, base to tip:
+  //   Omega_i = P_i^T Omega_parent P_i + S D^-1 S^T,  P_i = 1 - u S^T,  u = U / D,
+  // expanded as the rank-two update Omega - S w^T - w S^T + (u.w + 1/D) S S^T, w = Omega u.
+  std::array<Matrix6, MaxDof>& Omega = ws.Ic;  // the articulated inertias are consumed tip-first
+  // Omega of a joint is needed by its children only, and every I^A is used above already.
+  for (int i = 0; i < n_; ++i) {
+    const size_t I = static_cast<size_t>(i);
+    const Vector6 u = U[I] / D[I];
+    const Vector6& S = ws.S[I];
+    const int P = joints_[I].parent;
+    if (P < 0) {
+      Omega[I].noalias() = S * (S.transpose() / D[I]);
+      continue;
+    }
+    const Matrix6& Op = Omega[static_cast<size_t>(P)];
+    const Vector6 w = Op * u;
+    Omega[I] = Op;
+    Omega[I].noalias() -= S * w.transpose();
+    Omega[I].noalias() -= w * S.transpose();
+    Omega[I].noalias() += (u.dot(w) + 1.0 / D[I]) * (S * S.transpose());
+  }
+  // The point's [v; w] in the task frame from the body's spatial motion: T = [[-[x]x, 1], [1, 0]].
+  Matrix6 T = Matrix6::Zero();
+  T.template topLeftCorner<3, 3>() = -R_TB_ * skew(ws.p_BP);
+  T.template topRightCorner<3, 3>() = R_TB_;
+  T.template bottomLeftCorner<3, 3>() = R_TB_;
+  const int m = taskSize();
+  Lambda_inv.setZero(m, m);
+  if (body_ < 0) return;
+  const Matrix6 full = T * Omega[static_cast<size_t>(body_)] * T.transpose();
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < m; ++c) Lambda_inv(r, c) = full(rows_[static_cast<size_t>(r)], rows_[static_cast<size_t>(c)]);
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::updateCoefficients(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws,
+                                                ServoCoefficients<MaxDof>& c) const {
+  kinematics(q, ws);
+  // Backward pass without velocities: A and g.
+  const Eigen::Vector3d minus_g = -gravity_;
+  for (int i = n_ - 1; i >= 0; --i) {
+    const KernelJoint& j = joints_[static_cast<size_t>(i)];
+    const size_t I = static_cast<size_t>(i);
+    const Vector6 F = ws.Ic[I] * ws.S[I];
+    ws.A(j.q, j.q) = ws.S[I].dot(F);
+    for (int a = j.parent; a >= 0; a = joints_[static_cast<size_t>(a)].parent) {
+      const double v = ws.S[static_cast<size_t>(a)].dot(F);
+      ws.A(j.q, joints_[static_cast<size_t>(a)].q) = v;
+      ws.A(joints_[static_cast<size_t>(a)].q, j.q) = v;
+    }
+    ws.g(j.q) = ws.S[I].dot(ws.Ic[I].template rightCols<3>() * minus_g);
+    if (j.parent >= 0) ws.Ic[static_cast<size_t>(j.parent)] += ws.Ic[I];
+  }
+  taskRows(ws);
+  c.p_BP = ws.p_BP;
+  c.singular = ws.singular;
+  c.J = ws.J;
+  const int m = taskSize(), pairs = n_ * (n_ + 1) / 2;
+  c.Pi.setZero(m, pairs);
+  if (ws.singular) return;
+  c.Lambda = ws.Lambda;
+  c.N_T = ws.N_T;
+  c.p = ws.p;
+  // The body inertias again (the backward pass made them composite), for the velocity terms.
+  kinematics(q, ws);
+  // mu(qdot) = Jbar^T b(qdot) - Lambda Jdot(qdot) qdot is a quadratic form in qdot; its
+  // coefficients by polarization: Pi_ii = mu(e_i), Pi_ij = mu(e_i + e_j) - mu(e_i) - mu(e_j).
+  typename KernelWorkspace<MaxDof>::template Vec<MaxDof> e;
+  e.setZero(n_);
+  typename KernelWorkspace<MaxDof>::template Vec<6> mu_e;
+  auto mu_of = [&](typename KernelWorkspace<MaxDof>::template Vec<6>& out) {
+    velocityTerms(e, ws);
+    for (int i = n_ - 1; i >= 0; --i) {
+      const KernelJoint& j = joints_[static_cast<size_t>(i)];
+      ws.b(j.q) = ws.S[static_cast<size_t>(i)].dot(ws.f[static_cast<size_t>(i)]);
+      if (j.parent >= 0) ws.f[static_cast<size_t>(j.parent)] += ws.f[static_cast<size_t>(i)];
+    }
+    out.noalias() = ws.Jbar.transpose().lazyProduct(ws.b);
+    out.noalias() -= ws.Lambda.lazyProduct(ws.Jdot_qdot);
+  };
+  for (int i = 0; i < n_; ++i) {  // diagonal terms first: column index of (i, i)
+    e(i) = 1;
+    mu_of(mu_e);
+    c.Pi.col(i * (i + 1) / 2 + i) = mu_e;
+    e(i) = 0;
+  }
+  for (int jj = 1; jj < n_; ++jj)
+    for (int ii = 0; ii < jj; ++ii) {
+      e(ii) = 1, e(jj) = 1;
+      mu_of(mu_e);
+      c.Pi.col(jj * (jj + 1) / 2 + ii) = mu_e - c.Pi.col(ii * (ii + 1) / 2 + ii) - c.Pi.col(jj * (jj + 1) / 2 + jj);
+      e(ii) = 0, e(jj) = 0;
+    }
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::prepare(ServoIO<MaxDof>& io) const {
+  const int m = taskSize();
+  io.x_error.setZero(m);
+  io.xdot_d.setZero(m);
+  io.xddot_d.setZero(m);
+  io.Gamma_0.setZero(n_);
+  io.Gamma.setZero(n_);
+  io.F.setZero(m);
+  io.qq.setZero(n_ * (n_ + 1) / 2);
+}
+
+template <int MaxDof>
+void servo(const ServoCoefficients<MaxDof>& c, const Eigen::Ref<const Eigen::VectorXd>& qdot, ServoIO<MaxDof>& io) {
+  const Eigen::Index n = c.J.cols();
+  Eigen::Index k = 0;
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i <= j; ++i) io.qq(k++) = qdot(i) * qdot(j);
+  // F* = xddot_d - kv (xdot - xdot_d) - kp (x - x_d), xdot = J qdot.
+  io.F = io.xddot_d + io.kv * io.xdot_d - io.kp * io.x_error;
+  io.F.noalias() -= io.kv * c.J.lazyProduct(qdot);
+  // F = Lambda F* + mu + p  (eq. 10 with eq. 23 factored as mu = Pi [qdot qdot]).
+  typename KernelWorkspace<MaxDof>::template Vec<6> Fs = io.F;
+  io.F.noalias() = c.Lambda.lazyProduct(Fs);
+  io.F.noalias() += c.Pi.lazyProduct(io.qq);
+  io.F += c.p;
+  io.Gamma.noalias() = c.J.transpose().lazyProduct(io.F);   // eq. (25)
+  io.Gamma.noalias() += c.N_T.lazyProduct(io.Gamma_0);
+}
+
+template <int MaxDof>
+void computeOperationalSpaceModel(const OperationalSpaceKernel& kernel, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  const Eigen::Ref<const Eigen::VectorXd>& qdot, const OperationalSpaceOptions& options,
+                                  KernelWorkspace<MaxDof>& ws, OperationalSpaceModel& out) {
+  ws.relative_tolerance = options.relative_tolerance;
+  kernel.update(q, qdot, ws);
+  out.joint.A = ws.A;
+  out.joint.b = ws.b;
+  out.joint.g = ws.g;
+  out.task.p_BP = ws.p_BP;
+  out.task.R_BL = ws.R_BL;
+  out.task.J_o = ws.J_o;
+  out.task.Jdot_qdot_o = ws.Jdot_qdot_o;
+  out.task.J = ws.J;
+  out.task.Jdot_qdot = ws.Jdot_qdot;
+  completeOperationalSpaceModel(kernel.name(), options, out);
+}
+
+#define OPSPACE_KERNEL_INSTANTIATE(N)                                                                                        \
+  template void OperationalSpaceKernel::prepare<N>(KernelWorkspace<N>&, double) const;                                      \
+  template void OperationalSpaceKernel::prepare<N>(ServoIO<N>&) const;                                                       \
+  template void OperationalSpaceKernel::update<N>(const Eigen::Ref<const Eigen::VectorXd>&,                                  \
+                                                  const Eigen::Ref<const Eigen::VectorXd>&, KernelWorkspace<N>&) const;      \
+  template void OperationalSpaceKernel::inverseInertiaRecursive<N>(                                                          \
+      const Eigen::Ref<const Eigen::VectorXd>&, KernelWorkspace<N>&,                                                         \
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>&) const;                                  \
+  template void OperationalSpaceKernel::updateCoefficients<N>(const Eigen::Ref<const Eigen::VectorXd>&, KernelWorkspace<N>&, \
+                                                              ServoCoefficients<N>&) const;                                  \
+  template void servo<N>(const ServoCoefficients<N>&, const Eigen::Ref<const Eigen::VectorXd>&, ServoIO<N>&);                \
+  template void computeOperationalSpaceModel<N>(const OperationalSpaceKernel&, const Eigen::Ref<const Eigen::VectorXd>&,     \
+                                                const Eigen::Ref<const Eigen::VectorXd>&, const OperationalSpaceOptions&,    \
+                                                KernelWorkspace<N>&, OperationalSpaceModel&);
+
+OPSPACE_KERNEL_INSTANTIATE(8)
+OPSPACE_KERNEL_INSTANTIATE(16)
+
+}  // namespace opspace
