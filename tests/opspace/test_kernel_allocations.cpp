@@ -10,43 +10,19 @@
 #include <vector>
 
 #include "model/random_chain.hpp"
+#include "io/allocation_counter.hpp"
 #include "opspace/operational_space_kernel.hpp"
 #include "shipped_robots.hpp"
 #include "support/random_configurations.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, std::align_val_t align) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace opspace::test {
 namespace {
 
 long allocationsDuring(const std::function<void()>& f) {
-  const long before = g_allocations.load();
+  const long before = opspace::allocation_counter::count().load();
   f();
-  return g_allocations.load() - before;
+  return opspace::allocation_counter::count().load() - before;
 }
 
 TEST(KernelAllocations, TheCounterCounts) {
@@ -90,6 +66,11 @@ void expectNoAllocation(const RobotModel& model, const OperationalPoint& P, cons
             }),
             0)
       << what << ": articulated-body Lambda^-1";
+  EXPECT_EQ(allocationsDuring([&] {
+              for (size_t i = 0; i < qs.size(); ++i) kernel.lambdaInverse(qs[i], *ws);
+            }),
+            0)
+      << what << ": Lambda^-1 alone";
   EXPECT_TRUE(ws->mu.allFinite() && io->Gamma.allFinite()) << what;
 }
 

@@ -185,6 +185,9 @@ TEST(OperationalSpaceKernel, ArticulatedBodyRouteToLambdaInverseMatchesCrba) {
       const Eigen::MatrixXd crba = ws.Lambda_inv;
       kernel.inverseInertiaRecursive(q, ws, recursive);
       EXPECT_TRUE(matricesNear(recursive, crba, 1e-11, 1e-13)) << model.name() << " n = " << model.nq();
+      ws.Lambda_inv.setZero();
+      kernel.lambdaInverse(q, ws);
+      EXPECT_TRUE(matricesNear(ws.Lambda_inv, crba, 1e-14, 1e-15)) << model.name() << " (Lambda^-1 alone)";
     }
   }
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "opspace/detail/kernel_dense_algebra.hpp"
 #include "opspace/kinematic_tree.hpp"
 
 namespace opspace {
@@ -37,6 +38,26 @@ inline Vector6 crossForce(const Vector6& v, const Vector6& f) {
   out.head<3>() = w.cross(n) + u.cross(F);
   out.tail<3>() = w.cross(F);
   return out;
+}
+
+// The spatial force I v of the inertia about the origin: [I w + h x u; m u - h x w].
+inline Vector6 apply(const SpatialInertia& J, const Vector6& v) {
+  const Eigen::Vector3d w = v.head<3>(), u = v.tail<3>();
+  Vector6 out;
+  out.head<3>() = J.I * w + J.h.cross(u);
+  out.tail<3>() = J.m * u - J.h.cross(w);
+  return out;
+}
+inline void add(SpatialInertia& to, const SpatialInertia& J) {
+  to.m += J.m;
+  to.h += J.h;
+  to.I += J.I;
+}
+inline Matrix6 toMatrix6(const SpatialInertia& J) {
+  Matrix6 M;
+  const Eigen::Matrix3d H = skew(J.h);
+  M << J.I, H, -H, J.m * Eigen::Matrix3d::Identity();
+  return M;
 }
 
 }  // namespace
@@ -137,6 +158,9 @@ void OperationalSpaceKernel::prepare(KernelWorkspace<MaxDof>& ws, double relativ
   ws.mu.setZero(m);
   ws.p.setZero(m);
   ws.X.setZero(n_, m);
+  ws.JT.setZero(n_, m);
+  ws.L.setZero(n_, n_);
+  ws.L_Lambda_inv.setZero(m, m);
 }
 
 template <int MaxDof>
@@ -166,18 +190,24 @@ void OperationalSpaceKernel::kinematics(const Eigen::Ref<const Eigen::VectorXd>&
       ws.S[I].template head<3>().setZero();
       ws.S[I].template tail<3>() = R_F.col(0);
     }
-    // The body's spatial inertia about the base origin, base axes.
-    const Eigen::Vector3d h = ws.origin[I] * j.mass + ws.R[I] * j.mass_moment;  // m c
-    const Eigen::Vector3d o = ws.origin[I];
-    const Eigen::Matrix3d H = skew(h);
-    // I_O = R I_M R^T + m [o]x[o]x^T + [o]x [Rh']x^T + [Rh']x [o]x^T with h' the moment in M;
-    // written through m c = m o + R h' as  R I_M R^T - [o]x [h]x - [h]x [o]x + m [o]x [o]x.
-    const Eigen::Matrix3d Ox = skew(o);
-    Matrix6& Ib = ws.Ic[I];  // body inertia here; turned into the composite inertia later
-    Ib.template topLeftCorner<3, 3>() = ws.R[I] * j.I_M * ws.R[I].transpose() - Ox * H - H * Ox + j.mass * Ox * Ox;
-    Ib.template topRightCorner<3, 3>() = H;
-    Ib.template bottomLeftCorner<3, 3>() = -H;
-    Ib.template bottomRightCorner<3, 3>() = j.mass * Eigen::Matrix3d::Identity();
+    // The body's spatial inertia about the base origin, base axes. With o the moving frame's
+    // origin and h_o = R h' its first moment about o:
+    //   h = m o + h_o,  I_O = R I_M R^T + m (|o|^2 1 - o o^T) + 2 (o.h_o) 1 - h_o o^T - o h_o^T.
+    const Eigen::Vector3d& o = ws.origin[I];
+    const Eigen::Matrix3d& R = ws.R[I];
+    SpatialInertia& Ib = ws.Ib[I];
+    const Eigen::Vector3d h_o = R * j.mass_moment;
+    Ib.m = j.mass;
+    Ib.h = j.mass * o + h_o;
+    const Eigen::Matrix3d RI = R * j.I_M;
+    const double oo = o.squaredNorm(), oh = o.dot(h_o);
+    for (int c = 0; c < 3; ++c)
+      for (int r = c; r < 3; ++r) {
+        const double v = RI.row(r).dot(R.row(c)) - j.mass * o(r) * o(c) - h_o(r) * o(c) - o(r) * h_o(c) +
+                         (r == c ? j.mass * oo + 2.0 * oh : 0.0);
+        Ib.I(r, c) = v;
+        Ib.I(c, r) = v;
+      }
   }
   // The operational point and its Jacobian (base frame, [v; w]), then task frame and rows.
   if (body_ < 0) {
@@ -215,9 +245,8 @@ void OperationalSpaceKernel::velocityTerms(const Eigen::Ref<const Eigen::VectorX
       ws.V[I] = vJ;
       ws.a[I].setZero();
     }
-    // f = I a + V x* (I V); the body inertia is ws.Ic[I] until the backward pass.
-    ws.f[I].noalias() = ws.Ic[I] * ws.a[I];
-    ws.f[I] += crossForce(ws.V[I], ws.Ic[I] * ws.V[I]);
+    // f = I a + V x* (I V).
+    ws.f[I] = apply(ws.Ib[I], ws.a[I]) + crossForce(ws.V[I], apply(ws.Ib[I], ws.V[I]));
   }
   Vector6 jdq = Vector6::Zero();
   if (body_ >= 0) {
@@ -232,32 +261,26 @@ void OperationalSpaceKernel::velocityTerms(const Eigen::Ref<const Eigen::VectorX
 }
 
 template <int MaxDof>
-void OperationalSpaceKernel::taskRows(KernelWorkspace<MaxDof>& ws) const {
-  // The algebra, with A = L L^T factored once. Returns with ws.singular set when Lambda^-1
-  // is not safely positive definite.
-  const int m = taskSize();
-  ws.A_llt.compute(ws.A);
-  if (ws.A_llt.info() != Eigen::Success)
+void OperationalSpaceKernel::algebra(KernelWorkspace<MaxDof>& ws) const {
+  denseAlgebra(ws, false);
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::denseAlgebra(KernelWorkspace<MaxDof>& ws, bool lambda_inv_only) const {
+  detail::DenseAlgebraArgs a;
+  a.lambda_inv_only = lambda_inv_only;
+  a.n = n_;
+  a.m = taskSize();
+  a.relative_tolerance = ws.relative_tolerance;
+  a.A = ws.A.data(), a.J = ws.J.data(), a.b = ws.b.data(), a.g = ws.g.data(), a.Jdot_qdot = ws.Jdot_qdot.data();
+  a.L = ws.L.data(), a.inv_diag_L = ws.inv_diag_L.data(), a.JT = ws.JT.data(), a.X = ws.X.data();
+  a.L_Lambda_inv = ws.L_Lambda_inv.data(), a.inv_diag_L_Lambda_inv = ws.inv_diag_L_Lambda_inv.data();
+  a.Lambda_inv = ws.Lambda_inv.data(), a.Lambda = ws.Lambda.data(), a.Jbar = ws.Jbar.data(), a.N_T = ws.N_T.data();
+  a.mu = ws.mu.data(), a.p = ws.p.data();
+  const detail::DenseAlgebraResult r = detail::denseAlgebra(a);
+  if (r == detail::DenseAlgebraResult::MassMatrixNotPositiveDefinite)
     throw SingularMassMatrix("the joint-space inertia A of '" + name_ + "' is not positive definite (is a moving link massless?)");
-  ws.X = ws.J.transpose();
-  ws.A_llt.matrixL().solveInPlace(ws.X);                        // X = L^-1 J^T
-  ws.Lambda_inv.noalias() = ws.X.transpose().lazyProduct(ws.X);   // eq. (17)
-  ws.Linv_llt.compute(ws.Lambda_inv);
-  double dmax = 0, pmin = std::numeric_limits<double>::infinity();
-  for (int r = 0; r < m; ++r) {
-    dmax = std::max(dmax, ws.Lambda_inv(r, r));
-    const double l = ws.Linv_llt.matrixLLT()(r, r);
-    pmin = std::min(pmin, l * l);
-  }
-  ws.singular = ws.Linv_llt.info() != Eigen::Success || !(pmin > ws.relative_tolerance * dmax);
-  if (ws.singular) return;
-  ws.Lambda.setIdentity(m, m);
-  ws.Linv_llt.solveInPlace(ws.Lambda);
-  ws.Jbar.noalias() = ws.X.lazyProduct(ws.Lambda);
-  ws.A_llt.matrixU().solveInPlace(ws.Jbar);                        // eq. (21): A^-1 J^T Lambda
-  ws.N_T.setIdentity(n_, n_);
-  ws.N_T.noalias() -= ws.J.transpose().lazyProduct(ws.Jbar.transpose());  // eq. (26)
-  ws.p.noalias() = ws.Jbar.transpose().lazyProduct(ws.g);                  // eq. (24)
+  ws.singular = r == detail::DenseAlgebraResult::Singular;
 }
 
 template <int MaxDof>
@@ -267,12 +290,13 @@ void OperationalSpaceKernel::update(const Eigen::Ref<const Eigen::VectorXd>& q, 
   velocityTerms(qdot, ws);
   // Backward pass: composite inertias (CRBA), accumulated forces (b), gravity (g).
   const Eigen::Vector3d minus_g = -gravity_;
+  for (int i = 0; i < n_; ++i) ws.Ic[static_cast<size_t>(i)] = ws.Ib[static_cast<size_t>(i)];
   for (int i = n_ - 1; i >= 0; --i) {
     const KernelJoint& j = joints_[static_cast<size_t>(i)];
     const size_t I = static_cast<size_t>(i);
     const Vector6& S = ws.S[I];
-    const Matrix6& Ic = ws.Ic[I];  // complete: every descendant has a larger index
-    const Vector6 F = Ic * S;
+    const SpatialInertia& Ic = ws.Ic[I];  // complete: every descendant has a larger index
+    const Vector6 F = apply(Ic, S);
     ws.A(j.q, j.q) = S.dot(F);
     for (int a = j.parent; a >= 0; a = joints_[static_cast<size_t>(a)].parent) {
       const double v = ws.S[static_cast<size_t>(a)].dot(F);
@@ -280,37 +304,36 @@ void OperationalSpaceKernel::update(const Eigen::Ref<const Eigen::VectorXd>& q, 
       ws.A(joints_[static_cast<size_t>(a)].q, j.q) = v;
     }
     ws.b(j.q) = S.dot(ws.f[I]);
-    ws.g(j.q) = S.dot(Ic.template rightCols<3>() * minus_g);
+    // g: the composite's force under a uniform acceleration -gravity, [h x (-g); m (-g)].
+    ws.g(j.q) = S.template head<3>().dot(Ic.h.cross(minus_g)) + Ic.m * S.template tail<3>().dot(minus_g);
     if (j.parent >= 0) {
       const size_t P = static_cast<size_t>(j.parent);
-      ws.Ic[P] += Ic;
+      add(ws.Ic[P], Ic);
       ws.f[P] += ws.f[I];
     }
   }
-  taskRows(ws);
-  if (ws.singular) return;
-  ws.mu.noalias() = ws.Jbar.transpose().lazyProduct(ws.b);  // eq. (23)
-  ws.mu.noalias() -= ws.Lambda.lazyProduct(ws.Jdot_qdot);
+  algebra(ws);
 }
 
 template <int MaxDof>
 void OperationalSpaceKernel::inverseInertiaRecursive(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws,
                                                      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>& Lambda_inv) const {
   kinematics(q, ws);
-  // Articulated-body inertias, tip to base (ws.Ic becomes I^A), with U = I^A S, D = S^T U.
+  // Articulated-body inertias, tip to base (in ws.Omega), with U = I^A S, D = S^T U.
   std::array<Vector6, MaxDof>& U = ws.f;  // reuse scratch
   std::array<double, MaxDof> D{};
+  for (int i = 0; i < n_; ++i) ws.Omega[static_cast<size_t>(i)] = toMatrix6(ws.Ib[static_cast<size_t>(i)]);
   for (int i = n_ - 1; i >= 0; --i) {
     const size_t I = static_cast<size_t>(i);
-    U[I].noalias() = ws.Ic[I] * ws.S[I];
+    U[I].noalias() = ws.Omega[I] * ws.S[I];
     D[I] = ws.S[I].dot(U[I]);
     const int P = joints_[I].parent;
-    if (P >= 0) ws.Ic[static_cast<size_t>(P)].noalias() += ws.Ic[I] - U[I] * (U[I].transpose() / D[I]);
+    if (P >= 0) ws.Omega[static_cast<size_t>(P)].noalias() += ws.Omega[I] - U[I] * (U[I].transpose() / D[I]);
   }
   // Inverse operational-space inertia of each body, base to tip:
   //   Omega_i = P_i^T Omega_parent P_i + S D^-1 S^T,  P_i = 1 - u S^T,  u = U / D,
   // expanded as the rank-two update Omega - S w^T - w S^T + (u.w + 1/D) S S^T, w = Omega u.
-  std::array<Matrix6, MaxDof>& Omega = ws.Ic;  // the articulated inertias are consumed tip-first
+  std::array<Matrix6, MaxDof>& Omega = ws.Omega;  // the articulated inertias are consumed tip-first
   // Omega of a joint is needed by its children only, and every I^A is used above already.
   for (int i = 0; i < n_; ++i) {
     const size_t I = static_cast<size_t>(i);
@@ -341,26 +364,40 @@ void OperationalSpaceKernel::inverseInertiaRecursive(const Eigen::Ref<const Eige
     for (int c = 0; c < m; ++c) Lambda_inv(r, c) = full(rows_[static_cast<size_t>(r)], rows_[static_cast<size_t>(c)]);
 }
 
+// Backward pass without velocities: composite inertias, A (CRBA) and g.
 template <int MaxDof>
-void OperationalSpaceKernel::updateCoefficients(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws,
-                                                ServoCoefficients<MaxDof>& c) const {
-  kinematics(q, ws);
-  // Backward pass without velocities: A and g.
+void OperationalSpaceKernel::massMatrixAndGravity(KernelWorkspace<MaxDof>& ws) const {
   const Eigen::Vector3d minus_g = -gravity_;
+  for (int i = 0; i < n_; ++i) ws.Ic[static_cast<size_t>(i)] = ws.Ib[static_cast<size_t>(i)];
   for (int i = n_ - 1; i >= 0; --i) {
     const KernelJoint& j = joints_[static_cast<size_t>(i)];
     const size_t I = static_cast<size_t>(i);
-    const Vector6 F = ws.Ic[I] * ws.S[I];
+    const SpatialInertia& Ic = ws.Ic[I];
+    const Vector6 F = apply(Ic, ws.S[I]);
     ws.A(j.q, j.q) = ws.S[I].dot(F);
     for (int a = j.parent; a >= 0; a = joints_[static_cast<size_t>(a)].parent) {
       const double v = ws.S[static_cast<size_t>(a)].dot(F);
       ws.A(j.q, joints_[static_cast<size_t>(a)].q) = v;
       ws.A(joints_[static_cast<size_t>(a)].q, j.q) = v;
     }
-    ws.g(j.q) = ws.S[I].dot(ws.Ic[I].template rightCols<3>() * minus_g);
-    if (j.parent >= 0) ws.Ic[static_cast<size_t>(j.parent)] += ws.Ic[I];
+    ws.g(j.q) = ws.S[I].template head<3>().dot(Ic.h.cross(minus_g)) + Ic.m * ws.S[I].template tail<3>().dot(minus_g);
+    if (j.parent >= 0) add(ws.Ic[static_cast<size_t>(j.parent)], Ic);
   }
-  taskRows(ws);
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::lambdaInverse(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws) const {
+  kinematics(q, ws);
+  massMatrixAndGravity(ws);
+  denseAlgebra(ws, true);
+}
+
+template <int MaxDof>
+void OperationalSpaceKernel::updateCoefficients(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws,
+                                                ServoCoefficients<MaxDof>& c) const {
+  kinematics(q, ws);
+  massMatrixAndGravity(ws);
+  algebra(ws);  // its mu (from a stale b) is not used
   c.p_BP = ws.p_BP;
   c.singular = ws.singular;
   c.J = ws.J;
@@ -370,8 +407,6 @@ void OperationalSpaceKernel::updateCoefficients(const Eigen::Ref<const Eigen::Ve
   c.Lambda = ws.Lambda;
   c.N_T = ws.N_T;
   c.p = ws.p;
-  // The body inertias again (the backward pass made them composite), for the velocity terms.
-  kinematics(q, ws);
   // mu(qdot) = Jbar^T b(qdot) - Lambda Jdot(qdot) qdot is a quadratic form in qdot; its
   // coefficients by polarization: Pi_ii = mu(e_i), Pi_ij = mu(e_i + e_j) - mu(e_i) - mu(e_j).
   typename KernelWorkspace<MaxDof>::template Vec<MaxDof> e;
@@ -453,6 +488,8 @@ void computeOperationalSpaceModel(const OperationalSpaceKernel& kernel, const Ei
 #define OPSPACE_KERNEL_INSTANTIATE(N)                                                                                        \
   template void OperationalSpaceKernel::prepare<N>(KernelWorkspace<N>&, double) const;                                      \
   template void OperationalSpaceKernel::prepare<N>(ServoIO<N>&) const;                                                       \
+  template void OperationalSpaceKernel::algebra<N>(KernelWorkspace<N>&) const;                                            \
+  template void OperationalSpaceKernel::lambdaInverse<N>(const Eigen::Ref<const Eigen::VectorXd>&, KernelWorkspace<N>&) const; \
   template void OperationalSpaceKernel::update<N>(const Eigen::Ref<const Eigen::VectorXd>&,                                  \
                                                   const Eigen::Ref<const Eigen::VectorXd>&, KernelWorkspace<N>&) const;      \
   template void OperationalSpaceKernel::inverseInertiaRecursive<N>(                                                          \

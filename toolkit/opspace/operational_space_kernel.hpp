@@ -51,6 +51,15 @@ struct KernelJoint {
   Eigen::Matrix3d I_M = Eigen::Matrix3d::Zero();           ///< rotational inertia about M's origin
 };
 
+/// A spatial inertia about the base origin, in base axes: [[I, [h]x], [-[h]x, m 1]] with m
+/// the mass, h the first mass moment (m times the mass centre) and I the rotational inertia
+/// about the origin. Ten numbers instead of 36: composite sums and products are cheap.
+struct SpatialInertia {
+  double m = 0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+};
+
 template <int MaxDof>
 struct KernelWorkspace {
   static_assert(MaxDof >= 1, "MaxDof must be positive");
@@ -85,10 +94,13 @@ struct KernelWorkspace {
   std::array<Eigen::Matrix3d, MaxDof> R;
   std::array<Eigen::Vector3d, MaxDof> origin;
   std::array<Vector6, MaxDof> S, V, a, f;
-  std::array<Matrix6, MaxDof> Ic;
-  Eigen::LLT<Mat<MaxDof, MaxDof>> A_llt;
-  Eigen::LLT<Mat<6, 6>> Linv_llt;
-  Mat<MaxDof, 6> X;
+  std::array<SpatialInertia, MaxDof> Ib, Ic;  ///< body and composite inertias
+  std::array<Matrix6, MaxDof> Omega;           ///< the articulated-body route's scratch
+  Mat<MaxDof, MaxDof> L;       ///< A = L L^T (lower part)
+  Mat<6, 6> L_Lambda_inv;      ///< Lambda^-1 = L_Lambda_inv L_Lambda_inv^T (lower part)
+  Mat<MaxDof, 6> JT, X;        ///< J^T, and X = L^-1 J^T
+  std::array<double, MaxDof> inv_diag_L{};
+  std::array<double, 6> inv_diag_L_Lambda_inv{};
 };
 
 /// The configuration-only coefficients of the two-rate split (paper §4, Fig. 4):
@@ -141,6 +153,18 @@ class OperationalSpaceKernel {
   void update(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qdot,
               KernelWorkspace<MaxDof>& ws) const;
 
+  /// The algebra alone: from ws.A, ws.J, ws.b, ws.g and ws.Jdot_qdot, Lambda^-1 (eq. 17),
+  /// Lambda, Jbar (eq. 21), N^T (eq. 26), mu (eq. 23) and p (eq. 24), with A = L L^T factored
+  /// once and A^-1 never formed. update() ends with it; the benchmark gives the peers' A, J,
+  /// b, g to it so that every route shares one algebra. Throws SingularMassMatrix.
+  template <int MaxDof>
+  void algebra(KernelWorkspace<MaxDof>& ws) const;
+
+  /// Lambda^-1 = J A^-1 J^T alone, by the route of update(): kinematics, CRBA, Cholesky, into
+  /// ws.Lambda_inv (also ws.A, ws.g, ws.J). For sweeps that need only the inertia ellipsoid.
+  template <int MaxDof>
+  void lambdaInverse(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws) const;
+
   /// Lambda^-1 by the articulated-body recursion (Featherstone, RBDA §7.? / Wensing et al.
   /// 2012, one end-effector on a chain): articulated inertias tip to base, then the inverse
   /// operational-space inertia of each body base to tip, O(n), never forming A or A^-1.
@@ -163,9 +187,11 @@ class OperationalSpaceKernel {
   template <int MaxDof>
   void kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws) const;
   template <int MaxDof>
-  void velocityTerms(const Eigen::Ref<const Eigen::VectorXd>& qdot, KernelWorkspace<MaxDof>& ws) const;
+  void massMatrixAndGravity(KernelWorkspace<MaxDof>& ws) const;
   template <int MaxDof>
-  void taskRows(KernelWorkspace<MaxDof>& ws) const;
+  void denseAlgebra(KernelWorkspace<MaxDof>& ws, bool lambda_inv_only) const;
+  template <int MaxDof>
+  void velocityTerms(const Eigen::Ref<const Eigen::VectorXd>& qdot, KernelWorkspace<MaxDof>& ws) const;
 
   std::string name_;
   std::vector<KernelJoint> joints_;

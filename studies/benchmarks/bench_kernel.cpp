@@ -1,0 +1,519 @@
+// bench_kernel: the full 6-D operational-space update (A, b, g, J_o, Jdot_o qdot, Lambda,
+// Jbar, N^T, mu, p) by every route, in one run, so that the figures are ratios (issue #10):
+//
+//   Kernel     OperationalSpaceKernel::update (toolkit/opspace/operational_space_kernel)
+//   Simbody    realize(Velocity) + computeOperationalSpaceModel (the system of record)
+//   MuJoCo     mj_kinematics, mj_comPos, mj_crb, mj_fullM, mj_jac, mj_comVel, mj_rne (twice:
+//              with and without speeds, for b and g), mj_rnePostConstraint (for Jdot qdot),
+//              then the kernel's algebra          [built when libmujoco-dev is found]
+//   KDL        ChainDynParam (mass, Coriolis, gravity), ChainJntToJacSolver,
+//              ChainJntToJacDotSolver, ChainFkSolverPos, then the kernel's algebra
+//                                                  [built when liborocos-kdl + kdl_parser are found]
+//
+// on the shipped Panda (7) and PUMA 560 (6), and on seeded random chains with n = 3, 6, 7, 12
+// (6-D task for n >= 6, position task below). Each route cycles through the same 64 seeded
+// states. Besides the mean time per update, each benchmark reports
+//   p50_ns, p99_ns   per-call latency over 20000 individually timed calls after the run,
+//   allocs           heap allocations per update (this binary counts operator new),
+//   max_diff         the largest difference of any output from the kernel's, relative to the
+//                    output's size (peers and Simbody): the routes compute the same numbers.
+// Also: the two-rate split (slow layer, servo step), the articulated-body route to Lambda^-1
+// against the CRBA route, and the kernel at n = 2 ... 12 for the scaling table.
+// studies/benchmarks/kernel_report.py turns the JSON output into the tables of docs/kernel.md.
+
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include <Simbody.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <new>
+#include <random>
+#include <unistd.h>
+
+#include "model/random_chain.hpp"
+#include "io/allocation_counter.hpp"
+#include "opspace/operational_space_kernel.hpp"
+#include "opspace/operational_space_model.hpp"
+#include "shipped_robots.hpp"
+
+#ifdef OPSPACE_HAVE_MUJOCO
+#include <mujoco/mujoco.h>
+#endif
+#ifdef OPSPACE_HAVE_KDL
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacdotsolver.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl_parser/kdl_parser.hpp>
+#endif
+
+
+namespace {
+
+using opspace::KernelWorkspace;
+using opspace::OperationalSpaceKernel;
+constexpr int kMax = opspace::kKernelLargeDof;  // one bound for every case: n = 12 fits
+using Workspace = KernelWorkspace<kMax>;
+
+struct Case {
+  std::string name, urdf_xml;
+  opspace::RobotModel model;
+  opspace::OperationalPoint point;
+  std::vector<Eigen::VectorXd> q, qdot;
+};
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// 64 seeded states within the joint limits where Lambda^-1 is well conditioned (cond < 1e6):
+// the benchmark measures the regular update; near-singular states would make the routes'
+// outputs incomparable (the kernel flags them, eq. 17 loses its digits).
+Case makeCase(const std::string& name, const std::string& xml, const std::string& tip, int n) {
+  Case c{name, xml, opspace::RobotModel::fromUrdfString(xml, name), {}, {}, {}};
+  c.point.link = tip;
+  c.point.task = n >= 6 ? opspace::TaskSelection::full() : opspace::TaskSelection::position();
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  std::mt19937 rng(20261213u + static_cast<unsigned>(n));
+  const Eigen::VectorXd lo = c.model.lowerLimits(), hi = c.model.upperLimits();
+  while (c.q.size() < 64) {
+    Eigen::VectorXd q(c.model.nq()), qd(c.model.nv());
+    for (int i = 0; i < c.model.nq(); ++i) {
+      const double a = std::isfinite(lo(i)) ? lo(i) : -M_PI, b = std::isfinite(hi(i)) ? hi(i) : M_PI;
+      q(i) = std::uniform_real_distribution<double>(a, b)(rng);
+      qd(i) = std::uniform_real_distribution<double>(-1, 1)(rng);
+    }
+    kernel.update(q, qd, *ws);
+    if (ws->singular) continue;
+    const Eigen::VectorXd l = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(ws->Lambda_inv)).eigenvalues();
+    if (!(l(0) > 1e-6 * l(l.size() - 1))) continue;
+    c.q.push_back(q);
+    c.qdot.push_back(qd);
+  }
+  return c;
+}
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> all = [] {
+    std::vector<Case> v;
+    for (const std::string name : {"panda", "puma560"}) {
+      const opspace::ShippedRobot r = opspace::findShippedRobot(name);
+      v.push_back(makeCase(name, readFile(r.urdf_path), r.tip, name == "panda" ? 7 : 6));
+    }
+    for (int n = 2; n <= 12; ++n) {
+      std::mt19937 rng(1000u + static_cast<unsigned>(n));
+      v.push_back(makeCase("chain" + std::to_string(n), opspace::randomChainUrdf(n, rng), "tip", n));
+    }
+    return v;
+  }();
+  return all;
+}
+const Case& findCase(const std::string& name) {
+  for (const Case& c : cases())
+    if (c.name == name) return c;
+  throw std::invalid_argument("no benchmark case " + name);
+}
+
+double relDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  const double scale = std::max({1e-300, a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()});
+  return (a - b).cwiseAbs().maxCoeff() / scale;
+}
+// The largest relative difference of the outputs in `w` from the kernel's at the same state.
+double diffFromKernel(const Workspace& w, const Workspace& k) {
+  double d = 0;
+  d = std::max(d, relDiff(w.A, k.A));
+  d = std::max(d, relDiff(w.b, k.b));
+  d = std::max(d, relDiff(w.g, k.g));
+  d = std::max(d, relDiff(w.J, k.J));
+  d = std::max(d, relDiff(w.Jdot_qdot, k.Jdot_qdot));
+  d = std::max(d, relDiff(w.Lambda, k.Lambda));
+  d = std::max(d, relDiff(w.Jbar, k.Jbar));
+  d = std::max(d, relDiff(w.N_T, k.N_T));
+  d = std::max(d, relDiff(w.mu, k.mu));
+  d = std::max(d, relDiff(w.p, k.p));
+  return d;
+}
+
+// Runs `call(state index)` in the benchmark loop, then times 20000 calls one by one for the
+// latency percentiles, and counts heap allocations per call.
+template <typename F>
+void measure(benchmark::State& st, size_t nstates, F&& call) {
+  size_t i = 0;
+  const long a0 = opspace::allocation_counter::count().load();
+  long calls = 0;
+  for (auto _ : st) {
+    call(i);
+    i = (i + 1) % nstates;
+    ++calls;
+  }
+  st.counters["allocs"] = calls ? static_cast<double>(opspace::allocation_counter::count().load() - a0) / static_cast<double>(calls) : 0.0;
+  std::vector<double> ns(20000);
+  for (double& t : ns) {
+    const auto t0 = std::chrono::steady_clock::now();
+    call(i);
+    const auto t1 = std::chrono::steady_clock::now();
+    t = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    i = (i + 1) % nstates;
+  }
+  std::sort(ns.begin(), ns.end());
+  st.counters["p50_ns"] = ns[ns.size() / 2];
+  st.counters["p99_ns"] = ns[ns.size() * 99 / 100];
+}
+
+void BM_Kernel(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  measure(st, c.q.size(), [&](size_t i) {
+    kernel.update(c.q[i], c.qdot[i], *ws);
+    benchmark::DoNotOptimize(ws->mu.data());
+  });
+  st.counters["n"] = c.model.nq();
+}
+
+// The kernel's algebra alone (A, J, b, g, Jdot qdot given): the part every route shares.
+void BM_KernelAlgebra(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  // The inputs of each state, copied into one (cache-resident) workspace before each call,
+  // as in update(); the copies are part of the measured time (a few dozen ns).
+  auto ws = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  struct Inputs {
+    Eigen::MatrixXd A, J;
+    Eigen::VectorXd b, g, jdq;
+  };
+  std::vector<Inputs> in;
+  for (size_t i = 0; i < c.q.size(); ++i) {
+    kernel.update(c.q[i], c.qdot[i], *ws);
+    in.push_back({ws->A, ws->J, ws->b, ws->g, ws->Jdot_qdot});
+  }
+  measure(st, c.q.size(), [&](size_t i) {
+    ws->A = in[i].A, ws->J = in[i].J, ws->b = in[i].b, ws->g = in[i].g, ws->Jdot_qdot = in[i].jdq;
+    kernel.algebra(*ws);
+    benchmark::DoNotOptimize(ws->mu.data());
+  });
+}
+
+// The kernel with the small workspace bound (MaxDof = 8), where the chain fits.
+void BM_KernelSmall(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<KernelWorkspace<opspace::kKernelSmallDof>>();
+  kernel.prepare(*ws);
+  measure(st, c.q.size(), [&](size_t i) {
+    kernel.update(c.q[i], c.qdot[i], *ws);
+    benchmark::DoNotOptimize(ws->mu.data());
+  });
+  st.counters["n"] = c.model.nq();
+}
+
+void BM_Simbody(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>(), ref = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  kernel.prepare(*ref);
+  SimTK::State s = c.model.defaultState();
+  opspace::OperationalSpaceModel osm;
+  auto run = [&](size_t i) {
+    c.model.setState(s, c.q[i], c.qdot[i]);
+    c.model.system().realize(s, SimTK::Stage::Velocity);
+    opspace::computeOperationalSpaceModel(c.model, s, c.point, {}, osm);
+    benchmark::DoNotOptimize(osm.mu);
+  };
+  double worst = 0;
+  for (size_t i = 0; i < c.q.size(); ++i) {
+    run(i);
+    kernel.update(c.q[i], c.qdot[i], *ref);
+    ws->A = osm.joint.A, ws->b = osm.joint.b, ws->g = osm.joint.g, ws->J = osm.task.J, ws->Jdot_qdot = osm.task.Jdot_qdot;
+    ws->Lambda = *osm.Lambda, ws->Jbar = *osm.Jbar, ws->N_T = *osm.N_T, ws->mu = *osm.mu, ws->p = *osm.p;
+    worst = std::max(worst, diffFromKernel(*ws, *ref));
+  }
+  measure(st, c.q.size(), run);
+  st.counters["max_diff"] = worst;
+  st.counters["n"] = c.model.nq();
+}
+
+// The two-rate split: the slow layer (configuration-only coefficients) and the servo step.
+void BM_SlowLayer(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>();
+  auto coef = std::make_unique<opspace::ServoCoefficients<kMax>>();
+  kernel.prepare(*ws);
+  measure(st, c.q.size(), [&](size_t i) {
+    kernel.updateCoefficients(c.q[i], *ws, *coef);
+    benchmark::DoNotOptimize(coef->Pi.data());
+  });
+}
+void BM_ServoStep(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<KernelWorkspace<opspace::kKernelSmallDof>>();
+  auto coef = std::make_unique<opspace::ServoCoefficients<opspace::kKernelSmallDof>>();
+  auto io = std::make_unique<opspace::ServoIO<opspace::kKernelSmallDof>>();
+  kernel.prepare(*ws);
+  kernel.prepare(*io);
+  kernel.updateCoefficients(c.q[0], *ws, *coef);
+  io->x_error.setConstant(0.01);
+  io->Gamma_0.setConstant(0.1);
+  measure(st, c.q.size(), [&](size_t i) {
+    opspace::servo(*coef, c.qdot[i], *io);
+    benchmark::DoNotOptimize(io->Gamma.data());
+  });
+}
+
+// Lambda^-1 alone: CRBA + Cholesky (the kernel's route) against the articulated-body route.
+void BM_LambdaInvCrba(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  measure(st, c.q.size(), [&](size_t i) {
+    kernel.lambdaInverse(c.q[i], *ws);
+    benchmark::DoNotOptimize(ws->Lambda_inv.data());
+  });
+}
+void BM_LambdaInvArticulated(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6> Linv;
+  measure(st, c.q.size(), [&](size_t i) {
+    kernel.inverseInertiaRecursive(c.q[i], *ws, Linv);
+    benchmark::DoNotOptimize(Linv.data());
+  });
+}
+
+#ifdef OPSPACE_HAVE_MUJOCO
+struct MujocoRoute {
+  explicit MujocoRoute(const Case& c) {
+    // MuJoCo reads URDF; fixed links are fused into their parents (its default for URDF).
+    std::string xml = c.urdf_xml;
+    const size_t at = xml.find('>', xml.find("<robot"));
+    xml.insert(at + 1, "<mujoco><compiler discardvisual=\"true\" fusestatic=\"true\"/></mujoco>");
+    char path[] = "/tmp/opspace_bench_XXXXXX.urdf";
+    const int fd = mkstemps(path, 5);
+    if (fd < 0) throw std::runtime_error("bench_kernel: cannot write a temporary URDF for MuJoCo");
+    if (write(fd, xml.data(), xml.size()) != static_cast<ssize_t>(xml.size())) throw std::runtime_error("bench_kernel: short write");
+    close(fd);
+    char error[1000] = "";
+    m = mj_loadXML(path, nullptr, error, sizeof error);
+    std::remove(path);
+    if (!m) throw std::runtime_error(std::string("bench_kernel: MuJoCo cannot load ") + c.name + ": " + error);
+    d = mj_makeData(m);
+    body = m->nbody - 1;  // the last body of the chain carries the (fused) tip
+    nv = m->nv;
+  }
+  ~MujocoRoute() {
+    mj_deleteData(d);
+    mj_deleteModel(m);
+  }
+  // The point, in the base frame, is the kernel's p_BP (the fused tip moves with `body`).
+  void update(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, const OperationalSpaceKernel& kernel, Workspace& ws,
+              const Eigen::Vector3d& point) {
+    for (int i = 0; i < nv; ++i) d->qpos[i] = q(i), d->qvel[i] = qdot(i), d->qacc[i] = 0;
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    mj_crb(m, d);
+    mj_fullM(m, M, d->qM);
+    for (int r = 0; r < nv; ++r)
+      for (int k = 0; k < nv; ++k) ws.A(r, k) = M[r * nv + k];
+    mj_jac(m, d, jacp, jacr, point.data(), body);
+    for (int k = 0; k < nv; ++k)
+      for (int r = 0; r < 3; ++r) ws.J_o(r, k) = jacp[r * nv + k], ws.J_o(r + 3, k) = jacr[r * nv + k];
+    // g: the bias with the body velocities zeroed; b: with them, minus g.
+    std::fill(d->cvel, d->cvel + 6 * m->nbody, 0.0);
+    std::fill(d->cdof_dot, d->cdof_dot + 6 * nv, 0.0);
+    mj_rne(m, d, 0, g);
+    mj_comVel(m, d);
+    mj_rne(m, d, 0, bg);
+    for (int k = 0; k < nv; ++k) ws.g(k) = g[k], ws.b(k) = bg[k] - g[k];
+    // Jdot qdot: body accelerations at qacc = 0 (cacc carries the -gravity offset at the root).
+    mj_rnePostConstraint(m, d);
+    const mjtNum* cacc = d->cacc + 6 * body;
+    const mjtNum* cvel = d->cvel + 6 * body;
+    const mjtNum* o = d->subtree_com + 3 * m->body_rootid[body];
+    const Eigen::Vector3d r = point - Eigen::Vector3d(o[0], o[1], o[2]);
+    const Eigen::Vector3d w(cvel[0], cvel[1], cvel[2]), v0(cvel[3], cvel[4], cvel[5]);
+    const Eigen::Vector3d alpha(cacc[0], cacc[1], cacc[2]), a0(cacc[3], cacc[4], cacc[5]);
+    const Eigen::Vector3d v = v0 + w.cross(r);
+    const Eigen::Vector3d gravity(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
+    Eigen::Matrix<double, 6, 1> jdq;
+    jdq << a0 + alpha.cross(r) + w.cross(v) + gravity, alpha;
+    ws.Jdot_qdot_o = jdq;
+    const std::vector<int>& rows = kernel_rows;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      ws.J.row(static_cast<Eigen::Index>(k)) = ws.J_o.row(rows[k]);
+      ws.Jdot_qdot(static_cast<Eigen::Index>(k)) = jdq(rows[k]);
+    }
+    kernel.algebra(ws);
+  }
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  int body = 0, nv = 0;
+  std::vector<int> kernel_rows;
+  mjtNum M[kMax * kMax], jacp[3 * kMax], jacr[3 * kMax], g[kMax], bg[kMax];
+};
+
+void BM_MuJoCo(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto route = std::make_unique<MujocoRoute>(c);
+  route->kernel_rows = c.point.task.rows;
+  if (route->nv != c.model.nq()) {
+    st.SkipWithError("MuJoCo's model has a different number of speeds");
+    return;
+  }
+  auto ws = std::make_unique<Workspace>(), ref = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  kernel.prepare(*ref);
+  // The point's position comes from the state; each state's point is precomputed by the
+  // kernel so that MuJoCo's mj_jac is asked for the same point (a lookup, not timed work).
+  std::vector<Eigen::Vector3d> points;
+  double worst = 0;
+  for (size_t i = 0; i < c.q.size(); ++i) {
+    kernel.update(c.q[i], c.qdot[i], *ref);
+    points.push_back(ref->p_BP);
+    route->update(c.q[i], c.qdot[i], kernel, *ws, points.back());
+    worst = std::max(worst, diffFromKernel(*ws, *ref));
+  }
+  measure(st, c.q.size(), [&](size_t i) {
+    route->update(c.q[i], c.qdot[i], kernel, *ws, points[i]);
+    benchmark::DoNotOptimize(ws->mu.data());
+  });
+  st.counters["max_diff"] = worst;
+  st.counters["n"] = c.model.nq();
+}
+#endif
+
+#ifdef OPSPACE_HAVE_KDL
+struct KdlRoute {
+  KdlRoute(const Case& c, const Eigen::Vector3d& gravity) {
+    KDL::Tree tree;
+    if (!kdl_parser::treeFromString(c.urdf_xml, tree)) throw std::runtime_error("bench_kernel: KDL cannot parse " + c.name);
+    if (!tree.getChain(tree.getRootSegment()->first, c.point.link, chain))
+      throw std::runtime_error("bench_kernel: KDL: no chain to " + c.point.link);
+    n = static_cast<int>(chain.getNrOfJoints());
+    dyn = std::make_unique<KDL::ChainDynParam>(chain, KDL::Vector(gravity.x(), gravity.y(), gravity.z()));
+    jac = std::make_unique<KDL::ChainJntToJacSolver>(chain);
+    jacdot = std::make_unique<KDL::ChainJntToJacDotSolver>(chain);
+    fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain);
+    q = KDL::JntArray(static_cast<unsigned>(n));
+    qd = KDL::JntArray(static_cast<unsigned>(n));
+    cor = KDL::JntArray(static_cast<unsigned>(n));
+    grav = KDL::JntArray(static_cast<unsigned>(n));
+    M = KDL::JntSpaceInertiaMatrix(static_cast<unsigned>(n));
+    J = KDL::Jacobian(static_cast<unsigned>(n));
+  }
+  // The point is the tip link's origin (the benchmark's operational point, p_L = 0).
+  void update(const Eigen::VectorXd& qv, const Eigen::VectorXd& qdv, const OperationalSpaceKernel& kernel, Workspace& ws) {
+    for (int i = 0; i < n; ++i) q(static_cast<unsigned>(i)) = qv(i), qd(static_cast<unsigned>(i)) = qdv(i);
+    dyn->JntToMass(q, M);
+    dyn->JntToCoriolis(q, qd, cor);
+    dyn->JntToGravity(q, grav);
+    jac->JntToJac(q, J);
+    KDL::Twist t;
+    jacdot->JntToJacDot(KDL::JntArrayVel(q, qd), t);
+    fk->JntToCart(q, tip);
+    ws.A = M.data;
+    ws.b = cor.data;
+    ws.g = grav.data;
+    ws.J_o = J.data;
+    ws.p_BP = Eigen::Vector3d(tip.p.x(), tip.p.y(), tip.p.z());
+    Eigen::Matrix<double, 6, 1> jdq;
+    jdq << t.vel.x(), t.vel.y(), t.vel.z(), t.rot.x(), t.rot.y(), t.rot.z();
+    for (size_t k = 0; k < rows.size(); ++k) {
+      ws.J.row(static_cast<Eigen::Index>(k)) = ws.J_o.row(rows[k]);
+      ws.Jdot_qdot(static_cast<Eigen::Index>(k)) = jdq(rows[k]);
+    }
+    kernel.algebra(ws);
+  }
+  KDL::Chain chain;
+  int n = 0;
+  std::unique_ptr<KDL::ChainDynParam> dyn;
+  std::unique_ptr<KDL::ChainJntToJacSolver> jac;
+  std::unique_ptr<KDL::ChainJntToJacDotSolver> jacdot;
+  std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk;
+  KDL::JntArray q, qd, cor, grav;
+  KDL::JntSpaceInertiaMatrix M;
+  KDL::Jacobian J;
+  KDL::Frame tip;
+  std::vector<int> rows;
+};
+
+void BM_KDL(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto route = std::make_unique<KdlRoute>(c, c.model.options().gravity);
+  route->rows = c.point.task.rows;
+  auto ws = std::make_unique<Workspace>(), ref = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  kernel.prepare(*ref);
+  double worst = 0;
+  for (size_t i = 0; i < c.q.size(); ++i) {
+    kernel.update(c.q[i], c.qdot[i], *ref);
+    route->update(c.q[i], c.qdot[i], kernel, *ws);
+    worst = std::max(worst, diffFromKernel(*ws, *ref));
+  }
+  measure(st, c.q.size(), [&](size_t i) {
+    route->update(c.q[i], c.qdot[i], kernel, *ws);
+    benchmark::DoNotOptimize(ws->mu.data());
+  });
+  st.counters["max_diff"] = worst;
+  st.counters["n"] = c.model.nq();
+}
+#endif
+
+void registerAll() {
+  const std::vector<std::string> peers_cases = {"panda", "puma560", "chain3", "chain6", "chain7", "chain12"};
+  for (const std::string& c : peers_cases) {
+    benchmark::RegisterBenchmark(("BM_Kernel/" + c).c_str(), BM_Kernel, c);
+    benchmark::RegisterBenchmark(("BM_KernelAlgebra/" + c).c_str(), BM_KernelAlgebra, c);
+    if (findCase(c).model.nq() <= opspace::kKernelSmallDof) benchmark::RegisterBenchmark(("BM_KernelSmall/" + c).c_str(), BM_KernelSmall, c);
+    benchmark::RegisterBenchmark(("BM_Simbody/" + c).c_str(), BM_Simbody, c);
+#ifdef OPSPACE_HAVE_MUJOCO
+    benchmark::RegisterBenchmark(("BM_MuJoCo/" + c).c_str(), BM_MuJoCo, c);
+#endif
+#ifdef OPSPACE_HAVE_KDL
+    benchmark::RegisterBenchmark(("BM_KDL/" + c).c_str(), BM_KDL, c);
+#endif
+    benchmark::RegisterBenchmark(("BM_LambdaInvCrba/" + c).c_str(), BM_LambdaInvCrba, c);
+    benchmark::RegisterBenchmark(("BM_LambdaInvArticulated/" + c).c_str(), BM_LambdaInvArticulated, c);
+  }
+  for (const std::string& c : {std::string("panda"), std::string("puma560")}) {
+    benchmark::RegisterBenchmark(("BM_SlowLayer/" + c).c_str(), BM_SlowLayer, c);
+    benchmark::RegisterBenchmark(("BM_ServoStep/" + c).c_str(), BM_ServoStep, c);
+  }
+  for (int n = 2; n <= 12; ++n) {
+    const std::string c = "chain" + std::to_string(n);
+    if (n == 3 || n == 6 || n == 7 || n == 12) continue;  // registered above
+    benchmark::RegisterBenchmark(("BM_Kernel/" + c).c_str(), BM_Kernel, c);
+    benchmark::RegisterBenchmark(("BM_Simbody/" + c).c_str(), BM_Simbody, c);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  registerAll();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
