@@ -11,9 +11,9 @@
 //                                                  [built when liborocos-kdl + kdl_parser are found]
 //
 // on the shipped Panda (7) and PUMA 560 (6), and on seeded random chains with n = 3, 6, 7, 12
-// (6-D task for n >= 6, position task below). Each route cycles through the same 64 seeded
+// (6-D task for n >= 6, position task for n = 3 ... 5, (x, y) for n = 2). Each route cycles through the same 64 seeded
 // states. Besides the mean time per update, each benchmark reports
-//   p50_ns, p99_ns   per-call latency over 20000 individually timed calls after the run,
+//   p50_ns, p99_ns   per-call latency over 5000 individually timed calls after the run,
 //   allocs           heap allocations per update (this binary counts operator new),
 //   max_diff         the largest difference of any output from the kernel's, relative to the
 //                    output's size (peers and Simbody): the routes compute the same numbers.
@@ -82,13 +82,16 @@ std::string readFile(const std::string& path) {
 Case makeCase(const std::string& name, const std::string& xml, const std::string& tip, int n) {
   Case c{name, xml, opspace::RobotModel::fromUrdfString(xml, name), {}, {}, {}};
   c.point.link = tip;
-  c.point.task = n >= 6 ? opspace::TaskSelection::full() : opspace::TaskSelection::position();
+  c.point.task = n >= 6   ? opspace::TaskSelection::full()
+                 : n >= 3 ? opspace::TaskSelection::position()
+                          : opspace::TaskSelection::fromRows({0, 1});
   const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
   auto ws = std::make_unique<Workspace>();
   kernel.prepare(*ws);
   std::mt19937 rng(20261213u + static_cast<unsigned>(n));
   const Eigen::VectorXd lo = c.model.lowerLimits(), hi = c.model.upperLimits();
-  while (c.q.size() < 64) {
+  for (int attempt = 0; c.q.size() < 64; ++attempt) {
+    if (attempt > 100000) throw std::runtime_error("bench_kernel: " + name + ": no well-conditioned states");
     Eigen::VectorXd q(c.model.nq()), qd(c.model.nv());
     for (int i = 0; i < c.model.nq(); ++i) {
       const double a = std::isfinite(lo(i)) ? lo(i) : -M_PI, b = std::isfinite(hi(i)) ? hi(i) : M_PI;
@@ -146,7 +149,7 @@ double diffFromKernel(const Workspace& w, const Workspace& k) {
   return d;
 }
 
-// Runs `call(state index)` in the benchmark loop, then times 20000 calls one by one for the
+// Runs `call(state index)` in the benchmark loop, then times 5000 calls one by one for the
 // latency percentiles, and counts heap allocations per call.
 template <typename F>
 void measure(benchmark::State& st, size_t nstates, F&& call) {
@@ -159,7 +162,7 @@ void measure(benchmark::State& st, size_t nstates, F&& call) {
     ++calls;
   }
   st.counters["allocs"] = calls ? static_cast<double>(opspace::allocation_counter::count().load() - a0) / static_cast<double>(calls) : 0.0;
-  std::vector<double> ns(20000);
+  std::vector<double> ns(5000);
   for (double& t : ns) {
     const auto t0 = std::chrono::steady_clock::now();
     call(i);

@@ -11,7 +11,6 @@
 #include "model/robot_model.hpp"
 #include "opspace/operational_space_model.hpp"
 #include "control/operational_space_controller.hpp"
-#include "opspace/kinematic_tree.hpp"
 #include "opspace/task_jacobian.hpp"
 
 #include <Eigen/Cholesky>
@@ -52,45 +51,6 @@ void BM_OpspaceModel(benchmark::State& st, const std::string& robot) {
     f.model.system().realize(f.state, SimTK::Stage::Velocity);
     opspace::computeOperationalSpaceModel(f.model, f.state, f.point, {}, osm);
     benchmark::DoNotOptimize(osm.Lambda);
-  }
-}
-
-// Issue #10 work in progress: the same update (A, b, g, J_o, Jdot qdot, Lambda, Jbar, N^T, mu,
-// p) with the compiled KinematicTree instead of Simbody's realize/calc operators; the algebra
-// is the same Eigen code path as computeOperationalSpaceModel's. Dynamic sizes, allocating:
-// the first stage, before the fixed-size, allocation-free kernel.
-void BM_KinematicTreeUpdate(benchmark::State& st, const std::string& robot, bool crba) {
-  Fixture f(robot);
-  const opspace::KinematicTree tree = opspace::KinematicTree::compile(f.model);
-  Eigen::Matrix3d R_BL;
-  Eigen::Vector3d p_BL;
-  const int b = tree.body(f.point.link, &R_BL, &p_BL);
-  const Eigen::Vector3d p_B = p_BL + R_BL * f.point.p_L;
-  opspace::KinematicTree::Pose pose;
-  opspace::KinematicTree::Motion motion;
-  Eigen::MatrixXd A, J;
-  Eigen::VectorXd g, bias;
-  Eigen::VectorXd q = f.q;
-  for (auto _ : st) {
-    q(0) = f.q(0) + 1e-12 * static_cast<double>(st.iterations() & 1);
-    tree.forwardKinematics(q, pose);
-    tree.jacobian(pose, b, p_B, J);
-    tree.motion(pose, f.qdot, motion);
-    const Eigen::Matrix<double, 6, 1> jdq = tree.jdotQdot(pose, motion, b, p_B);
-    if (crba) tree.massMatrixCrba(pose, A);
-    else tree.massMatrix(pose, A);
-    tree.gravity(pose, g);
-    tree.coriolis(pose, motion, bias);
-    const Eigen::LLT<Eigen::MatrixXd> llt(A);
-    const Eigen::MatrixXd AinvJt = llt.solve(J.transpose());
-    const Eigen::MatrixXd Lambda = (J * AinvJt).inverse();
-    const Eigen::MatrixXd Jbar = AinvJt * Lambda;
-    const Eigen::MatrixXd NT = Eigen::MatrixXd::Identity(A.rows(), A.rows()) - J.transpose() * Jbar.transpose();
-    const Eigen::VectorXd mu = Jbar.transpose() * bias - Lambda * jdq;
-    const Eigen::VectorXd p = Jbar.transpose() * g;
-    benchmark::DoNotOptimize(NT.data());
-    benchmark::DoNotOptimize(mu.data());
-    benchmark::DoNotOptimize(p.data());
   }
 }
 
@@ -167,8 +127,6 @@ BENCHMARK_CAPTURE(BM_RealizeVelocity, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_FastServoLayer, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_OpspaceModel, panda, std::string("panda"));
-BENCHMARK_CAPTURE(BM_KinematicTreeUpdate, panda_jacobian_A, std::string("panda"), false);
-BENCHMARK_CAPTURE(BM_KinematicTreeUpdate, panda_crba, std::string("panda"), true);
 BENCHMARK_CAPTURE(BM_RealizeVelocity, puma560, std::string("puma560"));
 BENCHMARK_CAPTURE(BM_FastServoLayer, puma560, std::string("puma560"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, puma560, std::string("puma560"));

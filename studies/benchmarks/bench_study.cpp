@@ -2,10 +2,11 @@
 // Lambda-eigenvalue study (studies/specs/panda_lambda_eigenvalues.toml), in one run:
 //   BM_OpspaceModelOnlyFixedQ  the baseline: the operational-space model alone, at a new
 //                         configuration each time (what every sample needs at least)
-//   BM_StudySample        one sample through the engine: the configuration from its index, the
+//   BM_StudySample/R      one sample through the engine: the configuration from its index, the
 //                         model, the recorded quantities (eigenvalues, condition numbers, the
-//                         ellipsoid) and the NaN check
-//   BM_StudyChunk         a whole 500-sample chunk including the CSV text
+//                         ellipsoid) and the NaN check; R = kernel (the default model route,
+//                         issue #10) or simbody (the route before it)
+//   BM_StudyChunk/R       a whole 500-sample chunk including the CSV text
 // Samples per second per core = items_per_second (one thread). Report the ratios.
 //   ./build/studies/benchmarks/bench_study --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
@@ -46,8 +47,8 @@ void BM_OpspaceModelOnlyFixedQ(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations());
 }
 
-void BM_StudySample(benchmark::State& st) {
-  StudyEvaluator ev(pandaSpec());
+void BM_StudySample(benchmark::State& st, ModelRoute route) {
+  StudyEvaluator ev(pandaSpec(), route);
   std::vector<double> row;
   long i = 0;
   for (auto _ : st) {
@@ -57,8 +58,8 @@ void BM_StudySample(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations());
 }
 
-void BM_StudyChunk(benchmark::State& st) {
-  StudyEvaluator ev(pandaSpec());
+void BM_StudyChunk(benchmark::State& st, ModelRoute route) {
+  StudyEvaluator ev(pandaSpec(), route);
   std::vector<double> row;
   std::string text;
   long base = 0;
@@ -83,6 +84,8 @@ void BM_StudyChunk(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_OpspaceModelOnlyFixedQ);
-BENCHMARK(BM_StudySample);
-BENCHMARK(BM_StudyChunk)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StudySample, kernel, ModelRoute::Kernel);
+BENCHMARK_CAPTURE(BM_StudySample, simbody, ModelRoute::Simbody);
+BENCHMARK_CAPTURE(BM_StudyChunk, kernel, ModelRoute::Kernel)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StudyChunk, simbody, ModelRoute::Simbody)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

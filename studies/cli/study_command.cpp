@@ -1,7 +1,7 @@
 // `opspace study`: parametric studies (issue #9; studies/engine, docs/studies.md).
 //   opspace study list                         the built-in studies (studies/specs/*.toml)
 //   opspace study run NAME|SPEC [--threads N] [--shard K/N] [--run-id ID] [--out-root DIR]
-//                                             [--no-plots] [--quiet]
+//                                             [--route kernel|simbody] [--no-plots] [--quiet]
 //   opspace study merge --out DIR SHARD_DIR...  join the shards of one study
 // Exit codes: 0 done, 1 a sample or the plot failed (finished chunks are kept), 2 bad input.
 
@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "inspect_command.hpp"
+#include "study_evaluator.hpp"
 #include "study_runner.hpp"
 #include "study_spec.hpp"
 #include "usage_error.hpp"
@@ -19,7 +20,7 @@ namespace opspace::cli {
 namespace {
 
 struct StudyArgs {
-  std::string spec, shard = "1/1", run_id, out_root = "notebooks-data", merge_out;
+  std::string spec, shard = "1/1", run_id, out_root = "notebooks-data", merge_out, route = "kernel";
   std::vector<std::string> merge_inputs;
   int threads = 0;
   long samples = 0;
@@ -40,6 +41,9 @@ std::function<int()> addStudyCommand(CLI::App& app) {
   run->add_option("--samples", args->samples, "Override the spec's [sweep] samples (random, halton)");
   run->add_option("--run-id", args->run_id, "The run folder's name (default: s<seed>-<spec hash>, so a rerun resumes)");
   run->add_option("--out-root", args->out_root, "Where the study folders go (default notebooks-data)");
+  run->add_option("--route", args->route,
+                  "How arm and macro/mini models are computed: kernel (default; the lean operational-space kernel) or simbody "
+                  "(Simbody's operators, the system of record)");
   run->add_flag("--no-plots", args->no_plots, "Skip the plot script");
   run->add_flag("--quiet", args->quiet, "No progress on stderr");
   CLI::App* merge = study->add_subcommand("merge", "Join the shard folders of one study into one run folder");
@@ -63,6 +67,7 @@ std::function<int()> addStudyCommand(CLI::App& app) {
       o.run_id = args->run_id;
       o.threads = args->threads;
       o.samples = args->samples;
+      o.route = parseModelRoute(args->route);
       std::tie(o.shard, o.shards) = parseShard(args->shard);
       o.quiet = args->quiet;
       o.plots = !args->no_plots;

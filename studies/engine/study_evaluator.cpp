@@ -12,6 +12,7 @@
 #include "macro_mini_systems.hpp"
 #include "multi_arm_systems.hpp"
 #include "model/urdf_perturbation.hpp"
+#include "opspace/operational_space_kernel.hpp"
 #include "opspace/operational_space_model.hpp"
 #include "opspace/singularity_measures.hpp"
 #include "run_folder.hpp"
@@ -32,6 +33,11 @@ struct StudyEvaluator::Point {
   std::vector<int> macro, mini;
   std::string analytic_robot;
   OperationalSpaceModel osm;
+  // The lean kernel where it applies (open chains of up to 16 joints), else the Simbody route.
+  std::optional<OperationalSpaceKernel> kernel;
+  std::unique_ptr<KernelWorkspace<kKernelLargeDof>> workspace;
+  std::string kernel_refusal;  ///< why the Simbody route is used
+  void computeModel(const Eigen::VectorXd& q);  ///< osm at (q, qdot = 0)
 };
 
 namespace {
@@ -155,12 +161,34 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
     pt->mini = mm.partition.mini;
   }
   pt->state = std::make_unique<SimTK::State>(pt->model->defaultState());
+  if (route_ == ModelRoute::Kernel) {
+    try {
+      OperationalSpaceKernel k = OperationalSpaceKernel::compile(*pt->model, pt->op);
+      auto ws = std::make_unique<KernelWorkspace<kKernelLargeDof>>();
+      k.prepare(*ws);
+      pt->kernel = std::move(k);
+      pt->workspace = std::move(ws);
+    } catch (const std::invalid_argument& e) {
+      pt->kernel_refusal = e.what();
+    }
+  } else {
+    pt->kernel_refusal = "the Simbody route was asked for";
+  }
   return *points_.emplace(p, std::move(pt)).first->second;
+}
+
+void StudyEvaluator::Point::computeModel(const Eigen::VectorXd& q) {
+  if (kernel) {
+    computeOperationalSpaceModel(*kernel, q, Eigen::VectorXd::Zero(q.size()), OperationalSpaceOptions(), *workspace, osm);
+  } else {
+    model->setState(*state, q, Eigen::VectorXd::Zero(model->nv()));
+    computeOperationalSpaceModel(*model, *state, op, OperationalSpaceOptions(), osm);
+  }
 }
 
 StudyEvaluator::~StudyEvaluator() = default;
 
-StudyEvaluator::StudyEvaluator(const StudySpec& spec) : spec_(spec) {
+StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(spec), route_(route) {
   for (const auto& a : spec_.parameters) parameter_points_ *= static_cast<long>(a.values.size());
   Point& p0 = point(0);
   const bool multi = spec_.system_type == "multi-arm";
@@ -234,8 +262,7 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec) : spec_(spec) {
   const Eigen::VectorXd q0 = sampler_->configuration(0);
   const SweepContext ctx = [&] {
     if (multi) return SweepContext{nullptr, p0.op, q0, spec_.directions, nullptr, nullptr, "", nullptr, true};
-    p0.model->setState(*p0.state, q0, Eigen::VectorXd::Zero(p0.model->nv()));
-    computeOperationalSpaceModel(*p0.model, *p0.state, p0.op, OperationalSpaceOptions(), p0.osm);
+    p0.computeModel(q0);
     return SweepContext{&p0.osm, p0.op, q0, spec_.directions, p0.macro.empty() ? nullptr : &p0.macro,
                         p0.mini.empty() ? nullptr : &p0.mini, p0.analytic_robot};
   }();
@@ -282,8 +309,7 @@ void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
       // unreachable pose: reported as reached = 0
     }
   } else {
-    pt.model->setState(*pt.state, q, Eigen::VectorXd::Zero(pt.model->nv()));
-    computeOperationalSpaceModel(*pt.model, *pt.state, pt.op, OperationalSpaceOptions(), pt.osm);
+    pt.computeModel(q);
   }
   const SweepContext ctx = pt.analysis ? SweepContext{nullptr, pt.op, q, spec_.directions, nullptr, nullptr, "", report ? &*report : nullptr, true}
                                        : SweepContext{&pt.osm, pt.op, q, spec_.directions, pt.macro.empty() ? nullptr : &pt.macro,
@@ -292,6 +318,19 @@ void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
   if (row.size() != columns_.size()) throw std::logic_error("study: a quantity wrote the wrong number of values");
   for (size_t c = 0; c < row.size(); ++c)
     if (std::isnan(row[c])) throw std::runtime_error("study: sample " + std::to_string(i) + ": column " + columns_[c] + " is NaN");
+}
+
+std::string StudyEvaluator::modelRoute() const {
+  if (spec_.system_type == "multi-arm") return "simbody (closed chain: the augmented-object analysis)";
+  const auto it = points_.find(0);
+  if (it == points_.end() || it->second->kernel) return "kernel (toolkit/opspace/operational_space_kernel)";
+  return "simbody (" + it->second->kernel_refusal + ")";
+}
+
+ModelRoute parseModelRoute(const std::string& text) {
+  if (text == "kernel") return ModelRoute::Kernel;
+  if (text == "simbody") return ModelRoute::Simbody;
+  throw UsageError("--route: expected kernel or simbody, got '" + text + "'");
 }
 
 nlohmann::json StudyEvaluator::describe() const {
@@ -321,6 +360,7 @@ nlohmann::json StudyEvaluator::describe() const {
   j["swept"] = swept;
   j["fixed"] = std::vector<double>(domain_.fixed.data(), domain_.fixed.data() + domain_.fixed.size());
   j["configurations_per_parameter_point"] = sampler_->configurations();
+  j["model_route"] = modelRoute();
   j["parameter_points"] = parameter_points_;
   return j;
 }

@@ -14,17 +14,23 @@
 
 #include "model/robot_model.hpp"
 #include "opspace/operational_point.hpp"
+#include "opspace/operational_space_kernel.hpp"
 #include "study_spec.hpp"
 #include "sweep_sampler.hpp"
 
 namespace opspace::cli {
+
+/// How an arm or macro/mini sample's operational-space model is computed (ModelRoute,
+/// opspace/operational_space_kernel.hpp): the lean kernel (the default; it falls back to Simbody
+/// where it does not apply, and the manifest says so) or Simbody's own operators.
+ModelRoute parseModelRoute(const std::string& text);  ///< "kernel" | "simbody"; throws UsageError
 
 class StudyEvaluator {
  public:
   /// Builds the first parameter point's model and checks the whole spec against it (unknown
   /// tip, coordinate, range, task, direction, ...): every such problem is a UsageError naming
   /// the spec file, the line and the key.
-  explicit StudyEvaluator(const StudySpec& spec);
+  explicit StudyEvaluator(const StudySpec& spec, ModelRoute route = ModelRoute::Kernel);
   ~StudyEvaluator();
 
   long total() const { return parameter_points_ * sampler_->configurations(); }
@@ -35,6 +41,8 @@ class StudyEvaluator {
   void evaluate(long i, std::vector<double>& row);
   /// The inputs for the manifest: the model file(s) and hashes, the coordinates and ranges.
   nlohmann::json describe() const;
+  /// "kernel (...)" or "simbody (why)", as the manifest records it.
+  std::string modelRoute() const;
 
  private:
   struct Point;
@@ -42,6 +50,7 @@ class StudyEvaluator {
   std::vector<double> parameterValues(long p) const;
 
   StudySpec spec_;
+  ModelRoute route_ = ModelRoute::Kernel;
   long parameter_points_ = 1;
   std::map<long, std::unique_ptr<Point>> points_;
   std::unique_ptr<SweepSampler> sampler_;

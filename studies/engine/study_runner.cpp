@@ -152,7 +152,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   if (overridden) spec.samples = o.samples;
   if (o.threads < 0 || o.threads > 1024) throw UsageError("--threads must be in [0, 1024], got " + std::to_string(o.threads));
   if (o.shards < 1 || o.shard < 1 || o.shard > o.shards) throw UsageError("--shard: expected 1 <= K <= N");
-  StudyEvaluator ev(spec);  // every spec error surfaces here, before anything is written
+  StudyEvaluator ev(spec, o.route);  // every spec error surfaces here, before anything is written
   const long total = ev.total(), C = spec.chunk;
   const long n_chunks = (total + C - 1) / C;
   std::vector<long> mine;
@@ -161,6 +161,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   std::string run_id = o.run_id;
   if (run_id.empty()) {
     run_id = "s" + std::to_string(spec.seed) + "-" + textHash(spec.text + (overridden ? "#samples=" + std::to_string(spec.samples) : "")).substr(0, 8);
+    if (o.route == ModelRoute::Simbody) run_id += "-simbody";
     if (o.shards > 1) run_id += "-shard" + std::to_string(o.shard) + "of" + std::to_string(o.shards);
   }
   if (run_id.find('/') != std::string::npos || run_id == "." || run_id == "..")
@@ -173,7 +174,8 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   const nlohmann::json shard_info = {{"k", o.shard}, {"n", o.shards}, {"chunks", mine}};
   // The folder's identity: a rerun must be the same study, shard and columns.
   const std::string identity = spec.text + "\n#shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards) +
-                               (overridden ? "\n#samples " + std::to_string(spec.samples) : "");
+                               (overridden ? "\n#samples " + std::to_string(spec.samples) : "") +
+                               (o.route == ModelRoute::Simbody ? "\n#route simbody" : "");
   if (fs::exists(res.folder)) {
     if (!fs::exists(res.folder / "identity.txt") || readAll(res.folder / "identity.txt") != identity)
       throw UsageError("run folder " + res.folder.string() + " holds a different study or shard; give another --run-id");
@@ -214,7 +216,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   std::string error;
   auto worker = [&](int tid) {
     try {
-      StudyEvaluator local(spec);
+      StudyEvaluator local(spec, o.route);
       std::vector<double> row;
       for (size_t idx = next++; idx < pending.size() && !failed; idx = next++) {
         const long k = pending[idx];

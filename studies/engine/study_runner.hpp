@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "study_evaluator.hpp"
 #include "study_spec.hpp"
 
 namespace opspace::cli {
@@ -28,6 +29,9 @@ struct StudyRunOptions {
   bool quiet = false;
   bool plots = true;
   long samples = 0;            ///< overrides [sweep] samples (random, halton); 0: the spec's
+  /// The model route (study_evaluator.hpp). Simbody runs get their own folder (run id
+  /// suffix -simbody): the routes agree to round-off, not to the last digit.
+  ModelRoute route = ModelRoute::Kernel;
 };
 
 struct StudyRunResult {

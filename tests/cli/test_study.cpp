@@ -161,7 +161,8 @@ TEST_F(Study, BadCommandLineIsRefused) {
   for (const auto& [flag, message] : {std::pair{"--shard 3/2", "--shard: expected K/N with 1 <= K <= N"},
                                       std::pair{"--shard x", "--shard: expected K/N"},
                                       std::pair{"--threads -1", "--threads must be in [0, 1024]"},
-                                      std::pair{"--run-id a/b", "--run-id: a folder name without '/'"}}) {
+                                      std::pair{"--run-id a/b", "--run-id: a folder name without '/'"},
+                                      std::pair{"--route fast", "--route: expected kernel or simbody, got 'fast'"}}) {
     const CliResult r = run(spec, flag);
     EXPECT_EQ(r.code, 2) << flag;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
@@ -170,6 +171,45 @@ TEST_F(Study, BadCommandLineIsRefused) {
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(unknown.err.find("neither a spec file nor a built-in study"), std::string::npos) << unknown.err;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// The model route (issue #10): the kernel (default) and Simbody's operators write the same
+// samples to round-off, for the planar 2R study and for the Panda's 6-D Lambda study; each
+// manifest names its route, and the Simbody run gets its own folder.
+TEST_F(Study, KernelAndSimbodyRoutesWriteTheSameSamples) {
+  auto trimmed = [](std::string text) {
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+    return fs::path(text);
+  };
+  for (const std::string& spec : {write(kSmall).string(), std::string("panda_lambda_eigenvalues")}) {
+    const std::string common = shellQuote(spec) + " --quiet --no-plots --samples 400 --out-root " + shellQuote((dir_ / "out").string());
+    const CliResult k = study("run " + common + " --run-id k");
+    ASSERT_EQ(k.code, 0) << k.err;
+    const CliResult s = study("run " + common + " --route simbody");
+    ASSERT_EQ(s.code, 0) << s.err;
+    const fs::path kdir = trimmed(k.out), sdir = trimmed(s.out);
+    EXPECT_NE(sdir.filename().string().find("-simbody"), std::string::npos) << sdir;
+    const nlohmann::json km = nlohmann::json::parse(readText(kdir / "manifest.json"));
+    const nlohmann::json sm = nlohmann::json::parse(readText(sdir / "manifest.json"));
+    EXPECT_EQ(km["inputs"]["model_route"].get<std::string>().rfind("kernel", 0), 0u) << km["inputs"]["model_route"];
+    EXPECT_EQ(sm["inputs"]["model_route"].get<std::string>().rfind("simbody", 0), 0u) << sm["inputs"]["model_route"];
+    const Csv a = readCsv((kdir / "samples.csv").string()), b = readCsv((sdir / "samples.csv").string());
+    ASSERT_EQ(a.rows.size(), 400u);
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    ASSERT_EQ(a.header, b.header);
+    double worst = 0;
+    for (size_t i = 0; i < a.rows.size(); ++i)
+      for (size_t c = 0; c < a.header.size(); ++c) {
+        const double x = a.rows[i][c], y = b.rows[i][c];
+        if (std::isinf(x) || std::isinf(y)) {
+          EXPECT_EQ(x, y) << spec << " row " << i << " " << a.header[c];
+          continue;
+        }
+        worst = std::max(worst, std::abs(x - y) / (1.0 + std::abs(y)));
+      }
+    EXPECT_LT(worst, 1e-8) << spec;
+    std::cout << "[ " << fs::path(spec).filename().string() << ": kernel vs Simbody route, worst relative difference " << worst << " ]\n";
+  }
 }
 
 // The samples against their definitions, and the quantities against a direct computation:

@@ -125,6 +125,57 @@ TEST(OperationalSpaceController, PostureTaskDoesNotDisturbTheTaskOnlyWithJbar) {
   EXPECT_GT(e_dls, 1e3 * e_bar);
 }
 
+// The slow layer through the kernel (the default) and through Simbody's operators gives the
+// same closed loop: the Panda under a task and a posture task for 0.3 s, the joint trajectories
+// of the two routes compared sample by sample.
+std::vector<Eigen::VectorXd> pandaTrajectory(ModelRoute route, std::string* used) {
+  const auto robot = shipped("panda");
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
+  const Eigen::VectorXd q0 = robot.nominal_q + Eigen::VectorXd::LinSpaced(7, 0.05, 0.35);
+  SimTK::State s = stateAt(model, q0);
+  TaskKinematics tk;
+  computeTaskKinematics(model, s, point, tk);
+  OperationalSpaceGains gains;
+  gains.kp_posture = 20;
+  gains.kd_posture = 4;
+  auto ctrl = std::make_shared<OperationalSpaceController>(point, holdTrajectory(tk.p_BP + Eigen::Vector3d(0.02, 0, -0.01), tk.R_BL), gains);
+  ctrl->setPosture(q0 + Eigen::VectorXd::Constant(7, 0.2));
+  ctrl->setRates(1e-3, 0.0);
+  ctrl->setModelRoute(route);
+  SimulationOptions options;
+  options.duration = 0.3;
+  options.output_period = 0.01;
+  options.integrator.kind = IntegratorKind::CvodeAdams;
+  options.integrator.rtol = 1e-10;
+  options.integrator.atol = 1e-12;
+  Simulation sim(model, q0, Eigen::VectorXd::Zero(7), options);
+  sim.setController(ctrl);
+  std::vector<Eigen::VectorXd> qs;
+  sim.setRecorder([&](const Sample& smp) { qs.push_back(model.q(smp.state)); });
+  EXPECT_TRUE(sim.run().completed);
+  *used = ctrl->modelRouteInUse();
+  return qs;
+}
+
+TEST(OperationalSpaceController, KernelAndSimbodyRoutesGiveTheSameClosedLoop) {
+  std::string used_kernel, used_simbody;
+  const std::vector<Eigen::VectorXd> a = pandaTrajectory(ModelRoute::Kernel, &used_kernel);
+  const std::vector<Eigen::VectorXd> b = pandaTrajectory(ModelRoute::Simbody, &used_simbody);
+  EXPECT_EQ(used_kernel, "kernel");
+  EXPECT_EQ(used_simbody, "simbody");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 20u);
+  double worst = 0, moved = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    worst = std::max(worst, (a[i] - b[i]).cwiseAbs().maxCoeff());
+    moved = std::max(moved, (a[i] - a.front()).cwiseAbs().maxCoeff());
+  }
+  std::cout << "[ kernel vs Simbody slow layer: max |q difference| " << worst << " rad over 0.3 s; the arm moved " << moved << " rad ]\n";
+  EXPECT_GT(moved, 0.01);
+  EXPECT_LT(worst, 1e-8);
+}
+
 TEST(OperationalSpaceController, BadGainsAndSettingsAreRejected) {
   const OperationalPoint point = pointOn("link6");
   const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());

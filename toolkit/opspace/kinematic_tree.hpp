@@ -1,11 +1,11 @@
 #pragma once
-// WORK IN PROGRESS (issue #10): the kinematic tree of a RobotModel compiled into flat data, the
-// first stage of the lean operational-space kernel. Compiled once from the Simbody system (its
-// mobilizers' inboard and outboard frames and its bodies' mass properties), so it is the same
-// model; the kernel's outputs are cross-checked against the Simbody route (test_opspace
-// KinematicTree.*). This stage: forward kinematics, the basic Jacobian of a point, A (from the
-// body Jacobians), g, b and Jdot qdot (a recursive velocity and acceleration pass). Not yet:
-// the recursive inertia routes, fixed sizes, the workspace without allocation, the benchmarks.
+// The kinematic tree of a RobotModel compiled into flat data: the compile stage of the lean
+// operational-space kernel (operational_space_kernel.hpp), read from the Simbody system itself
+// (its mobilizers' inboard and outboard frames and its bodies' mass properties), so it is the
+// same model. Besides, plain dynamic-size reference recursions over the tree, kept as a second
+// route in the tests (test_opspace KinematicTree.*): forward kinematics, the basic Jacobian of
+// a point, A from the body Jacobians and by CRBA, g, b and Jdot qdot (a recursive velocity and
+// acceleration pass). These allocate; the kernel does not.
 
 #include <Eigen/Core>
 #include <string>

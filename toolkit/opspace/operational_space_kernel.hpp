@@ -217,6 +217,11 @@ void computeOperationalSpaceModel(const OperationalSpaceKernel& kernel, const Ei
                                   const Eigen::Ref<const Eigen::VectorXd>& qdot, const OperationalSpaceOptions& options,
                                   KernelWorkspace<MaxDof>& ws, OperationalSpaceModel& out);
 
+/// Where a caller that can use either takes its operational-space model from: the kernel
+/// (where it applies: open chains of up to kKernelLargeDof joints; else Simbody) or Simbody's
+/// own operators. The studies and the operational-space controller default to Kernel.
+enum class ModelRoute { Kernel, Simbody };
+
 /// The workspace bounds compiled into the library: chains of up to 8 joints with MaxDof = 8,
 /// up to 16 with MaxDof = 16.
 inline constexpr int kKernelSmallDof = 8;
