@@ -129,8 +129,10 @@ const Case& findCase(const std::string& name) {
   throw std::invalid_argument("no benchmark case " + name);
 }
 
-double relDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  const double scale = std::max({1e-300, a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()});
+// |a - b| relative to the larger entry, or to `floor` where that is larger (N^T is a projector
+// with entries of order 1 that vanishes for a square J: its round-off is measured against 1).
+double relDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double floor = 1e-300) {
+  const double scale = std::max({floor, a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()});
   return (a - b).cwiseAbs().maxCoeff() / scale;
 }
 // The largest relative difference of the outputs in `w` from the kernel's at the same state.
@@ -143,7 +145,7 @@ double diffFromKernel(const Workspace& w, const Workspace& k) {
   d = std::max(d, relDiff(w.Jdot_qdot, k.Jdot_qdot));
   d = std::max(d, relDiff(w.Lambda, k.Lambda));
   d = std::max(d, relDiff(w.Jbar, k.Jbar));
-  d = std::max(d, relDiff(w.N_T, k.N_T));
+  d = std::max(d, relDiff(w.N_T, k.N_T, 1.0));
   d = std::max(d, relDiff(w.mu, k.mu));
   d = std::max(d, relDiff(w.p, k.p));
   return d;

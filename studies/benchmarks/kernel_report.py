@@ -38,8 +38,9 @@ def main():
         sys.exit("usage: kernel_report.py bench_kernel.json")
     context, runs = load(sys.argv[1])
     get = lambda kind, case: runs.get(f"BM_{kind}/{case}")
+    reps = max((b.get("repetitions", 1) for b in runs.values()), default=1)
     print(f"Host: {context.get('host_name', '?')}, {context.get('num_cpus', '?')} CPUs, "
-          f"{context.get('date', '?')}; medians of {context.get('repetitions', runs and '?')} repetitions.\n")
+          f"{context.get('date', '?')}; medians of {reps} repetitions.\n")
 
     print("### The full 6-D update (position task for n < 6), per call\n")
     print("| case | n | kernel µs | p99 µs | Simbody µs | ×Simbody | MuJoCo µs | ×MuJoCo | KDL µs | ×KDL | allocs kernel / Simbody | max rel. diff Simbody / MuJoCo / KDL |")
