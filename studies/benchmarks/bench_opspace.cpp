@@ -100,7 +100,9 @@ void BM_FastServoLayer(benchmark::State& st, const std::string& robot) {
 // The controller class itself (toolkit/control/operational_space_controller): the servo step
 // with cached dynamics (the slow layer ran once) and the full step (slow + fast layer), with a
 // posture task in the null space, for the 7-DOF arm.
-void BM_ControllerStep(benchmark::State& st, bool full) {
+// The controller's step: the servo with cached parameters, or the full step (parameters and
+// servo) with the slow layer on the kernel (the default) or on the Simbody route.
+void BM_ControllerStep(benchmark::State& st, bool full, opspace::ModelRoute route) {
   Fixture f("panda");
   opspace::OperationalSpaceGains gains;
   gains.kp_posture = 10;
@@ -109,6 +111,7 @@ void BM_ControllerStep(benchmark::State& st, bool full) {
   opspace::computeOperationalSpaceModel(f.model, f.state, f.point, {}, osm);
   opspace::OperationalSpaceController ctrl(f.point, opspace::holdTrajectory(osm.task.p_BP, osm.task.R_BL), gains);
   ctrl.setRates(1e-3, 1e-2);
+  ctrl.setModelRoute(route);
   Eigen::VectorXd tau;
   opspace::ControllerContext ctx{f.model, f.state, 0.0, f.q, f.qdot, Eigen::VectorXd()};
   ctrl.updateParameters(ctx);
@@ -121,8 +124,9 @@ void BM_ControllerStep(benchmark::State& st, bool full) {
   }
 }
 
-BENCHMARK_CAPTURE(BM_ControllerStep, panda_servo_cached, false);
-BENCHMARK_CAPTURE(BM_ControllerStep, panda_full, true);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_servo_cached, false, opspace::ModelRoute::Kernel);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_full_kernel, true, opspace::ModelRoute::Kernel);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_full_simbody, true, opspace::ModelRoute::Simbody);
 BENCHMARK_CAPTURE(BM_RealizeVelocity, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_FastServoLayer, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, panda, std::string("panda"));

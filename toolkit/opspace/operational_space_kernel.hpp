@@ -13,8 +13,9 @@
 //     accelerations, world-frame spatial inertias, Newton-Euler body forces) and one backward
 //     pass (composite inertias -> A by CRBA, accumulated forces -> b, composite mass moments ->
 //     g). Spatial vectors are Plucker coordinates about the base origin, [w; v_O].
-//   * The algebra factors A = L L^T once: X = L^-1 J^T, Lambda^-1 = X^T X, Lambda from the
-//     Cholesky factor of Lambda^-1, Jbar = L^-T X Lambda. A^-1 is never formed.
+//   * The algebra (detail/kernel_dense_algebra) factors A = L L^T once: X = L^-1 J^T,
+//     Lambda^-1 = X^T X, Lambda from the Cholesky factor of Lambda^-1, Jbar = L^-T X Lambda.
+//     A^-1 is never formed.
 //   * All storage is inline, sized by the template bound MaxDof (Eigen types with fixed
 //     maximum sizes), so a workspace is one block: make one per thread. The kernel object is
 //     immutable after compile() and may be shared by any number of threads.
@@ -23,7 +24,6 @@
 // configuration-only coefficients (J, Lambda, N^T, p and the coefficients Pi of the
 // velocity products, mu = Pi [qdot_i qdot_j]); the fast layer (`servo`) applies them.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
 #include <stdexcept>
@@ -165,8 +165,9 @@ class OperationalSpaceKernel {
   template <int MaxDof>
   void lambdaInverse(const Eigen::Ref<const Eigen::VectorXd>& q, KernelWorkspace<MaxDof>& ws) const;
 
-  /// Lambda^-1 by the articulated-body recursion (Featherstone, RBDA §7.? / Wensing et al.
-  /// 2012, one end-effector on a chain): articulated inertias tip to base, then the inverse
+  /// Lambda^-1 by the articulated-body recursion (Featherstone's articulated inertias; the
+  /// inverse operational-space inertia recursion of Wensing, Featherstone and Orin, ICRA 2012,
+  /// for one end-effector): articulated inertias tip to base, then the inverse
   /// operational-space inertia of each body base to tip, O(n), never forming A or A^-1.
   /// Selected rows, task frame, as ws.Lambda_inv. Uses ws's pose scratch (runs the kinematic
   /// part of update() first). An alternative route, kept for the measurement that chose the
