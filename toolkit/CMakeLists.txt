@@ -25,6 +25,7 @@ add_library(opspace_toolkit
   opspace/task_jacobian.cpp
   opspace/kinematic_tree.cpp
   opspace/operational_space_kernel.cpp
+  opspace/model_route.cpp
   opspace/detail/kernel_dense_algebra.cpp
   opspace/operational_space_model.cpp
   opspace/orientation_representation.cpp

@@ -12,7 +12,7 @@
 #include "macro_mini_systems.hpp"
 #include "multi_arm_systems.hpp"
 #include "model/urdf_perturbation.hpp"
-#include "opspace/operational_space_kernel.hpp"
+#include "opspace/model_route.hpp"
 #include "opspace/operational_space_model.hpp"
 #include "opspace/singularity_measures.hpp"
 #include "run_folder.hpp"
@@ -28,15 +28,12 @@ struct StudyEvaluator::Point {
   MultiArmSpec arms;                               ///< multi-arm: guesses from the nominal assembly
   Eigen::Matrix3d R_WO = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();
-  std::unique_ptr<SimTK::State> state;
   OperationalPoint op;
   std::vector<int> macro, mini;
   std::string analytic_robot;
   OperationalSpaceModel osm;
   // The lean kernel where it applies (open chains of up to 16 joints), else the Simbody route.
-  std::optional<OperationalSpaceKernel> kernel;
-  std::unique_ptr<KernelWorkspace<kKernelLargeDof>> workspace;
-  std::string kernel_refusal;  ///< why the Simbody route is used
+  RoutedOperationalSpaceModel source;
   void computeModel(const Eigen::VectorXd& q);  ///< osm at (q, qdot = 0)
 };
 
@@ -160,30 +157,12 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
     pt->macro = mm.partition.macro;
     pt->mini = mm.partition.mini;
   }
-  pt->state = std::make_unique<SimTK::State>(pt->model->defaultState());
-  if (route_ == ModelRoute::Kernel) {
-    try {
-      OperationalSpaceKernel k = OperationalSpaceKernel::compile(*pt->model, pt->op);
-      auto ws = std::make_unique<KernelWorkspace<kKernelLargeDof>>();
-      k.prepare(*ws);
-      pt->kernel = std::move(k);
-      pt->workspace = std::move(ws);
-    } catch (const std::invalid_argument& e) {
-      pt->kernel_refusal = e.what();
-    }
-  } else {
-    pt->kernel_refusal = "the Simbody route was asked for";
-  }
+  pt->source.setRoute(route_);
   return *points_.emplace(p, std::move(pt)).first->second;
 }
 
 void StudyEvaluator::Point::computeModel(const Eigen::VectorXd& q) {
-  if (kernel) {
-    computeOperationalSpaceModel(*kernel, q, Eigen::VectorXd::Zero(q.size()), OperationalSpaceOptions(), *workspace, osm);
-  } else {
-    model->setState(*state, q, Eigen::VectorXd::Zero(model->nv()));
-    computeOperationalSpaceModel(*model, *state, op, OperationalSpaceOptions(), osm);
-  }
+  source.compute(*model, op, q, Eigen::VectorXd::Zero(model->nv()), nullptr, OperationalSpaceOptions(), osm);
 }
 
 StudyEvaluator::~StudyEvaluator() = default;
@@ -323,8 +302,8 @@ void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
 std::string StudyEvaluator::modelRoute() const {
   if (spec_.system_type == "multi-arm") return "simbody (closed chain: the augmented-object analysis)";
   const auto it = points_.find(0);
-  if (it == points_.end() || it->second->kernel) return "kernel (toolkit/opspace/operational_space_kernel)";
-  return "simbody (" + it->second->kernel_refusal + ")";
+  if (it == points_.end() || it->second->source.inUse() == "kernel") return "kernel (toolkit/opspace/operational_space_kernel)";
+  return "simbody (" + it->second->source.fallbackReason() + ")";
 }
 
 ModelRoute parseModelRoute(const std::string& text) {

@@ -9,6 +9,8 @@
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <cmath>
 
 #include "control/dextrous_coordination.hpp"
@@ -29,6 +31,35 @@ Eigen::VectorXd taskAcceleration(const RobotModel& model, SimTK::State s, const 
   TaskKinematics tk;
   computeTaskKinematics(model, s, point, tk);
   return tk.J * model.qddot(s) + tk.Jdot_qdot;
+}
+
+// The model at each tick through the kernel (the default) or Simbody's operators: the same
+// torque on every shipped macro/mini system at random states.
+TEST(DextrousCoordination, KernelAndSimbodyRoutesGiveTheSameTorque) {
+  for (const auto& shipped : loadShippedMacroMini()) {
+    const MacroMiniModel mm = loadMacroMini(shipped);
+    const RobotModel& model = *mm.model;
+    const OperationalPoint point = shipped.operationalPoint();
+    RandomConfigurations rnd;
+    DextrousGains gains;
+    gains.k_dextrous = 30.0;
+    for (int k = 0; k < 5; ++k) {
+      const SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+      const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Matrix3d::Identity());
+      const ControllerContext ctx{model, s, 0.0, model.q(s), model.qdot(s), Eigen::VectorXd()};
+      DextrousCoordinationController by_kernel(point, hold, mm.partition.mini, gains), by_simbody(point, hold, mm.partition.mini, gains);
+      by_simbody.setModelRoute(ModelRoute::Simbody);
+      Eigen::VectorXd tau_k, tau_s;
+      by_kernel.servo(ctx, tau_k);
+      by_simbody.servo(ctx, tau_s);
+      EXPECT_EQ(by_kernel.modelRouteInUse(), "kernel") << shipped.name;
+      EXPECT_EQ(by_simbody.modelRouteInUse(), "simbody") << shipped.name;
+      const OperationalSpaceModel osm = osmAt(model, s, point);
+      // Independent routes to A, b, g and J: their round-off passes through Lambda and Jbar,
+      // so the torques agree to a relative 1e-10, not to the last bit.
+      EXPECT_TRUE(matricesNear(tau_k, tau_s, 1e-10 * std::max(1.0, osm.cond_Lambda_inv / 100), 1e-10)) << shipped.name;
+    }
+  }
 }
 
 TEST(DextrousCoordination, NullSpaceTorqueChangesNoTaskAcceleration) {
@@ -52,8 +83,15 @@ TEST(DextrousCoordination, NullSpaceTorqueChangesNoTaskAcceleration) {
       ASSERT_GT((tau1 - tau0).norm(), 1e-3) << shipped.name;  // the coordination does act
       const Eigen::VectorXd a0 = taskAcceleration(model, s, point, tau0), a1 = taskAcceleration(model, s, point, tau1);
       const OperationalSpaceModel osm = osmAt(model, s, point);
-      EXPECT_TRUE(matricesNear(a1, a0, 0, roundoff(model.nv(), osm.cond_Lambda_inv) * (1 + (tau1 - tau0).norm())))
-          << shipped.name << " a0 " << a0.transpose() << " a1 " << a1.transpose();
+      // The controller's N^T comes from the kernel and the accelerations from Simbody's forward
+      // dynamics: the two models differ by round-off in A, which the leak J A^-1 dN^T dtau
+      // amplifies by cond(A) and by |J A^-1|.
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd_A(osm.joint.A);
+      const double cond_A = svd_A.singularValues()(0) / svd_A.singularValues()(svd_A.singularValues().size() - 1);
+      const double JAinv = (osm.task.J * osm.joint.A.inverse()).norm();
+      const double leak = roundoff(model.nv(), cond_A) * JAinv * (tau1 - tau0).norm();
+      EXPECT_TRUE(matricesNear(a1, a0, 0, roundoff(model.nv(), osm.cond_Lambda_inv) * (1 + (tau1 - tau0).norm()) + leak))
+          << shipped.name << " a0 " << a0.transpose() << " a1 " << a1.transpose() << " cond(A) " << cond_A << " |J A^-1| " << JAinv;
       // eq. 30-31: -grad V against central differences of V = k_d sum (q_i - mid_i)^2.
       const Eigen::VectorXd q = model.q(s), lo = model.lowerLimits(), hi = model.upperLimits();
       auto V = [&](const Eigen::VectorXd& x) {

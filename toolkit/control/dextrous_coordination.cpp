@@ -48,10 +48,10 @@ void DextrousCoordinationController::servo(const ControllerContext& ctx, Eigen::
   // directions of these systems, whose Lambda^-1 spans several decades.)
   OperationalSpaceOptions options;
   OperationalSpaceModel osm;
-  computeOperationalSpaceModel(ctx.model, ctx.state, point_, options, osm);
+  model_source_.compute(ctx.model, point_, ctx.q, ctx.qdot, &ctx.state, options, osm);
   if (osm.singular) {
     options.policy = SingularityPolicy::Truncate;
-    computeOperationalSpaceModel(ctx.model, ctx.state, point_, options, osm);
+    model_source_.compute(ctx.model, point_, ctx.q, ctx.qdot, &ctx.state, options, osm);
   }
   const auto& rows = point_.task.rows;
   const Eigen::Index m = static_cast<Eigen::Index>(rows.size());

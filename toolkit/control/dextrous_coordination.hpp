@@ -35,6 +35,10 @@ class DextrousCoordinationController final : public Controller {
                                  const DextrousGains& gains);
   std::string name() const override { return "dextrous"; }
   void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override;
+  /// Where the model comes from at each tick (default: the kernel; Simbody where it does not
+  /// apply), and the route in use.
+  void setModelRoute(ModelRoute route) { model_source_.setRoute(route); }
+  std::string modelRouteInUse() const { return model_source_.inUse(); }
 
   /// e (task rows, as a norm), the mini's worst deviation from mid-range as a fraction of its
   /// half-range, V (eq. 30 with k_d = 1), |Gamma_nd| (eq. 32), and the effective mass along the
@@ -54,6 +58,7 @@ class DextrousCoordinationController final : public Controller {
   std::vector<int> mini_;
   DextrousGains gains_;
   Eigen::VectorXd null_torque_;
+  RoutedOperationalSpaceModel model_source_;
   double e_norm_ = 0, deviation_ = 0, V_ = 0, nd_norm_ = 0, m_combined_ = 0, m_mini_ = 0;
   Eigen::Vector3d x_desired_ = Eigen::Vector3d::Zero();
 };

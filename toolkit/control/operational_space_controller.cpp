@@ -117,29 +117,9 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
   OperationalSpaceModel osm;
   OperationalSpaceOptions options;
   options.policy = SingularityPolicy::Damp;  // never NaN near a singularity
-  const RobotModel& estimate = estimate_model_ ? *estimate_model_ : ctx.model;
-  if (route_ == ModelRoute::Kernel && !kernel_tried_) {
-    kernel_tried_ = true;
-    try {
-      OperationalSpaceKernel k = OperationalSpaceKernel::compile(estimate, point_);
-      auto ws = std::make_unique<KernelWorkspace<kKernelLargeDof>>();
-      k.prepare(*ws);
-      kernel_ = std::move(k);
-      kernel_workspace_ = std::move(ws);
-    } catch (const std::invalid_argument&) {
-      // a closed chain, a mimic joint or more than 16 joints: the Simbody route below
-    }
-  }
-  if (route_ == ModelRoute::Simbody) kernel_.reset();
-  if (kernel_) {
-    computeOperationalSpaceModel(*kernel_, ctx.q, ctx.qdot, options, *kernel_workspace_, osm);
-  } else if (estimate_model_) {
-    SimTK::State s = estimate_model_->defaultState();
-    estimate_model_->setState(s, ctx.q, ctx.qdot);
-    computeOperationalSpaceModel(*estimate_model_, s, point_, options, osm);
-  } else {
-    computeOperationalSpaceModel(ctx.model, ctx.state, point_, options, osm);
-  }
+  // The estimate model's own state when it is not the simulated one (same coordinates).
+  model_source_.compute(estimate_model_ ? *estimate_model_ : ctx.model, point_, ctx.q, ctx.qdot,
+                        estimate_model_ ? nullptr : &ctx.state, options, osm);
   if (gains_.decoupled || !frozen_) estimate_.Lambda = *osm.Lambda;
   frozen_ = true;
   estimate_.mu = gains_.decoupled ? Eigen::Matrix<double, 6, 1>(*osm.mu) : Eigen::Matrix<double, 6, 1>::Zero();

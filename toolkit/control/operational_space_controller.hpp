@@ -22,7 +22,7 @@
 
 #include "control/motion_force.hpp"
 #include "opspace/operational_point.hpp"
-#include "opspace/operational_space_kernel.hpp"
+#include "opspace/model_route.hpp"
 #include "opspace/operational_space_model.hpp"
 #include "sim/controller.hpp"
 
@@ -96,9 +96,9 @@ class OperationalSpaceController final : public Controller {
   void setEstimateModel(std::shared_ptr<const RobotModel> model) { estimate_model_ = std::move(model); }
   /// Where the slow layer takes Lambda, mu, p and N^T from (default: the kernel, compiled at
   /// the first update from the estimate model; Simbody where the kernel does not apply).
-  void setModelRoute(ModelRoute route) { route_ = route; }
+  void setModelRoute(ModelRoute route) { model_source_.setRoute(route); }
   /// "kernel" or "simbody": the route the last parameter update used.
-  std::string modelRouteInUse() const { return kernel_ ? "kernel" : "simbody"; }
+  std::string modelRouteInUse() const { return model_source_.inUse(); }
 
   /// e (6), |F_desired - F_s| in the force directions, |N^T Gamma_0|, and x_d (3).
   std::vector<std::string> diagnosticNames() const override;
@@ -118,10 +118,7 @@ class OperationalSpaceController final : public Controller {
   bool frozen_ = false;
   NullSpaceInverse null_space_;
   std::shared_ptr<const RobotModel> estimate_model_;
-  ModelRoute route_ = ModelRoute::Kernel;
-  bool kernel_tried_ = false;
-  std::optional<OperationalSpaceKernel> kernel_;
-  std::unique_ptr<KernelWorkspace<kKernelLargeDof>> kernel_workspace_;
+  RoutedOperationalSpaceModel model_source_;
   std::optional<Eigen::VectorXd> q_posture_;
   bool have_parameters_ = false;
   TaskDynamicsEstimate estimate_;
