@@ -14,14 +14,14 @@
 
 #include "model/robot_model.hpp"
 #include "opspace/operational_point.hpp"
-#include "opspace/operational_space_kernel.hpp"
+#include "opspace/model_route.hpp"
 #include "study_spec.hpp"
 #include "sweep_sampler.hpp"
 
 namespace opspace::cli {
 
 /// How an arm or macro/mini sample's operational-space model is computed (ModelRoute,
-/// opspace/operational_space_kernel.hpp): the lean kernel (the default; it falls back to Simbody
+/// opspace/model_route.hpp): the lean kernel (the default; it falls back to Simbody
 /// where it does not apply, and the manifest says so) or Simbody's own operators.
 ModelRoute parseModelRoute(const std::string& text);  ///< "kernel" | "simbody"; throws UsageError
 

@@ -16,6 +16,11 @@
 
 namespace opspace {
 
+/// Where a caller that can use either takes its operational-space model from: the kernel
+/// (where it applies: open chains of up to kKernelLargeDof joints; else Simbody) or Simbody's
+/// own operators. The studies and the controllers default to Kernel.
+enum class ModelRoute { Kernel, Simbody };
+
 class RoutedOperationalSpaceModel {
  public:
   explicit RoutedOperationalSpaceModel(ModelRoute route = ModelRoute::Kernel);

@@ -288,31 +288,20 @@ void OperationalSpaceKernel::update(const Eigen::Ref<const Eigen::VectorXd>& q, 
                                     KernelWorkspace<MaxDof>& ws) const {
   kinematics(q, ws);
   velocityTerms(qdot, ws);
-  // Backward pass: composite inertias (CRBA), accumulated forces (b), gravity (g).
-  const Eigen::Vector3d minus_g = -gravity_;
-  for (int i = 0; i < n_; ++i) ws.Ic[static_cast<size_t>(i)] = ws.Ib[static_cast<size_t>(i)];
+  massMatrixAndGravity(ws);
+  biasForces(ws);
+  algebra(ws);
+}
+
+// Backward pass of the Newton-Euler forces of velocityTerms: accumulated tip to base, b = S^T f.
+template <int MaxDof>
+void OperationalSpaceKernel::biasForces(KernelWorkspace<MaxDof>& ws) const {
   for (int i = n_ - 1; i >= 0; --i) {
     const KernelJoint& j = joints_[static_cast<size_t>(i)];
     const size_t I = static_cast<size_t>(i);
-    const Vector6& S = ws.S[I];
-    const SpatialInertia& Ic = ws.Ic[I];  // complete: every descendant has a larger index
-    const Vector6 F = apply(Ic, S);
-    ws.A(j.q, j.q) = S.dot(F);
-    for (int a = j.parent; a >= 0; a = joints_[static_cast<size_t>(a)].parent) {
-      const double v = ws.S[static_cast<size_t>(a)].dot(F);
-      ws.A(j.q, joints_[static_cast<size_t>(a)].q) = v;
-      ws.A(joints_[static_cast<size_t>(a)].q, j.q) = v;
-    }
-    ws.b(j.q) = S.dot(ws.f[I]);
-    // g: the composite's force under a uniform acceleration -gravity, [h x (-g); m (-g)].
-    ws.g(j.q) = S.template head<3>().dot(Ic.h.cross(minus_g)) + Ic.m * S.template tail<3>().dot(minus_g);
-    if (j.parent >= 0) {
-      const size_t P = static_cast<size_t>(j.parent);
-      add(ws.Ic[P], Ic);
-      ws.f[P] += ws.f[I];
-    }
+    ws.b(j.q) = ws.S[I].dot(ws.f[I]);  // complete: every descendant has a larger index
+    if (j.parent >= 0) ws.f[static_cast<size_t>(j.parent)] += ws.f[I];
   }
-  algebra(ws);
 }
 
 template <int MaxDof>
@@ -372,7 +361,7 @@ void OperationalSpaceKernel::massMatrixAndGravity(KernelWorkspace<MaxDof>& ws) c
   for (int i = n_ - 1; i >= 0; --i) {
     const KernelJoint& j = joints_[static_cast<size_t>(i)];
     const size_t I = static_cast<size_t>(i);
-    const SpatialInertia& Ic = ws.Ic[I];
+    const SpatialInertia& Ic = ws.Ic[I];  // complete: every descendant has a larger index
     const Vector6 F = apply(Ic, ws.S[I]);
     ws.A(j.q, j.q) = ws.S[I].dot(F);
     for (int a = j.parent; a >= 0; a = joints_[static_cast<size_t>(a)].parent) {
@@ -414,11 +403,7 @@ void OperationalSpaceKernel::updateCoefficients(const Eigen::Ref<const Eigen::Ve
   typename KernelWorkspace<MaxDof>::template Vec<6> mu_e;
   auto mu_of = [&](typename KernelWorkspace<MaxDof>::template Vec<6>& out) {
     velocityTerms(e, ws);
-    for (int i = n_ - 1; i >= 0; --i) {
-      const KernelJoint& j = joints_[static_cast<size_t>(i)];
-      ws.b(j.q) = ws.S[static_cast<size_t>(i)].dot(ws.f[static_cast<size_t>(i)]);
-      if (j.parent >= 0) ws.f[static_cast<size_t>(j.parent)] += ws.f[static_cast<size_t>(i)];
-    }
+    biasForces(ws);
     out.noalias() = ws.Jbar.transpose().lazyProduct(ws.b);
     out.noalias() -= ws.Lambda.lazyProduct(ws.Jdot_qdot);
   };

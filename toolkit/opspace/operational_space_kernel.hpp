@@ -10,8 +10,8 @@
 //     OperationalSpaceKernel.* checks every output against computeOperationalSpaceModel on
 //     every shipped robot and on random generated chains.
 //   * One forward pass (poses, joint axes, spatial velocities and velocity-product
-//     accelerations, world-frame spatial inertias, Newton-Euler body forces) and one backward
-//     pass (composite inertias -> A by CRBA, accumulated forces -> b, composite mass moments ->
+//     accelerations, world-frame spatial inertias, Newton-Euler body forces) and the backward
+//     passes (composite inertias -> A by CRBA, accumulated forces -> b, composite mass moments ->
 //     g). Spatial vectors are Plucker coordinates about the base origin, [w; v_O].
 //   * The algebra (detail/kernel_dense_algebra) factors A = L L^T once: X = L^-1 J^T,
 //     Lambda^-1 = X^T X, Lambda from the Cholesky factor of Lambda^-1, Jbar = L^-T X Lambda.
@@ -190,6 +190,8 @@ class OperationalSpaceKernel {
   template <int MaxDof>
   void massMatrixAndGravity(KernelWorkspace<MaxDof>& ws) const;
   template <int MaxDof>
+  void biasForces(KernelWorkspace<MaxDof>& ws) const;
+  template <int MaxDof>
   void denseAlgebra(KernelWorkspace<MaxDof>& ws, bool lambda_inv_only) const;
   template <int MaxDof>
   void velocityTerms(const Eigen::Ref<const Eigen::VectorXd>& qdot, KernelWorkspace<MaxDof>& ws) const;
@@ -217,11 +219,6 @@ template <int MaxDof>
 void computeOperationalSpaceModel(const OperationalSpaceKernel& kernel, const Eigen::Ref<const Eigen::VectorXd>& q,
                                   const Eigen::Ref<const Eigen::VectorXd>& qdot, const OperationalSpaceOptions& options,
                                   KernelWorkspace<MaxDof>& ws, OperationalSpaceModel& out);
-
-/// Where a caller that can use either takes its operational-space model from: the kernel
-/// (where it applies: open chains of up to kKernelLargeDof joints; else Simbody) or Simbody's
-/// own operators. The studies and the operational-space controller default to Kernel.
-enum class ModelRoute { Kernel, Simbody };
 
 /// The workspace bounds compiled into the library: chains of up to 8 joints with MaxDof = 8,
 /// up to 16 with MaxDof = 16.
