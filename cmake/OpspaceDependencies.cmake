@@ -17,7 +17,14 @@ target_link_libraries(opspace_sundials INTERFACE
   SUNDIALS::cvode_static SUNDIALS::ida_static SUNDIALS::arkode_static)
 target_link_options(opspace_sundials INTERFACE "LINKER:--exclude-libs,ALL")
 
-# Simbody's exported targets carry no include directory of their own on Debian.
+# Simbody's exported targets carry no include directory of their own on Debian (the installed
+# package adds it in opspaceConfig.cmake, after finding Simbody on the consumer's machine).
+# P1: Debian built Simbody without NDEBUG, and SimTK::CacheEntryInfo (and others) change layout
+# with it, so a translation unit that sees Simbody's headers with -DNDEBUG crashes inside
+# realizeTopology(). -UNDEBUG comes after the build type's -DNDEBUG on the command line, and it
+# travels to every target that links opspace::simbody, a consumer's too (docs/install.md).
 add_library(opspace_simbody INTERFACE)
-target_include_directories(opspace_simbody SYSTEM INTERFACE ${Simbody_INCLUDE_DIR})
+set_target_properties(opspace_simbody PROPERTIES EXPORT_NAME simbody)
+target_include_directories(opspace_simbody SYSTEM INTERFACE $<BUILD_INTERFACE:${Simbody_INCLUDE_DIR}>)
 target_link_libraries(opspace_simbody INTERFACE SimTKsimbody SimTKmath SimTKcommon)
+target_compile_options(opspace_simbody INTERFACE -UNDEBUG)

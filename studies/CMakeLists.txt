@@ -21,18 +21,22 @@ if(DPKG_QUERY)
   endif()
 endif()
 
-# The study engine (specs, sweeps, the runner, checkpoints, shards, merge, run folders): shared
-# by the opspace command line and the optional MPI driver.
-add_library(opspace_studies STATIC engine/run_folder.cpp engine/study_spec.cpp engine/sweep_sampler.cpp
-  engine/study_evaluator.cpp engine/study_runner.cpp engine/csv_table.cpp)
+# The study engine (specs, sweeps, the runner, checkpoints, shards, merge, run folders),
+# <opspace/studies/...>: shared by the opspace command line, the MPI driver and user code.
+add_library(opspace_studies opspace/studies/run_folder.cpp opspace/studies/study_spec.cpp
+  opspace/studies/sweep_sampler.cpp opspace/studies/study_evaluator.cpp opspace/studies/study_runner.cpp
+  opspace/studies/csv_table.cpp)
 add_library(opspace::studies ALIAS opspace_studies)
-target_include_directories(opspace_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+set_target_properties(opspace_studies PROPERTIES EXPORT_NAME studies POSITION_INDEPENDENT_CODE ON)
+target_include_directories(opspace_studies PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(opspace_studies PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
-  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}"
-  OPSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
 find_package(Threads REQUIRED)
-target_link_libraries(opspace_studies PUBLIC opspace::analysis opspace::systems tomlplusplus::tomlplusplus Threads::Threads
-  PRIVATE opspace_compile_options)
+target_link_libraries(opspace_studies PUBLIC opspace_analysis opspace_systems Threads::Threads
+  PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+opspace_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/opspace)
+install(TARGETS opspace_studies EXPORT opspaceTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/inspect_command.cpp
   cli/invariance_command.cpp cli/simulate_command.cpp cli/scenario.cpp cli/theorem1_command.cpp
@@ -40,10 +44,13 @@ add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/inspect_command.cpp
   cli/summary_command.cpp cli/study_command.cpp cli/paper_command.cpp)
 target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
-  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}"
-  OPSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(opspace PRIVATE opspace::studies opspace::analysis opspace::systems CLI11::CLI11 tomlplusplus::tomlplusplus
-  opspace_compile_options)
+  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
+target_link_libraries(opspace PRIVATE opspace::studies opspace::analysis opspace::systems CLI11::CLI11
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json opspace_compile_options)
+install(TARGETS opspace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The data the commands read: study specs, scenarios and the plot scripts.
+install(DIRECTORY specs scenarios plots DESTINATION ${OPSPACE_INSTALL_DATADIR}/studies
+  PATTERN "__pycache__" EXCLUDE)
 
 # The MPI driver (optional: Debian libopenmpi-dev). Off, or without MPI, everything else builds.
 option(OPSPACE_BUILD_MPI "Build opspace-mpi when MPI is found" ON)
@@ -52,6 +59,7 @@ if(OPSPACE_BUILD_MPI)
   if(MPI_CXX_FOUND)
     add_executable(opspace-mpi mpi/opspace_mpi.cpp)
     target_link_libraries(opspace-mpi PRIVATE opspace::studies MPI::MPI_CXX CLI11::CLI11 opspace_compile_options)
+    install(TARGETS opspace-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
     message(STATUS "opspace: building opspace-mpi (MPI ${MPI_CXX_VERSION})")
   else()
     message(STATUS "opspace: MPI not found; opspace-mpi is not built")

@@ -9,6 +9,12 @@ target_link_libraries(opspace_test_support
   PRIVATE opspace_compile_options urdfdom::urdfdom_model tinyxml2::tinyxml2
   PUBLIC nlohmann_json::nlohmann_json)
 
+# A test whose prerequisite is missing: registered, and reported by ctest as skipped with why.
+function(opspace_skipped_test name why)
+  add_test(NAME ${name} COMMAND sh -c "echo 'skipped: ${why}'; exit 77")
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+endfunction()
+
 function(opspace_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE opspace_test_support opspace::systems opspace::analysis
@@ -21,13 +27,13 @@ opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp m
 target_compile_definitions(test_model PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operational_space_model.cpp
   opspace/test_orientation_representation.cpp opspace/test_task_coordinates.cpp
-  opspace/test_singularity_measures.cpp opspace/test_kinematic_tree.cpp opspace/test_operational_space_kernel.cpp)
+  opspace/test_singularity_measures.cpp opspace/test_kinematic_tree.cpp opspace/test_operational_space_kernel.cpp
+  opspace/test_model_api.cpp)
 # Its own binary: it replaces the global operator new to count allocations.
 opspace_test(test_kernel_allocations opspace/test_kernel_allocations.cpp)
 
 opspace_test(test_cli cli/test_cli.cpp)
-target_compile_definitions(test_cli PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
-  OPSPACE_SYSTEMS_DIR="${PROJECT_SOURCE_DIR}/systems")
+target_compile_definitions(test_cli PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
 add_dependencies(test_cli opspace)
 
 # P2: the static SUNDIALS libraries must come before Simbody on the link line, so that the
@@ -38,34 +44,45 @@ target_link_libraries(test_platform PRIVATE opspace_sundials opspace_simbody GTe
 gtest_discover_tests(test_platform DISCOVERY_TIMEOUT 60)
 
 # Cross-check against a third-party implementation (Orocos KDL) on URDFs written by someone
-# else: DART's example models, shipped by Debian's dart-doc package (.ci/install-deps).
-find_package(orocos_kdl REQUIRED CONFIG)
+# else: DART's example models, shipped by Debian's dart-doc package (.ci/install-deps). Optional:
+# without KDL or dart-doc the cross-check is registered as a skipped test that says what is missing.
+find_package(orocos_kdl CONFIG QUIET)
 # kdl_parser's own CMake config drags in ROS 2's ament tooling, so locate it directly.
-find_library(OPSPACE_KDL_PARSER_LIBRARY kdl_parser REQUIRED)
-find_path(OPSPACE_KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+find_library(OPSPACE_KDL_PARSER_LIBRARY kdl_parser)
+find_path(OPSPACE_KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp)
 set(OPSPACE_THIRD_PARTY_URDF_DIR "/usr/share/doc/dart/data/urdf" CACHE PATH
   "DART's example URDFs (Debian package dart-doc), used by test_crosscheck")
-if(NOT EXISTS "${OPSPACE_THIRD_PARTY_URDF_DIR}/wam/wam.urdf")
-  message(FATAL_ERROR "test_crosscheck needs DART's example URDFs in ${OPSPACE_THIRD_PARTY_URDF_DIR}: "
-    "run .ci/install-deps (it installs dart-doc), or set OPSPACE_THIRD_PARTY_URDF_DIR")
+set(crosscheck_missing "")
+if(NOT orocos_kdl_FOUND)
+  list(APPEND crosscheck_missing "Orocos KDL (liborocos-kdl-dev)")
 endif()
-opspace_test(test_crosscheck crosscheck/test_kdl_crosscheck.cpp)
-target_include_directories(test_crosscheck SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${OPSPACE_KDL_PARSER_INCLUDE_DIR})
-target_link_libraries(test_crosscheck PRIVATE ${OPSPACE_KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
-target_compile_definitions(test_crosscheck PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
-  OPSPACE_SYSTEMS_DIR="${PROJECT_SOURCE_DIR}/systems"
-  OPSPACE_THIRD_PARTY_URDF_DIR="${OPSPACE_THIRD_PARTY_URDF_DIR}")
-add_dependencies(test_crosscheck opspace)
+if(NOT OPSPACE_KDL_PARSER_LIBRARY OR NOT OPSPACE_KDL_PARSER_INCLUDE_DIR)
+  list(APPEND crosscheck_missing "kdl_parser (libkdl-parser-dev)")
+endif()
+if(NOT EXISTS "${OPSPACE_THIRD_PARTY_URDF_DIR}/wam/wam.urdf")
+  list(APPEND crosscheck_missing "DART's example URDFs in ${OPSPACE_THIRD_PARTY_URDF_DIR} (dart-doc)")
+endif()
+if(crosscheck_missing)
+  string(JOIN ", " crosscheck_missing_text ${crosscheck_missing})
+  message(STATUS "opspace: test_crosscheck skipped: missing ${crosscheck_missing_text} (.ci/install-deps installs them)")
+  opspace_skipped_test(crosscheck_kdl "needs ${crosscheck_missing_text}")
+else()
+  opspace_test(test_crosscheck crosscheck/test_kdl_crosscheck.cpp)
+  target_include_directories(test_crosscheck SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${OPSPACE_KDL_PARSER_INCLUDE_DIR})
+  target_link_libraries(test_crosscheck PRIVATE ${OPSPACE_KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES})
+  target_compile_definitions(test_crosscheck PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
+    OPSPACE_THIRD_PARTY_URDF_DIR="${OPSPACE_THIRD_PARTY_URDF_DIR}")
+  add_dependencies(test_crosscheck opspace)
+endif()
 
 opspace_test(test_sim sim/test_simulation.cpp sim/test_closed_chain.cpp sim/test_contact.cpp)
 
 opspace_test(test_simulate cli/test_simulate.cpp)
-target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
-  OPSPACE_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/studies/scenarios")
+target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
 add_dependencies(test_simulate opspace)
 
 opspace_test(test_study cli/test_study.cpp)
-target_compile_definitions(test_study PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>" OPSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_study PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
 if(TARGET opspace-mpi)  # the MPI path with 2 ranks (Debian OpenMPI)
   target_compile_definitions(test_study PRIVATE OPSPACE_MPI_DRIVER="$<TARGET_FILE:opspace-mpi>"
     OPSPACE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
@@ -102,4 +119,30 @@ if(OPSPACE_JUPYTER)
   set_tests_properties(notebooks PROPERTIES TIMEOUT 600)
 else()
   message(STATUS "opspace: jupyter not found; the notebooks test is not registered")
+endif()
+
+# The installed package, consumed as a separate project (find_package and pkg-config).
+add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consume_installed_package.sh
+  ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 1500)
+
+# The examples, built in-tree, run as a user runs them.
+if(OPSPACE_BUILD_EXAMPLES)
+  add_test(NAME example_lambda_at_configuration COMMAND sh -c
+    "$<TARGET_FILE:lambda_at_configuration> | grep -q 'Lambda (eq. 17)'")
+  add_test(NAME example_lambda_bad_input COMMAND sh -c
+    "$<TARGET_FILE:lambda_at_configuration> /nonexistent.urdf tip; test $? -eq 2")
+  add_test(NAME example_theorem2_own_macro_mini COMMAND $<TARGET_FILE:theorem2_own_macro_mini>)
+  add_test(NAME example_panda_controller_simulation COMMAND $<TARGET_FILE:panda_controller_simulation> 0.5)
+  add_test(NAME example_study_from_code COMMAND sh -c
+    "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/example_study' && $<TARGET_FILE:study_from_code> '${CMAKE_CURRENT_BINARY_DIR}/example_study'")
+endif()
+
+# The API reference builds (Doxygen) and has a page for the Model/Data API.
+if(TARGET docs)
+  add_test(NAME api_reference COMMAND sh -c
+    "'${CMAKE_COMMAND}' --build '${CMAKE_BINARY_DIR}' --target docs > /dev/null && test -s '${CMAKE_BINARY_DIR}/docs/html/index.html' && grep -rlq 'opspace::Model' '${CMAKE_BINARY_DIR}/docs/html'")
+  set_tests_properties(api_reference PROPERTIES TIMEOUT 600)
+else()
+  opspace_skipped_test(api_reference "needs doxygen")
 endif()

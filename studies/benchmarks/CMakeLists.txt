@@ -1,5 +1,9 @@
 # Benchmarks are separate targets; they never run as tests (speed is not asserted in tests).
-find_package(benchmark REQUIRED CONFIG)
+find_package(benchmark CONFIG QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "opspace: Google Benchmark not found (libbenchmark-dev): the benchmarks are not built")
+  return()
+endif()
 add_executable(bench_opspace bench_opspace.cpp)
 target_link_libraries(bench_opspace PRIVATE opspace::systems benchmark::benchmark
   opspace_compile_options)

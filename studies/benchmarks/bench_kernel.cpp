@@ -39,11 +39,12 @@
 #include <random>
 #include <unistd.h>
 
-#include "model/random_chain.hpp"
-#include "io/allocation_counter.hpp"
-#include "opspace/operational_space_kernel.hpp"
-#include "opspace/operational_space_model.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/compute.hpp>
+#include <opspace/model/random_chain.hpp>
+#include <opspace/io/detail/allocation_counter.hpp>
+#include <opspace/dynamics/operational_space_kernel.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 
 #ifdef OPSPACE_HAVE_MUJOCO
 #include <mujoco/mujoco.h>
@@ -211,6 +212,38 @@ void BM_KernelAlgebra(benchmark::State& st, const std::string& name) {
     kernel.algebra(*ws);
     benchmark::DoNotOptimize(ws->mu.data());
   });
+}
+
+// The report path: the public compute(Model, Data) fills the whole OperationalSpaceModel
+// report from the kernel's own factors; BM_ReportRefactor is the path before #17, which took
+// the kernel's A and J and factored A and Lambda^-1 again (Eigen LLT, two eigendecompositions).
+void BM_Report(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const opspace::Model model(std::shared_ptr<const opspace::RobotModel>(std::shared_ptr<const opspace::RobotModel>(), &c.model),
+                             {c.point});
+  opspace::Data data(model);
+  measure(st, c.q.size(), [&](size_t i) {
+    opspace::compute(model, data, c.q[i], c.qdot[i]);
+    benchmark::DoNotOptimize(data.result(0).mu);
+  });
+  st.counters["n"] = c.model.nq();
+}
+
+void BM_ReportRefactor(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  opspace::OperationalSpaceModel out;
+  measure(st, c.q.size(), [&](size_t i) {
+    kernel.update(c.q[i], c.qdot[i], *ws);
+    out.joint.A = ws->A, out.joint.b = ws->b, out.joint.g = ws->g;
+    out.task.p_BP = ws->p_BP, out.task.R_BL = ws->R_BL, out.task.J_o = ws->J_o;
+    out.task.Jdot_qdot_o = ws->Jdot_qdot_o, out.task.J = ws->J, out.task.Jdot_qdot = ws->Jdot_qdot;
+    opspace::completeOperationalSpaceModel(kernel.name(), {}, out);
+    benchmark::DoNotOptimize(out.mu);
+  });
+  st.counters["n"] = c.model.nq();
 }
 
 // The kernel with the small workspace bound (MaxDof = 8), where the chain fits.
@@ -490,6 +523,8 @@ void registerAll() {
   for (const std::string& c : peers_cases) {
     benchmark::RegisterBenchmark(("BM_Kernel/" + c).c_str(), BM_Kernel, c);
     benchmark::RegisterBenchmark(("BM_KernelAlgebra/" + c).c_str(), BM_KernelAlgebra, c);
+    benchmark::RegisterBenchmark(("BM_Report/" + c).c_str(), BM_Report, c);
+    benchmark::RegisterBenchmark(("BM_ReportRefactor/" + c).c_str(), BM_ReportRefactor, c);
     if (findCase(c).model.nq() <= opspace::kKernelSmallDof) benchmark::RegisterBenchmark(("BM_KernelSmall/" + c).c_str(), BM_KernelSmall, c);
     benchmark::RegisterBenchmark(("BM_Simbody/" + c).c_str(), BM_Simbody, c);
 #ifdef OPSPACE_HAVE_MUJOCO

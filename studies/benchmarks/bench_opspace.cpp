@@ -8,14 +8,14 @@
 
 #include <Simbody.h>
 
-#include "model/robot_model.hpp"
-#include "opspace/operational_space_model.hpp"
-#include "control/operational_space_controller.hpp"
-#include "opspace/task_jacobian.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/control/operational_space_controller.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
-#include "shipped_robots.hpp"
+#include <opspace/systems/shipped_robots.hpp>
 
 namespace {
 
@@ -113,7 +113,7 @@ void BM_ControllerStep(benchmark::State& st, bool full, opspace::ModelRoute rout
   ctrl.setRates(1e-3, 1e-2);
   ctrl.setModelRoute(route);
   Eigen::VectorXd tau;
-  opspace::ControllerContext ctx{f.model, f.state, 0.0, f.q, f.qdot, Eigen::VectorXd()};
+  opspace::ControllerContext ctx{f.model, 0.0, f.q, f.qdot, Eigen::VectorXd()};
   ctrl.updateParameters(ctx);
   for (auto _ : st) {
     touchQ(f, st);

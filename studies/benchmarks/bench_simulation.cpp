@@ -18,10 +18,10 @@
 #include <map>
 #include <vector>
 
-#include "dual_arm.hpp"
-#include "model/robot_model.hpp"
-#include "shipped_robots.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/systems/dual_arm.hpp>
+#include <opspace/model/robot_model.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/sim/simulation.hpp>
 
 namespace {
 

@@ -16,10 +16,10 @@
 #include <charconv>
 #include <string>
 
-#include "opspace/operational_space_model.hpp"
-#include "shipped_robots.hpp"
-#include "study_evaluator.hpp"
-#include "study_spec.hpp"
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/studies/study_evaluator.hpp>
+#include <opspace/studies/study_spec.hpp>
 
 namespace {
 

@@ -3,10 +3,10 @@
 #include <iomanip>
 #include <iostream>
 
-#include "io/json_eigen.hpp"
-#include "io/number_list.hpp"
-#include "shipped_robots.hpp"
-#include "usage_error.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
+#include <opspace/io/number_list.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 

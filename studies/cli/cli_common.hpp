@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "model/robot_model.hpp"
-#include "opspace/operational_point.hpp"
-#include "representation_invariance.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/operational_point.hpp>
+#include <opspace/analysis/representation_invariance.hpp>
 
 namespace opspace::cli {
 

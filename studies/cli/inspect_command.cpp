@@ -11,13 +11,14 @@
 #include <sstream>
 
 #include "cli_common.hpp"
-#include "io/json_eigen.hpp"
-#include "io/number_list.hpp"
-#include "model/robot_model.hpp"
-#include "opspace/operational_space_model.hpp"
-#include "opspace/task_coordinates.hpp"
-#include "representation_invariance.hpp"
-#include "usage_error.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
+#include <opspace/io/number_list.hpp>
+#include <opspace/model/robot_model.hpp>
+#include <opspace/compute.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/dynamics/task_coordinates.hpp>
+#include <opspace/analysis/representation_invariance.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {
@@ -27,6 +28,7 @@ struct InspectArgs {
   PointArgs point;
   std::string q, qdot, orientation;
   std::string policy = "report";
+  std::string route = "kernel";
   double tolerance = 1e-8;
   bool json = false;
 };
@@ -86,8 +88,10 @@ void printCoordinates(std::ostream& os, const TaskCoordinates& tc, const Represe
 
 int runInspect(const InspectArgs& a) {
   std::string path;
-  const RobotModel model = loadRobot(a.robot, path);
-  const OperationalPoint point = parsePoint(model, path, a.point);
+  RobotModel model_loaded = loadRobot(a.robot, path);
+  const OperationalPoint point = parsePoint(model_loaded, path, a.point);
+  const int nq = model_loaded.nq(), nv = model_loaded.nv();
+  const std::string robot_name = model_loaded.name();
   const Eigen::VectorXd p = point.p_L;
   std::optional<OrientationRepresentation> rep;
   if (!a.orientation.empty()) {
@@ -107,19 +111,27 @@ int runInspect(const InspectArgs& a) {
   os_options.relative_tolerance = a.tolerance;
 
   const Eigen::VectorXd q = parseNumberList(a.q, "--q");
-  if (q.size() != model.nq())
-    throw UsageError("--q has " + std::to_string(q.size()) + " values; " + model.name() +
-                     " has " + std::to_string(model.nq()) + " coordinates");
-  const Eigen::VectorXd qdot =
-      a.qdot.empty() ? Eigen::VectorXd::Zero(model.nv()) : parseNumberList(a.qdot, "--qdot");
-  if (qdot.size() != model.nv())
-    throw UsageError("--qdot has " + std::to_string(qdot.size()) + " values; " + model.name() +
-                     " has " + std::to_string(model.nv()) + " speeds");
+  if (q.size() != nq)
+    throw UsageError("--q has " + std::to_string(q.size()) + " values; " + robot_name + " has " + std::to_string(nq) +
+                     " coordinates");
+  const Eigen::VectorXd qdot = a.qdot.empty() ? Eigen::VectorXd::Zero(nv) : parseNumberList(a.qdot, "--qdot");
+  if (qdot.size() != nv)
+    throw UsageError("--qdot has " + std::to_string(qdot.size()) + " values; " + robot_name + " has " + std::to_string(nv) +
+                     " speeds");
 
-  SimTK::State state = model.defaultState();
-  model.setState(state, q, qdot);
-  OperationalSpaceModel osm;
-  computeOperationalSpaceModel(model, state, point, os_options, osm);
+  // The public API's one route (<opspace/compute.hpp>): the kernel where it applies, else
+  // Simbody (the fallback is reported); --route simbody asks for Simbody's operators.
+  ModelRoute route = ModelRoute::Kernel;
+  try {
+    route = parseModelRoute(a.route);
+  } catch (const BadInput&) {
+    throw UsageError("--route: expected kernel or simbody, got '" + a.route + "'");
+  }
+  const Model api(std::make_shared<const RobotModel>(std::move(model_loaded)), {point}, route);
+  const RobotModel& model = api.robot();
+  Data data(api);
+  compute(api, data, q, qdot, os_options);
+  const OperationalSpaceModel& osm = data.result(0);
   TaskCoordinates tc;
   RepresentationInvariance inv;
   if (rep) {
@@ -142,11 +154,15 @@ int runInspect(const InspectArgs& a) {
     j["Lambda"] = toJson(osm.Lambda);
     j["Lambda_eigenvalues"] = toJson(osm.Lambda_eigenvalues);
     j["Jbar"] = toJson(osm.Jbar);
+    j["N_T"] = toJson(osm.N_T);
     j["mu"] = toJson(osm.mu);
     j["p"] = toJson(osm.p);
     j["det_JJT"] = toJson(osm.det_JJT);
     j["cond_Lambda_inv"] = toJson(osm.cond_Lambda_inv);
     j["singular"] = osm.singular;
+    j["rank"] = osm.rank;
+    j["route"] = toString(api.route());
+    j["route_detail"] = api.describeRoute();
     if (rep) j["coordinates"] = coordinatesJson(tc, inv);
     std::cout << std::setprecision(17) << j.dump(2) << "\n";
     return 0;
@@ -156,6 +172,7 @@ int runInspect(const InspectArgs& a) {
   os << "robot: " << model.name() << " (" << path << "), n = " << model.nv() << "\n";
   os << "operational point: link '" << point.link << "', p_L = [" << p.transpose()
      << "], task rows " << point.task.describe() << " (m = " << point.task.size() << ")\n";
+  os << "route: " << api.describeRoute() << "\n";
   os << "conventions: J rows [v; w] in the base frame (eq. 5); A qdd + b + g = Gamma (eq. 1)\n";
   std::string names;
   for (const auto& n : model.speedNames()) names += (names.empty() ? "" : " ") + n;
@@ -204,9 +221,12 @@ std::function<int()> addInspectCommand(CLI::App& app) {
   sub->add_option("--task", args->point.task,
                   "full | position | orientation | planar | rows such as vx,vy,wz");
   sub->add_option("--gravity", args->robot.gravity, "Gravity gx,gy,gz in the base frame (m/s^2)");
-  sub->add_option("--singular-policy", args->policy, "report | truncate | damp");
-  sub->add_option("--singular-tol", args->tolerance,
-                  "Relative eigenvalue threshold for rank(Lambda_inv)");
+  sub->add_option("--singular-policy", args->policy, "report | truncate | damp")->capture_default_str();
+  sub->add_option("--route", args->route,
+                  "kernel (the lean kernel; Simbody where it does not apply) | simbody (Simbody's operators)")
+      ->capture_default_str();
+  sub->add_option("--singular-tol", args->tolerance, "Relative eigenvalue threshold for rank(Lambda_inv)")
+      ->capture_default_str();
   sub->add_option("--fixed-joints", args->robot.fixed, "merge | weld");
   sub->add_option("--orientation", args->orientation,
                   "Also print x, E and the task quantities in x-coordinates: "

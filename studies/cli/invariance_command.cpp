@@ -10,10 +10,10 @@
 
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
-#include "io/json_eigen.hpp"
-#include "opspace/task_coordinates.hpp"
-#include "representation_invariance.hpp"
-#include "usage_error.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
+#include <opspace/dynamics/task_coordinates.hpp>
+#include <opspace/analysis/representation_invariance.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {

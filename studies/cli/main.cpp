@@ -4,10 +4,12 @@
 #include <iostream>
 
 #include "inspect_command.hpp"
-#include "model/model_error.hpp"
+#include <opspace/errors.hpp>
+#include <string>
 
 int main(int argc, char** argv) {
   CLI::App app{"opspace - Khatib's operational space framework, verified"};
+  app.set_version_flag("--version", std::string("opspace ") + OPSPACE_VERSION + " (" + OPSPACE_GIT_DESCRIBE + ")");
   app.require_subcommand(1);
   const auto inspect = opspace::cli::addInspectCommand(app);
   const auto summary = opspace::cli::addSummaryCommand(app);
@@ -32,15 +34,11 @@ int main(int argc, char** argv) {
       const int rc = run();
       if (rc >= 0) return rc;
     }
-  } catch (const opspace::ModelError& e) {
-    std::cerr << "opspace: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "opspace: error: " << e.what() << "\n";
-    return 2;
   } catch (const std::exception& e) {
+    // Bad input (opspace::BadInput: a file, field, argument or value) exits with 2, any other
+    // failure with 1 (docs/cli.md).
     std::cerr << "opspace: error: " << e.what() << "\n";
-    return 1;
+    return opspace::exitCode(e);
   }
   return 0;
 }

@@ -24,12 +24,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "csv_table.hpp"
+#include <opspace/studies/csv_table.hpp>
+#include <opspace/io/data_directory.hpp>
 #include "inspect_command.hpp"
-#include "run_folder.hpp"
-#include "study_runner.hpp"
-#include "study_spec.hpp"
-#include "usage_error.hpp"
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/study_runner.hpp>
+#include <opspace/studies/study_spec.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {
@@ -316,7 +317,7 @@ int runPaper(const PaperArgs& a) {
   // Control scenarios on the simulated systems (CVODE).
   auto scenario = [&](const std::string& file, const std::string& name, const std::string& extra) {
     const fs::path out = p.path("scenarios/" + name);
-    const int rc = p.sub("scenario_" + name, "simulate " + shellQuoted(std::string(OPSPACE_SOURCE_DIR) + "/studies/scenarios/" + file + ".toml") +
+    const int rc = p.sub("scenario_" + name, "simulate " + shellQuoted((dataDirectory() / "studies" / "scenarios" / (file + ".toml")).string()) +
                                                  " --quiet --out " + shellQuoted(out.string()) + " " + extra);
     if (rc != 0) throw std::runtime_error("simulate " + name + " exited " + std::to_string(rc) + " (logs/scenario_" + name + ".log)");
     return readCsvTable((out / "trajectory.csv").string());

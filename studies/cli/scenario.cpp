@@ -5,11 +5,11 @@
 #include <set>
 #include <toml++/toml.h>
 
-#include "toml_reader.hpp"
+#include <opspace/studies/detail/toml_reader.hpp>
 
-#include "macro_mini_systems.hpp"
-#include "multi_arm_systems.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::cli {
 namespace {

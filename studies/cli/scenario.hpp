@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "control/operational_space_controller.hpp"
-#include "control/singularity_control.hpp"
-#include "control/dextrous_coordination.hpp"
-#include "control/augmented_object_controller.hpp"
-#include "dual_arm.hpp"
-#include "model/urdf_perturbation.hpp"
-#include "opspace/operational_point.hpp"
-#include "sim/contact.hpp"
-#include "sim/integrator.hpp"
-#include "usage_error.hpp"
+#include <opspace/control/operational_space_controller.hpp>
+#include <opspace/control/singularity_control.hpp>
+#include <opspace/control/dextrous_coordination.hpp>
+#include <opspace/control/augmented_object_controller.hpp>
+#include <opspace/systems/dual_arm.hpp>
+#include <opspace/model/urdf_perturbation.hpp>
+#include <opspace/dynamics/operational_point.hpp>
+#include <opspace/sim/contact.hpp>
+#include <opspace/sim/integrator.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 

@@ -18,19 +18,19 @@
 #include <Eigen/Geometry>
 
 #include "inspect_command.hpp"
-#include "macro_mini_systems.hpp"
-#include "model/urdf_compose.hpp"
-#include "multi_arm_systems.hpp"
-#include "opspace/augmented_object_model.hpp"
-#include "opspace/inverse_kinematics.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "io/json_eigen.hpp"
-#include "run_folder.hpp"
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/model/detail/urdf_compose.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/dynamics/augmented_object_model.hpp>
+#include <opspace/dynamics/inverse_kinematics.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/io/detail/json_eigen.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
 #include "scenario.hpp"
-#include "sim/contact.hpp"
-#include "sim/simulation.hpp"
-#include "sim/trajectory_recorder.hpp"
-#include "usage_error.hpp"
+#include <opspace/sim/contact.hpp>
+#include <opspace/sim/simulation.hpp>
+#include <opspace/sim/trajectory_recorder.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {
@@ -189,6 +189,7 @@ int runSimulate(const SimulateArgs& a) {
 
   // The controller.
   std::shared_ptr<Controller> controller;
+  std::shared_ptr<const AugmentedObjectController> grasp_sensor;  ///< its sensor in simulation
   if (sc.controller == "joint-pd") {
     const auto joints = JointPdController::actuatedJoints(*model);
     const auto na = static_cast<Eigen::Index>(joints.size());
@@ -320,6 +321,7 @@ int runSimulate(const SimulateArgs& a) {
                          aug.estimate_mass_scale);
       }
       controller = aoc;
+      grasp_sensor = aoc;
     } catch (const std::invalid_argument& e) {
       throw UsageError(sc.path + ": [controller] " + e.what());
     }
@@ -360,6 +362,8 @@ int runSimulate(const SimulateArgs& a) {
     sensor = std::make_shared<ForceSensor>(contact, *sc.sensor);
     const double dt = 1.0 / sc.servo_rate;
     sim->setSensor([sensor, dt](const SimTK::State& s) { return sensor->read(s, dt); });
+  } else if (grasp_sensor) {  // the grasp wrenches the augmented-object controller regulates from
+    sim->setSensor(graspWrenchSensor(grasp_sensor, *model));
   }
 
   // The run folder (nothing exists until the input has been accepted).

@@ -11,11 +11,11 @@
 
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
-#include "io/json_eigen.hpp"
-#include "io/number_list.hpp"
-#include "run_folder.hpp"
-#include "singularity_analysis.hpp"
-#include "usage_error.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
+#include <opspace/io/number_list.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/analysis/singularity_analysis.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {

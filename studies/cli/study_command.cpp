@@ -11,10 +11,10 @@
 #include <memory>
 
 #include "inspect_command.hpp"
-#include "study_evaluator.hpp"
-#include "study_runner.hpp"
-#include "study_spec.hpp"
-#include "usage_error.hpp"
+#include <opspace/studies/study_evaluator.hpp>
+#include <opspace/studies/study_runner.hpp>
+#include <opspace/studies/study_spec.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {
@@ -67,7 +67,11 @@ std::function<int()> addStudyCommand(CLI::App& app) {
       o.run_id = args->run_id;
       o.threads = args->threads;
       o.samples = args->samples;
-      o.route = parseModelRoute(args->route);
+      try {
+        o.route = parseModelRoute(args->route);
+      } catch (const BadInput&) {
+        throw UsageError("--route: expected kernel or simbody, got '" + args->route + "'");
+      }
       std::tie(o.shard, o.shards) = parseShard(args->shard);
       o.quiet = args->quiet;
       o.plots = !args->no_plots;

@@ -13,14 +13,14 @@
 #include <memory>
 #include <sstream>
 
-#include "consistency_checks.hpp"
+#include <opspace/analysis/consistency_checks.hpp>
 #include "inspect_command.hpp"
-#include "io/json_eigen.hpp"
-#include "model/robot_model.hpp"
-#include "opspace/operational_space_model.hpp"
-#include "shipped_robots.hpp"
-#include "run_folder.hpp"
-#include "usage_error.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {

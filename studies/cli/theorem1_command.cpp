@@ -11,11 +11,11 @@
 #include <memory>
 #include <random>
 
-#include "dynamic_consistency.hpp"
+#include <opspace/analysis/dynamic_consistency.hpp>
 #include "inspect_command.hpp"
-#include "run_folder.hpp"
-#include "shipped_robots.hpp"
-#include "usage_error.hpp"
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {

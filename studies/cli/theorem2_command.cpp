@@ -21,13 +21,13 @@
 
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
-#include "io/number_list.hpp"
-#include "macro_mini_systems.hpp"
-#include "opspace/joint_space_dynamics.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "reduced_effective_inertia.hpp"
-#include "run_folder.hpp"
-#include "usage_error.hpp"
+#include <opspace/io/number_list.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/analysis/reduced_effective_inertia.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {

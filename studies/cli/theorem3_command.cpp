@@ -17,11 +17,11 @@
 #include <memory>
 #include <random>
 
-#include "augmented_object.hpp"
+#include <opspace/analysis/augmented_object.hpp>
 #include "inspect_command.hpp"
-#include "multi_arm_systems.hpp"
-#include "run_folder.hpp"
-#include "usage_error.hpp"
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace opspace::cli {
 namespace {

@@ -16,10 +16,10 @@
 #include <sstream>
 #include <vector>
 
-#include "run_folder.hpp"
-#include "study_runner.hpp"
-#include "study_spec.hpp"
-#include "usage_error.hpp"
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/study_runner.hpp>
+#include <opspace/studies/study_spec.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 namespace fs = std::filesystem;
 using namespace opspace::cli;

@@ -9,9 +9,9 @@
 #include <Eigen/Geometry>
 #include <iostream>
 
-#include "augmented_object.hpp"
-#include "multi_arm_systems.hpp"
-#include "opspace/augmented_object_model.hpp"
+#include <opspace/analysis/augmented_object.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/dynamics/augmented_object_model.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
 

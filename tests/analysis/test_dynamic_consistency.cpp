@@ -7,8 +7,8 @@
 
 #include <iostream>
 
-#include "dynamic_consistency.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/analysis/dynamic_consistency.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"
 

@@ -15,10 +15,10 @@
 #include <Eigen/Cholesky>
 #include <iostream>
 
-#include "macro_mini_systems.hpp"
-#include "reduced_effective_inertia.hpp"
-#include "shipped_robots.hpp"
-#include "opspace/task_jacobian.hpp"
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/analysis/reduced_effective_inertia.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <iostream>
 
-#include "shipped_robots.hpp"
-#include "singularity_analysis.hpp"
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/analysis/singularity_analysis.hpp>
 #include "support/model_state.hpp"
 
 namespace opspace::test {

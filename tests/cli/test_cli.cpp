@@ -1,6 +1,8 @@
 // The `opspace` command line, run as a separate process: JSON keys, option forms, singular
 // output, the summary run folder, and every bad input (exit code 2, clear message, no files).
 
+#include <opspace/io/data_directory.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include <gtest/gtest.h>
 
 #include <map>
@@ -32,8 +34,8 @@ TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
   for (const auto& [k, v] : j.items()) keys.push_back(k);
   std::vector<std::string> expected = {"joint_names", "q", "qdot", "A", "b", "g", "J", "Jdot_qdot",
                                        "Lambda_inv", "Lambda_inv_eigenvalues", "Lambda",
-                                       "Lambda_eigenvalues", "Jbar", "mu", "p", "det_JJT",
-                                       "cond_Lambda_inv", "singular"};
+                                       "Lambda_eigenvalues", "Jbar", "N_T", "mu", "p", "det_JJT",
+                                       "cond_Lambda_inv", "singular", "rank", "route", "route_detail"};
   std::sort(keys.begin(), keys.end());
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(keys, expected);
@@ -43,6 +45,36 @@ TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
   // Lambda printed is the inverse of Lambda_inv printed (17 significant digits).
   const Eigen::MatrixXd L = matrix(j["Lambda"]), Linv = matrix(j["Lambda_inv"]);
   EXPECT_TRUE(matricesNear(L * Linv, Eigen::MatrixXd::Identity(6, 6), 0, 1e-9));
+  // N^T annihilates J^T (N^T J^T = J^T - J^T (J Jbar)^T = 0): a property of eq. 26's projector.
+  const Eigen::MatrixXd NT = matrix(j["N_T"]), J = matrix(j["J"]);
+  EXPECT_TRUE(matricesNear(NT * J.transpose(), Eigen::MatrixXd::Zero(6, 6), 0, 1e-9));
+  EXPECT_EQ(j["route"], "kernel");
+  EXPECT_EQ(j["rank"], 6);
+}
+
+// inspect goes through the public API's one route; --route simbody asks for Simbody's operators
+// (an independent implementation below A, b, g and J), and both agree to round-off.
+TEST(Cli, InspectRoutesAgree) {
+  const std::string args = "inspect panda --tip panda_link8 --point 0,0,0.1 --q 0.2,-0.5,0.3,-2.0,0.4,1.2,0.5 "
+                           "--qdot 0.3,-0.2,0.1,0.4,-0.5,0.6,-0.1 --json";
+  const Result k = run(args), s = run(args + " --route simbody");
+  ASSERT_EQ(k.code, 0) << k.err;
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto jk = nlohmann::json::parse(k.out), js = nlohmann::json::parse(s.out);
+  EXPECT_EQ(jk["route"], "kernel");
+  EXPECT_EQ(js["route"], "simbody");
+  for (const char* key : {"A", "J", "Lambda_inv", "Lambda", "Jbar", "N_T"})
+    EXPECT_TRUE(matricesNear(matrix(jk[key]), matrix(js[key]), 1e-10, 1e-12)) << key;
+  const Result bad = run(args + " --route fast");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--route: expected kernel or simbody, got 'fast'"), std::string::npos) << bad.err;
+  EXPECT_TRUE(bad.out.empty());
+}
+
+TEST(Cli, VersionNamesTheRelease) {
+  const Result r = run("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out.rfind("opspace 0.", 0), 0u) << r.out;
 }
 
 TEST(Cli, PlanarTwoRJsonMatchesClosedForm) {
@@ -87,7 +119,7 @@ TEST(Cli, SingularConfigurationPrintsNullsNeverNaN) {
 }
 
 TEST(Cli, ExternalUrdfPath) {
-  const Result r = run(std::string("inspect ") + OPSPACE_SYSTEMS_DIR +
+  const Result r = run(std::string("inspect ") + systemsDirectory() +
                        "/models/panda.urdf --tip panda_link8 --point 0,0,0.1 --q 0,-0.785,0,-2.356,0,1.571,0.785 --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["J"].size(), 6u);

@@ -3,6 +3,8 @@
 // trajectory marked incomplete, and every bad scenario names the file, the line and the key,
 // exits with code 2 and writes nothing.
 
+#include <opspace/io/data_directory.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -39,7 +41,7 @@ class Simulate : public ::testing::Test {
   /// The shipped scenario with `key = value` lines replaced (or added to their table).
   fs::path variant(const std::string& shipped, const std::map<std::string, std::string>& replace,
                    const std::string& name = "s.toml") {
-    std::string text = readText(fs::path(OPSPACE_SCENARIOS_DIR) / shipped);
+    std::string text = readText(dataDirectory() / "studies" / "scenarios" / shipped);
     for (const auto& [key, value] : replace) {
       // `key` may carry a lookahead to pick one of several lines, e.g. type(?= = "cvode).
       const std::string bare = key.substr(0, key.find('('));

@@ -4,6 +4,8 @@
 // shards + merge identical to one run, kill (SIGKILL) and resume with nothing lost or
 // duplicated, and no partial file surviving the kill.
 
+#include <opspace/io/data_directory.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include <Simbody.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -21,10 +23,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "model/robot_model.hpp"
-#include "opspace/joint_space_dynamics.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/cli_runner.hpp"
 
 namespace opspace::test {
@@ -374,7 +376,7 @@ quantities = ["theorem3_margin"]
 // Theorem 1 as a study quantity on the redundant Panda: Jbar's eq. 20 residual is round-off,
 // the pseudo-inverse and DLS leak at every sample.
 TEST_F(Study, Theorem1ResidualsSeparateJbarFromTheAlternatives) {
-  const fs::path spec = write(std::regex_replace(readText(fs::path(OPSPACE_SOURCE_DIR) / "studies/specs/theorem1_panda.toml"),
+  const fs::path spec = write(std::regex_replace(readText(dataDirectory() / "studies/specs/theorem1_panda.toml"),
                                                  std::regex("samples = 5000"), "samples = 300"));
   const CliResult r = run(spec, "--run-id t1");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -14,12 +14,12 @@
 #include <iostream>
 #include <string>
 
-#include "control/augmented_object_controller.hpp"
-#include "multi_arm_systems.hpp"
-#include "opspace/augmented_object_model.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "model/urdf_perturbation.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/control/augmented_object_controller.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/dynamics/augmented_object_model.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/model/urdf_perturbation.hpp>
+#include <opspace/sim/simulation.hpp>
 
 namespace opspace::test {
 namespace {
@@ -70,6 +70,7 @@ HoldRun holdWithOffset(ForceSplit split, double squeeze, double servo_rate) {
   so.integrator.atol = 1e-11;
   Simulation sim(model, q0, Eigen::VectorXd::Zero(model.nv()), so);
   sim.setController(ctrl);
+  sim.setSensor(graspWrenchSensor(ctrl, model));
   HoldRun r;
   sim.setRecorder([&](const Sample& smp) {
     SimTK::State x = smp.state;
@@ -155,7 +156,11 @@ TEST(AugmentedObjectController, CommandedSqueezeIsTransmittedExactlyAndMovesNoth
       g.split = split;
       if (tension != 0) g.squeeze = {SqueezePair{0, 1, tension}};
       AugmentedObjectController c(s.spec, sys, s.task, holdTrajectory(m.p_P + Eigen::Vector3d(0.01, 0, 0), m.R_O), g);
-      const ControllerContext ctx{model, st, 0.0, model.q(st), model.qdot(st), Eigen::VectorXd()};
+      // The grasp wrenches a sensor reads at st (under the torques held there), as the
+      // simulation's graspWrenchSensor gives them.
+      SimTK::State sensed = st;
+      model.system().realize(sensed, SimTK::Stage::Acceleration);
+      const ControllerContext ctx{model, 0.0, model.q(st), model.qdot(st), c.measuredGraspWrenchVector(model, sensed)};
       Eigen::VectorXd tau;
       c.servo(ctx, tau);
       SimTK::State x = st;
@@ -220,6 +225,7 @@ SqueezeRun carryWithSqueeze(const CarryCase& cc) {
   so.integrator.atol = 1e-11;
   Simulation sim(model, q0, Eigen::VectorXd::Zero(model.nv()), so);
   sim.setController(ctrl);
+  sim.setSensor(graspWrenchSensor(ctrl, model));
   // eq. 39 from rest onto a circle that starts at speed v0 = |[v; w]|: e(t) = v0 t exp(-w t).
   const double w = std::sqrt(g.kp), v0 = 2 * M_PI * std::hypot(cc.radius, cc.amplitude) / cc.period;
   SqueezeRun r;
@@ -314,7 +320,7 @@ TEST(AugmentedObjectController, ASingularArmAtTheGraspIsFlaggedAndRefused) {
   const AugmentedObjectModel m = computeAugmentedObjectModel(model, singular, s.spec, sys, s.task);
   EXPECT_TRUE(m.singular_arm);
   AugmentedObjectController c(s.spec, sys, s.task, holdTrajectory(m.p_P, m.R_O), AugmentedObjectGains());
-  const ControllerContext ctx{model, singular, 0.0, model.q(singular), model.qdot(singular), Eigen::VectorXd()};
+  const ControllerContext ctx{model, 0.0, model.q(singular), model.qdot(singular), Eigen::VectorXd()};
   Eigen::VectorXd tau;
   try {
     c.servo(ctx, tau);
@@ -326,7 +332,17 @@ TEST(AugmentedObjectController, ASingularArmAtTheGraspIsFlaggedAndRefused) {
   const SimTK::State regular = at(x_star - 0.02, s.spec);
   const AugmentedObjectModel r = computeAugmentedObjectModel(model, regular, s.spec, sys, s.task);
   EXPECT_FALSE(r.singular_arm);
-  EXPECT_NO_THROW(c.servo(ControllerContext{model, regular, 0.0, model.q(regular), model.qdot(regular), Eigen::VectorXd()}, tau));
+  EXPECT_NO_THROW(c.servo(ControllerContext{model, 0.0, model.q(regular), model.qdot(regular), Eigen::VectorXd()}, tau));
+  // A squeeze is regulated from measured grasp wrenches: without them the controller refuses.
+  AugmentedObjectGains squeeze;
+  squeeze.squeeze = {SqueezePair{0, 1, 5.0}};
+  AugmentedObjectController needs(s.spec, sys, s.task, holdTrajectory(r.p_P, r.R_O), squeeze);
+  try {
+    needs.servo(ControllerContext{model, 0.0, model.q(regular), model.qdot(regular), Eigen::VectorXd()}, tau);
+    ADD_FAILURE() << "a squeeze ran without grasp wrenches";
+  } catch (const BadInput& e) {
+    EXPECT_NE(std::string(e.what()).find("measured grasp wrenches"), std::string::npos) << e.what();
+  }
 }
 
 TEST(AugmentedObjectController, BadGainsAreRejected) {

@@ -13,10 +13,10 @@
 #include <Eigen/SVD>
 #include <cmath>
 
-#include "control/dextrous_coordination.hpp"
-#include "macro_mini_systems.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/control/dextrous_coordination.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/sim/simulation.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"
@@ -46,7 +46,7 @@ TEST(DextrousCoordination, KernelAndSimbodyRoutesGiveTheSameTorque) {
     for (int k = 0; k < 5; ++k) {
       const SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
       const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Matrix3d::Identity());
-      const ControllerContext ctx{model, s, 0.0, model.q(s), model.qdot(s), Eigen::VectorXd()};
+      const ControllerContext ctx{model, 0.0, model.q(s), model.qdot(s), Eigen::VectorXd()};
       DextrousCoordinationController by_kernel(point, hold, mm.partition.mini, gains), by_simbody(point, hold, mm.partition.mini, gains);
       by_simbody.setModelRoute(ModelRoute::Simbody);
       Eigen::VectorXd tau_k, tau_s;
@@ -76,7 +76,7 @@ TEST(DextrousCoordination, NullSpaceTorqueChangesNoTaskAcceleration) {
       with.k_limit = 40.0;
       with.limit_margin = 0.5;
       Eigen::VectorXd tau0, tau1;
-      const ControllerContext ctx{model, s, 0.0, model.q(s), model.qdot(s), Eigen::VectorXd()};
+      const ControllerContext ctx{model, 0.0, model.q(s), model.qdot(s), Eigen::VectorXd()};
       DextrousCoordinationController(point, hold, mm.partition.mini, without).servo(ctx, tau0);
       DextrousCoordinationController c1(point, hold, mm.partition.mini, with);
       c1.servo(ctx, tau1);

@@ -10,10 +10,10 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
-#include "augmented_object.hpp"
-#include "control/force_distribution.hpp"
-#include "multi_arm_systems.hpp"
-#include "opspace/task_jacobian.hpp"
+#include <opspace/analysis/augmented_object.hpp>
+#include <opspace/control/force_distribution.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
 

@@ -10,8 +10,8 @@
 #include <Eigen/Geometry>
 #include <iostream>
 
-#include "control/motion_force.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/control/motion_force.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

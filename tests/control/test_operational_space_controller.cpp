@@ -7,13 +7,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <iostream>
 
-#include "control/operational_space_controller.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "shipped_robots.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/control/operational_space_controller.hpp>
+#include <opspace/model/urdf_perturbation.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/sim/simulation.hpp>
+#include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 
 namespace opspace::test {
@@ -271,6 +275,58 @@ TEST(JointLimitPotential, KeepsAPostureTaskOffTheLimitInClosedLoop) {
   EXPECT_GT(q1_free, 2.8973);
   EXPECT_LT(q1_limited, 2.8973);
   EXPECT_LT(e_limited, 1e-5);
+}
+
+// The controller takes what a real robot gives (t, q, qdot, a wrench) and keeps nothing from
+// earlier ticks that reset() does not clear: after ticks elsewhere and a reset, a tick gives the
+// torque of a fresh controller. And an estimate model set after the first tick is used at the
+// next one (it was silently ignored on the kernel route before #17).
+TEST(OperationalSpaceController, ResetForgetsEarlierTicksAndALateEstimateIsUsed) {
+  const auto robot = shipped("panda");
+  const auto model = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(robot.urdf_path));
+  const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
+  const Eigen::VectorXd q0 = robot.nominal_q + Eigen::VectorXd::LinSpaced(7, 0.05, 0.35);
+  const Eigen::VectorXd q1 = q0 + Eigen::VectorXd::Constant(7, 0.1), qd = Eigen::VectorXd::LinSpaced(7, -0.3, 0.3);
+  SimTK::State s = stateAt(*model, q0);
+  TaskKinematics tk;
+  computeTaskKinematics(*model, s, point, tk);
+  OperationalSpaceGains gains;
+  gains.decoupled = false;  // Lambda frozen at the first tick: hidden state that reset() must clear
+  gains.kp_posture = 20;
+  auto make = [&] {
+    auto c = std::make_shared<OperationalSpaceController>(point, holdTrajectory(tk.p_BP + Eigen::Vector3d(0.02, 0, 0), tk.R_BL), gains);
+    c->setRates(1e-3, 5e-3);
+    return c;
+  };
+  const ControllerContext at0{*model, 0.0, q0, qd, Eigen::VectorXd()}, at1{*model, 0.004, q1, -qd, Eigen::VectorXd()};
+  Eigen::VectorXd fresh, used, again;
+  make()->servo(at0, fresh);
+  auto c = make();
+  c->servo(at1, used);
+  c->servo(at1, used);
+  c->servo(at0, again);
+  EXPECT_FALSE(matricesNear(again, fresh, 1e-6)) << "earlier ticks left nothing behind: the test cannot tell";
+  c->reset();
+  c->servo(at0, again);
+  EXPECT_TRUE(matricesNear(again, fresh, 0.0));
+  // A 30 % heavier estimate, set after the first tick, changes the next tick's torque.
+  InertialPerturbation heavy;
+  heavy.mass_scale = 1.3;
+  std::ifstream in(robot.urdf_path);
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto estimate = std::make_shared<const RobotModel>(RobotModel::fromUrdfString(perturbInertialParameters(xml, "panda", heavy), "heavy"));
+  gains.decoupled = true;  // Lambda from the estimate at every slow tick
+  auto late = make();
+  Eigen::VectorXd before, after, reference;
+  late->servo(at0, before);
+  late->setEstimateModel(estimate);
+  late->updateParameters(at0);  // the next slow tick, as the simulation runs it
+  late->servo(at0, after);
+  auto early = make();
+  early->setEstimateModel(estimate);
+  early->servo(at0, reference);
+  EXPECT_TRUE(matricesNear(after, reference, 0.0));
+  EXPECT_FALSE(matricesNear(after, before, 1e-3));
 }
 
 }  // namespace

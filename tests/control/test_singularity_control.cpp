@@ -12,11 +12,11 @@
 #include <iostream>
 #include <limits>
 
-#include "control/singularity_control.hpp"
-#include "opspace/inverse_kinematics.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "shipped_robots.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/control/singularity_control.hpp>
+#include <opspace/dynamics/inverse_kinematics.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/sim/simulation.hpp>
 #include "support/model_state.hpp"
 
 namespace opspace::test {

@@ -7,8 +7,8 @@
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
-#include "control/task_hierarchy.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/control/task_hierarchy.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

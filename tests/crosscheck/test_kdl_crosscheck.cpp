@@ -16,6 +16,8 @@
 // only where cond(Lambda^-1) < 1e6 ("well conditioned" in the sense; the rows mix
 // metres and radians, so 1e4..1e5 is typical away from singularities).
 
+#include <opspace/io/data_directory.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include <gtest/gtest.h>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainjnttojacdotsolver.hpp>
@@ -35,7 +37,7 @@
 #include <string>
 #include <vector>
 
-#include "model/robot_model.hpp"
+#include <opspace/model/robot_model.hpp>
 #include "support/cli_runner.hpp"
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
@@ -53,7 +55,7 @@ struct Case {
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 std::string thirdParty(const std::string& rel) { return std::string(OPSPACE_THIRD_PARTY_URDF_DIR) + "/" + rel; }
-std::string shipped(const std::string& rel) { return std::string(OPSPACE_SYSTEMS_DIR) + "/models/" + rel; }
+std::string shipped(const std::string& rel) { return systemsDirectory() + "/models/" + rel; }
 
 /// What KDL says, in opspace's coordinate order (mapped by joint name).
 struct KdlResult {

@@ -6,9 +6,9 @@
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
-#include "macro_mini_systems.hpp"
-#include "model/urdf_compose.hpp"
-#include "opspace/task_jacobian.hpp"
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/model/detail/urdf_compose.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "model/robot_model.hpp"
-#include "model/urdf_outline.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/model/detail/urdf_outline.hpp>
 #include "support/urdf_snippets.hpp"
 
 namespace opspace::test {

@@ -6,9 +6,9 @@
 #include <Eigen/Geometry>
 #include <fstream>
 
-#include "model/robot_model.hpp"
-#include "opspace/joint_space_dynamics.hpp"
-#include "opspace/task_jacobian.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "model/urdf_perturbation.hpp"
-#include "opspace/joint_space_dynamics.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/model/urdf_perturbation.hpp>
+#include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

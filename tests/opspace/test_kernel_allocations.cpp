@@ -9,10 +9,10 @@
 #include <new>
 #include <vector>
 
-#include "model/random_chain.hpp"
-#include "io/allocation_counter.hpp"
-#include "opspace/operational_space_kernel.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/model/random_chain.hpp>
+#include <opspace/io/detail/allocation_counter.hpp>
+#include <opspace/dynamics/operational_space_kernel.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/random_configurations.hpp"
 
 

@@ -6,11 +6,11 @@
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
-#include "opspace/joint_space_dynamics.hpp"
-#include "model/random_chain.hpp"
-#include "opspace/kinematic_tree.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/model/random_chain.hpp>
+#include <opspace/dynamics/kinematic_tree.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
 

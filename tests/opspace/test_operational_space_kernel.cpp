@@ -14,11 +14,11 @@
 #include <random>
 #include <thread>
 
-#include "model/multi_arm.hpp"
-#include "model/random_chain.hpp"
-#include "multi_arm_systems.hpp"
-#include "opspace/operational_space_kernel.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/model/multi_arm.hpp>
+#include <opspace/model/random_chain.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/dynamics/operational_space_kernel.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
 #include "support/urdf_snippets.hpp"
@@ -318,7 +318,7 @@ TEST(OperationalSpaceKernel, RefusesWhatItDoesNotModel) {
   try {
     kernel.prepare(small);
     ADD_FAILURE() << "a 12-joint chain fitted a MaxDof 8 workspace";
-  } catch (const std::invalid_argument& e) {
+  } catch (const Unsupported& e) {
     EXPECT_NE(std::string(e.what()).find("12 joints"), std::string::npos) << e.what();
   }
   // Mimic joints.
@@ -332,7 +332,7 @@ TEST(OperationalSpaceKernel, RefusesWhatItDoesNotModel) {
   try {
     OperationalSpaceKernel::compile(mimic_model, b);
     ADD_FAILURE() << "a mimic joint was compiled";
-  } catch (const std::invalid_argument& e) {
+  } catch (const Unsupported& e) {
     EXPECT_NE(std::string(e.what()).find("mimic"), std::string::npos) << e.what();
   }
   // A closed chain: two arms holding one object (loop welds are Simbody constraints).
@@ -344,7 +344,7 @@ TEST(OperationalSpaceKernel, RefusesWhatItDoesNotModel) {
   try {
     OperationalSpaceKernel::compile(closed, object);
     ADD_FAILURE() << "a closed chain was compiled";
-  } catch (const std::invalid_argument& e) {
+  } catch (const Unsupported& e) {
     EXPECT_NE(std::string(e.what()).find("constraints"), std::string::npos) << e.what();
   }
 }

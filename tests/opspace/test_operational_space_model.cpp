@@ -9,9 +9,9 @@
 #include <Eigen/SVD>
 #include <cmath>
 
-#include "model/robot_model.hpp"
-#include "opspace/operational_space_model.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"
@@ -316,7 +316,7 @@ TEST(Preconditions, MasslessTerminalLinkIsReportedNotNaN) {
   OperationalSpaceModel osm;
   EXPECT_THROW(computeOperationalSpaceModel(model, stateAt(model, Eigen::VectorXd::Zero(1)),
                                             pointOn("l1", {1, 0, 0}, TaskSelection::parse("vy")), {}, osm),
-               SingularMassMatrix);
+               Singular);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "opspace/orientation_representation.hpp"
+#include <opspace/dynamics/orientation_representation.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
 

@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "model/robot_model.hpp"
-#include "opspace/joint_space_dynamics.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

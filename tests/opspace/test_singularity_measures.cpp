@@ -6,9 +6,9 @@
 
 #include <cmath>
 
-#include "opspace/singularity_measures.hpp"
-#include "opspace/task_jacobian.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/dynamics/singularity_measures.hpp>
+#include <opspace/dynamics/task_jacobian.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

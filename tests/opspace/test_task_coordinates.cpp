@@ -8,11 +8,11 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
-#include "consistency_checks.hpp"
-#include "model/robot_model.hpp"
-#include "opspace/task_coordinates.hpp"
-#include "representation_invariance.hpp"
-#include "shipped_robots.hpp"
+#include <opspace/analysis/consistency_checks.hpp>
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/task_coordinates.hpp>
+#include <opspace/analysis/representation_invariance.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"

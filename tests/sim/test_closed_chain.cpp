@@ -8,9 +8,9 @@
 
 #include <iostream>
 
-#include "dual_arm.hpp"
-#include "shipped_robots.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/systems/dual_arm.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/sim/simulation.hpp>
 
 namespace opspace::test {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <cmath>
 
-#include "sim/contact.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/sim/contact.hpp>
+#include <opspace/sim/simulation.hpp>
 #include "support/matrix_compare.hpp"
 
 namespace opspace::test {

@@ -10,12 +10,12 @@
 #include <iostream>
 #include <vector>
 
-#include "model/robot_model.hpp"
-#include "opspace/joint_space_dynamics.hpp"
-#include "shipped_robots.hpp"
-#include "sim/controller.hpp"
-#include "sim/integrator.hpp"
-#include "sim/simulation.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/control/controller.hpp>
+#include <opspace/sim/integrator.hpp>
+#include <opspace/sim/simulation.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/random_configurations.hpp"
 

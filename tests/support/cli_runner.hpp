@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "csv_table.hpp"
+#include <opspace/studies/csv_table.hpp>
 #include <string>
 #include <vector>
 

@@ -3,8 +3,8 @@
 
 #include <Simbody.h>
 
-#include "model/robot_model.hpp"
-#include "opspace/operational_space_model.hpp"
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
 
 namespace opspace::test {
 

@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "model/robot_model.hpp"
+#include <opspace/model/robot_model.hpp>
 
 namespace opspace::test {
 

@@ -1,0 +1,349 @@
+#include <opspace/studies/study_evaluator.hpp>
+
+#include <Simbody.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <optional>
+#include <fstream>
+#include <sstream>
+
+#include <opspace/analysis/augmented_object.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/model/urdf_perturbation.hpp>
+#include <opspace/compute.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/dynamics/singularity_measures.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+#include <opspace/analysis/sweep_quantities.hpp>
+#include <opspace/studies/usage_error.hpp>
+
+namespace opspace::cli {
+
+struct StudyEvaluator::Point {
+  std::shared_ptr<RobotModel> model;               ///< arm, macro-mini
+  std::unique_ptr<AugmentedObjectAnalysis> analysis;  ///< multi-arm (owns its closed chain)
+  MultiArmSpec arms;                               ///< multi-arm: guesses from the nominal assembly
+  Eigen::Matrix3d R_WO = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();
+  OperationalPoint op;
+  std::vector<int> macro, mini;
+  std::string analytic_robot;
+  // The public API: the lean kernel where it applies (open chains of up to 16 joints), else the
+  // Simbody route, with the reason recorded.
+  std::optional<Model> api;
+  std::optional<Data> data;
+  const OperationalSpaceModel* osm = nullptr;   ///< data's result after computeModel()
+  void bind(ModelRoute route) {
+    api.emplace(model, std::vector<OperationalPoint>{op}, route);
+    data.emplace(*api);
+  }
+  void computeModel(const Eigen::VectorXd& q);  ///< osm at (q, qdot = 0)
+};
+
+namespace {
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<double> StudyEvaluator::parameterValues(long p) const {
+  // The parameter grid, the first parameter varying slowest.
+  std::vector<double> v(spec_.parameters.size());
+  long rest = p;
+  for (size_t k = 0; k < spec_.parameters.size(); ++k) {
+    long stride = 1;
+    for (size_t m = k + 1; m < spec_.parameters.size(); ++m) stride *= static_cast<long>(spec_.parameters[m].values.size());
+    v[k] = spec_.parameters[k].values[static_cast<size_t>(rest / stride)];
+    rest %= stride;
+  }
+  return v;
+}
+
+StudyEvaluator::Point& StudyEvaluator::point(long p) {
+  auto it = points_.find(p);
+  if (it != points_.end()) return *it->second;
+  double mass_scale = 1.0, mini_mass_scale = 1.0, grasp_width = 1.0, object_mass_scale = 1.0;
+  std::vector<std::pair<std::string, double>> link_scales;  // (link as the model names it, scale)
+  const std::vector<double> values = parameterValues(p);
+  for (size_t k = 0; k < values.size(); ++k) {
+    const ParameterAxis& a = spec_.parameters[k];
+    if (a.name == "mass_scale") mass_scale = values[k];
+    else if (a.name == "mini_mass_scale") mini_mass_scale = values[k];
+    else if (a.name == "grasp_width") grasp_width = values[k];
+    else if (a.name == "object_mass_scale") object_mass_scale = values[k];
+    else link_scales.emplace_back(a.link, values[k]);
+  }
+  auto pt = std::make_unique<Point>();
+  ModelOptions options;
+  options.gravity = spec_.gravity;
+  // The URDF with every link scaled by `scale`, then each listed link (own name) by its own.
+  auto scaled = [&](std::string xml, const std::string& source, double scale, const std::string& prefix) {
+    if (scale != 1.0) {
+      InertialPerturbation pert;
+      pert.mass_scale = scale;
+      xml = perturbInertialParameters(xml, source, pert);
+    }
+    for (const auto& [link, s] : link_scales) {
+      if (link.rfind(prefix, 0) != 0) continue;
+      InertialPerturbation pert;
+      pert.mass_scale = s;
+      pert.scaled_link = link.substr(prefix.size());
+      try {
+        xml = perturbInertialParameters(xml, source, pert);
+      } catch (const std::invalid_argument& e) {
+        int line = 0;
+        for (const auto& a : spec_.parameters)
+          if (a.link == link) line = a.line;
+        throw UsageError(spec_.path + (line > 0 ? ":" + std::to_string(line) : "") + ": [[parameter]] link: " + e.what());
+      }
+    }
+    return xml;
+  };
+  if (spec_.system_type == "macro-mini")
+    for (const auto& [link, s] : link_scales)
+      if (link.rfind(MacroMiniSystem::kMacroPrefix, 0) != 0 && link.rfind(MacroMiniSystem::kMiniPrefix, 0) != 0)
+        throw UsageError(spec_.path + ": [[parameter]] link: '" + link + "' is neither a macro/ nor a mini/ link");
+  if (spec_.system_type == "arm") {
+    pt->model = std::make_shared<RobotModel>(
+        RobotModel::fromUrdfString(scaled(readAll(spec_.robot), spec_.robot, mass_scale, ""), spec_.robot, options));
+    pt->op.link = spec_.tip;
+    pt->op.p_L = spec_.point;
+    try {
+      pt->op.task = TaskSelection::parse(spec_.task);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(spec_.where("system.task") + ": [system] task: " + e.what());
+    }
+    if (!pt->model->hasLink(spec_.tip)) {
+      std::string links;
+      for (const auto& l : pt->model->linkNames()) links += (links.empty() ? "" : ", ") + l;
+      throw UsageError(spec_.where("system.tip") + ": [system] tip: unknown link '" + spec_.tip + "' (links: " + links + ")");
+    }
+    if (spec_.robot_label.find('/') == std::string::npos && spec_.robot_label.find(".urdf") == std::string::npos &&
+        analyticFactorsApply(spec_.robot_label, pt->op))
+      pt->analytic_robot = spec_.robot_label;
+  } else if (spec_.system_type == "multi-arm") {
+    // grasp_width moves every grasp away from the object's operational point by that factor.
+    ShippedMultiArm shipped = findShippedMultiArm(spec_.robot);
+    for (auto& arm : shipped.spec.arms) arm.p_grasp = shipped.spec.object.point + grasp_width * (arm.p_grasp - shipped.spec.object.point);
+    shipped.spec.object.mass *= object_mass_scale;
+    pt->analysis = std::make_unique<AugmentedObjectAnalysis>(shipped.spec, shipped.task, shipped.gravity);
+    const RobotModel& model = pt->analysis->model();
+    Eigen::VectorXd q_nominal;
+    try {
+      q_nominal = assembleMultiArm(model, pt->analysis->system(), shipped.spec, shipped.R_WO, shipped.p_WO);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error("study: parameter point " + std::to_string(p) + " (grasp_width " + std::to_string(grasp_width) +
+                               "): the nominal pose cannot be assembled: " + e.what());
+    }
+    for (size_t k = 0; k < shipped.spec.arms.size(); ++k) {  // later samples start from the nominal assembly
+      const std::vector<int> idx = armCoordinates(model, pt->analysis->system(), k);
+      for (size_t i = 0; i < idx.size(); ++i) shipped.spec.arms[k].q_guess(static_cast<Eigen::Index>(i)) = q_nominal(idx[i]);
+    }
+    pt->arms = shipped.spec;
+    pt->R_WO = shipped.R_WO;
+    pt->p_WO = shipped.p_WO;
+    pt->op = pt->analysis->objectPoint();
+    return *points_.emplace(p, std::move(pt)).first->second;
+  } else {
+    ShippedMacroMini shipped = findShippedMacroMini(spec_.robot);
+    shipped.spec.macro_urdf_xml = scaled(shipped.spec.macro_urdf_xml, shipped.spec.macro_source, mass_scale, MacroMiniSystem::kMacroPrefix);
+    shipped.spec.mini_urdf_xml =
+        scaled(shipped.spec.mini_urdf_xml, shipped.spec.mini_source, mass_scale * mini_mass_scale, MacroMiniSystem::kMiniPrefix);
+    const MacroMiniModel mm = loadMacroMini(shipped, options);
+    pt->model = mm.model;
+    pt->op = shipped.operationalPoint();
+    pt->macro = mm.partition.macro;
+    pt->mini = mm.partition.mini;
+  }
+  pt->bind(route_);
+  return *points_.emplace(p, std::move(pt)).first->second;
+}
+
+void StudyEvaluator::Point::computeModel(const Eigen::VectorXd& q) {
+  compute(*api, *data, q, Eigen::VectorXd::Zero(model->nv()), OperationalSpaceOptions());
+  osm = &data->result(0);
+}
+
+StudyEvaluator::~StudyEvaluator() = default;
+
+StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(spec), route_(route) {
+  for (const auto& a : spec_.parameters) parameter_points_ *= static_cast<long>(a.values.size());
+  Point& p0 = point(0);
+  const bool multi = spec_.system_type == "multi-arm";
+  std::vector<double> range_lo, range_hi, fixed_default;
+  if (multi) {
+    // The object pose offsets from the nominal pose (planar systems: in their plane).
+    const bool planar = findShippedMultiArm(spec_.robot).spec.object.planar;
+    const std::vector<std::pair<std::string, double>> axes =
+        planar ? std::vector<std::pair<std::string, double>>{{"object_x", 0.1}, {"object_y", 0.1}, {"object_yaw", 0.3}}
+               : std::vector<std::pair<std::string, double>>{{"object_x", 0.1},    {"object_y", 0.1},     {"object_z", 0.05},
+                                                             {"object_roll", 0.2}, {"object_pitch", 0.2}, {"object_yaw", 0.3}};
+    for (const auto& [name, half] : axes) {
+      coordinate_names_.push_back(name);
+      range_lo.push_back(-half);
+      range_hi.push_back(half);
+      fixed_default.push_back(0.0);
+    }
+  } else {
+    const RobotModel& model = *p0.model;
+    if (model.nq() != model.nv())
+      throw UsageError(spec_.path + ": [system]: the model has a floating joint (nq != nv); sweeps take joint angles and lengths");
+    coordinate_names_ = model.coordinateNames();
+    const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+    for (int i = 0; i < model.nq(); ++i) {
+      range_lo.push_back(std::isfinite(lo(i)) ? lo(i) : -M_PI);
+      range_hi.push_back(std::isfinite(hi(i)) ? hi(i) : M_PI);
+      fixed_default.push_back(std::isfinite(lo(i)) && std::isfinite(hi(i)) ? 0.5 * (lo(i) + hi(i)) : 0.0);
+    }
+  }
+  const int n = static_cast<int>(coordinate_names_.size());
+  auto index = [&](const std::string& name, const std::string& key) {
+    for (size_t i = 0; i < coordinate_names_.size(); ++i)
+      if (coordinate_names_[i] == name) return static_cast<int>(i);
+    std::string list;
+    for (const auto& c : coordinate_names_) list += (list.empty() ? "" : ", ") + c;
+    throw UsageError(spec_.where(key) + ": [sweep] unknown coordinate '" + name + "' (coordinates: " + list + ")");
+  };
+  if (spec_.all_coordinates) {
+    for (int i = 0; i < n; ++i) domain_.swept.push_back(i);
+  } else {
+    for (const auto& c : spec_.coordinates) {
+      const int i = index(c, "sweep.coordinates");
+      for (int s : domain_.swept)
+        if (s == i) throw UsageError(spec_.where("sweep.coordinates") + ": [sweep] coordinates: '" + c + "' is listed twice");
+      domain_.swept.push_back(i);
+    }
+  }
+  for (const auto& [name, r] : spec_.ranges) {
+    const int i = index(name, "sweep.ranges." + name);
+    range_lo[static_cast<size_t>(i)] = r.first;
+    range_hi[static_cast<size_t>(i)] = r.second;
+  }
+  if (spec_.fixed) {
+    if (spec_.fixed->size() != n)
+      throw UsageError(spec_.where("sweep.fixed") + ": [sweep] fixed: has " + std::to_string(spec_.fixed->size()) +
+                       " values; the model has " + std::to_string(n) + " coordinates");
+    domain_.fixed = *spec_.fixed;
+  } else {
+    domain_.fixed = Eigen::Map<const Eigen::VectorXd>(fixed_default.data(), n);
+  }
+  for (int i : domain_.swept) {
+    domain_.lo.push_back(range_lo[static_cast<size_t>(i)]);
+    domain_.hi.push_back(range_hi[static_cast<size_t>(i)]);
+  }
+  sampler_ = std::make_unique<SweepSampler>(spec_.method, spec_.method == SweepMethod::Grid ? spec_.points : spec_.samples, spec_.seed,
+                                            domain_);
+  // Columns, and every quantity checked against the task once.
+  columns_.push_back("sample");
+  for (const auto& a : spec_.parameters) columns_.push_back(a.column());
+  for (const auto& c : coordinate_names_) columns_.push_back("q_" + c);
+  const Eigen::VectorXd q0 = sampler_->configuration(0);
+  const SweepContext ctx = [&] {
+    if (multi) return SweepContext{nullptr, p0.op, q0, spec_.directions, nullptr, nullptr, "", nullptr, true};
+    p0.computeModel(q0);
+    return SweepContext{p0.osm, p0.op, q0, spec_.directions, p0.macro.empty() ? nullptr : &p0.macro,
+                        p0.mini.empty() ? nullptr : &p0.mini, p0.analytic_robot};
+  }();
+  for (const auto& name : spec_.quantities) {
+    const SweepQuantity& q = *findSweepQuantity(name);
+    try {
+      checkSweepQuantity(q, ctx);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(spec_.path + ": [record] quantities: " + e.what());
+    }
+    for (const auto& c : q.columns(ctx)) columns_.push_back(c);
+  }
+}
+
+void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
+  const long S = sampler_->configurations();
+  const long p = i / S, j = i % S;
+  Point& pt = point(p);
+  const Eigen::VectorXd q = sampler_->configuration(j);
+  row.clear();
+  row.push_back(static_cast<double>(i));
+  for (double v : parameterValues(p)) row.push_back(v);
+  for (Eigen::Index k = 0; k < q.size(); ++k) row.push_back(q(k));
+  std::optional<AugmentedObjectReport> report;
+  if (pt.analysis) {
+    // The object pose from the offsets (as opspace theorem3), and joint speeds in [-1, 1) from
+    // the configuration index (the same for every parameter point).
+    auto value = [&](const char* name) {
+      for (size_t k = 0; k < coordinate_names_.size(); ++k)
+        if (coordinate_names_[k] == name) return q(static_cast<Eigen::Index>(k));
+      return 0.0;
+    };
+    const Eigen::Vector3d dp(value("object_x"), value("object_y"), value("object_z"));
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(value("object_yaw"), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(value("object_pitch"), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(value("object_roll"), Eigen::Vector3d::UnitX())).toRotationMatrix() * pt.R_WO;
+    const RobotModel& model = pt.analysis->model();
+    Eigen::VectorXd qdot(model.nv());
+    for (Eigen::Index k = 0; k < qdot.size(); ++k) qdot(k) = 2.0 * hashUniform(spec_.seed, static_cast<std::uint64_t>(j), 1000 + static_cast<std::uint64_t>(k)) - 1.0;
+    try {
+      const Eigen::VectorXd qc = assembleMultiArm(model, pt.analysis->system(), pt.arms, R, pt.p_WO + dp);
+      report = pt.analysis->at(qc, qdot);
+    } catch (const std::runtime_error&) {
+      // unreachable pose: reported as reached = 0
+    }
+  } else {
+    pt.computeModel(q);
+  }
+  const SweepContext ctx = pt.analysis ? SweepContext{nullptr, pt.op, q, spec_.directions, nullptr, nullptr, "", report ? &*report : nullptr, true}
+                                       : SweepContext{pt.osm, pt.op, q, spec_.directions, pt.macro.empty() ? nullptr : &pt.macro,
+                                                      pt.mini.empty() ? nullptr : &pt.mini, pt.analytic_robot};
+  for (const auto& name : spec_.quantities) findSweepQuantity(name)->evaluate(ctx, row);
+  if (row.size() != columns_.size()) throw std::logic_error("study: a quantity wrote the wrong number of values");
+  for (size_t c = 0; c < row.size(); ++c)
+    if (std::isnan(row[c])) throw std::runtime_error("study: sample " + std::to_string(i) + ": column " + columns_[c] + " is NaN");
+}
+
+std::string StudyEvaluator::modelRoute() const {
+  if (spec_.system_type == "multi-arm") return "simbody (closed chain: the augmented-object analysis)";
+  const auto it = points_.find(0);
+  if (it == points_.end() || !it->second->api || it->second->api->route() == ModelRoute::Kernel)
+    return "kernel (toolkit/opspace/dynamics/operational_space_kernel)";
+  return "simbody (" + it->second->api->fallbackReason() + ")";
+}
+
+std::string StudyEvaluator::describe() const {
+  nlohmann::json j;
+  j["system_type"] = spec_.system_type;
+  j["system"] = spec_.robot_label;
+  if (spec_.system_type == "arm") {
+    j["urdf"] = spec_.robot;
+    j["urdf_fnv1a64"] = fileHash(spec_.robot);
+    j["tip"] = spec_.tip;
+    j["task"] = spec_.task;
+  } else if (spec_.system_type == "multi-arm") {
+    nlohmann::json arms = nlohmann::json::array();
+    for (const auto& arm : findShippedMultiArm(spec_.robot).spec.arms) arms.push_back({{"urdf", arm.source}, {"fnv1a64", fileHash(arm.source)}});
+    j["arms"] = arms;
+  } else {
+    const ShippedMacroMini s = findShippedMacroMini(spec_.robot);
+    j["macro_urdf"] = s.macro_path;
+    j["macro_fnv1a64"] = fileHash(s.macro_path);
+    j["mini_urdf"] = s.mini_path;
+    j["mini_fnv1a64"] = fileHash(s.mini_path);
+  }
+  j["coordinates"] = coordinate_names_;
+  nlohmann::json swept = nlohmann::json::array();
+  for (size_t k = 0; k < domain_.swept.size(); ++k)
+    swept.push_back({{"coordinate", coordinate_names_[static_cast<size_t>(domain_.swept[k])]}, {"lo", domain_.lo[k]}, {"hi", domain_.hi[k]}});
+  j["swept"] = swept;
+  j["fixed"] = std::vector<double>(domain_.fixed.data(), domain_.fixed.data() + domain_.fixed.size());
+  j["configurations_per_parameter_point"] = sampler_->configurations();
+  j["model_route"] = modelRoute();
+  j["parameter_points"] = parameter_points_;
+  return j.dump();
+}
+
+}  // namespace opspace::cli

@@ -1,0 +1,58 @@
+#pragma once
+// Running a study (issue #9) into notebooks-data/<study>/<run-id>/:
+//   spec.toml, header.csv          written first (the run's identity; a rerun must match)
+//   chunks/chunk_<k>.csv           checkpoints: chunk k holds samples [k C, (k + 1) C), each file
+//                                  written whole (temporary name, then rename)
+//   samples.csv                    on completion: the header and every chunk in order
+//   manifest.json                  on completion: spec, seed, version and git commit, library
+//                                  versions, host, start and end times, sample counts, inputs
+//   *.png, *.svg                   the spec's plot (studies/plots/plot_study.py)
+// Chunks are spread over threads; every sample is a pure function of its index, so the bytes
+// do not depend on the thread count. A killed run is resumed by the same command: finished
+// chunks are kept, the rest computed. `--shard K/N` computes the chunks k with k mod N = K - 1
+// into its own folder; mergeStudyShards() joins the shards into the same bytes as one run.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opspace/studies/study_evaluator.hpp>
+#include <opspace/studies/study_spec.hpp>
+
+namespace opspace::cli {
+
+struct StudyRunOptions {
+  std::filesystem::path out_root = "notebooks-data";
+  std::string run_id;          ///< default: s<seed>-<spec hash>, plus -shard<K>of<N>
+  int threads = 0;             ///< 0: all cores
+  int shard = 1, shards = 1;   ///< 1-based
+  bool quiet = false;
+  bool plots = true;
+  long samples = 0;            ///< overrides [sweep] samples (random, halton); 0: the spec's
+  /// The model route (study_evaluator.hpp). Simbody runs get their own folder (run id
+  /// suffix -simbody): the routes agree to round-off, not to the last digit.
+  ModelRoute route = ModelRoute::Kernel;
+};
+
+struct StudyRunResult {
+  std::filesystem::path folder;
+  long samples = 0;            ///< in this run folder (a shard's share)
+  long computed = 0;           ///< computed by this invocation
+  long resumed_chunks = 0;     ///< found finished at the start
+  bool already_complete = false;
+};
+
+/// Throws UsageError for a bad spec or options (before anything is written), std::runtime_error
+/// when a sample fails (the finished chunks stay, for a resume).
+StudyRunResult runStudy(const StudySpec& spec, const StudyRunOptions& options);
+
+/// Joins complete shard folders of one study (same spec, every shard of one N exactly once)
+/// into `out`: samples.csv identical to an unsharded run's, a manifest, the plot. Throws
+/// UsageError naming the folder for a missing, duplicated or foreign shard.
+StudyRunResult mergeStudyShards(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& out,
+                                bool plots, bool quiet);
+
+/// "K/N" -> (K, N); throws UsageError.
+std::pair<int, int> parseShard(const std::string& text);
+
+}  // namespace opspace::cli

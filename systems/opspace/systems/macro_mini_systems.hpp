@@ -1,0 +1,53 @@
+#pragma once
+// The registry of shipped macro/mini systems (systems/macro_mini.toml).
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opspace/model/macro_mini.hpp>
+#include <opspace/dynamics/operational_point.hpp>
+
+namespace opspace {
+
+struct ShippedMacroMini {
+  std::string name, description;
+  MacroMiniSpec spec;
+  std::string macro_path, mini_path;  ///< absolute
+  std::string tip;                    ///< the mini's link (own name) carrying the point
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  std::string task = "full";
+  Eigen::VectorXd nominal_q;          ///< [macro; mini]
+
+  /// The operational point in the composed system (link "mini/<tip>").
+  OperationalPoint operationalPoint() const;
+  /// The operational point in the mini-alone model (link "<tip>").
+  OperationalPoint miniPoint() const;
+};
+
+/// Parses the registry; throws std::runtime_error naming the file, the table and the field.
+std::vector<ShippedMacroMini> loadShippedMacroMini(const std::string& registry_path);
+std::vector<ShippedMacroMini> loadShippedMacroMini();  ///< systemsDirectory()/macro_mini.toml
+/// Throws std::invalid_argument listing the shipped names.
+ShippedMacroMini findShippedMacroMini(const std::string& name);
+
+/// A composed, loaded macro/mini system.
+struct MacroMiniModel {
+  ShippedMacroMini shipped;
+  MacroMiniSystem system;
+  std::shared_ptr<RobotModel> model;
+  CoordinatePartition partition;
+};
+MacroMiniModel loadMacroMini(const ShippedMacroMini& shipped, const ModelOptions& options = {});
+
+/// The mini alone at a configuration q of the combined system: its base welded at the mount
+/// frame's pose there (the mount link's frame composed with the mount transform), and the
+/// mini's coordinates of q (the route Theorem 2's mini-alone matrix is checked against).
+struct MiniAlone {
+  RobotModel model;
+  Eigen::VectorXd q;
+};
+MiniAlone miniAloneAt(const MacroMiniModel& mm, const Eigen::VectorXd& q);
+
+}  // namespace opspace

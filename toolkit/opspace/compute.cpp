@@ -1,0 +1,109 @@
+#include <opspace/compute.hpp>
+
+#include <Simbody.h>
+
+#include <cmath>
+
+#include <opspace/dynamics/operational_space_kernel.hpp>
+#include <opspace/errors.hpp>
+
+namespace opspace {
+
+struct Data::Impl {
+  Model model;
+  std::vector<std::unique_ptr<KernelWorkspace<kKernelLargeDof>>> workspaces;  ///< kernel route, one per point
+  std::unique_ptr<SimTK::State> state;                                        ///< Simbody route
+  std::vector<OperationalSpaceModel> results;
+  long count = 0;
+  double prepared_tolerance = -1;
+};
+
+Data::Data(const Model& model) : impl_(std::make_unique<Impl>(Impl{model, {}, {}, {}, 0, -1})) {
+  impl_->results.resize(static_cast<size_t>(model.pointCount()));
+  if (model.route() == ModelRoute::Kernel) {
+    for (int i = 0; i < model.pointCount(); ++i) {
+      auto ws = std::make_unique<KernelWorkspace<kKernelLargeDof>>();
+      model.kernel(i).prepare(*ws);
+      impl_->workspaces.push_back(std::move(ws));
+    }
+  } else {
+    impl_->state = std::make_unique<SimTK::State>(model.robot().defaultState());
+  }
+}
+Data::~Data() = default;
+Data::Data(Data&&) noexcept = default;
+Data& Data::operator=(Data&&) noexcept = default;
+
+const OperationalSpaceModel& Data::result(int i) const {
+  if (i < 0 || i >= static_cast<int>(impl_->results.size()))
+    throw BadInput("opspace::Data: no result " + std::to_string(i) + " (the model has " +
+                   std::to_string(impl_->results.size()) + " operational points)");
+  if (impl_->count == 0) throw BadInput("opspace::Data: no result yet (call compute() first)");
+  return impl_->results[static_cast<size_t>(i)];
+}
+const std::vector<OperationalSpaceModel>& Data::results() const { return impl_->results; }
+long Data::computeCount() const { return impl_->count; }
+
+namespace {
+void checkPair(const Model& model, Data::Impl& d) {
+  if (!d.model.sameAs(model))
+    throw BadInput("opspace::compute: this Data was made for model '" + d.model.name() + "', not for '" + model.name() +
+                   "' (make one Data per Model)");
+}
+
+void checkVector(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Index size, const char* what) {
+  if (v.size() != size)
+    throw BadInput("opspace::compute: " + std::string(what) + " has " + std::to_string(v.size()) + " entries; '" +
+                   model.name() + "' needs " + std::to_string(size));
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v(i)))
+      throw BadInput("opspace::compute: " + std::string(what) + "[" + std::to_string(i) + "] is not finite");
+}
+
+void computeKernel(const Model& model, Data::Impl& d, const Eigen::Ref<const Eigen::VectorXd>& q,
+                   const Eigen::Ref<const Eigen::VectorXd>& qdot, const OperationalSpaceOptions& options) {
+  auto& ws0 = *d.workspaces[0];
+  for (auto& ws : d.workspaces) ws->relative_tolerance = options.relative_tolerance;
+  const OperationalSpaceKernel& k0 = model.kernel(0);
+  k0.update(q, qdot, ws0);  // the joint-space pass, once
+  reportKernelUpdate(k0, ws0, options, d.results[0]);
+  for (int i = 1; i < model.pointCount(); ++i) {
+    auto& ws = *d.workspaces[static_cast<size_t>(i)];
+    model.kernel(i).updateFrom(k0, ws0, ws);
+    reportKernelUpdate(model.kernel(i), ws, options, d.results[static_cast<size_t>(i)]);
+  }
+}
+}  // namespace
+
+void compute(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+             const Eigen::Ref<const Eigen::VectorXd>& qdot, const OperationalSpaceOptions& options) {
+  Data::Impl& d = data.impl();
+  checkPair(model, d);
+  checkVector(model, q, model.nq(), "q");
+  checkVector(model, qdot, model.nv(), "qdot");
+  if (model.route() == ModelRoute::Kernel) {
+    computeKernel(model, d, q, qdot, options);
+  } else {
+    model.robot().setState(*d.state, q, qdot);
+    for (int i = 0; i < model.pointCount(); ++i)
+      computeOperationalSpaceModel(model.robot(), *d.state, model.point(i), options, d.results[static_cast<size_t>(i)]);
+  }
+  ++d.count;
+}
+
+void compute(const Model& model, Data& data, const SimTK::State& state, const OperationalSpaceOptions& options) {
+  Data::Impl& d = data.impl();
+  checkPair(model, d);
+  if (state.getSystemStage() < SimTK::Stage::Velocity)
+    throw BadInput("opspace::compute: the state of '" + model.name() + "' is not realized to Stage::Velocity");
+  if (model.route() == ModelRoute::Kernel) {
+    const Eigen::VectorXd q = model.robot().q(state), qdot = model.robot().qdot(state);
+    computeKernel(model, d, q, qdot, options);
+  } else {
+    for (int i = 0; i < model.pointCount(); ++i)
+      computeOperationalSpaceModel(model.robot(), state, model.point(i), options, d.results[static_cast<size_t>(i)]);
+  }
+  ++d.count;
+}
+
+}  // namespace opspace

@@ -1,0 +1,148 @@
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/errors.hpp>
+
+#include <Simbody.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
+
+namespace opspace {
+
+const char* toString(SingularityPolicy p) {
+  switch (p) {
+    case SingularityPolicy::Report: return "report";
+    case SingularityPolicy::Truncate: return "truncate";
+    case SingularityPolicy::Damp: return "damp";
+  }
+  return "unknown";
+}
+
+SingularityPolicy parseSingularityPolicy(const std::string& text) {
+  if (text == "report") return SingularityPolicy::Report;
+  if (text == "truncate") return SingularityPolicy::Truncate;
+  if (text == "damp") return SingularityPolicy::Damp;
+  throw BadInput("unknown singularity policy '" + text +
+                              "' (expected report, truncate or damp)");
+}
+
+void computeOperationalSpaceModel(const RobotModel& model, const SimTK::State& state,
+                                  const OperationalPoint& point,
+                                  const OperationalSpaceOptions& options,
+                                  OperationalSpaceModel& out) {
+  computeJointSpaceDynamics(model, state, out.joint);
+  computeTaskKinematics(model, state, point, out.task);
+  completeOperationalSpaceModel(model.name(), options, out);
+}
+
+void completeOperationalSpaceModel(const std::string& model_name, const OperationalSpaceOptions& options,
+                                   OperationalSpaceModel& out) {
+  const Eigen::MatrixXd& A = out.joint.A;
+  const Eigen::MatrixXd& J = out.task.J;
+  const int m = static_cast<int>(J.rows());
+  const int n = static_cast<int>(J.cols());
+
+  const Eigen::LLT<Eigen::MatrixXd> A_llt(A);
+  if (A_llt.info() != Eigen::Success)
+    throw Singular("the joint-space inertia A of '" + model_name +
+                             "' is not positive definite (is a moving link massless?)");
+
+  // eq. (17): Lambda^-1 = J A^-1 J^T, formed from A^-1 J^T so it is reused by eq. (21).
+  const Eigen::MatrixXd Ainv_JT = A_llt.solve(J.transpose());
+  out.Lambda_inv = J * Ainv_JT;
+  out.Lambda_inv = 0.5 * (out.Lambda_inv + out.Lambda_inv.transpose()).eval();
+
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(out.Lambda_inv);
+  out.Lambda_inv_eigenvalues = eig.eigenvalues();
+  const double l_max = std::max(out.Lambda_inv_eigenvalues(m - 1), 0.0);
+  const double l_min = out.Lambda_inv_eigenvalues(0);
+  const double threshold = options.relative_tolerance * l_max;
+  out.rank = 0;
+  for (int i = 0; i < m; ++i)
+    if (out.Lambda_inv_eigenvalues(i) > threshold) ++out.rank;
+  out.singular = out.rank < m || l_max <= 0.0;
+  out.cond_Lambda_inv = l_min > 0 ? l_max / l_min : std::numeric_limits<double>::infinity();
+  out.det_JJT = (J * J.transpose()).determinant();
+
+  out.Lambda.reset();
+  out.Lambda_eigenvalues.reset();
+  out.Jbar.reset();
+  out.N_T.reset();
+  out.mu.reset();
+  out.p.reset();
+
+  Eigen::MatrixXd Lambda;
+  if (!out.singular) {
+    const Eigen::LLT<Eigen::MatrixXd> L_llt(out.Lambda_inv);
+    if (L_llt.info() == Eigen::Success) {
+      Lambda = L_llt.solve(Eigen::MatrixXd::Identity(m, m));
+    } else {
+      out.singular = true;  // positive eigenvalues but Cholesky failed: treat as singular
+    }
+  }
+  if (out.singular) {
+    if (options.policy == SingularityPolicy::Report || l_max <= 0.0) return;
+    const Eigen::MatrixXd& V = eig.eigenvectors();
+    Eigen::VectorXd d(m);
+    for (int i = 0; i < m; ++i) {
+      const double l = out.Lambda_inv_eigenvalues(i);
+      if (options.policy == SingularityPolicy::Truncate) {
+        d(i) = l > threshold ? 1.0 / l : 0.0;
+      } else {
+        const double rho = options.damping * l_max;
+        d(i) = std::max(l, 0.0) / (l * l + rho * rho);
+      }
+    }
+    Lambda = V * d.asDiagonal() * V.transpose();
+  }
+  Lambda = 0.5 * (Lambda + Lambda.transpose()).eval();
+
+  out.Lambda_eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
+                               Lambda, Eigen::EigenvaluesOnly)
+                               .eigenvalues();
+  // eq. (21): the dynamically consistent generalized inverse.
+  Eigen::MatrixXd Jbar = Ainv_JT * Lambda;
+  // eq. (26): N^T = I - J^T Jbar^T.
+  out.N_T = Eigen::MatrixXd::Identity(n, n) - J.transpose() * Jbar.transpose();
+  // eq. (23) and (24).
+  out.mu = Jbar.transpose() * out.joint.b - Lambda * out.task.Jdot_qdot;
+  out.p = Jbar.transpose() * out.joint.g;
+  out.Jbar = std::move(Jbar);
+  out.Lambda = std::move(Lambda);
+}
+
+void reportFactoredOperationalSpaceModel(const std::string& model_name, const OperationalSpaceOptions& options,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& Lambda,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& Jbar,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& N_T,
+                                         const Eigen::Ref<const Eigen::VectorXd>& mu,
+                                         const Eigen::Ref<const Eigen::VectorXd>& p, OperationalSpaceModel& out) {
+  const Eigen::MatrixXd& J = out.task.J;
+  const int m = static_cast<int>(J.rows());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(out.Lambda_inv, Eigen::EigenvaluesOnly);
+  out.Lambda_inv_eigenvalues = eig.eigenvalues();
+  const double l_max = std::max(out.Lambda_inv_eigenvalues(m - 1), 0.0);
+  const double l_min = out.Lambda_inv_eigenvalues(0);
+  const double threshold = options.relative_tolerance * l_max;
+  out.rank = 0;
+  for (int i = 0; i < m; ++i)
+    if (out.Lambda_inv_eigenvalues(i) > threshold) ++out.rank;
+  out.singular = out.rank < m || l_max <= 0.0;
+  if (out.singular) {  // the eigen-based policies (truncate, damp) need the eigenvectors
+    completeOperationalSpaceModel(model_name, options, out);
+    return;
+  }
+  out.cond_Lambda_inv = l_max / l_min;
+  out.det_JJT = (J * J.transpose()).determinant();
+  out.Lambda = 0.5 * (Lambda + Lambda.transpose());
+  Eigen::VectorXd lambda_eigenvalues(m);
+  for (int i = 0; i < m; ++i) lambda_eigenvalues(i) = 1.0 / out.Lambda_inv_eigenvalues(m - 1 - i);
+  out.Lambda_eigenvalues = std::move(lambda_eigenvalues);
+  out.Jbar = Jbar;
+  out.N_T = N_T;
+  out.mu = mu;
+  out.p = p;
+}
+
+}  // namespace opspace

@@ -1,0 +1,500 @@
+#include <opspace/model/robot_model.hpp>
+#include <opspace/errors.hpp>
+
+#include <Simbody.h>
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <opspace/model/detail/simbody_eigen.hpp>
+#include <opspace/model/detail/urdf_outline.hpp>
+
+namespace opspace {
+
+const char* toString(JointType t) {
+  switch (t) {
+    case JointType::Revolute: return "revolute";
+    case JointType::Continuous: return "continuous";
+    case JointType::Prismatic: return "prismatic";
+    case JointType::Fixed: return "fixed";
+    case JointType::Floating: return "floating";
+    case JointType::Planar: return "planar";
+  }
+  return "unknown";
+}
+
+namespace {
+
+/// Collects urdfdom's console messages so that a rejection can be explained in our error.
+class CapturingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) last_error = text;
+  }
+  std::string last_error;
+};
+
+struct HandlerScope {
+  explicit HandlerScope(console_bridge::OutputHandler* h) { console_bridge::useOutputHandler(h); }
+  ~HandlerScope() { console_bridge::restorePreviousOutputHandler(); }
+  HandlerScope(const HandlerScope&) = delete;
+  HandlerScope& operator=(const HandlerScope&) = delete;
+};
+
+JointType jointType(int urdf_type) {
+  switch (urdf_type) {
+    case urdf::Joint::REVOLUTE: return JointType::Revolute;
+    case urdf::Joint::CONTINUOUS: return JointType::Continuous;
+    case urdf::Joint::PRISMATIC: return JointType::Prismatic;
+    case urdf::Joint::FLOATING: return JointType::Floating;
+    case urdf::Joint::PLANAR: return JointType::Planar;
+    default: return JointType::Fixed;
+  }
+}
+
+Eigen::Isometry3d toIsometry(const urdf::Pose& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
+                   .normalized()
+                   .toRotationMatrix();
+  X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  return X;
+}
+
+SimTK::Transform toSimTK(const Eigen::Isometry3d& X) {
+  return SimTK::Transform(SimTK::Rotation(opspace::toSimTK(Eigen::Matrix3d(X.linear())), true),
+                          opspace::toSimTK(Eigen::Vector3d(X.translation())));
+}
+
+/// Mass properties accumulated in one body frame: mass, first moment, inertia about the origin.
+struct MassSum {
+  double m = 0;
+  Eigen::Vector3d mc = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I_o = Eigen::Matrix3d::Zero();
+
+  void add(const urdf::Inertial& in, const Eigen::Isometry3d& X_BL) {
+    const Eigen::Isometry3d X_LI = toIsometry(in.origin);
+    const Eigen::Matrix3d R_BI = X_BL.linear() * X_LI.linear();
+    const Eigen::Vector3d c = X_BL * X_LI.translation();
+    Eigen::Matrix3d I_I;
+    I_I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    I_I = nearestPhysicalInertia(I_I);  // the outline warned if this changes anything
+    // Re-express the central inertia from the <inertial><origin> frame into the body frame,
+    // then shift it from the COM to the body origin (parallel-axis theorem).
+    const Eigen::Matrix3d I_c = R_BI * I_I * R_BI.transpose();
+    I_o += I_c + in.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    mc += in.mass * c;
+    m += in.mass;
+  }
+};
+
+}  // namespace
+
+struct RobotModel::Impl {
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter{system};
+  SimTK::GeneralForceSubsystem forces{system};
+  std::unique_ptr<SimTK::Force::Gravity> gravity;
+  std::unique_ptr<SimTK::Force::DiscreteForces> applied;
+
+  std::string name, source;
+  ModelOptions options;
+  std::vector<ModelWarning> warnings;
+  std::vector<JointInfo> joints;
+  std::map<std::string, int> joint_index;
+  std::map<std::string, LinkFrame> links;
+  std::vector<std::string> link_order;
+  std::vector<std::string> speed_names, coord_names;
+
+  int nq = 0, nv = 0;
+  // Independent coordinate k lives at Simbody q index q_sim[k]; likewise for speeds.
+  std::vector<int> q_sim, u_sim;
+  struct Mimic {
+    int q_sim, u_sim;  // the mimic joint's Simbody indices
+    int q_ref, u_ref;  // the reference joint's independent q and speed indices
+    double k, c;
+  };
+  std::vector<Mimic> mimics;
+  std::vector<std::pair<int, int>> quaternions;  // (independent q index of qw, 4) per free joint
+  Eigen::MatrixXd S;
+  SimTK::State default_state;
+  int loop_welds = 0;
+};
+
+RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RobotModel::RobotModel(RobotModel&&) noexcept = default;
+RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
+RobotModel::~RobotModel() = default;
+
+RobotModel RobotModel::fromUrdfFile(const std::string& path, const ModelOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError(path, 0, "", "cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return fromUrdfString(ss.str(), path, options);
+}
+
+RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string& source,
+                                      const ModelOptions& options) {
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(options.gravity(i)))
+      throw ModelError(source, 0, "options", "gravity is not finite");
+
+  auto impl = std::make_unique<Impl>();
+  Impl& M = *impl;
+  M.source = source;
+  M.options = options;
+  const UrdfOutline outline = outlineUrdf(xml, source, &M.warnings);
+
+  CapturingHandler handler;
+  urdf::ModelInterfaceSharedPtr urdf;
+  {
+    HandlerScope scope(&handler);
+    urdf = urdf::parseURDF(xml);
+  }
+  if (!urdf)
+    throw ModelError(source, 0, "", "urdfdom rejected the document: " + handler.last_error);
+  M.name = urdf->getName();
+
+  // Child joints of each link, in document order.
+  std::map<std::string, std::vector<urdf::JointConstSharedPtr>> children;
+  for (const auto& jn : outline.joint_order) {
+    auto j = urdf->getJoint(jn);
+    children[j->parent_link_name].push_back(j);
+  }
+  const bool merge = options.fixed_joints == FixedJointPolicy::Merge;
+
+  // Mass of a link plus (when merging) everything welded to it, in the link's frame.
+  std::function<void(const std::string&, const Eigen::Isometry3d&, MassSum&)> collect =
+      [&](const std::string& link, const Eigen::Isometry3d& X_BL, MassSum& sum) {
+        auto l = urdf->getLink(link);
+        if (l->inertial) sum.add(*l->inertial, X_BL);
+        if (!merge) return;
+        for (const auto& j : children[link])
+          if (j->type == urdf::Joint::FIXED)
+            collect(j->child_link_name, X_BL * toIsometry(j->parent_to_joint_origin_transform),
+                    sum);
+      };
+
+  std::map<std::string, SimTK::MobilizedBody> joint_mobod;
+  std::function<void(const std::string&, SimTK::MobilizedBody&, const Eigen::Isometry3d&)> build =
+      [&](const std::string& link, SimTK::MobilizedBody& body, const Eigen::Isometry3d& X_BL) {
+        LinkFrame lf;
+        lf.body = static_cast<int>(body.getMobilizedBodyIndex());
+        lf.R_BL = X_BL.linear();
+        lf.p_BL = X_BL.translation();
+        M.links[link] = lf;
+        for (const auto& j : children[link]) {
+          const Eigen::Isometry3d X_BJ = X_BL * toIsometry(j->parent_to_joint_origin_transform);
+          const JointType type = jointType(j->type);
+          if (type == JointType::Fixed && merge) {
+            build(j->child_link_name, body, X_BJ);
+            continue;
+          }
+          MassSum sum;
+          collect(j->child_link_name, Eigen::Isometry3d::Identity(), sum);
+          const SimTK::Vec3 com =
+              sum.m > 0 ? opspace::toSimTK(Eigen::Vector3d(sum.mc / sum.m)) : SimTK::Vec3(0);
+          SimTK::Body::Rigid rigid;
+          try {
+            const Eigen::Matrix3d& I = sum.I_o;
+            rigid = SimTK::Body::Rigid(SimTK::MassProperties(
+                sum.m, com,
+                SimTK::Inertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2))));
+          } catch (const std::exception& e) {
+            const std::string& child = j->child_link_name;
+            throw ModelError(source, outline.link_line.at(child), "<link name=\"" + child + "\">",
+                             "Simbody cannot represent this body's inertia about its origin: " +
+                                 std::string(e.what()));
+          }
+          Eigen::Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
+          axis.normalize();
+          const SimTK::UnitVec3 a(opspace::toSimTK(axis));
+          const SimTK::Transform X_PJ = toSimTK(X_BJ);
+          SimTK::MobilizedBody mob;
+          switch (type) {
+            case JointType::Revolute:
+            case JointType::Continuous: {
+              const SimTK::Transform R(SimTK::Rotation(a, SimTK::ZAxis));
+              mob = SimTK::MobilizedBody::Pin(body, X_PJ * R, rigid, R);
+              break;
+            }
+            case JointType::Prismatic: {
+              const SimTK::Transform R(SimTK::Rotation(a, SimTK::XAxis));
+              mob = SimTK::MobilizedBody::Slider(body, X_PJ * R, rigid, R);
+              break;
+            }
+            case JointType::Planar: {
+              // z along the axis and x as close as possible to the joint frame's x (its y when the
+              // axis is x), so that for the usual axis = z the coordinates x, y are the joint
+              // frame's own x and y.
+              const bool along_x = std::abs(axis.x()) > 1.0 - 1e-9;
+              const SimTK::Transform R(along_x ? SimTK::Rotation(a, SimTK::ZAxis, SimTK::Vec3(0, 1, 0), SimTK::XAxis)
+                                               : SimTK::Rotation(a, SimTK::ZAxis, SimTK::Vec3(1, 0, 0), SimTK::XAxis));
+              mob = SimTK::MobilizedBody::Planar(body, X_PJ * R, rigid, R);
+              break;
+            }
+            case JointType::Floating:
+              mob = SimTK::MobilizedBody::Free(body, X_PJ, rigid, SimTK::Transform());
+              break;
+            case JointType::Fixed:
+              mob = SimTK::MobilizedBody::Weld(body, X_PJ, rigid, SimTK::Transform());
+              break;
+          }
+          joint_mobod[j->name] = mob;
+          build(j->child_link_name, mob, Eigen::Isometry3d::Identity());
+        }
+      };
+  SimTK::MobilizedBody& ground = M.matter.updGround();
+  build(outline.root_link, ground, Eigen::Isometry3d::Identity());
+
+  // Link order = document order of <link> elements.
+  {
+    std::vector<std::pair<int, std::string>> order;
+    for (const auto& [name, line] : outline.link_line) order.emplace_back(line, name);
+    std::sort(order.begin(), order.end());
+    for (const auto& o : order) M.link_order.push_back(o.second);
+  }
+
+  M.gravity = std::make_unique<SimTK::Force::Gravity>(M.forces, M.matter,
+                                                      opspace::toSimTK(options.gravity));
+  M.applied = std::make_unique<SimTK::Force::DiscreteForces>(M.forces, M.matter);
+
+  // Mimic joints: f(q_ref, q_mimic) = k q_ref - q_mimic + c = 0.
+  for (const auto& jn : outline.joint_order) {
+    auto j = urdf->getJoint(jn);
+    if (!j->mimic) continue;
+    SimTK::Vector coef(3);
+    coef[0] = j->mimic->multiplier;
+    coef[1] = -1.0;
+    coef[2] = j->mimic->offset;
+    std::vector<SimTK::MobilizedBodyIndex> bodies = {
+        joint_mobod.at(j->mimic->joint_name).getMobilizedBodyIndex(),
+        joint_mobod.at(jn).getMobilizedBodyIndex()};
+    std::vector<SimTK::MobilizerQIndex> coords = {SimTK::MobilizerQIndex(0),
+                                                  SimTK::MobilizerQIndex(0)};
+    SimTK::Constraint::CoordinateCoupler(M.matter, new SimTK::Function::Linear(coef), bodies,
+                                         coords);
+  }
+
+  // Loop closures and extensions (force elements) need the link frames, which exist now.
+  auto link_frame = [&M](const std::string& link) {
+    auto it = M.links.find(link);
+    if (it == M.links.end()) throw BadInput("unknown link '" + link + "'");
+    return it->second;
+  };
+  for (const auto& w : options.loop_welds) {
+    LinkFrame a, b;
+    try {
+      a = link_frame(w.link_a);
+      b = link_frame(w.link_b);
+    } catch (const std::invalid_argument& e) {
+      throw ModelError(source, 0, "loop weld '" + w.name + "'", e.what());
+    }
+    if (a.body == b.body)
+      throw ModelError(source, 0, "loop weld '" + w.name + "'", "both frames are on one rigid body");
+    const SimTK::Transform X_BA(SimTK::Rotation(toSimTK(Eigen::Matrix3d(a.R_BL * w.R_a)), true),
+                                toSimTK(Eigen::Vector3d(a.p_BL + a.R_BL * w.p_a)));
+    const SimTK::Transform X_BB(SimTK::Rotation(toSimTK(Eigen::Matrix3d(b.R_BL * w.R_b)), true),
+                                toSimTK(Eigen::Vector3d(b.p_BL + b.R_BL * w.p_b)));
+    SimTK::Constraint::Weld(M.matter.updMobilizedBody(SimTK::MobilizedBodyIndex(a.body)), X_BA,
+                            M.matter.updMobilizedBody(SimTK::MobilizedBodyIndex(b.body)), X_BB);
+  }
+  M.loop_welds = static_cast<int>(options.loop_welds.size());
+  for (const auto& extend : options.extensions) extend(ModelBuild{M.matter, M.forces, link_frame});
+
+  M.system.realizeTopology();
+  M.default_state = M.system.getDefaultState();
+  M.system.realizeModel(M.default_state);
+
+  // Joint table and the independent-coordinate maps, in document order.
+  for (const auto& jn : outline.joint_order) {
+    auto j = urdf->getJoint(jn);
+    JointInfo info;
+    info.name = jn;
+    info.type = jointType(j->type);
+    info.parent_link = j->parent_link_name;
+    info.child_link = j->child_link_name;
+    info.axis = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z);
+    if (info.axis.norm() > 0) info.axis.normalize();
+    if (j->limits && (info.type == JointType::Revolute || info.type == JointType::Prismatic)) {
+      info.lower = j->limits->lower;
+      info.upper = j->limits->upper;
+    }
+    if (j->limits && j->limits->effort > 0) info.effort = j->limits->effort;
+    if (j->limits && j->limits->velocity > 0) info.velocity = j->limits->velocity;
+    if (j->mimic) {
+      info.mimic_of = j->mimic->joint_name;
+      info.mimic_multiplier = j->mimic->multiplier;
+      info.mimic_offset = j->mimic->offset;
+    }
+    const bool movable = info.type != JointType::Fixed;
+    if (movable && !info.mimic_of) {
+      const SimTK::MobilizedBody& mob = joint_mobod.at(jn);
+      const int q0 = mob.getFirstQIndex(M.default_state);
+      const int u0 = mob.getFirstUIndex(M.default_state);
+      info.nq = mob.getNumQ(M.default_state);
+      info.nu = mob.getNumU(M.default_state);
+      info.q_index = M.nq;
+      info.u_index = M.nv;
+      for (int k = 0; k < info.nq; ++k) M.q_sim.push_back(q0 + k);
+      for (int k = 0; k < info.nu; ++k) M.u_sim.push_back(u0 + k);
+      if (info.type == JointType::Floating) {
+        M.quaternions.emplace_back(M.nq, 4);
+        for (const char* s : {"qw", "qx", "qy", "qz", "x", "y", "z"}) M.coord_names.push_back(jn + "/" + s);
+        for (const char* s : {"wx", "wy", "wz", "vx", "vy", "vz"}) M.speed_names.push_back(jn + "/" + s);
+      } else if (info.type == JointType::Planar) {
+        for (const char* s : {"theta", "x", "y"}) {
+          M.coord_names.push_back(jn + "/" + s);
+          M.speed_names.push_back(jn + "/" + s);
+        }
+      } else {
+        M.coord_names.push_back(jn);
+        M.speed_names.push_back(jn);
+      }
+      M.nq += info.nq;
+      M.nv += info.nu;
+    }
+    M.joint_index[jn] = static_cast<int>(M.joints.size());
+    M.joints.push_back(info);
+  }
+  for (const auto& info : M.joints) {
+    if (!info.mimic_of) continue;
+    const SimTK::MobilizedBody& mob = joint_mobod.at(info.name);
+    const JointInfo& ref = M.joints[M.joint_index.at(*info.mimic_of)];
+    M.mimics.push_back({mob.getFirstQIndex(M.default_state), mob.getFirstUIndex(M.default_state),
+                        ref.q_index, ref.u_index, info.mimic_multiplier, info.mimic_offset});
+  }
+  M.S = Eigen::MatrixXd::Zero(M.system.getMatterSubsystem().getNumMobilities(), M.nv);
+  for (int k = 0; k < M.nv; ++k) M.S(M.u_sim[k], k) = 1.0;
+  for (const auto& mm : M.mimics) M.S(mm.u_sim, mm.u_ref) = mm.k;
+  return RobotModel(std::move(impl));
+}
+
+const std::string& RobotModel::name() const { return impl_->name; }
+const std::string& RobotModel::source() const { return impl_->source; }
+const std::vector<ModelWarning>& RobotModel::warnings() const { return impl_->warnings; }
+const ModelOptions& RobotModel::options() const { return impl_->options; }
+int RobotModel::nq() const { return impl_->nq; }
+int RobotModel::nv() const { return impl_->nv; }
+int RobotModel::nqSimbody() const { return impl_->default_state.getNQ(); }
+int RobotModel::nuSimbody() const { return impl_->default_state.getNU(); }
+const std::vector<JointInfo>& RobotModel::joints() const { return impl_->joints; }
+const JointInfo& RobotModel::joint(const std::string& name) const {
+  return impl_->joints.at(impl_->joint_index.at(name));
+}
+const std::vector<std::string>& RobotModel::speedNames() const { return impl_->speed_names; }
+const std::vector<std::string>& RobotModel::coordinateNames() const { return impl_->coord_names; }
+
+Eigen::VectorXd RobotModel::lowerLimits() const {
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(nq(), -INFINITY);
+  for (const auto& j : impl_->joints)
+    if (j.nq == 1) lo(j.q_index) = j.lower;
+  return lo;
+}
+Eigen::VectorXd RobotModel::upperLimits() const {
+  Eigen::VectorXd hi = Eigen::VectorXd::Constant(nq(), INFINITY);
+  for (const auto& j : impl_->joints)
+    if (j.nq == 1) hi(j.q_index) = j.upper;
+  return hi;
+}
+
+bool RobotModel::hasLink(const std::string& link) const { return impl_->links.count(link) > 0; }
+LinkFrame RobotModel::linkFrame(const std::string& link) const {
+  auto it = impl_->links.find(link);
+  if (it == impl_->links.end()) {
+    std::string known;
+    for (const auto& l : impl_->link_order) known += (known.empty() ? "" : ", ") + l;
+    throw BadInput("unknown link '" + link + "' (links: " + known + ")");
+  }
+  return it->second;
+}
+std::vector<std::string> RobotModel::linkNames() const { return impl_->link_order; }
+const Eigen::MatrixXd& RobotModel::speedMap() const { return impl_->S; }
+bool RobotModel::hasMimicJoints() const { return !impl_->mimics.empty(); }
+const SimTK::MultibodySystem& RobotModel::system() const { return impl_->system; }
+const SimTK::SimbodyMatterSubsystem& RobotModel::matter() const { return impl_->matter; }
+int RobotModel::loopWeldCount() const { return impl_->loop_welds; }
+SimTK::State RobotModel::defaultState() const { return impl_->default_state; }
+
+void RobotModel::setState(SimTK::State& s, const Eigen::VectorXd& q,
+                          const Eigen::VectorXd& qdot) const {
+  const Impl& M = *impl_;
+  if (q.size() != M.nq)
+    throw BadInput("q has " + std::to_string(q.size()) + " values; the model needs " +
+                                std::to_string(M.nq));
+  if (qdot.size() != M.nv)
+    throw BadInput("qdot has " + std::to_string(qdot.size()) +
+                                " values; the model needs " + std::to_string(M.nv));
+  if (!q.allFinite()) throw BadInput("q contains a non-finite value");
+  if (!qdot.allFinite()) throw BadInput("qdot contains a non-finite value");
+  Eigen::VectorXd qq = q;
+  for (const auto& [k, n] : M.quaternions) {
+    const double norm = qq.segment(k, n).norm();
+    if (norm < 1e-12) throw BadInput("floating-joint quaternion is zero");
+    qq.segment(k, n) /= norm;
+  }
+  SimTK::Vector& Q = s.updQ();
+  SimTK::Vector& U = s.updU();
+  Q = 0;
+  U = 0;
+  for (int k = 0; k < M.nq; ++k) Q[M.q_sim[k]] = qq(k);
+  for (int k = 0; k < M.nv; ++k) U[M.u_sim[k]] = qdot(k);
+  for (const auto& mm : M.mimics) {
+    Q[mm.q_sim] = mm.k * qq(mm.q_ref) + mm.c;
+  }
+  const Eigen::VectorXd u_full = M.S * qdot;
+  for (const auto& mm : M.mimics) U[mm.u_sim] = u_full(mm.u_sim);
+  M.system.realize(s, SimTK::Stage::Velocity);
+}
+
+Eigen::VectorXd RobotModel::q(const SimTK::State& s) const {
+  Eigen::VectorXd q(impl_->nq);
+  for (int k = 0; k < impl_->nq; ++k) q(k) = s.getQ()[impl_->q_sim[k]];
+  return q;
+}
+Eigen::VectorXd RobotModel::qdot(const SimTK::State& s) const {
+  Eigen::VectorXd u(impl_->nv);
+  for (int k = 0; k < impl_->nv; ++k) u(k) = s.getU()[impl_->u_sim[k]];
+  return u;
+}
+
+Eigen::VectorXd RobotModel::qddot(const SimTK::State& s) const {
+  Eigen::VectorXd a(impl_->nv);
+  for (int k = 0; k < impl_->nv; ++k) a(k) = s.getUDot()[impl_->u_sim[k]];
+  return a;
+}
+
+void RobotModel::setJointForces(SimTK::State& s, const Eigen::VectorXd& tau) const {
+  if (tau.size() != impl_->nv)
+    throw BadInput("tau has " + std::to_string(tau.size()) +
+                                " values; the model needs " + std::to_string(impl_->nv));
+  SimTK::Vector f(s.getNU(), 0.0);
+  for (int k = 0; k < impl_->nv; ++k) f[impl_->u_sim[k]] = tau(k);
+  impl_->applied->setAllMobilityForces(s, f);
+}
+
+void RobotModel::setLinkWrench(SimTK::State& s, const std::string& link, const Eigen::Vector3d& p_L,
+                               const Eigen::Matrix<double, 6, 1>& wrench) const {
+  if (!wrench.allFinite() || !p_L.allFinite()) throw BadInput("setLinkWrench: non-finite wrench or point");
+  const LinkFrame f = linkFrame(link);
+  if (f.body == 0) throw BadInput("setLinkWrench: link '" + link + "' is the base");
+  const SimTK::MobilizedBody& body = impl_->matter.getMobilizedBody(SimTK::MobilizedBodyIndex(f.body));
+  const Eigen::Vector3d p_B = f.R_BL * p_L + f.p_BL;  // the point in the body frame
+  const SimTK::Rotation& R_GB = body.getBodyRotation(s);
+  const SimTK::Vec3 r_G = R_GB * SimTK::Vec3(p_B(0), p_B(1), p_B(2));  // body origin to the point, in G
+  const SimTK::Vec3 force(wrench(0), wrench(1), wrench(2)), moment(wrench(3), wrench(4), wrench(5));
+  impl_->applied->setOneBodyForce(s, body, SimTK::SpatialVec(moment + r_G % force, force));
+}
+
+void RobotModel::clearLinkWrenches(SimTK::State& s) const { impl_->applied->clearAllBodyForces(s); }
+
+}  // namespace opspace

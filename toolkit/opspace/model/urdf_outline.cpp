@@ -1,0 +1,258 @@
+#include <opspace/model/detail/urdf_outline.hpp>
+
+#include <tinyxml2.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace opspace {
+namespace {
+
+const std::set<std::string> kJointTypes = {"revolute", "continuous", "prismatic",
+                                           "fixed",    "floating",   "planar"};
+
+std::string describe(const tinyxml2::XMLElement* e) {
+  std::string s = "<";
+  s += e->Name();
+  if (const char* n = e->Attribute("name")) s += std::string(" name=\"") + n + "\"";
+  if (const char* l = e->Attribute("link")) s += std::string(" link=\"") + l + "\"";
+  s += ">";
+  return s;
+}
+
+class Checker {
+ public:
+  Checker(std::string source, std::vector<ModelWarning>* warnings)
+      : source_(std::move(source)), warnings_(warnings) {}
+
+  [[noreturn]] void fail(const tinyxml2::XMLElement* e, const std::string& problem) const {
+    throw ModelError(source_, e ? e->GetLineNum() : 0, e ? describe(e) : "", problem);
+  }
+  void warn(const tinyxml2::XMLElement* e, const std::string& problem) const {
+    if (warnings_) warnings_->push_back({source_, e->GetLineNum(), describe(e), problem});
+  }
+
+  /// Parses "a b c" with exactly n finite numbers.
+  std::vector<double> numbers(const tinyxml2::XMLElement* e, const char* attr, int n,
+                              bool required) const {
+    const char* text = e->Attribute(attr);
+    if (!text) {
+      if (required) fail(e, std::string("missing attribute '") + attr + "'");
+      return {};
+    }
+    std::istringstream in(text);
+    std::vector<double> v;
+    std::string tok;
+    while (in >> tok) {
+      char* end = nullptr;
+      const double x = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0')
+        fail(e, std::string("attribute '") + attr + "': '" + tok + "' is not a number");
+      if (!std::isfinite(x))
+        fail(e, std::string("attribute '") + attr + "': '" + tok + "' is not finite");
+      v.push_back(x);
+    }
+    if (static_cast<int>(v.size()) != n)
+      fail(e, std::string("attribute '") + attr + "' needs " + std::to_string(n) +
+                  " numbers, got " + std::to_string(v.size()));
+    return v;
+  }
+
+  double number(const tinyxml2::XMLElement* e, const char* attr, bool required,
+                double fallback = 0.0) const {
+    auto v = numbers(e, attr, 1, required);
+    return v.empty() ? fallback : v[0];
+  }
+
+  void checkInertial(const tinyxml2::XMLElement* link, bool moving) const {
+    const tinyxml2::XMLElement* inertial = link->FirstChildElement("inertial");
+    if (!inertial) {
+      if (moving) warn(link, "moving link has no <inertial> (no mass)");
+      return;
+    }
+    if (const auto* o = inertial->FirstChildElement("origin")) {
+      numbers(o, "xyz", 3, false);
+      numbers(o, "rpy", 3, false);
+    }
+    const auto* m = inertial->FirstChildElement("mass");
+    if (!m) fail(inertial, "missing <mass>");
+    const double mass = number(m, "value", true);
+    if (mass < 0) fail(m, "negative mass " + std::to_string(mass));
+    const auto* in = inertial->FirstChildElement("inertia");
+    if (!in) fail(inertial, "missing <inertia>");
+    const char* names[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
+    double c[6];
+    for (int i = 0; i < 6; ++i) c[i] = number(in, names[i], true);
+    Eigen::Matrix3d I;
+    I << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+    const double scale = std::max(I.trace(), 1e-300);
+    const double tol = 64 * std::numeric_limits<double>::epsilon() * scale;
+    if (ev(0) < -tol) {
+      std::ostringstream s;
+      s << "inertia is not positive semi-definite (eigenvalues " << ev(0) << ", " << ev(1) << ", "
+        << ev(2) << ")";
+      fail(in, s.str());
+    }
+    if (mass == 0 && moving) warn(link, "moving link has zero mass");
+    if (mass > 0 && ev(0) <= tol)
+      warn(in, "inertia is only semi-definite (a point or a line); A may be singular");
+    // Principal moments must satisfy the triangle inequality for a real body.
+    double shift = 0;
+    nearestPhysicalInertia(I, &shift);
+    if (shift > 0) {
+      std::ostringstream s;
+      s << "principal moments " << ev(0) << ", " << ev(1) << ", " << ev(2)
+        << " break the triangle inequality; Simbody cannot represent that, so the model uses "
+           "the nearest physical tensor (moments moved by "
+        << shift << " kg m^2)";
+      warn(in, s.str());
+    }
+  }
+
+ private:
+  std::string source_;
+  std::vector<ModelWarning>* warnings_;
+};
+
+}  // namespace
+
+Eigen::Matrix3d nearestPhysicalInertia(const Eigen::Matrix3d& I, double* shift) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+  Eigen::Vector3d e = eig.eigenvalues();  // ascending
+  const double slack = 64 * std::numeric_limits<double>::epsilon() * std::max(e.sum(), 1e-300);
+  const double d = (e(2) - e(0) - e(1)) / 3.0;
+  if (shift) *shift = d > slack ? d : 0.0;
+  if (d <= slack) return I;
+  e += Eigen::Vector3d(d, d, -d);
+  return eig.eigenvectors() * e.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
+                        std::vector<ModelWarning>* warnings) {
+  Checker check(source, warnings);
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) {
+    throw ModelError(source, doc.ErrorLineNum(), "", std::string("malformed XML: ") +
+                                                         (doc.ErrorStr() ? doc.ErrorStr() : ""));
+  }
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (!robot) throw ModelError(source, 0, "", "no <robot> element at the top of the document");
+
+  UrdfOutline out;
+  std::map<std::string, const tinyxml2::XMLElement*> links;
+  for (const auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    const char* name = l->Attribute("name");
+    if (!name || !*name) check.fail(l, "link without a name");
+    if (links.count(name)) check.fail(l, std::string("duplicate link name '") + name + "'");
+    links[name] = l;
+    out.link_line[name] = l->GetLineNum();
+  }
+  if (links.empty()) check.fail(robot, "robot has no <link>");
+
+  struct JointEdge {
+    const tinyxml2::XMLElement* e;
+    std::string type, parent, child;
+  };
+  std::map<std::string, JointEdge> joints;
+  std::map<std::string, std::string> parent_joint_of;  // child link -> joint
+  for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    if (!name || !*name) check.fail(j, "joint without a name");
+    if (joints.count(name)) check.fail(j, std::string("duplicate joint name '") + name + "'");
+    const char* type = j->Attribute("type");
+    if (!type) check.fail(j, "missing attribute 'type'");
+    if (!kJointTypes.count(type))
+      check.fail(j, std::string("unknown joint type '") + type +
+                        "' (expected revolute, continuous, prismatic, fixed, floating or planar)");
+    const auto* p = j->FirstChildElement("parent");
+    const auto* c = j->FirstChildElement("child");
+    if (!p || !p->Attribute("link")) check.fail(j, "missing <parent link=...>");
+    if (!c || !c->Attribute("link")) check.fail(j, "missing <child link=...>");
+    const std::string parent = p->Attribute("link"), child = c->Attribute("link");
+    if (!links.count(parent)) check.fail(p, "parent link '" + parent + "' is not defined");
+    if (!links.count(child)) check.fail(c, "child link '" + child + "' is not defined");
+    if (parent == child) check.fail(j, "joint connects link '" + parent + "' to itself");
+    if (parent_joint_of.count(child))
+      check.fail(j, "link '" + child + "' already has parent joint '" + parent_joint_of[child] +
+                        "' (a link may have one parent; closed loops are not URDF)");
+    parent_joint_of[child] = name;
+    if (const auto* o = j->FirstChildElement("origin")) {
+      check.numbers(o, "xyz", 3, false);
+      check.numbers(o, "rpy", 3, false);
+    }
+    const std::string t = type;
+    if (t == "revolute" || t == "continuous" || t == "prismatic" || t == "planar") {
+      if (const auto* a = j->FirstChildElement("axis")) {
+        auto v = check.numbers(a, "xyz", 3, true);
+        if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) < 1e-12)
+          check.fail(a, "axis is the zero vector");
+      }
+    }
+    if (t == "revolute" || t == "prismatic") {
+      const auto* lim = j->FirstChildElement("limit");
+      if (!lim) check.fail(j, "a " + t + " joint needs a <limit> element");
+      const double lo = check.number(lim, "lower", false, 0.0);
+      const double hi = check.number(lim, "upper", false, 0.0);
+      if (lo > hi) check.fail(lim, "lower limit is above the upper limit");
+      check.number(lim, "effort", true);    // required by the URDF specification
+      check.number(lim, "velocity", true);
+    }
+    joints[name] = {j, t, parent, child};
+    out.joint_order.push_back(name);
+    out.joint_line[name] = j->GetLineNum();
+  }
+
+  // Mimic targets must exist, be single-DOF, and not form chains of mimics.
+  for (const auto& [name, edge] : joints) {
+    const auto* m = edge.e->FirstChildElement("mimic");
+    if (!m) continue;
+    if (edge.type != "revolute" && edge.type != "continuous" && edge.type != "prismatic")
+      check.fail(m, "only revolute, continuous and prismatic joints can mimic");
+    const char* target = m->Attribute("joint");
+    if (!target) check.fail(m, "missing attribute 'joint'");
+    auto it = joints.find(target);
+    if (it == joints.end()) check.fail(m, std::string("mimics unknown joint '") + target + "'");
+    const std::string& tt = it->second.type;
+    if (tt != "revolute" && tt != "continuous" && tt != "prismatic")
+      check.fail(m, std::string("mimics joint '") + target + "' which is not single-DOF");
+    if (it->second.e->FirstChildElement("mimic"))
+      check.fail(m, std::string("mimics joint '") + target + "' which is itself a mimic");
+    check.number(m, "multiplier", false);
+    check.number(m, "offset", false);
+  }
+
+  // Tree: one root, everything reachable, no cycles.
+  std::vector<std::string> roots;
+  for (const auto& [name, l] : links)
+    if (!parent_joint_of.count(name)) roots.push_back(name);
+  if (roots.empty())
+    check.fail(robot, "no root link: every link has a parent joint, so the joints form a cycle");
+  if (roots.size() > 1) {
+    std::string list;
+    for (const auto& r : roots) list += (list.empty() ? "'" : ", '") + r + "'";
+    check.fail(robot, "several root links (" + list + "); connect them into one tree");
+  }
+  out.root_link = roots.front();
+  for (const auto& [name, l] : links) {
+    std::set<std::string> seen;
+    std::string cur = name;
+    while (parent_joint_of.count(cur)) {
+      if (!seen.insert(cur).second)
+        check.fail(l, "link '" + name + "' lies on a cycle of joints");
+      cur = joints[parent_joint_of[cur]].parent;
+    }
+  }
+
+  // Mass is expected on links carried by a movable joint (a massless tool flange welded to
+  // its parent is normal and is not reported).
+  for (const auto& [name, l] : links) {
+    const auto it = parent_joint_of.find(name);
+    check.checkInertial(l, it != parent_joint_of.end() && joints[it->second].type != "fixed");
+  }
+  return out;
+}
+
+}  // namespace opspace

@@ -1,0 +1,37 @@
+#pragma once
+// A tidy CSV of a simulation, one row per output sample:
+//   t, q_<coordinate>..., qdot_<speed>..., tau_<speed>...,
+//   [x, y, z, qw, qx, qy, qz]            the operational point and its link's orientation (base frame)
+//   [fx, fy, fz, mx, my, mz]             the force/torque sensor reading
+//   [ctrl_<name>...]                     the controller's diagnostics at its last tick
+//   kinetic_energy, potential_energy,    Simbody's, contact springs included
+//   position_constraint_error, velocity_constraint_error   (max |.|; 0 without constraints)
+// Numbers have 17 significant digits; a non-finite value is written as an empty cell.
+
+#include <iosfwd>
+#include <optional>
+
+#include <opspace/model/robot_model.hpp>
+#include <opspace/dynamics/operational_point.hpp>
+#include <opspace/sim/simulation.hpp>
+
+namespace opspace {
+
+class TrajectoryRecorder {
+ public:
+  /// `controller` (optional) adds its diagnostics as ctrl_<name> columns.
+  TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point, bool wrench,
+                     const Controller* controller = nullptr);
+  void record(const Sample& sample);
+  long rows() const { return rows_; }
+
+ private:
+  const RobotModel& model_;
+  std::ostream& out_;
+  std::optional<OperationalPoint> point_;
+  bool wrench_;
+  const Controller* controller_;
+  long rows_ = 0;
+};
+
+}  // namespace opspace
