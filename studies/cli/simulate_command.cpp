@@ -21,6 +21,7 @@
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/systems/shipped_singularities.hpp>
 #include <opspace/dynamics/augmented_object_model.hpp>
 #include <opspace/dynamics/inverse_kinematics.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
@@ -259,7 +260,8 @@ int runSimulate(const SimulateArgs& a) {
     point.task = TaskSelection::parse(g.task);
     if (!model->hasLink(g.tip))
       throw UsageError(sc.where("controller.tip") + ": [controller] tip: unknown link '" + g.tip + "'");
-    g.options.robot = fs::path(sc.robot).stem().string();
+    // The closed-form factors are the robot's, found by its structure (not by the file name).
+    g.options.singularities = findAnalyticSingularities(*model);
     auto checkSize = [&](const Eigen::VectorXd& v, const std::string& key) {
       if (v.size() != model->nq())
         throw UsageError(sc.where("controller." + key) + ": [controller] " + key + ": has " + std::to_string(v.size()) +

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include <opspace/systems/shipped_singularities.hpp>
 #include "inspect_command.hpp"
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/io/number_list.hpp>
@@ -32,13 +33,6 @@ struct SingularitiesArgs {
   bool json = false;
 };
 
-std::string robotKey(const std::string& robot_arg) {
-  // The analytic factors are keyed by shipped name; a path to a shipped URDF works too.
-  const auto slash = robot_arg.find_last_of('/');
-  std::string base = slash == std::string::npos ? robot_arg : robot_arg.substr(slash + 1);
-  if (base.size() > 5 && base.compare(base.size() - 5, 5, ".urdf") == 0) base.resize(base.size() - 5);
-  return base;
-}
 
 int runSingularities(const SingularitiesArgs& a) {
   if (!(a.eta > 0)) throw UsageError("--eta must be positive");
@@ -49,7 +43,8 @@ int runSingularities(const SingularitiesArgs& a) {
   if (q0.size() != model.nq())
     throw UsageError("--q has " + std::to_string(q0.size()) + " values; " + model.name() + " has " +
                      std::to_string(model.nq()) + " coordinates");
-  const std::string key = robotKey(a.robot.robot);
+  // The closed-form factors of the robot, found by its structure (any copy of a shipped URDF).
+  const std::shared_ptr<const AnalyticSingularityModel> closed = findAnalyticSingularities(model);
   OperationalSpaceOptions options;
   options.policy = SingularityPolicy::Damp;  // never NaN, even exactly at a singularity
   SimTK::State s = model.defaultState();
@@ -59,12 +54,12 @@ int runSingularities(const SingularitiesArgs& a) {
     computeOperationalSpaceModel(model, s, point, options, osm);
     return osm;
   };
-  const bool analytic_task = analyticFactorsApply(key, point);
+  const bool analytic_task = closed && closed->appliesTo(point);
   if (a.sweep_joint == 0) {
     const OperationalSpaceModel osm = evaluate(q0);
     const JacobianSvd svd = analyzeJacobian(osm.task.J);
     const SingularInertia inertia = singularInertia(osm);
-    const auto factors = analytic_task ? analyticSingularities(key, q0, a.eta) : std::nullopt;
+    const auto factors = analytic_task ? std::optional<AnalyticSingularities>(closed->evaluate(q0, a.eta)) : std::nullopt;
     if (a.json) {
       nlohmann::json j;
       j["singular_values"] = toJson(svd.sigma);
@@ -96,7 +91,7 @@ int runSingularities(const SingularitiesArgs& a) {
         std::cout << "  " << std::left << std::setw(10) << x.name << std::right << std::setw(14) << x.value
                   << (x.inside() ? "  INSIDE" : "  outside") << " |s| <= " << x.eta << "  (" << x.meaning << ")\n";
     } else {
-      std::cout << "analytic factors: none for '" << key << "' with this task (the SVD above is the route)\n";
+      std::cout << "analytic factors: none for " << model.name() << " with this task (the SVD above is the route)\n";
     }
     return 0;
   }
@@ -111,7 +106,7 @@ int runSingularities(const SingularitiesArgs& a) {
     csv << std::setprecision(17) << "q_sweep,measure,sigma_min,rank,m_singular";
     const Eigen::Index m = point.task.size();
     for (Eigen::Index i = 0; i + 1 < m; ++i) csv << ",lambda_perp_" << i;
-    const auto probe = analytic_task ? analyticSingularities(key, q0, a.eta) : std::nullopt;
+    const auto probe = analytic_task ? std::optional<AnalyticSingularities>(closed->evaluate(q0, a.eta)) : std::nullopt;
     if (probe)
       for (const auto& f : probe->factors) csv << ",s_" << f.name;
     csv << "\n";
@@ -132,8 +127,8 @@ int runSingularities(const SingularitiesArgs& a) {
       cell(in.m_singular);
       for (Eigen::Index i = 0; i < in.lambda_perp_eigenvalues.size(); ++i) cell(in.lambda_perp_eigenvalues(i));
       if (probe) {
-        const auto here = analyticSingularities(key, q, a.eta);
-        for (const auto& f : here->factors) cell(f.value);
+        const AnalyticSingularities here = closed->evaluate(q, a.eta);
+        for (const auto& f : here.factors) cell(f.value);
       }
       csv << "\n";
     }

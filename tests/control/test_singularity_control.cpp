@@ -16,6 +16,7 @@
 #include <opspace/dynamics/inverse_kinematics.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/systems/shipped_robots.hpp>
+#include <opspace/systems/shipped_singularities.hpp>
 #include <opspace/sim/simulation.hpp>
 #include "support/model_state.hpp"
 
@@ -49,7 +50,7 @@ CrossingRun crossing(const std::string& robot_name, const OperationalPoint& poin
     qa = solveInverseKinematics(model, point, p0, R0, 2 * qa - qb).q;
     computeTaskKinematics(model, stateAt(model, qa), point, ka);
   }
-  opt.robot = robot_name;
+  opt.singularities = findAnalyticSingularities(model);
   auto ctrl = std::make_shared<SingularityController>(point, lineTrajectory(ka.p_BP, ka.R_BL, kb.p_BP, kb.R_BL, 0.2, T_move, back, 0.3), opt);
   SimulationOptions so;
   so.duration = duration;
@@ -63,7 +64,7 @@ CrossingRun crossing(const std::string& robot_name, const OperationalPoint& poin
   const Eigen::Vector3d p_end = back ? ka.p_BP : kb.p_BP;  // where the line ends
   sim.setRecorder([&](const Sample& smp) {
     r.finite = r.finite && smp.tau.allFinite() && model.q(smp.state).allFinite();
-    const auto f = analyticFactor(robot_name, opt.factor, model.q(smp.state));
+    const auto f = opt.singularities->factor(opt.factor, model.q(smp.state));
     r.min_abs_s = std::min(r.min_abs_s, std::abs(f.value));
     r.final_s = f.value;
     r.q_end = model.q(smp.state);
@@ -226,7 +227,7 @@ TEST(SingularityControl, PandaWristPointCrossesTheElbowSingularity) {
 TEST(SingularityControl, RejectsBadOptionsAndMismatchedTasks) {
   const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
   SingularityControlOptions opt;
-  opt.robot = "puma560";
+  opt.singularities = shippedAnalyticSingularities("puma560");
   opt.factor = "wrist";
   EXPECT_NO_THROW(SingularityController(pointOn("link6"), hold, opt));
   auto expectThrow = [&](SingularityControlOptions o, const OperationalPoint& p, const std::string& what) {
@@ -241,12 +242,12 @@ TEST(SingularityControl, RejectsBadOptionsAndMismatchedTasks) {
   o.factor = "knee";
   expectThrow(o, pointOn("link6"), "no analytic factor 'knee' (it has elbow, shoulder, wrist)");
   o = opt;
-  o.robot = "panda";
+  o.singularities = shippedAnalyticSingularities("panda");
   o.factor = "elbow";
   expectThrow(o, pointOn("panda_link8"), "do not describe this operational point's task");
   o = opt;
-  o.robot = "r2d2";
-  expectThrow(o, pointOn("link6"), "it has none");
+  o.singularities = nullptr;  // a robot without a closed form
+  expectThrow(o, pointOn("link6"), "no analytic singularity factors for this robot");
   o = opt;
   o.eta = -1;
   expectThrow(o, pointOn("link6"), "eta must be finite and > 0");
@@ -263,7 +264,7 @@ TEST(SingularityControl, RejectsBadOptionsAndMismatchedTasks) {
 
 TEST(SingularityControl, BlendWeightIsC1AndOneInside) {
   SingularityControlOptions opt;
-  opt.robot = "puma560";
+  opt.singularities = shippedAnalyticSingularities("puma560");
   opt.factor = "wrist";
   opt.eta = 0.1;
   opt.band = 0.5;

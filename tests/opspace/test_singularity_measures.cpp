@@ -1,20 +1,91 @@
 // Singularity measures (issue #6, first part): the analytic factors of det J for the shipped
 // robots against det J from the model's Jacobian at seeded random configurations, the SVD
 // route's rank drop exactly at each analytic singularity, and the neighbourhoods (eq. 28).
+// The closed forms live in systems/ and are found by the model's structure (#17): a renamed
+// copy of a shipped URDF gets them, an edited one does not.
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <sstream>
 
 #include <opspace/dynamics/singularity_measures.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/systems/shipped_robots.hpp>
+#include <opspace/systems/shipped_singularities.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
 #include "support/random_configurations.hpp"
 
 namespace opspace::test {
 namespace {
+
+// A shipped robot's closed form, found as user code finds it: by the structure of the model
+// loaded from its URDF (nullptr for a robot without one).
+std::shared_ptr<const AnalyticSingularityModel> closedFormOf(const std::string& robot) {
+  static std::map<std::string, std::shared_ptr<const AnalyticSingularityModel>> cache;
+  auto it = cache.find(robot);
+  if (it == cache.end())
+    it = cache.emplace(robot, findAnalyticSingularities(RobotModel::fromUrdfFile(findShippedRobot(robot).urdf_path))).first;
+  return it->second;
+}
+std::optional<AnalyticSingularities> analyticSingularities(const std::string& robot, const Eigen::VectorXd& q) {
+  const auto m = closedFormOf(robot);
+  if (!m) return std::nullopt;
+  return m->evaluate(q);
+}
+SingularityFactor analyticFactor(const std::string& robot, const std::string& factor, const Eigen::VectorXd& q) {
+  const auto m = closedFormOf(robot);
+  if (!m) throw BadInput("no closed form for " + robot);
+  return m->factor(factor, q);
+}
+bool analyticFactorsApply(const std::string& robot, const OperationalPoint& point) {
+  const auto m = closedFormOf(robot);
+  return m && m->appliesTo(point);
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Singularities, ClosedFormsAreFoundByStructureNotByName) {
+  for (const std::string& name : shippedAnalyticSingularityNames()) EXPECT_NE(closedFormOf(name), nullptr) << name;
+  EXPECT_EQ(closedFormOf("planar_3r"), nullptr);
+  const std::string puma = readText(findShippedRobot("puma560").urdf_path);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("opspace_structure_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  // A renamed copy (another file name and robot name) is the same arm: it gets the factors.
+  const std::string renamed = std::regex_replace(puma, std::regex("<robot name=\"puma560\">"), "<robot name=\"my_arm\">");
+  ASSERT_NE(renamed, puma);
+  std::ofstream((dir / "my_arm.urdf").string()) << renamed;
+  const auto found = findAnalyticSingularities(RobotModel::fromUrdfFile((dir / "my_arm.urdf").string()));
+  ASSERT_NE(found, nullptr);
+  EXPECT_EQ(found->robot(), "PUMA 560");
+  // An edited copy under the shipped file name (a2 = 0.4318 -> 0.45) is another arm: the PUMA's
+  // closed form would be wrong for it, and it is not given.
+  const std::string edited = std::regex_replace(puma, std::regex("xyz=\"0.4318 0 -0.0934\""), "xyz=\"0.45 0 -0.0934\"");
+  ASSERT_NE(edited, puma);
+  std::filesystem::create_directories(dir / "edited");
+  std::ofstream((dir / "edited" / "puma560.urdf").string()) << edited;
+  EXPECT_EQ(findAnalyticSingularities(RobotModel::fromUrdfFile((dir / "edited" / "puma560.urdf").string())), nullptr);
+  // A renamed joint is another description too.
+  const std::string joint = std::regex_replace(puma, std::regex("name=\"joint3\""), "name=\"elbow_joint\"");
+  ASSERT_NE(joint, puma);
+  std::ofstream((dir / "joint.urdf").string()) << joint;
+  EXPECT_EQ(findAnalyticSingularities(RobotModel::fromUrdfFile((dir / "joint.urdf").string())), nullptr);
+  std::filesystem::remove_all(dir);
+  EXPECT_THROW(shippedAnalyticSingularities("r2d2"), BadInput);
+}
 
 struct Case {
   const char* robot;

@@ -38,6 +38,7 @@
 namespace opspace {
 
 struct AugmentedObjectReport;
+class AnalyticSingularityModel;
 
 /// What a quantity needs: the operational-space model of an arm or a macro/mini system, a
 /// macro/mini partition, or a multi-arm closed chain's Theorem 3 report.
@@ -50,7 +51,8 @@ struct SweepContext {
   const std::vector<Eigen::Vector3d>& directions;  ///< unit, base frame (effective_mass)
   const std::vector<int>* macro = nullptr;         ///< macro/mini partition (theorem2_margin)
   const std::vector<int>* mini = nullptr;
-  std::string analytic_robot;                      ///< shipped name for analytic factors ("" none)
+  /// The robot's closed-form singularity factors when they describe this task (nullptr: none).
+  const AnalyticSingularityModel* analytic = nullptr;
   const AugmentedObjectReport* theorem3 = nullptr; ///< multi-arm: the report (nullptr: pose not reached)
   bool multi_arm = false;
 };

@@ -17,6 +17,7 @@
 #include <opspace/dynamics/singularity_measures.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/systems/shipped_robots.hpp>
+#include <opspace/systems/shipped_singularities.hpp>
 #include <opspace/analysis/sweep_quantities.hpp>
 #include <opspace/studies/usage_error.hpp>
 
@@ -30,7 +31,7 @@ struct StudyEvaluator::Point {
   Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();
   OperationalPoint op;
   std::vector<int> macro, mini;
-  std::string analytic_robot;
+  std::shared_ptr<const AnalyticSingularityModel> analytic;  ///< found by the robot's structure
   // The public API: the lean kernel where it applies (open chains of up to 16 joints), else the
   // Simbody route, with the reason recorded.
   std::optional<Model> api;
@@ -126,9 +127,8 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
       for (const auto& l : pt->model->linkNames()) links += (links.empty() ? "" : ", ") + l;
       throw UsageError(spec_.where("system.tip") + ": [system] tip: unknown link '" + spec_.tip + "' (links: " + links + ")");
     }
-    if (spec_.robot_label.find('/') == std::string::npos && spec_.robot_label.find(".urdf") == std::string::npos &&
-        analyticFactorsApply(spec_.robot_label, pt->op))
-      pt->analytic_robot = spec_.robot_label;
+    pt->analytic = findAnalyticSingularities(*pt->model);
+    if (pt->analytic && !pt->analytic->appliesTo(pt->op)) pt->analytic.reset();
   } else if (spec_.system_type == "multi-arm") {
     // grasp_width moves every grasp away from the object's operational point by that factor.
     ShippedMultiArm shipped = findShippedMultiArm(spec_.robot);
@@ -247,10 +247,10 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
   for (const auto& c : coordinate_names_) columns_.push_back("q_" + c);
   const Eigen::VectorXd q0 = sampler_->configuration(0);
   const SweepContext ctx = [&] {
-    if (multi) return SweepContext{nullptr, p0.op, q0, spec_.directions, nullptr, nullptr, "", nullptr, true};
+    if (multi) return SweepContext{nullptr, p0.op, q0, spec_.directions, nullptr, nullptr, nullptr, nullptr, true};
     p0.computeModel(q0);
     return SweepContext{p0.osm, p0.op, q0, spec_.directions, p0.macro.empty() ? nullptr : &p0.macro,
-                        p0.mini.empty() ? nullptr : &p0.mini, p0.analytic_robot};
+                        p0.mini.empty() ? nullptr : &p0.mini, p0.analytic.get()};
   }();
   for (const auto& name : spec_.quantities) {
     const SweepQuantity& q = *findSweepQuantity(name);
@@ -297,9 +297,9 @@ void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
   } else {
     pt.computeModel(q);
   }
-  const SweepContext ctx = pt.analysis ? SweepContext{nullptr, pt.op, q, spec_.directions, nullptr, nullptr, "", report ? &*report : nullptr, true}
+  const SweepContext ctx = pt.analysis ? SweepContext{nullptr, pt.op, q, spec_.directions, nullptr, nullptr, nullptr, report ? &*report : nullptr, true}
                                        : SweepContext{pt.osm, pt.op, q, spec_.directions, pt.macro.empty() ? nullptr : &pt.macro,
-                                                      pt.mini.empty() ? nullptr : &pt.mini, pt.analytic_robot};
+                                                      pt.mini.empty() ? nullptr : &pt.mini, pt.analytic.get()};
   for (const auto& name : spec_.quantities) findSweepQuantity(name)->evaluate(ctx, row);
   if (row.size() != columns_.size()) throw std::logic_error("study: a quantity wrote the wrong number of values");
   for (size_t c = 0; c < row.size(); ++c)

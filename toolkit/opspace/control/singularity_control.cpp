@@ -69,16 +69,19 @@ SingularityController::SingularityController(OperationalPoint point, TaskTraject
   options_.validate();
   if (!trajectory_) throw BadInput("singularity control: no trajectory");
   if (!point_.R_BT.isIdentity(0.0)) throw BadInput("singularity control: the task frame must be the base frame");
-  const std::vector<std::string> names = analyticFactorNames(options_.robot);
+  if (!options_.singularities)
+    throw BadInput("singularity control: no analytic singularity factors for this robot (findAnalyticSingularities found "
+                   "none: the controller needs a closed-form factor s(q))");
+  const std::vector<std::string> names = options_.singularities->factorNames();
   if (std::find(names.begin(), names.end(), options_.factor) == names.end()) {
     std::string list;
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw BadInput("singularity control: robot '" + options_.robot + "' has no analytic factor '" +
-                                options_.factor + "' (" + (list.empty() ? "it has none" : "it has " + list) + ")");
+    throw BadInput("singularity control: robot '" + options_.singularities->robot() + "' has no analytic factor '" +
+                   options_.factor + "' (" + (list.empty() ? "it has none" : "it has " + list) + ")");
   }
-  if (!analyticFactorsApply(options_.robot, point_))
-    throw BadInput("singularity control: the analytic factors of " + options_.robot +
-                                " do not describe this operational point's task (see analyticFactorsApply)");
+  if (!options_.singularities->appliesTo(point_))
+    throw BadInput("singularity control: the analytic factors of " + options_.singularities->robot() +
+                   " do not describe this operational point's task (they are for the " + options_.singularities->task() + ")");
 }
 
 double SingularityController::blendWeight(double abs_s) const {
@@ -140,15 +143,15 @@ void SingularityController::servo(const ControllerContext& ctx, Eigen::VectorXd&
 
   // The factor s(q), its gradient and Jdot_s qdot = qdot^T (d grad s / dq) qdot (central
   // differences of the analytic gradient along qdot).
-  const SingularityFactor f = analyticFactor(options_.robot, options_.factor, ctx.q, options_.eta);
+  const SingularityFactor f = options_.singularities->factor(options_.factor, ctx.q, options_.eta);
   s_ = f.value;
   sdot_ = f.gradient.dot(ctx.qdot);
   const double qdot_norm = ctx.qdot.norm();
   double Jsdot_qdot = 0.0;
   if (qdot_norm > 0) {
     const double h = 1e-5 / std::max(1.0, qdot_norm);
-    const Eigen::VectorXd gp = analyticFactor(options_.robot, options_.factor, ctx.q + h * ctx.qdot).gradient;
-    const Eigen::VectorXd gm = analyticFactor(options_.robot, options_.factor, ctx.q - h * ctx.qdot).gradient;
+    const Eigen::VectorXd gp = options_.singularities->factor(options_.factor, ctx.q + h * ctx.qdot).gradient;
+    const Eigen::VectorXd gm = options_.singularities->factor(options_.factor, ctx.q - h * ctx.qdot).gradient;
     Jsdot_qdot = (gp - gm).dot(ctx.qdot) / (2.0 * h);
   }
 

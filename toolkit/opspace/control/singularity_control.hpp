@@ -36,6 +36,7 @@
 // Every strategy uses the same A, b, g, J, Jdot qdot, gains and posture task.
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,8 +55,10 @@ SingularityCommand parseSingularityCommand(const std::string& text);  ///< throw
 
 struct SingularityControlOptions {
   SingularityStrategy strategy = SingularityStrategy::Consistent;
-  std::string robot;          ///< shipped name with analytic factors (analyticSingularities)
-  std::string factor;         ///< e.g. "wrist", "elbow"
+  /// The robot's closed-form singularity factors (AnalyticSingularityModel; for the shipped
+  /// robots systems/ finds them by structure: findAnalyticSingularities).
+  std::shared_ptr<const AnalyticSingularityModel> singularities;
+  std::string factor;         ///< one of singularities->factorNames(), e.g. "wrist", "elbow"
   double eta = 0.05;          ///< D_s half-width, in the factor's units (eq. 28)
   double band = 0.5;          ///< blending band: eta_out = eta (1 + band)
   SingularityCommand command = SingularityCommand::Cross;

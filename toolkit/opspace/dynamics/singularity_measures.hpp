@@ -44,28 +44,26 @@ struct AnalyticSingularities {
   std::string task;       ///< the task whose Jacobian the factors belong to
 };
 
-/// The analytic factors of det J for a shipped robot, each with its analytic gradient:
-///   "puma560", "stanford_arm": the full 6-D task at any point of the tip link;
-///   "planar_2r": (x, y) of the tip point itself (a 2-D det J depends on the point);
-///   "panda": the 3-D position of the wrist point W, the origin of panda_link5 where the axes
-///     of joints 5 and 6 meet. Joints 1-3 form a spherical shoulder S, so |SW| depends on q4
-///     alone and the only factor is the elbow one, s = 1/2 d|SW|^2/dq4; det(J J^T) vanishes
-///     with it (a product formula does not hold for a redundant J, so `constant` is 0).
-/// Empty for robots without a closed form (use analyzeJacobian). `eta` gives each factor's
-/// neighbourhood, in the factor's own units (default 0.05).
-std::optional<AnalyticSingularities> analyticSingularities(const std::string& robot, const Eigen::VectorXd& q,
-                                                           double eta = 0.05);
-
-/// Whether analyticSingularities(robot, .) describes this operational point's task: the link
-/// and the task rows listed above (and, for planar_2r and panda, the point itself).
-bool analyticFactorsApply(const std::string& robot, const OperationalPoint& point);
-
-/// The names of the robot's analytic factors, in analyticSingularities order (empty: none).
-std::vector<std::string> analyticFactorNames(const std::string& robot);
-
-/// One named factor of analyticSingularities (throws std::invalid_argument naming the robot
-/// and the factors it has when there is no such factor).
-SingularityFactor analyticFactor(const std::string& robot, const std::string& factor, const Eigen::VectorXd& q,
-                                 double eta = 0.05);
+/// The closed-form factors of det J of one particular robot. Generic code never names a robot:
+/// a model is registered by the system that knows it (systems/: findAnalyticSingularities
+/// matches a robot model by its structure, joint names and geometry, never by a file name) or
+/// written by a user for their own robot.
+class AnalyticSingularityModel {
+ public:
+  virtual ~AnalyticSingularityModel() = default;
+  /// The robot it describes, for messages ("PUMA 560").
+  virtual std::string robot() const = 0;
+  /// Whether the factors describe this operational point's task (the link, the rows, the point).
+  virtual bool appliesTo(const OperationalPoint& point) const = 0;
+  /// What task that is, in words.
+  virtual std::string task() const = 0;
+  /// The factor names, in evaluate() order.
+  virtual std::vector<std::string> factorNames() const = 0;
+  /// The factors at q, each with its analytic gradient and its neighbourhood half-width `eta`
+  /// (eq. 28, in the factor's units). Throws BadInput for a q of the wrong size.
+  virtual AnalyticSingularities evaluate(const Eigen::VectorXd& q, double eta = 0.05) const = 0;
+  /// One named factor; throws BadInput naming the robot and the factors it has.
+  SingularityFactor factor(const std::string& name, const Eigen::VectorXd& q, double eta = 0.05) const;
+};
 
 }  // namespace opspace
