@@ -44,6 +44,7 @@ add_library(opspace_toolkit
   opspace/dynamics/inverse_kinematics.cpp
   opspace/dynamics/augmented_object_model.cpp
   opspace/io/number_list.cpp
+  opspace/io/progress.cpp
   opspace/control/motion_force.cpp
   opspace/control/operational_space_controller.cpp
   opspace/control/task_hierarchy.cpp

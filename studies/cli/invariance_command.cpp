@@ -11,6 +11,7 @@
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include <opspace/io/detail/json_eigen.hpp>
+#include <opspace/io/progress.hpp>
 #include <opspace/dynamics/task_coordinates.hpp>
 #include <opspace/analysis/representation_invariance.hpp>
 #include <opspace/studies/usage_error.hpp>
@@ -39,11 +40,12 @@ int runInvariance(const InvarianceArgs& a) {
   InvarianceSweepOptions options;
   options.random_samples = a.samples;
   options.seed = static_cast<unsigned>(a.seed);
-  const int every = std::max(1, (a.samples + 5) / 10);
-  if (a.samples >= 1000)
-    options.progress = [every](int done, int total) {
-      if (done % every == 0 || done == total) std::cerr << "opspace: invariance " << done << "/" << total << "\n";
-    };
+  std::optional<ProgressDisplay> progress;
+  options.progress = [&](int done, int total) {
+    if (!progress) progress.emplace("invariance " + model.name(), "configurations", total, a.samples < 1000);
+    progress->update(done);
+    if (done == total) progress->finish(done);
+  };
   const InvarianceSweep sweep = sweepRepresentationInvariance(model, point, options);
 
   if (a.json) {

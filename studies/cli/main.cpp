@@ -9,6 +9,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"opspace - Khatib's operational space framework, verified"};
+  app.option_defaults()->always_capture_default();  // every --help shows the defaults
   app.set_version_flag("--version", std::string("opspace ") + OPSPACE_VERSION + " (" + OPSPACE_GIT_DESCRIBE + ")");
   app.require_subcommand(1);
   const auto inspect = opspace::cli::addInspectCommand(app);

@@ -19,6 +19,7 @@
 
 #include "inspect_command.hpp"
 #include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/io/progress.hpp>
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/systems/shipped_singularities.hpp>
@@ -384,17 +385,10 @@ int runSimulate(const SimulateArgs& a) {
   std::ofstream csv(folder.staging() / "trajectory.csv");
   TrajectoryRecorder recorder(*model, csv, sc.record_point, sensor != nullptr, controller.get());
   sim->setRecorder([&recorder](const Sample& s) { recorder.record(s); });
-  auto last = std::chrono::steady_clock::now();
-  if (!a.quiet)
-    sim->setProgress([&last](double t, double T) {
-      const auto now = std::chrono::steady_clock::now();
-      if (t < T && now - last < std::chrono::seconds(1)) return;
-      last = now;
-      std::cerr << "opspace simulate: t = " << std::fixed << std::setprecision(3) << t << " / " << T << " s ("
-                << std::setprecision(0) << 100.0 * t / T << "%)\n";
-      std::cerr.unsetf(std::ios::fixed);
-    });
+  ProgressDisplay progress("simulate " + fs::path(sc.path).stem().string(), "s simulated", sc.duration, a.quiet);
+  sim->setProgress([&progress](double t, double) { progress.update(t); });
   const SimulationResult result = sim->run();
+  progress.finish(result.t_end);
   csv.close();
 
   std::ifstream scenario_text(sc.path);

@@ -22,6 +22,7 @@
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include <opspace/io/number_list.hpp>
+#include <opspace/io/progress.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/dynamics/joint_space_dynamics.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
@@ -171,9 +172,8 @@ int runTheorem2(const Theorem2Args& a) {
     double worst = INFINITY, worst_loewner = 0, worst_closed = 0, max_free = 0;
     int worst_k = 0;
     Eigen::VectorXd worst_q;
-    const auto start = std::chrono::steady_clock::now();
-    auto last = start;
     const int total = a.samples + 2;
+    ProgressDisplay progress("theorem2 " + shipped.name, "samples", total, a.quiet);
     for (int k = 0; k < total; ++k) {
       const int mode = k < a.samples ? 0 : k - a.samples + 1;
       Eigen::VectorXd q(model.nq());
@@ -198,17 +198,9 @@ int runTheorem2(const Theorem2Args& a) {
         csv << "," << c.loewner_min << "," << c.tolerance << "," << c.closed_form_residual << ","
             << c.free_mini_jacobian_norm << "," << (c.mini_singular ? 1 : 0) << "," << (c.holds ? 1 : 0) << "\n";
       }
-      const auto now = std::chrono::steady_clock::now();
-      if (!a.quiet && (now - last > std::chrono::seconds(1) || k + 1 == total)) {
-        last = now;
-        const double elapsed = std::chrono::duration<double>(now - start).count();
-        const double rate = (k + 1) / std::max(elapsed, 1e-9);
-        std::cerr << "opspace theorem2: " << shipped.name << " " << k + 1 << "/" << total << " (" << std::fixed
-                  << std::setprecision(0) << rate << " samples/s, ETA " << std::setprecision(1)
-                  << (total - k - 1) / rate << " s)\n";
-        std::cerr.unsetf(std::ios::fixed);
-      }
+      progress.update(k + 1);
     }
+    progress.finish(total);
     all = all && violations == 0;
     const bool equality = max_free < 1e-12;
     std::cout << std::left << std::setw(20) << shipped.name << std::right << std::setw(10) << total << std::setw(11)

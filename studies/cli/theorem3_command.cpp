@@ -18,6 +18,7 @@
 #include <random>
 
 #include <opspace/analysis/augmented_object.hpp>
+#include <opspace/io/progress.hpp>
 #include "inspect_command.hpp"
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
@@ -82,8 +83,9 @@ int runTheorem3(const Theorem3Args& a) {
     int ok = 0, unreached = 0;
     double worst_L = 0, worst_mu = 0, worst_p = 0;
     const bool planar = shipped.spec.object.planar;
-    auto last = std::chrono::steady_clock::now();
+    ProgressDisplay progress("theorem3 " + shipped.name, "poses", a.samples, a.quiet);
     for (int k = 0; k < a.samples; ++k) {
+      progress.update(k);
       const Eigen::Vector3d dp(uni(-0.1, 0.1), uni(-0.1, 0.1), planar ? 0.0 : uni(-0.05, 0.05));
       const Eigen::Vector3d rot(planar ? 0.0 : uni(-0.2, 0.2), planar ? 0.0 : uni(-0.2, 0.2), uni(-0.3, 0.3));
       const Eigen::Matrix3d R = (Eigen::AngleAxisd(rot(2), Eigen::Vector3d::UnitZ()) *
@@ -112,12 +114,8 @@ int runTheorem3(const Theorem3Args& a) {
             << rot(2) << "," << r.cond_Lambda << "," << r.lambda_error << "," << r.mu_error << "," << r.p_error << ","
             << r.constraint_error << "," << tol << "," << (passed ? "yes" : "no") << "\n";
       }
-      const auto now = std::chrono::steady_clock::now();
-      if (!a.quiet && now - last > std::chrono::seconds(1)) {
-        last = now;
-        std::cerr << "opspace theorem3: " << shipped.name << " " << k + 1 << "/" << a.samples << "\n";
-      }
     }
+    progress.finish(a.samples);
     std::cout << std::left << std::setw(18) << shipped.name << std::right << std::setw(6) << shipped.spec.arms.size()
               << std::setw(8) << ok << std::setw(12) << unreached << std::setprecision(3) << std::setw(14) << worst_L
               << std::setw(14) << worst_mu << std::setw(14) << worst_p << "\n";

@@ -175,6 +175,19 @@ TEST_F(Study, BadCommandLineIsRefused) {
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
+// Progress into a pipe (not a terminal, as in CI or a log): plain lines, no bar redrawn with
+// "\r", and the final line with the run's real rate; --help shows the defaults.
+TEST_F(Study, ProgressIntoALogIsPlainLines) {
+  const CliResult r = study("run " + shellQuote(write(kSmall).string()) + " --no-plots --samples 300 --out-root " +
+                            shellQuote((dir_ / "out").string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("300/300 samples (100.0%)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("samples/s"), std::string::npos) << r.err;
+  const CliResult help = study("run --help");
+  EXPECT_NE(help.out.find("--route TEXT=kernel"), std::string::npos) << help.out;
+}
+
 // The model route (issue #10): the kernel (default) and Simbody's operators write the same
 // samples to round-off, for the planar 2R study and for the Panda's 6-D Lambda study; each
 // manifest names its route, and the Simbody run gets its own folder.

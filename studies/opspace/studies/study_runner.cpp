@@ -1,4 +1,5 @@
 #include <opspace/studies/study_runner.hpp>
+#include <opspace/io/progress.hpp>
 #include <opspace/io/data_directory.hpp>
 #include <opspace/errors.hpp>
 
@@ -58,41 +59,6 @@ std::string hostName() {
   if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
   return buf;
 }
-
-std::string duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
-  const long s = static_cast<long>(seconds + 0.5);
-  std::ostringstream os;
-  if (s >= 3600) os << s / 3600 << ":";
-  os << std::setw(2) << std::setfill('0') << (s / 60) % 60 << ":" << std::setw(2) << std::setfill('0') << s % 60;
-  return os.str();
-}
-
-// A progress bar on stderr: done/total, percent, rate and ETA.
-class Progress {
- public:
-  Progress(long total, bool quiet) : total_(total), quiet_(quiet), start_(std::chrono::steady_clock::now()) {}
-  void show(long done, bool final = false) {
-    if (quiet_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (!final && now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    const double t = std::chrono::duration<double>(now - start_).count();
-    const double rate = t > 0 ? static_cast<double>(done) / t : 0.0;
-    const double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
-    const int width = 30, filled = static_cast<int>(frac * width);
-    std::ostringstream os;
-    os << "\r[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), ' ') << "] " << done
-       << "/" << total_ << " " << std::fixed << std::setprecision(1) << 100.0 * frac << "%  " << std::setprecision(0) << rate
-       << " samples/s  ETA " << duration(rate > 0 ? static_cast<double>(total_ - done) / rate : -1.0) << "   ";
-    std::cerr << os.str() << (final ? "\n" : "") << std::flush;
-  }
-
- private:
-  long total_;
-  bool quiet_;
-  std::chrono::steady_clock::time_point start_, last_{};
-};
 
 void runPlots(const StudySpec& spec, const fs::path& folder, bool plots, nlohmann::json& manifest) {
   if (spec.plot.empty() || !plots) return;
@@ -246,20 +212,20 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
       failed = true;
     }
   };
-  Progress progress(pending_samples, o.quiet);
+  ProgressDisplay progress("study " + spec.name, "samples", static_cast<double>(pending_samples), o.quiet);
   std::vector<std::thread> pool;
   for (int t = 0; t < std::min<int>(threads, std::max<int>(1, static_cast<int>(pending.size()))); ++t) pool.emplace_back(worker, t);
   std::atomic<bool> finished{false};
   std::thread reporter([&] {
     while (!finished) {
-      progress.show(done);
+      progress.update(static_cast<double>(done));
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   });
   for (auto& t : pool) t.join();
   finished = true;
   reporter.join();
-  progress.show(done, true);
+  progress.finish(static_cast<double>(done));
   if (failed) throw std::runtime_error(error + " (finished chunks are kept in " + res.folder.string() + "; rerun to resume)");
   res.computed = done;
   nlohmann::json m = baseManifest(spec, ev);
