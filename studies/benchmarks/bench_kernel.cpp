@@ -219,8 +219,7 @@ void BM_KernelAlgebra(benchmark::State& st, const std::string& name) {
 // the kernel's A and J and factored A and Lambda^-1 again (Eigen LLT, two eigendecompositions).
 void BM_Report(benchmark::State& st, const std::string& name) {
   const Case& c = findCase(name);
-  const opspace::Model model(std::shared_ptr<const opspace::RobotModel>(std::shared_ptr<const opspace::RobotModel>(), &c.model),
-                             {c.point});
+  const opspace::Model model = opspace::Model::referencing(c.model, {c.point});
   opspace::Data data(model);
   measure(st, c.q.size(), [&](size_t i) {
     opspace::compute(model, data, c.q[i], c.qdot[i]);

@@ -11,6 +11,7 @@
 
 #include "cli_common.hpp"
 #include <opspace/systems/shipped_singularities.hpp>
+#include <opspace/compute.hpp>
 #include "inspect_command.hpp"
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/io/number_list.hpp>
@@ -47,12 +48,11 @@ int runSingularities(const SingularitiesArgs& a) {
   const std::shared_ptr<const AnalyticSingularityModel> closed = findAnalyticSingularities(model);
   OperationalSpaceOptions options;
   options.policy = SingularityPolicy::Damp;  // never NaN, even exactly at a singularity
-  SimTK::State s = model.defaultState();
+  const Model api = Model::referencing(model, {point});
+  Data data(api);
   auto evaluate = [&](const Eigen::VectorXd& q) {
-    model.setState(s, q, Eigen::VectorXd::Zero(model.nv()));
-    OperationalSpaceModel osm;
-    computeOperationalSpaceModel(model, s, point, options, osm);
-    return osm;
+    compute(api, data, q, Eigen::VectorXd::Zero(model.nv()), options);
+    return data.result();
   };
   const bool analytic_task = closed && closed->appliesTo(point);
   if (a.sweep_joint == 0) {

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include <opspace/analysis/consistency_checks.hpp>
+#include <opspace/compute.hpp>
 #include "inspect_command.hpp"
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/model/robot_model.hpp>
@@ -52,9 +53,11 @@ int runSummary(const SummaryArgs& a) {
     // A fixed, non-zero velocity so that mu exercises the Coriolis terms.
     Eigen::VectorXd qdot(model.nv());
     for (int i = 0; i < model.nv(); ++i) qdot(i) = (i % 2 ? -0.5 : 0.5);
-    model.setState(state, r.nominal_q, qdot);
-    OperationalSpaceModel osm;
-    computeOperationalSpaceModel(model, state, point, {}, osm);
+    model.setState(state, r.nominal_q, qdot);  // for eq. 22's check against Simbody's forward dynamics
+    const Model api = Model::referencing(model, {point});
+    Data data(api);
+    compute(api, data, r.nominal_q, qdot);
+    const OperationalSpaceModel& osm = data.result();
     Row row;
     row.robot = r.name;
     row.n = model.nv();

@@ -12,6 +12,7 @@
 #include <random>
 
 #include <opspace/analysis/dynamic_consistency.hpp>
+#include <opspace/compute.hpp>
 #include "inspect_command.hpp"
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/systems/shipped_robots.hpp>
@@ -67,14 +68,14 @@ int runTheorem1(const Theorem1Args& a) {
     int ok = 0, singular = 0;
     double worst_gen = 0, worst_eq20 = 0, worst_energy = 0, min_pinv = INFINITY, min_dls = INFINITY;
     int nn = 0, mm = 0;
-    SimTK::State s = model.defaultState();
+    const Model api = Model::referencing(model, {point});
+    Data data(api);
     for (int k = 0; k < a.samples + 2; ++k) {
       const int mode = k < a.samples ? 0 : k - a.samples + 1;
       Eigen::VectorXd q(model.nq());
       for (int i = 0; i < model.nq(); ++i) q(i) = pick(i, mode);
-      model.setState(s, q, Eigen::VectorXd::Zero(model.nv()));
-      OperationalSpaceModel osm;
-      computeOperationalSpaceModel(model, s, point, {}, osm);
+      compute(api, data, q, Eigen::VectorXd::Zero(model.nv()));
+      const OperationalSpaceModel& osm = data.result();
       const char* kind = mode == 0 ? "random" : (mode == 1 ? "lower_limits" : "upper_limits");
       if (osm.singular) {
         ++singular;

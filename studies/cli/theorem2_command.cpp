@@ -22,6 +22,7 @@
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include <opspace/io/number_list.hpp>
+#include <opspace/compute.hpp>
 #include <opspace/io/progress.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/dynamics/joint_space_dynamics.hpp>
@@ -48,20 +49,18 @@ std::string joined(const Eigen::VectorXd& v, const char* sep) {
   return os.str();
 }
 
-ReducedInertiaCheck checkAt(const MacroMiniModel& mm, SimTK::State& s, const OperationalPoint& point,
-                            const Eigen::VectorXd& q) {
-  mm.model->setState(s, q, Eigen::VectorXd::Zero(mm.model->nv()));
-  JointSpaceDynamics d;
-  computeJointSpaceDynamics(*mm.model, s, d);
-  TaskKinematics tk;
-  computeTaskKinematics(*mm.model, s, point, tk);
-  return checkReducedInertia(d.A, tk.J, mm.partition.macro, mm.partition.mini);
+// A and J through the public API (the kernel where it applies), then eq. 29's check.
+ReducedInertiaCheck checkAt(const MacroMiniModel& mm, const Model& api, Data& data, const Eigen::VectorXd& q) {
+  compute(api, data, q, Eigen::VectorXd::Zero(api.nv()));
+  const OperationalSpaceModel& r = data.result();
+  return checkReducedInertia(r.joint.A, r.task.J, mm.partition.macro, mm.partition.mini);
 }
 
 int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
-  SimTK::State s = mm.model->defaultState();
   const OperationalPoint point = mm.shipped.operationalPoint();
-  const ReducedInertiaCheck c = checkAt(mm, s, point, q);
+  const Model api(mm.model, {point});
+  Data data(api);
+  const ReducedInertiaCheck c = checkAt(mm, api, data, q);
   std::cout << mm.shipped.name << ": " << mm.shipped.description << "\n"
             << "task " << point.task.describe() << " at " << point.link << "; macro coordinates "
             << mm.partition.macro.size() << ", mini " << mm.partition.mini.size() << "\nq = " << joined(q, ", ")
@@ -167,7 +166,8 @@ int runTheorem2(const Theorem2Args& a) {
     }
     std::mt19937 rng(static_cast<unsigned>(a.seed));
     const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
-    SimTK::State s = model.defaultState();
+    const Model api(mm.model, {point});
+    Data data(api);
     long violations = 0, singular = 0;
     double worst = INFINITY, worst_loewner = 0, worst_closed = 0, max_free = 0;
     int worst_k = 0;
@@ -181,7 +181,7 @@ int runTheorem2(const Theorem2Args& a) {
         const double l = std::isfinite(lo(i)) ? lo(i) : -M_PI, h = std::isfinite(hi(i)) ? hi(i) : M_PI;
         q(i) = mode == 1 ? l : mode == 2 ? h : std::uniform_real_distribution<double>(l, h)(rng);
       }
-      const ReducedInertiaCheck c = checkAt(mm, s, point, q);
+      const ReducedInertiaCheck c = checkAt(mm, api, data, q);
       violations += c.holds ? 0 : 1;
       singular += c.mini_singular ? 1 : 0;
       if (c.worst_margin < worst) {

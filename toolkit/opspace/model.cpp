@@ -44,6 +44,11 @@ Model Model::fromUrdfString(const std::string& xml, const std::string& source, s
                route);
 }
 
+Model Model::referencing(const RobotModel& robot, std::vector<OperationalPoint> points, ModelRoute route) {
+  // An aliasing pointer with no owner: it never deletes the robot.
+  return Model(std::shared_ptr<const RobotModel>(std::shared_ptr<const RobotModel>(), &robot), std::move(points), route);
+}
+
 Model Model::withRoute(ModelRoute route) const { return Model(impl_->robot, impl_->points, route); }
 Model Model::withPoints(std::vector<OperationalPoint> points) const {
   return Model(impl_->robot, std::move(points), impl_->requested);

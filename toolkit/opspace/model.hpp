@@ -45,6 +45,11 @@ class Model {
   static Model fromUrdfString(const std::string& xml, const std::string& source, std::vector<OperationalPoint> points,
                               const ModelOptions& options = {}, ModelRoute route = ModelRoute::Kernel);
 
+  /// A Model of a robot the caller owns and keeps alive longer than the Model (and its Datas):
+  /// nothing is copied. For a robot owned elsewhere (a simulation's, a controller's estimate).
+  static Model referencing(const RobotModel& robot, std::vector<OperationalPoint> points,
+                           ModelRoute route = ModelRoute::Kernel);
+
   /// The same robot and points by another route (cheap: the robot is shared).
   Model withRoute(ModelRoute route) const;
   /// The same robot with other operational points.

@@ -24,8 +24,7 @@ class BoundModel {
   /// controller's estimate model do) with the one point `point`.
   const Model& bind(const RobotModel& robot, const OperationalPoint& point) {
     if (!model_ || &model_->robot() != &robot || !samePoint(model_->point(0), point)) {
-      model_.emplace(std::shared_ptr<const RobotModel>(std::shared_ptr<const RobotModel>(), &robot),
-                     std::vector<OperationalPoint>{point}, route_);
+      model_.emplace(Model::referencing(robot, {point}, route_));
       data_.emplace(*model_);
     }
     return *model_;
