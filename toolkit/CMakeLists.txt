@@ -32,6 +32,7 @@ add_library(opspace_toolkit
   opspace/model/multi_arm.cpp
   opspace/model/random_chain.cpp
   opspace/dynamics/operational_point.cpp
+  opspace/dynamics/regularized_inverse.cpp
   opspace/dynamics/joint_space_dynamics.cpp
   opspace/dynamics/task_jacobian.cpp
   opspace/dynamics/kinematic_tree.cpp

@@ -106,7 +106,7 @@ int runInspect(const InspectArgs& a) {
   }
 
   OperationalSpaceOptions os_options;
-  os_options.policy = parseSingularityPolicy(a.policy);
+  os_options.inverse = RegularizedInverse::parse(a.policy);
   if (!(a.tolerance > 0 && a.tolerance < 1)) throw UsageError("--singular-tol must be in (0, 1)");
   os_options.relative_tolerance = a.tolerance;
 
@@ -191,7 +191,7 @@ int runInspect(const InspectArgs& a) {
   os << "cond(Lambda_inv): " << osm.cond_Lambda_inv << "\n";
   os << "rank(Lambda_inv): " << osm.rank << " of " << point.task.size()
      << " (relative tolerance " << os_options.relative_tolerance << ")\n";
-  os << "singular: " << (osm.singular ? "yes" : "no") << " (policy: " << toString(os_options.policy)
+  os << "singular: " << (osm.singular ? "yes" : "no") << " (policy: " << os_options.inverse.describe()
      << ")\n";
   if (osm.Lambda) {
     printMatrix(os, "Lambda", *osm.Lambda);
@@ -221,7 +221,7 @@ std::function<int()> addInspectCommand(CLI::App& app) {
   sub->add_option("--task", args->point.task,
                   "full | position | orientation | planar | rows such as vx,vy,wz");
   sub->add_option("--gravity", args->robot.gravity, "Gravity gx,gy,gz in the base frame (m/s^2)");
-  sub->add_option("--singular-policy", args->policy, "report | truncate | damp")->capture_default_str();
+  sub->add_option("--singular-policy", args->policy, "exact (report) | truncate[:threshold] | damp[:rho], relative to the largest eigenvalue of Lambda_inv")->capture_default_str();
   sub->add_option("--route", args->route,
                   "kernel (the lean kernel; Simbody where it does not apply) | simbody (Simbody's operators)")
       ->capture_default_str();

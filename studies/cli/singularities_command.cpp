@@ -47,7 +47,7 @@ int runSingularities(const SingularitiesArgs& a) {
   // The closed-form factors of the robot, found by its structure (any copy of a shipped URDF).
   const std::shared_ptr<const AnalyticSingularityModel> closed = findAnalyticSingularities(model);
   OperationalSpaceOptions options;
-  options.policy = SingularityPolicy::Damp;  // never NaN, even exactly at a singularity
+  options.inverse = RegularizedInverse::damp(1e-3);  // never NaN, even exactly at a singularity
   const Model api = Model::referencing(model, {point});
   Data data(api);
   auto evaluate = [&](const Eigen::VectorXd& q) {

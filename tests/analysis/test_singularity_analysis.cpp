@@ -20,7 +20,7 @@ void approach(const std::string& name, const std::string& tip, int joint, double
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   const OperationalPoint point = pointOn(tip);
   OperationalSpaceOptions options;
-  options.policy = SingularityPolicy::Damp;
+  options.inverse = RegularizedInverse::damp(1e-3);
   Eigen::VectorXd q = robot.nominal_q;
   std::vector<SingularInertia> seq;
   const std::vector<double> dist = {1e-1, 1e-2, 1e-3, 1e-4};

@@ -125,10 +125,9 @@ TEST(TaskHierarchy, DampedLevelsAndTheFinalProjectorLeaveExactLevelsAlone) {
     const double tol = roundoff(7, set.cond) * 10;
     const HierarchyLevel top = set.levels[0];
     HierarchyLevel plain = top;
-    plain.inverse = HierarchyLevel::Inverse::Plain;
+    plain.inverse = RegularizedInverse::exact();
     EXPECT_TRUE(matricesNear(composeHierarchy(set.dyn, {plain}).tau, composeHierarchy(set.dyn, {top}).tau, 0, tol));
-    set.levels[1].inverse = HierarchyLevel::Inverse::Damped;
-    set.levels[1].parameter = 0.3;
+    set.levels[1].inverse = RegularizedInverse::damp(0.3);
     const HierarchyResult h = composeHierarchy(set.dyn, set.levels);
     Eigen::VectorXd gamma0(model.nv());
     for (Eigen::Index i = 0; i < gamma0.size(); ++i) gamma0(i) = rnd.uniform(-20, 20);
@@ -137,7 +136,7 @@ TEST(TaskHierarchy, DampedLevelsAndTheFinalProjectorLeaveExactLevelsAlone) {
     // The damped level does not reach its command: that is what damping costs.
     const auto acc_no_gamma0 = taskAccelerations(model, s, set, h.tau);
     EXPECT_GT((acc_no_gamma0[1] - set.levels[1].xddot_star).norm(), 1e-6);
-    set.levels[1].parameter = 0.0;
+    set.levels[1].inverse.parameter = 0.0;
     EXPECT_THROW(composeHierarchy(set.dyn, set.levels), std::invalid_argument);
   }
   EXPECT_GE(checked, 5);

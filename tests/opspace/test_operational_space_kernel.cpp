@@ -280,17 +280,17 @@ TEST(OperationalSpaceKernel, ReportAppliesTheSimbodyRoutesPolicies) {
   const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(model, P);
   KernelWorkspace<kKernelSmallDof> ws;
   kernel.prepare(ws);
-  for (const SingularityPolicy policy : {SingularityPolicy::Report, SingularityPolicy::Truncate, SingularityPolicy::Damp})
+  for (const RegularizedInverse policy : {RegularizedInverse::exact(), RegularizedInverse::truncate(), RegularizedInverse::damp(1e-3)})
     for (double q2 : {0.5, 0.0}) {
       OperationalSpaceOptions options;
-      options.policy = policy;
+      options.inverse = policy;
       const Eigen::Vector2d q(0.3, q2), qdot(1.0, -0.5);
       SimTK::State s = model.defaultState();
       model.setState(s, q, qdot);
       OperationalSpaceModel ref, out;
       computeOperationalSpaceModel(model, s, P, options, ref);
       computeOperationalSpaceModel(kernel, q, qdot, options, ws, out);
-      const std::string what = std::string(toString(policy)) + " q2 = " + std::to_string(q2);
+      const std::string what = policy.describe() + " q2 = " + std::to_string(q2);
       EXPECT_EQ(out.singular, ref.singular) << what;
       EXPECT_EQ(out.rank, ref.rank) << what;
       ASSERT_EQ(out.Lambda.has_value(), ref.Lambda.has_value()) << what;

@@ -264,8 +264,8 @@ TEST(Singularities, TruncateAndDampPoliciesGiveFiniteModels) {
   q << 0.3, -0.6, 0.9, 0.4, 0.0, -0.2;
   const SimTK::State s = stateAt(model, q, Eigen::VectorXd::Constant(6, 0.3));
   OperationalSpaceOptions truncate, damp;
-  truncate.policy = SingularityPolicy::Truncate;
-  damp.policy = SingularityPolicy::Damp;
+  truncate.inverse = RegularizedInverse::truncate();
+  damp.inverse = RegularizedInverse::damp(1e-3);
   const auto t = osmAt(model, s, pointOn("link6"), truncate);
   const auto d = osmAt(model, s, pointOn("link6"), damp);
   for (const auto* osm : {&t, &d}) {

@@ -6,7 +6,7 @@
 //     N^T (eq. 26), mu (eq. 23), p (eq. 24) of every operational point of the model, into
 //     data.result(i). On the kernel route the joint-space pass (poses, A = L L^T, b, g) runs
 //     once for all points; the report uses the kernel's own factors (no second factorisation).
-//     Near a singularity it follows options.policy, never NaN.
+//     Near a singularity it follows options.inverse, never NaN.
 //
 // Errors: BadInput for q or qdot of the wrong size or not finite, or a Data made for another
 // model; Singular when A is not positive definite.

@@ -138,7 +138,7 @@ AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, cons
     if (osm.singular) {
       r.singular_arm = true;
       OperationalSpaceOptions damp;
-      damp.policy = SingularityPolicy::Truncate;
+      damp.inverse = RegularizedInverse::truncate();
       computeOperationalSpaceModel(arm, sa, pk, damp, osm);
     }
     AugmentedObjectTerms t{*osm.Lambda, *osm.mu, *osm.p};

@@ -51,7 +51,7 @@ void DextrousCoordinationController::servo(const ControllerContext& ctx, Eigen::
   const Model& model = model_source_.bind(ctx.model, point_);
   compute(model, model_source_.data(), ctx.q, ctx.qdot, options);
   if (model_source_.data().result(0).singular) {
-    options.policy = SingularityPolicy::Truncate;
+    options.inverse = RegularizedInverse::truncate();
     compute(model, model_source_.data(), ctx.q, ctx.qdot, options);
   }
   const OperationalSpaceModel& osm = model_source_.data().result(0);

@@ -116,7 +116,7 @@ OperationalSpaceController::OperationalSpaceController(OperationalPoint point, T
 
 void OperationalSpaceController::updateParameters(const ControllerContext& ctx) {
   OperationalSpaceOptions options;
-  options.policy = SingularityPolicy::Damp;  // never NaN near a singularity
+  options.inverse = RegularizedInverse::damp(1e-3);  // never NaN near a singularity
   // The estimate model at the measured q, qdot (same coordinates), else the simulated robot at
   // its own state.
   const Model& model = model_source_.bind(estimate_model_ ? *estimate_model_ : ctx.model, point_);

@@ -178,15 +178,14 @@ void SingularityController::servo(const ControllerContext& ctx, Eigen::VectorXd&
     const Eigen::MatrixXd Linv = tk.J * dyn.A.llt().solve(tk.J.transpose());
     const double l_max = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (Linv + Linv.transpose()),
                                                                         Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
-    HierarchyLevel task{"task", tk.J, tk.Jdot_qdot, F_star, HierarchyLevel::Inverse::Pseudo, 0.0};
+    HierarchyLevel task{"task", tk.J, tk.Jdot_qdot, F_star, RegularizedInverse::truncate()};
     switch (options_.strategy) {
-      case SingularityStrategy::Naive: task.inverse = HierarchyLevel::Inverse::Plain; break;
+      case SingularityStrategy::Naive: task.inverse = RegularizedInverse::exact(); break;
       case SingularityStrategy::DampedLeastSquares:
-        task.inverse = HierarchyLevel::Inverse::Damped;
-        task.parameter = options_.damping / l_max;
+        task.inverse = RegularizedInverse::damp(options_.damping / l_max);
         break;
-      case SingularityStrategy::Truncation: task.parameter = options_.truncation / l_max; break;
-      case SingularityStrategy::Consistent: task.inverse = HierarchyLevel::Inverse::Plain; break;  // exact
+      case SingularityStrategy::Truncation: task.inverse = RegularizedInverse::truncate(options_.truncation / l_max); break;
+      case SingularityStrategy::Consistent: task.inverse = RegularizedInverse::exact(); break;  // exact
     }
     const HierarchyResult h = composeHierarchy(dyn, {task});
     tau_out = h.tau + h.N.transpose() * gamma0;
@@ -206,10 +205,9 @@ void SingularityController::servo(const ControllerContext& ctx, Eigen::VectorXd&
         break;
     }
     const HierarchyLevel perp{"perpendicular", U_perp.transpose() * tk.J, U_perp.transpose() * tk.Jdot_qdot,
-                              U_perp.transpose() * F_star, HierarchyLevel::Inverse::Pseudo, 0.0};
+                              U_perp.transpose() * F_star, RegularizedInverse::truncate()};
     const HierarchyLevel s_task{"s", f.gradient.transpose(), Eigen::VectorXd::Constant(1, Jsdot_qdot),
-                                Eigen::VectorXd::Constant(1, sddot_star), HierarchyLevel::Inverse::Damped,
-                                options_.s_damping};
+                                Eigen::VectorXd::Constant(1, sddot_star), RegularizedInverse::damp(options_.s_damping)};
     const HierarchyResult h = composeHierarchy(dyn, {perp, s_task});
     tau_in = h.tau + h.N.transpose() * gamma0;
   }

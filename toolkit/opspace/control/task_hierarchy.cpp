@@ -20,8 +20,7 @@ HierarchyResult composeHierarchy(const JointSpaceDynamics& d, const std::vector<
     const Eigen::Index m = level.J.rows();
     if (level.J.cols() != n || level.Jdot_qdot.size() != m || level.xddot_star.size() != m)
       throw BadInput("composeHierarchy: level '" + level.name + "' has inconsistent sizes");
-    if (level.inverse == HierarchyLevel::Inverse::Damped && !(level.parameter > 0))
-      throw BadInput("composeHierarchy: level '" + level.name + "' is damped but its damping is not positive");
+    level.inverse.validate("composeHierarchy: level '" + level.name + "'");
     if (!level.J.allFinite() || !level.Jdot_qdot.allFinite() || !level.xddot_star.allFinite())
       throw BadInput("composeHierarchy: level '" + level.name + "' has non-finite entries");
     const Eigen::MatrixXd Jp = level.J * N;                       // J_{i|p}
@@ -34,24 +33,13 @@ HierarchyResult composeHierarchy(const JointSpaceDynamics& d, const std::vector<
     const Eigen::MatrixXd Linv_free = level.J * llt.solve(level.J.transpose());
     const double scale = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (Linv_free + Linv_free.transpose()),
                                                                         Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
-    const double cut = (level.inverse == HierarchyLevel::Inverse::Pseudo && level.parameter > 0 ? level.parameter : tol) *
-                       std::max(scale, 0.0);
-    const double rho = level.parameter * std::max(scale, 0.0);
+    const bool truncated = level.inverse.method == RegularizedInverse::Method::Truncate && level.inverse.parameter > 0;
+    const double cut = (truncated ? level.inverse.parameter : tol) * std::max(scale, 0.0);
     Eigen::VectorXd inv = Eigen::VectorXd::Zero(m);
     int rank = 0;
     for (Eigen::Index i = 0; i < m; ++i) {
       if (ev(i) > cut && ev(i) > 0) ++rank;
-      switch (level.inverse) {
-        case HierarchyLevel::Inverse::Pseudo:
-          if (ev(i) > cut && ev(i) > 0) inv(i) = 1.0 / ev(i);
-          break;
-        case HierarchyLevel::Inverse::Damped:
-          inv(i) = std::max(ev(i), 0.0) / (ev(i) * ev(i) + rho * rho);
-          break;
-        case HierarchyLevel::Inverse::Plain:
-          inv(i) = 1.0 / ev(i);
-          break;
-      }
+      inv(i) = level.inverse.invert(ev(i), scale, tol);
     }
     out.rank.push_back(rank);
     const Eigen::MatrixXd Lambda = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();

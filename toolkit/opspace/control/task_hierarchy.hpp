@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <opspace/dynamics/joint_space_dynamics.hpp>
+#include <opspace/dynamics/regularized_inverse.hpp>
 
 namespace opspace {
 
@@ -23,16 +24,14 @@ struct HierarchyLevel {
   Eigen::MatrixXd J;            ///< m_i x n
   Eigen::VectorXd Jdot_qdot;    ///< m_i
   Eigen::VectorXd xddot_star;   ///< desired task acceleration, m_i
-  /// How Lambda_{i|p} is formed from the eigenvalues l of its inverse (l_max: the largest
-  /// eigenvalue of the level's unprojected J A^-1 J^T):
-  ///   Pseudo: 1/l, with l counted as zero below `parameter` * l_max (parameter <= 0: the
-  ///           call's relative_rank_tolerance);
-  ///   Damped: l / (l^2 + rho^2), rho = parameter * l_max (damped least squares);
-  ///   Plain:  1/l for every l, with no rank check (the naive inverse, for comparisons only).
+  /// How Lambda_{i|p} is formed from the eigenvalues l of its inverse (regularized_inverse.hpp;
+  /// l_max: the largest eigenvalue of the level's unprojected J A^-1 J^T):
+  ///   truncate: 1/l, with l counted as zero below parameter * l_max (parameter 0: the call's
+  ///             relative_rank_tolerance); the default;
+  ///   damp:     l / (l^2 + rho^2), rho = parameter * l_max (damped least squares);
+  ///   exact:    1/l for every l, with no rank check (the naive inverse, for comparisons only).
   /// Whatever the choice, no level disturbs the levels above it.
-  enum class Inverse { Pseudo, Damped, Plain };
-  Inverse inverse = Inverse::Pseudo;
-  double parameter = 0.0;
+  RegularizedInverse inverse = RegularizedInverse::truncate();
 };
 
 struct HierarchyResult {

@@ -10,22 +10,6 @@
 
 namespace opspace {
 
-const char* toString(SingularityPolicy p) {
-  switch (p) {
-    case SingularityPolicy::Report: return "report";
-    case SingularityPolicy::Truncate: return "truncate";
-    case SingularityPolicy::Damp: return "damp";
-  }
-  return "unknown";
-}
-
-SingularityPolicy parseSingularityPolicy(const std::string& text) {
-  if (text == "report") return SingularityPolicy::Report;
-  if (text == "truncate") return SingularityPolicy::Truncate;
-  if (text == "damp") return SingularityPolicy::Damp;
-  throw BadInput("unknown singularity policy '" + text +
-                              "' (expected report, truncate or damp)");
-}
 
 void computeOperationalSpaceModel(const RobotModel& model, const SimTK::State& state,
                                   const OperationalPoint& point,
@@ -82,18 +66,10 @@ void completeOperationalSpaceModel(const std::string& model_name, const Operatio
     }
   }
   if (out.singular) {
-    if (options.policy == SingularityPolicy::Report || l_max <= 0.0) return;
+    if (options.inverse.method == RegularizedInverse::Method::Exact || l_max <= 0.0) return;
     const Eigen::MatrixXd& V = eig.eigenvectors();
     Eigen::VectorXd d(m);
-    for (int i = 0; i < m; ++i) {
-      const double l = out.Lambda_inv_eigenvalues(i);
-      if (options.policy == SingularityPolicy::Truncate) {
-        d(i) = l > threshold ? 1.0 / l : 0.0;
-      } else {
-        const double rho = options.damping * l_max;
-        d(i) = std::max(l, 0.0) / (l * l + rho * rho);
-      }
-    }
+    for (int i = 0; i < m; ++i) d(i) = options.inverse.invert(out.Lambda_inv_eigenvalues(i), l_max, options.relative_tolerance);
     Lambda = V * d.asDiagonal() * V.transpose();
   }
   Lambda = 0.5 * (Lambda + Lambda.transpose()).eval();

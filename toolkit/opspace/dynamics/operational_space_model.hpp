@@ -9,6 +9,7 @@
 // so that Lambda xddot + mu + p = F  (eq. 22) under Gamma = J^T F.
 
 #include <Eigen/Core>
+#include <opspace/dynamics/regularized_inverse.hpp>
 #include <opspace/errors.hpp>
 #include <optional>
 
@@ -21,20 +22,13 @@
 
 namespace opspace {
 
-/// What to do when Lambda^-1 is (numerically) rank deficient.
-enum class SingularityPolicy {
-  Report,    ///< flag `singular`, leave Lambda, Jbar, N^T, mu, p empty (JSON null)
-  Truncate,  ///< Lambda = pseudo-inverse on the non-singular eigenspace of Lambda^-1
-  Damp,      ///< Lambda = V diag(l / (l^2 + rho^2)) V^T, rho = damping * lambda_max
-};
-const char* toString(SingularityPolicy p);
-SingularityPolicy parseSingularityPolicy(const std::string& text);  ///< throws invalid_argument
-
 struct OperationalSpaceOptions {
   /// An eigenvalue l of Lambda^-1 counts as zero when l <= relative_tolerance * l_max.
   double relative_tolerance = 1e-8;
-  SingularityPolicy policy = SingularityPolicy::Report;
-  double damping = 1e-3;  ///< only for SingularityPolicy::Damp
+  /// How Lambda is formed where Lambda^-1 is rank deficient (regularized_inverse.hpp): exact
+  /// (the default: flag `singular`, leave Lambda, Jbar, N^T, mu, p empty, JSON null), truncate
+  /// (the pseudo-inverse on the regular eigenspace) or damp (rho = parameter * l_max).
+  RegularizedInverse inverse = RegularizedInverse::exact();
 };
 
 struct OperationalSpaceModel {
@@ -56,7 +50,7 @@ struct OperationalSpaceModel {
 
 
 /// Requires `state` realized to Stage::Velocity. Never produces NaN: near a singularity it
-/// follows `options.policy`.
+/// follows `options.inverse`.
 void computeOperationalSpaceModel(const RobotModel& model, const SimTK::State& state,
                                   const OperationalPoint& point,
                                   const OperationalSpaceOptions& options,
