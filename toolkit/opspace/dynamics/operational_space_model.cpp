@@ -11,6 +11,23 @@
 namespace opspace {
 
 
+namespace {
+// From the ascending eigenvalues of Lambda^-1 in out: the rank (eigenvalues above
+// relative_tolerance * l_max), `singular` and cond(Lambda^-1). Returns l_max (>= 0).
+double rankTest(const OperationalSpaceOptions& options, OperationalSpaceModel& out) {
+  const Eigen::VectorXd& ev = out.Lambda_inv_eigenvalues;
+  const Eigen::Index m = ev.size();
+  const double l_max = std::max(ev(m - 1), 0.0), l_min = ev(0);
+  const double threshold = options.relative_tolerance * l_max;
+  out.rank = 0;
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (ev(i) > threshold) ++out.rank;
+  out.singular = out.rank < m || l_max <= 0.0;
+  out.cond_Lambda_inv = l_min > 0 ? l_max / l_min : std::numeric_limits<double>::infinity();
+  return l_max;
+}
+}  // namespace
+
 void computeOperationalSpaceModel(const RobotModel& model, const SimTK::State& state,
                                   const OperationalPoint& point,
                                   const OperationalSpaceOptions& options,
@@ -39,14 +56,7 @@ void completeOperationalSpaceModel(const std::string& model_name, const Operatio
 
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(out.Lambda_inv);
   out.Lambda_inv_eigenvalues = eig.eigenvalues();
-  const double l_max = std::max(out.Lambda_inv_eigenvalues(m - 1), 0.0);
-  const double l_min = out.Lambda_inv_eigenvalues(0);
-  const double threshold = options.relative_tolerance * l_max;
-  out.rank = 0;
-  for (int i = 0; i < m; ++i)
-    if (out.Lambda_inv_eigenvalues(i) > threshold) ++out.rank;
-  out.singular = out.rank < m || l_max <= 0.0;
-  out.cond_Lambda_inv = l_min > 0 ? l_max / l_min : std::numeric_limits<double>::infinity();
+  const double l_max = rankTest(options, out);
   out.det_JJT = (J * J.transpose()).determinant();
 
   out.Lambda.reset();
@@ -98,18 +108,11 @@ void reportFactoredOperationalSpaceModel(const std::string& model_name, const Op
   const int m = static_cast<int>(J.rows());
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(out.Lambda_inv, Eigen::EigenvaluesOnly);
   out.Lambda_inv_eigenvalues = eig.eigenvalues();
-  const double l_max = std::max(out.Lambda_inv_eigenvalues(m - 1), 0.0);
-  const double l_min = out.Lambda_inv_eigenvalues(0);
-  const double threshold = options.relative_tolerance * l_max;
-  out.rank = 0;
-  for (int i = 0; i < m; ++i)
-    if (out.Lambda_inv_eigenvalues(i) > threshold) ++out.rank;
-  out.singular = out.rank < m || l_max <= 0.0;
+  rankTest(options, out);
   if (out.singular) {  // the eigen-based policies (truncate, damp) need the eigenvectors
     completeOperationalSpaceModel(model_name, options, out);
     return;
   }
-  out.cond_Lambda_inv = l_max / l_min;
   out.det_JJT = (J * J.transpose()).determinant();
   out.Lambda = 0.5 * (Lambda + Lambda.transpose());
   Eigen::VectorXd lambda_eigenvalues(m);
