@@ -23,6 +23,7 @@
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/systems/shipped_singularities.hpp>
+#include <opspace/control/augmented_object_controller.hpp>
 #include <opspace/dynamics/augmented_object_model.hpp>
 #include <opspace/dynamics/inverse_kinematics.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>

@@ -15,10 +15,9 @@ struct Data::Impl {
   std::unique_ptr<SimTK::State> state;                                        ///< Simbody route
   std::vector<OperationalSpaceModel> results;
   long count = 0;
-  double prepared_tolerance = -1;
 };
 
-Data::Data(const Model& model) : impl_(std::make_unique<Impl>(Impl{model, {}, {}, {}, 0, -1})) {
+Data::Data(const Model& model) : impl_(std::make_unique<Impl>(Impl{model, {}, {}, {}, 0})) {
   impl_->results.resize(static_cast<size_t>(model.pointCount()));
   if (model.route() == ModelRoute::Kernel) {
     for (int i = 0; i < model.pointCount(); ++i) {
@@ -73,6 +72,10 @@ void computeKernel(const Model& model, Data::Impl& d, const Eigen::Ref<const Eig
     reportKernelUpdate(model.kernel(i), ws, options, d.results[static_cast<size_t>(i)]);
   }
 }
+void computeSimbody(const Model& model, Data::Impl& d, const SimTK::State& state, const OperationalSpaceOptions& options) {
+  for (int i = 0; i < model.pointCount(); ++i)
+    computeOperationalSpaceModel(model.robot(), state, model.point(i), options, d.results[static_cast<size_t>(i)]);
+}
 }  // namespace
 
 void compute(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -85,8 +88,7 @@ void compute(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vecto
     computeKernel(model, d, q, qdot, options);
   } else {
     model.robot().setState(*d.state, q, qdot);
-    for (int i = 0; i < model.pointCount(); ++i)
-      computeOperationalSpaceModel(model.robot(), *d.state, model.point(i), options, d.results[static_cast<size_t>(i)]);
+    computeSimbody(model, d, *d.state, options);
   }
   ++d.count;
 }
@@ -100,8 +102,7 @@ void compute(const Model& model, Data& data, const SimTK::State& state, const Op
     const Eigen::VectorXd q = model.robot().q(state), qdot = model.robot().qdot(state);
     computeKernel(model, d, q, qdot, options);
   } else {
-    for (int i = 0; i < model.pointCount(); ++i)
-      computeOperationalSpaceModel(model.robot(), state, model.point(i), options, d.results[static_cast<size_t>(i)]);
+    computeSimbody(model, d, state, options);
   }
   ++d.count;
 }

@@ -133,12 +133,21 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
 }
 
 void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::VectorXd& tau) {
-  if (!have_parameters_ || parameterPeriod() == 0.0) updateParameters(ctx);  // single-rate use
+  const bool single_rate = !have_parameters_ || parameterPeriod() == 0.0;
+  if (single_rate) updateParameters(ctx);
   if (!q_posture_) q_posture_ = ctx.q, posture_from_first_tick_ = true;
   // The task kinematics of the measured robot (not of the estimate) at the measured q, qdot.
-  const Model& measured = servo_source_.bind(ctx.model, point_);
-  compute(measured, servo_source_.data(), ctx.q, ctx.qdot);
-  const TaskKinematics& tk = servo_source_.data().result(0).task;
+  // The slow layer has just computed them for this robot at this q, qdot when it ran in this tick
+  // on the measured robot itself (no estimate model): no second pass.
+  const TaskKinematics* measured_tk = nullptr;
+  if (single_rate && !estimate_model_) {
+    measured_tk = &model_source_.data().result(0).task;
+  } else {
+    const Model& measured = servo_source_.bind(ctx.model, point_);
+    compute(measured, servo_source_.data(), ctx.q, ctx.qdot);
+    measured_tk = &servo_source_.data().result(0).task;
+  }
+  const TaskKinematics& tk = *measured_tk;
   const TaskReference ref = trajectory_(ctx.t);
   const Eigen::Matrix<double, 6, 1> theta = tk.J * ctx.qdot;
   error_.head<3>() = ref.position - tk.p_BP;

@@ -1,4 +1,6 @@
 #include <opspace/sim/simulation.hpp>
+
+#include <opspace/control/augmented_object_controller.hpp>
 #include <opspace/errors.hpp>
 
 #include <Simbody.h>

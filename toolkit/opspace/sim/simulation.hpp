@@ -15,11 +15,12 @@
 #include <string>
 
 #include <opspace/model/robot_model.hpp>
-#include <opspace/control/augmented_object_controller.hpp>
 #include <opspace/control/controller.hpp>
 #include <opspace/sim/integrator.hpp>
 
 namespace opspace {
+
+class AugmentedObjectController;
 
 struct SimulationOptions {
   double duration = 1.0;
