@@ -43,16 +43,16 @@ values = [1.0, 2.0]
 [record]
 quantities = ["lambda_eigenvalues"]
 )";
-    const opspace::cli::StudySpec spec = opspace::cli::parseStudySpec(spec_path.string());
-    opspace::cli::StudyRunOptions options;
+    const opspace::studies::StudySpec spec = opspace::studies::parseStudySpec(spec_path.string());
+    opspace::studies::StudyRunOptions options;
     options.out_root = out_root;
     options.quiet = true;
     options.plots = false;
-    const opspace::cli::StudyRunResult run = opspace::cli::runStudy(spec, options);
+    const opspace::studies::StudyRunResult run = opspace::studies::runStudy(spec, options);
     std::cout << "study folder: " << run.folder.string() << " (" << run.samples << " samples, " << run.computed
               << " computed now)\n";
 
-    const opspace::cli::CsvTable table = opspace::cli::readCsvTable((run.folder / "samples.csv").string());
+    const opspace::studies::CsvTable table = opspace::studies::readCsvTable((run.folder / "samples.csv").string());
     for (const double scale : {1.0, 2.0}) {
       double lo = 1e300, hi = 0;
       for (size_t r = 0; r < table.rows.size(); ++r) {

@@ -25,7 +25,7 @@ endif()
 # <opspace/studies/...>: shared by the opspace command line, the MPI driver and user code.
 add_library(opspace_studies opspace/studies/run_folder.cpp opspace/studies/study_spec.cpp
   opspace/studies/sweep_sampler.cpp opspace/studies/study_evaluator.cpp opspace/studies/study_runner.cpp
-  opspace/studies/csv_table.cpp)
+  opspace/studies/csv_table.cpp opspace/studies/scenario.cpp opspace/studies/scenario_simulation.cpp)
 add_library(opspace::studies ALIAS opspace_studies)
 set_target_properties(opspace_studies PROPERTIES EXPORT_NAME studies POSITION_INDEPENDENT_CODE ON)
 target_include_directories(opspace_studies PUBLIC
@@ -39,7 +39,7 @@ opspace_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/opspace)
 install(TARGETS opspace_studies EXPORT opspaceTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/inspect_command.cpp
-  cli/invariance_command.cpp cli/simulate_command.cpp cli/scenario.cpp cli/theorem1_command.cpp
+  cli/invariance_command.cpp cli/simulate_command.cpp cli/theorem1_command.cpp
   cli/singularities_command.cpp cli/theorem2_command.cpp cli/theorem3_command.cpp
   cli/summary_command.cpp cli/study_command.cpp cli/paper_command.cpp)
 target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)

@@ -24,7 +24,7 @@
 namespace {
 
 using namespace opspace;
-using namespace opspace::cli;
+using namespace opspace::studies;
 
 StudySpec pandaSpec() { return parseStudySpec(resolveStudySpec("panda_lambda_eigenvalues")); }
 

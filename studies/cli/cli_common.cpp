@@ -8,7 +8,7 @@
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 
 RobotModel loadRobot(const RobotArgs& a, std::string& path) {
   ModelOptions options;
@@ -64,4 +64,4 @@ nlohmann::json invarianceJson(const RepresentationInvariance& r) {
   return j;
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

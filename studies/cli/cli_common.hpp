@@ -12,7 +12,7 @@
 #include <opspace/dynamics/operational_point.hpp>
 #include <opspace/analysis/representation_invariance.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 
 struct RobotArgs {
   std::string robot;                 ///< shipped name or URDF path
@@ -35,4 +35,4 @@ void printVector(std::ostream& os, const std::string& name, const Eigen::VectorX
 /// {"status", and per check {"residual", "tolerance", "passed"}} (checks only when computed).
 nlohmann::json invarianceJson(const RepresentationInvariance& r);
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

@@ -20,7 +20,7 @@
 #include <opspace/analysis/representation_invariance.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct InspectArgs {
@@ -235,4 +235,4 @@ std::function<int()> addInspectCommand(CLI::App& app) {
   return [sub, args]() { return sub->parsed() ? runInspect(*args) : -1; };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 /// Registers `opspace inspect`; returns the action that runs it after parsing.
 std::function<int()> addInspectCommand(CLI::App& app);
 /// Registers `opspace summary` (the main job for now).
@@ -25,4 +25,4 @@ std::function<int()> addRobotsCommand(CLI::App& app);
 std::function<int()> addStudyCommand(CLI::App& app);
 /// `opspace paper` (paper_command.cpp): the main job.
 std::function<int()> addPaperCommand(CLI::App& app);
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

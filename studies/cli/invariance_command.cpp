@@ -16,7 +16,7 @@
 #include <opspace/analysis/representation_invariance.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct InvarianceArgs {
@@ -123,4 +123,4 @@ std::function<int()> addInvarianceCommand(CLI::App& app) {
   return [sub, args]() { return sub->parsed() ? runInvariance(*args) : -1; };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

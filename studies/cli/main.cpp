@@ -12,17 +12,17 @@ int main(int argc, char** argv) {
   app.option_defaults()->always_capture_default();  // every --help shows the defaults
   app.set_version_flag("--version", std::string("opspace ") + OPSPACE_VERSION + " (" + OPSPACE_GIT_DESCRIBE + ")");
   app.require_subcommand(1);
-  const auto inspect = opspace::cli::addInspectCommand(app);
-  const auto summary = opspace::cli::addSummaryCommand(app);
-  const auto robots = opspace::cli::addRobotsCommand(app);
-  const auto invariance = opspace::cli::addInvarianceCommand(app);
-  const auto simulate = opspace::cli::addSimulateCommand(app);
-  const auto theorem1 = opspace::cli::addTheorem1Command(app);
-  const auto singularities = opspace::cli::addSingularitiesCommand(app);
-  const auto theorem2 = opspace::cli::addTheorem2Command(app);
-  const auto theorem3 = opspace::cli::addTheorem3Command(app);
-  const auto study = opspace::cli::addStudyCommand(app);
-  const auto paper = opspace::cli::addPaperCommand(app);
+  const auto inspect = opspace::studies::cli::addInspectCommand(app);
+  const auto summary = opspace::studies::cli::addSummaryCommand(app);
+  const auto robots = opspace::studies::cli::addRobotsCommand(app);
+  const auto invariance = opspace::studies::cli::addInvarianceCommand(app);
+  const auto simulate = opspace::studies::cli::addSimulateCommand(app);
+  const auto theorem1 = opspace::studies::cli::addTheorem1Command(app);
+  const auto singularities = opspace::studies::cli::addSingularitiesCommand(app);
+  const auto theorem2 = opspace::studies::cli::addTheorem2Command(app);
+  const auto theorem3 = opspace::studies::cli::addTheorem3Command(app);
+  const auto study = opspace::studies::cli::addStudyCommand(app);
+  const auto paper = opspace::studies::cli::addPaperCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -32,7 +32,7 @@
 #include <opspace/studies/study_spec.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -413,4 +413,4 @@ std::function<int()> addPaperCommand(CLI::App& app) {
   return [sub, args]() { return sub->parsed() ? runPaper(*args) : -1; };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

@@ -19,7 +19,7 @@
 #include <opspace/analysis/singularity_analysis.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct SingularitiesArgs {
@@ -165,4 +165,4 @@ std::function<int()> addSingularitiesCommand(CLI::App& app) {
   return [sub, args]() { return sub->parsed() ? runSingularities(*args) : -1; };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

@@ -16,7 +16,7 @@
 #include <opspace/studies/study_spec.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct StudyArgs {
@@ -86,4 +86,4 @@ std::function<int()> addStudyCommand(CLI::App& app) {
   };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

@@ -23,7 +23,7 @@
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct SummaryArgs {
@@ -147,4 +147,4 @@ std::function<int()> addRobotsCommand(CLI::App& app) {
   };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

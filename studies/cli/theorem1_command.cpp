@@ -18,7 +18,7 @@
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct Theorem1Args {
@@ -147,4 +147,4 @@ std::function<int()> addTheorem1Command(CLI::App& app) {
   return [sub, args]() { return sub->parsed() ? runTheorem1(*args) : -1; };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

@@ -31,7 +31,7 @@
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct Theorem2Args {
@@ -245,4 +245,4 @@ std::function<int()> addTheorem2Command(CLI::App& app) {
   return [sub, args]() { return sub->parsed() ? runTheorem2(*args) : -1; };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

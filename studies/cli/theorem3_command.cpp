@@ -24,7 +24,7 @@
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies::cli {
 namespace {
 
 struct Theorem3Args {
@@ -152,4 +152,4 @@ std::function<int()> addTheorem3Command(CLI::App& app) {
   return [sub, args]() { return sub->parsed() ? runTheorem3(*args) : -1; };
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies::cli

@@ -4,6 +4,7 @@
 // exits with code 2 and writes nothing.
 
 #include <opspace/io/data_directory.hpp>
+#include <opspace/studies/scenario_simulation.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -375,6 +376,49 @@ TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {
   const CliResult exists = simulate(sc);
   EXPECT_EQ(exists.code, 2);
   EXPECT_NE(exists.err.find("already exists"), std::string::npos) << exists.err;
+}
+
+// The library route (opspace/studies/scenario_simulation.hpp) is what the command runs: a
+// scenario assembled and run from code writes the same trajectory, byte for byte, as
+// `opspace simulate` with the same override; the overrides are checked the same way.
+TEST_F(Simulate, ScenarioRunFromCodeIsWhatTheCommandRuns) {
+  const fs::path file = dataDirectory() / "studies" / "scenarios" / "puma_track_circle.toml";
+  studies::Scenario sc = studies::loadScenario(file.string());
+  studies::ScenarioOverrides o;
+  o.duration = 0.05;
+  studies::applyOverrides(sc, o);
+  EXPECT_EQ(sc.duration, 0.05);
+  studies::ScenarioSimulation sim(sc);
+  ASSERT_NE(sim.controller(), nullptr);
+  ASSERT_TRUE(sc.q0.has_value());
+  EXPECT_EQ(sim.q0(), *sc.q0);
+  EXPECT_EQ(sim.model().nq(), 6);
+  studies::ScenarioRunOptions ro;
+  ro.out = dir_ / "lib";
+  ro.quiet = true;
+  const studies::ScenarioRunResult res = sim.run(ro);
+  EXPECT_TRUE(res.simulation.completed);
+  EXPECT_EQ(res.rows, std::lround(0.05 * sc.output_rate) + 1);  // t = 0, 1/rate, ..., 0.05
+  EXPECT_THROW(sim.run(ro), BadInput);  // one run per assembly
+
+  const CliResult cli = simulate(file, "--duration 0.05");
+  ASSERT_EQ(cli.code, 0) << cli.err;
+  EXPECT_EQ(readText(dir_ / "lib" / "trajectory.csv"), readText(dir_ / "run" / "trajectory.csv"));
+
+  // Overrides: a bad value and one the controller does not have are BadInput, as the CLI's exit 2.
+  studies::Scenario pd = studies::loadScenario((dataDirectory() / "studies" / "scenarios" / "puma_joint_pd.toml").string());
+  studies::ScenarioOverrides bad_duration;
+  bad_duration.duration = 0.0;
+  EXPECT_THROW(studies::applyOverrides(pd, bad_duration), BadInput);
+  studies::ScenarioOverrides not_osc;
+  not_osc.null_space = "pseudo-inverse";
+  try {
+    studies::applyOverrides(pd, not_osc);
+    ADD_FAILURE() << "--null-space on a joint-pd scenario was accepted";
+  } catch (const BadInput& e) {
+    EXPECT_NE(std::string(e.what()).find("--null-space: the scenario's controller is not operational-space"),
+              std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -31,7 +31,7 @@ Eigen::MatrixXd jsonMatrix(const nlohmann::json& j);
 std::string csv(const Eigen::VectorXd& v);
 
 /// A numeric CSV file with a header row (studies/engine/csv_table).
-using Csv = cli::CsvTable;
-inline Csv readCsv(const std::string& path) { return cli::readCsvTable(path); }
+using Csv = studies::CsvTable;
+inline Csv readCsv(const std::string& path) { return studies::readCsvTable(path); }
 
 }  // namespace opspace::test

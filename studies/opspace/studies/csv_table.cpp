@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 size_t CsvTable::column(const std::string& name) const {
   for (size_t i = 0; i < header.size(); ++i)
@@ -53,4 +53,4 @@ CsvTable readCsvTable(const std::string& path) {
   return t;
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 struct CsvTable {
   std::vector<std::string> header;
@@ -20,4 +20,4 @@ struct CsvTable {
 /// Throws std::runtime_error naming the file for a missing file or a non-numeric cell.
 CsvTable readCsvTable(const std::string& path);
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

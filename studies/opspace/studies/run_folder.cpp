@@ -11,7 +11,7 @@
 
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 namespace fs = std::filesystem;
 
@@ -93,4 +93,4 @@ nlohmann::json provenance() {
             {"urdfdom", OPSPACE_URDFDOM_VERSION}}}};
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -21,7 +21,7 @@
 #include <opspace/analysis/sweep_quantities.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 struct StudyEvaluator::Point {
   std::shared_ptr<RobotModel> model;               ///< arm, macro-mini
@@ -346,4 +346,4 @@ std::string StudyEvaluator::describe() const {
   return j.dump();
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

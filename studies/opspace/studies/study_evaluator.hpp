@@ -16,7 +16,7 @@
 #include <opspace/studies/study_spec.hpp>
 #include <opspace/studies/sweep_sampler.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 
 class StudyEvaluator {
@@ -54,4 +54,4 @@ class StudyEvaluator {
   SweepDomain domain_;
 };
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -24,7 +24,7 @@
 #include <opspace/studies/study_evaluator.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 namespace fs = std::filesystem;
 
@@ -327,4 +327,4 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
   return res;
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

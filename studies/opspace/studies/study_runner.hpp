@@ -19,7 +19,7 @@
 #include <opspace/studies/study_evaluator.hpp>
 #include <opspace/studies/study_spec.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 struct StudyRunOptions {
   std::filesystem::path out_root = "notebooks-data";
@@ -55,4 +55,4 @@ StudyRunResult mergeStudyShards(const std::vector<std::filesystem::path>& shards
 /// "K/N" -> (K, N); throws UsageError.
 std::pair<int, int> parseShard(const std::string& text);
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

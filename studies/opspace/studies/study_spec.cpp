@@ -11,9 +11,10 @@
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/analysis/sweep_quantities.hpp>
-#include <opspace/studies/detail/toml_reader.hpp>
+#include <opspace/io/detail/toml_reader.hpp>
+#include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 namespace fs = std::filesystem;
 
@@ -53,8 +54,8 @@ std::string resolveStudySpec(const std::string& name_or_path) {
 
 StudySpec parseStudySpec(const std::string& path) {
   if (!fs::is_regular_file(path)) throw UsageError(path + ": the study spec does not exist");
-  const toml::table root = Reader::parseFile(path);
-  const Reader r(path);
+  const toml::table root = detail::TomlReader::parseFile(path);
+  const detail::TomlReader r(path);
   r.onlyKeys(root, "top level", {"study", "system", "sweep", "parameter", "record"});
   StudySpec sp;
   sp.path = path;
@@ -266,4 +267,4 @@ StudySpec parseStudySpec(const std::string& path) {
   return sp;
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -25,7 +25,7 @@
 #include <utility>
 #include <vector>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 enum class SweepMethod { Grid, Random, Halton };
 const char* toString(SweepMethod m);
@@ -78,4 +78,4 @@ std::string resolveStudySpec(const std::string& name_or_path);
 /// The built-in study names, sorted.
 std::vector<std::string> builtinStudies();
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

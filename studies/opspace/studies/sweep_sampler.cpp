@@ -5,7 +5,7 @@
 
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 std::uint64_t mix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
@@ -82,4 +82,4 @@ Eigen::VectorXd SweepSampler::configuration(long j) const {
   return q;
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -14,7 +14,7 @@
 
 #include <opspace/studies/study_spec.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 struct SweepDomain {
   std::vector<int> swept;        ///< coordinate indices
@@ -45,4 +45,4 @@ double hashUniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b);
 /// The radical inverse of n in the given base.
 double radicalInverse(std::uint64_t n, unsigned base);
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 class RunFolder {
  public:
@@ -40,4 +40,4 @@ std::string utcStamp();
 /// {"opspace_version", "git", "created_utc", and the linked library versions}.
 nlohmann::json provenance();
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -1,6 +1,9 @@
 #pragma once
-// Scenario files for `opspace simulate` (TOML). The format is in docs/simulation.md; the
-// shipped examples are in studies/scenarios/. Every error names the file, the line and the key:
+// Scenario files (TOML): a robot or composed system, a controller, an environment, an
+// integrator and a run. The format is in docs/simulation.md; the shipped examples are in
+// studies/scenarios/. loadScenario only reads and validates the file; scenario_simulation.hpp
+// assembles and runs what it describes (the library behind `opspace simulate`). Every error
+// names the file, the line and the key:
 //   "studies/scenarios/puma_pd.toml:14: [controller] kp: expected 6 numbers, got 5"
 
 #include <Eigen/Core>
@@ -20,7 +23,7 @@
 #include <opspace/sim/integrator.hpp>
 #include <opspace/studies/usage_error.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 
 /// [controller.trajectory] type = "circle": a circle of radius r about `axis`, period T, starting
 /// along start_direction from the circle's centre; the orientation rocks by `amplitude` about
@@ -124,4 +127,4 @@ struct Scenario {
 /// Throws UsageError naming the file, the line and the key.
 Scenario loadScenario(const std::string& path);
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -1,22 +1,23 @@
-#include "scenario.hpp"
+#include <opspace/studies/scenario.hpp>
 
 #include <cmath>
 #include <filesystem>
 #include <set>
 #include <toml++/toml.h>
 
-#include <opspace/studies/detail/toml_reader.hpp>
+#include <opspace/io/detail/toml_reader.hpp>
+#include <opspace/studies/usage_error.hpp>
 
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 
-namespace opspace::cli {
+namespace opspace::studies {
 namespace {
 
 namespace fs = std::filesystem;
 
-ContactSurface parseSurface(const Reader& r, const toml::table& t, const std::string& section) {
+ContactSurface parseSurface(const detail::TomlReader& r, const toml::table& t, const std::string& section) {
   r.onlyKeys(t, section, {"name", "shape", "normal", "offset", "center", "radius", "stiffness", "damping", "friction",
                           "tangential_damping"});
   ContactSurface s;
@@ -44,7 +45,7 @@ ContactSurface parseSurface(const Reader& r, const toml::table& t, const std::st
 }
 
 // axis, start_direction, radius, period, amplitude of a [controller.trajectory] circle.
-void parseCircle(const Reader& r, const toml::table& t, const std::string& ts, CircleSpec& c) {
+void parseCircle(const detail::TomlReader& r, const toml::table& t, const std::string& ts, CircleSpec& c) {
   c.axis = r.vec3(t, ts, "axis", c.axis);
   if (c.axis.norm() == 0) r.fail(t.get("axis"), ts + " axis", "the zero vector");
   c.start_direction = r.vec3(t, ts, "start_direction", c.start_direction);
@@ -57,7 +58,7 @@ void parseCircle(const Reader& r, const toml::table& t, const std::string& ts, C
 }
 
 template <class F>
-void forEachTable(const Reader& r, const toml::table& parent, const std::string& key, const std::string& section, F f) {
+void forEachTable(const detail::TomlReader& r, const toml::table& parent, const std::string& key, const std::string& section, F f) {
   const toml::node* n = parent.get(key);
   if (!n) return;
   if (n->is_table()) {
@@ -94,7 +95,7 @@ Scenario loadScenario(const std::string& path) {
   } catch (const toml::parse_error& e) {
     throw UsageError(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax: " + std::string(e.description()));
   }
-  const Reader r(path);
+  const detail::TomlReader r(path);
   r.onlyKeys(root, "top level", {"scenario", "robot", "controller", "environment", "sensor", "integrator", "run"});
   Scenario sc;
   sc.path = path;
@@ -476,4 +477,4 @@ Scenario loadScenario(const std::string& path) {
   return sc;
 }
 
-}  // namespace opspace::cli
+}  // namespace opspace::studies

@@ -1,7 +1,9 @@
 #pragma once
-// Reading TOML inputs (scenarios, study specs) with errors that name the file, the line, the key
-// and the expected form: "studies/specs/x.toml:12: [sweep] method: expected grid, random or
-// halton, got 'sobol'". Every failure is a UsageError (exit code 2).
+// Internal: reading TOML inputs (scenarios, study specs, the shipped-system registries) with
+// errors that name the file, the line, the key and the expected form:
+//   "studies/specs/x.toml:12: [sweep] method: expected grid, random or halton, got 'sobol'"
+// Every failure is a BadInput (exit code 2). Includers link tomlplusplus themselves; no public
+// header includes this one.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -10,13 +12,13 @@
 #include <string>
 #include <toml++/toml.h>
 
-#include <opspace/studies/usage_error.hpp>
+#include <opspace/errors.hpp>
 
-namespace opspace::cli {
+namespace opspace::detail {
 
-class Reader {
+class TomlReader {
  public:
-  explicit Reader(std::string path) : path_(std::move(path)) {}
+  explicit TomlReader(std::string path) : path_(std::move(path)) {}
   const std::string& path() const { return path_; }
 
   /// Parses a TOML file; a syntax error names the file and the line.
@@ -24,13 +26,13 @@ class Reader {
     try {
       return toml::parse_file(path);
     } catch (const toml::parse_error& e) {
-      throw UsageError(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax: " + std::string(e.description()));
+      throw BadInput(path + ":" + std::to_string(e.source().begin.line) + ": TOML syntax: " + std::string(e.description()));
     }
   }
 
   [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& problem) const {
     const int line = node ? static_cast<int>(node->source().begin.line) : 0;
-    throw UsageError(path_ + (line > 0 ? ":" + std::to_string(line) : "") + ": " + key + ": " + problem);
+    throw BadInput(path_ + (line > 0 ? ":" + std::to_string(line) : "") + ": " + key + ": " + problem);
   }
   int line(const toml::node* node) const { return node ? static_cast<int>(node->source().begin.line) : 0; }
 
@@ -109,4 +111,4 @@ class Reader {
   std::string path_;
 };
 
-}  // namespace opspace::cli
+}  // namespace opspace::detail
