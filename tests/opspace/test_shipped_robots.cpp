@@ -7,6 +7,11 @@
 #include <Eigen/Geometry>
 #include <fstream>
 #include <sstream>
+#include <unistd.h>
+
+#include <opspace/errors.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
 
 #include <opspace/model/robot_model.hpp>
 #include <opspace/dynamics/joint_space_dynamics.hpp>
@@ -149,6 +154,68 @@ TEST(Puma560, Link1MassAndTransverseMomentsDoNotEnterTheDynamics) {
     EXPECT_TRUE(matricesNear(ja.b, jb.b, 1e-13, 1e-15));
     EXPECT_TRUE(matricesNear(ja.g, jb.g, 1e-14, 1e-15));
   }
+}
+
+
+// The registries (robots.toml, macro_mini.toml, multi_arm.toml) are read by the same TOML layer
+// as scenarios and study specs: a mistake is a BadInput naming the file, the line, the table and
+// the key. Each registry is copied beside its models with one mistake.
+class BrokenRegistry : public ::testing::Test {
+ protected:
+  /// `registry` from the shipped systems folder with `from` replaced by `to`, written next to
+  /// the originals (the URDF paths inside are relative to the registry's folder).
+  std::string broken(const std::string& registry, const std::string& from, const std::string& to) {
+    std::string text = readFile(systemsDirectory() + "/" + registry);
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    path_ = systemsDirectory() + "/broken_" + std::to_string(::getpid()) + "_" + registry;
+    std::ofstream(path_) << text;
+    return path_;
+  }
+  void TearDown() override {
+    if (!path_.empty()) std::remove(path_.c_str());
+  }
+  /// The message of the BadInput `f` throws (a failure when it throws nothing or something else).
+  template <class F>
+  static std::string message(F f) {
+    try {
+      f();
+    } catch (const BadInput& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no BadInput";
+    return "";
+  }
+  static int lineOf(const std::string& path, const std::string& needle) {
+    std::ifstream in(path);
+    std::string line;
+    for (int k = 1; std::getline(in, line); ++k)
+      if (line.find(needle) != std::string::npos) return k;
+    return 0;
+  }
+  std::string path_;
+};
+
+TEST_F(BrokenRegistry, RobotsNameFileLineTableAndKey) {
+  const std::string p = broken("robots.toml", "nominal_q = [0.3, -0.6", "nominal_q = [0.3, \"x\"");
+  const std::string m = message([&] { loadShippedRobots(p); });
+  EXPECT_NE(m.find(p + ":" + std::to_string(lineOf(p, "\"x\"")) + ": [puma560] nominal_q: entry 2 is not a number"),
+            std::string::npos) << m;
+  const std::string typo = broken("robots.toml", "tip = \"link6\"", "tipp = \"link6\"");
+  const std::string u = message([&] { loadShippedRobots(typo); });
+  EXPECT_NE(u.find(":" + std::to_string(lineOf(typo, "tipp")) + ": [puma560] tipp: unknown key"), std::string::npos) << u;
+}
+
+TEST_F(BrokenRegistry, MacroMiniAndMultiArmNameFileLineTableAndKey) {
+  const std::string mm = broken("macro_mini.toml", "mount_link = ", "mount_lnk = ");
+  const std::string a = message([&] { loadShippedMacroMini(mm); });
+  EXPECT_NE(a.find(mm + ":" + std::to_string(lineOf(mm, "mount_lnk"))), std::string::npos) << a;
+  EXPECT_NE(a.find("mount_lnk: unknown key"), std::string::npos) << a;
+  const std::string ma = broken("multi_arm.toml", "object_size = [", "object_size = [1.0, ");
+  const std::string b = message([&] { loadShippedMultiArm(ma); });
+  EXPECT_NE(b.find(ma + ":" + std::to_string(lineOf(ma, "object_size"))), std::string::npos) << b;
+  EXPECT_NE(b.find("object_size: expected 3 numbers, got 4"), std::string::npos) << b;
 }
 
 }  // namespace

@@ -9,7 +9,8 @@
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/systems/shipped_robots.hpp>
-#include <opspace/systems/detail/registry_toml.hpp>
+#include <opspace/io/detail/toml_reader.hpp>
+#include <opspace/systems/detail/find_by_name.hpp>
 
 namespace opspace {
 
@@ -30,28 +31,36 @@ OperationalPoint ShippedMacroMini::miniPoint() const {
 std::vector<ShippedMacroMini> loadShippedMacroMini(const std::string& path) {
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   std::vector<ShippedMacroMini> out;
-  detail::forEachRegistryEntry(path, [&](const std::string& name, const std::string& where, const toml::table& t) {
+  const detail::TomlReader reader(path);
+  reader.forEachEntry(detail::TomlReader::parseFile(path), [&](const std::string& name, const toml::table& t) {
+    const std::string sec = "[" + name + "]";
+    reader.onlyKeys(t, sec, {"description", "macro", "mini", "tip", "task", "point", "nominal_q", "mount_link",
+                             "mount_xyz", "mount_rpy"});
     ShippedMacroMini s;
     s.name = name;
-    s.description = t["description"].value_or(std::string());
-    s.macro_path = (dir / detail::requiredText(t, "macro", where)).string();
-    s.mini_path = (dir / detail::requiredText(t, "mini", where)).string();
-    s.tip = detail::requiredText(t, "tip", where);
-    s.task = t["task"].value_or(std::string("full"));
-    s.point = detail::optionalVec3(t, "point", where);
-    s.nominal_q = detail::requiredNumbers(t, "nominal_q", where);
+    s.description = reader.string(t, sec, "description").value_or("");
+    s.macro_path = (dir / reader.requiredString(t, sec, "macro")).string();
+    s.mini_path = (dir / reader.requiredString(t, sec, "mini")).string();
+    s.tip = reader.requiredString(t, sec, "tip");
+    s.task = reader.string(t, sec, "task").value_or("full");
+    s.point = reader.vec3(t, sec, "point", Eigen::Vector3d::Zero());
+    s.nominal_q = reader.requiredNumbers(t, sec, "nominal_q");
     s.spec.name = s.name;
     s.spec.macro_source = s.macro_path;
     s.spec.mini_source = s.mini_path;
     try {
       s.spec.macro_urdf_xml = readUrdfFile(s.macro_path);
+    } catch (const std::invalid_argument& e) {
+      reader.fail(t.get("macro"), sec + " macro", e.what());
+    }
+    try {
       s.spec.mini_urdf_xml = readUrdfFile(s.mini_path);
     } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(where + ": " + e.what());
+      reader.fail(t.get("mini"), sec + " mini", e.what());
     }
-    s.spec.mount_link = detail::requiredText(t, "mount_link", where);
-    s.spec.mount_xyz = detail::optionalVec3(t, "mount_xyz", where);
-    s.spec.mount_R = rotationFromRpy(detail::optionalVec3(t, "mount_rpy", where));
+    s.spec.mount_link = reader.requiredString(t, sec, "mount_link");
+    s.spec.mount_xyz = reader.vec3(t, sec, "mount_xyz", Eigen::Vector3d::Zero());
+    s.spec.mount_R = rotationFromRpy(reader.vec3(t, sec, "mount_rpy", Eigen::Vector3d::Zero()));
     out.push_back(s);
   });
   return out;

@@ -26,7 +26,8 @@ struct ShippedMacroMini {
   OperationalPoint miniPoint() const;
 };
 
-/// Parses the registry; throws std::runtime_error naming the file, the table and the field.
+/// Parses the registry; throws BadInput naming the file, the line, the table and the key (an
+/// unknown key is an error).
 std::vector<ShippedMacroMini> loadShippedMacroMini(const std::string& registry_path);
 std::vector<ShippedMacroMini> loadShippedMacroMini();  ///< systemsDirectory()/macro_mini.toml
 /// Throws std::invalid_argument listing the shipped names.

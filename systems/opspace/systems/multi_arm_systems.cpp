@@ -5,46 +5,56 @@
 
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/systems/shipped_robots.hpp>
-#include <opspace/systems/detail/registry_toml.hpp>
+#include <opspace/io/detail/toml_reader.hpp>
+#include <opspace/systems/detail/find_by_name.hpp>
 
 namespace opspace {
 
 std::vector<ShippedMultiArm> loadShippedMultiArm(const std::string& path) {
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   std::vector<ShippedMultiArm> out;
-  detail::forEachRegistryEntry(path, [&](const std::string& name, const std::string& where, const toml::table& table) {
-    const toml::table* t = &table;
+  const detail::TomlReader reader(path);
+  reader.forEachEntry(detail::TomlReader::parseFile(path), [&](const std::string& name, const toml::table& t) {
+    const std::string sec = "[" + name + "]";
+    reader.onlyKeys(t, sec, {"description", "task", "object_mass", "object_size", "object_point", "planar",
+                             "object_xyz", "object_rpy", "gravity", "arm"});
     ShippedMultiArm s;
     s.name = name;
-    s.description = (*t)["description"].value_or(std::string());
-    s.task = TaskSelection::parse((*t)["task"].value_or(std::string("full")));
+    s.description = reader.string(t, sec, "description").value_or("");
+    const std::string task = reader.string(t, sec, "task").value_or("full");
+    try {
+      s.task = TaskSelection::parse(task);
+    } catch (const std::invalid_argument& e) {
+      reader.fail(t.get("task"), sec + " task", e.what());
+    }
     s.spec.name = s.name;
-    s.spec.object.mass = (*t)["object_mass"].value_or(1.0);
-    s.spec.object.size = detail::requiredNumbers(*t, "object_size", where, 3);
-    s.spec.object.point = detail::requiredNumbers(*t, "object_point", where, 3);
-    s.spec.object.planar = (*t)["planar"].value_or(false);
-    s.p_WO = detail::requiredNumbers(*t, "object_xyz", where, 3);
-    s.R_WO = rotationFromRpy(detail::requiredNumbers(*t, "object_rpy", where, 3));
-    s.gravity = detail::optionalVec3(*t, "gravity", where, s.gravity);
-    const toml::array* arms = (*t)["arm"].as_array();
-    if (!arms) throw std::runtime_error(where + ": missing [[" + s.name + ".arm]] tables");
-    for (size_t k = 0; k < arms->size(); ++k) {
-      const toml::table* a = (*arms)[k].as_table();
-      const std::string aw = where + " arm " + std::to_string(k + 1);
-      if (!a) throw std::runtime_error(aw + " is not a table");
+    s.spec.object.mass = reader.positive(t, sec, "object_mass", 1.0);
+    s.spec.object.size = reader.requiredNumbers(t, sec, "object_size", 3);
+    s.spec.object.point = reader.requiredNumbers(t, sec, "object_point", 3);
+    s.spec.object.planar = reader.boolean(t, sec, "planar").value_or(false);
+    s.p_WO = reader.requiredNumbers(t, sec, "object_xyz", 3);
+    s.R_WO = rotationFromRpy(reader.requiredNumbers(t, sec, "object_rpy", 3));
+    s.gravity = reader.vec3(t, sec, "gravity", s.gravity);
+    const toml::node* arms = t.get("arm");
+    if (!arms || !arms->is_array_of_tables() || arms->as_array()->empty())
+      reader.fail(arms ? arms : &t, "[[" + name + ".arm]]", "required: one table per arm");
+    for (const toml::node& node : *arms->as_array()) {
+      const toml::table& a = *node.as_table();
+      const std::string as = "[[" + name + ".arm]]";
+      reader.onlyKeys(a, as, {"urdf", "tip", "base_xyz", "base_rpy", "grasp_xyz", "grasp_rpy", "q_guess"});
       ArmMount m;
-      m.source = (dir / detail::requiredText(*a, "urdf", aw)).string();
+      m.source = (dir / reader.requiredString(a, as, "urdf")).string();
       try {
         m.urdf_xml = readUrdfFile(m.source);
       } catch (const std::invalid_argument& e) {
-        throw std::runtime_error(aw + ": " + e.what());
+        reader.fail(a.get("urdf"), as + " urdf", e.what());
       }
-      m.tip_link = detail::requiredText(*a, "tip", aw);
-      m.p_base = detail::requiredNumbers(*a, "base_xyz", aw, 3);
-      m.R_base = rotationFromRpy(detail::requiredNumbers(*a, "base_rpy", aw, 3));
-      m.p_grasp = detail::requiredNumbers(*a, "grasp_xyz", aw, 3);
-      m.R_grasp = rotationFromRpy(detail::requiredNumbers(*a, "grasp_rpy", aw, 3));
-      m.q_guess = detail::requiredNumbers(*a, "q_guess", aw, -1);
+      m.tip_link = reader.requiredString(a, as, "tip");
+      m.p_base = reader.requiredNumbers(a, as, "base_xyz", 3);
+      m.R_base = rotationFromRpy(reader.requiredNumbers(a, as, "base_rpy", 3));
+      m.p_grasp = reader.requiredNumbers(a, as, "grasp_xyz", 3);
+      m.R_grasp = rotationFromRpy(reader.requiredNumbers(a, as, "grasp_rpy", 3));
+      m.q_guess = reader.requiredNumbers(a, as, "q_guess");
       s.spec.arms.push_back(m);
     }
     out.push_back(s);

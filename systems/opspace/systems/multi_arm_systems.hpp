@@ -19,7 +19,8 @@ struct ShippedMultiArm {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< planar systems: in their plane (a vertical plane)
 };
 
-/// Throws std::runtime_error naming the file, the table and the field.
+/// Throws BadInput naming the file, the line, the table and the key (an unknown key is an
+/// error).
 std::vector<ShippedMultiArm> loadShippedMultiArm(const std::string& registry_path);
 std::vector<ShippedMultiArm> loadShippedMultiArm();  ///< systemsDirectory()/multi_arm.toml
 /// Throws std::invalid_argument listing the shipped names.

@@ -1,7 +1,8 @@
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/errors.hpp>
 
-#include <opspace/systems/detail/registry_toml.hpp>
+#include <opspace/io/detail/toml_reader.hpp>
+#include <opspace/systems/detail/find_by_name.hpp>
 
 #include <toml++/toml.h>
 
@@ -21,14 +22,17 @@ std::string systemsDirectory() {
 std::vector<ShippedRobot> loadShippedRobots(const std::string& path) {
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   std::vector<ShippedRobot> robots;
-  detail::forEachRegistryEntry(path, [&](const std::string& name, const std::string& where, const toml::table& t) {
+  const detail::TomlReader reader(path);
+  reader.forEachEntry(detail::TomlReader::parseFile(path), [&](const std::string& name, const toml::table& t) {
+    const std::string sec = "[" + name + "]";
+    reader.onlyKeys(t, sec, {"urdf", "tip", "task", "point", "nominal_q"});
     ShippedRobot r;
     r.name = name;
-    r.urdf_path = (dir / detail::requiredText(t, "urdf", where)).string();
-    r.tip = detail::requiredText(t, "tip", where);
-    r.task = t["task"].value_or(std::string("full"));
-    r.point = detail::optionalVec3(t, "point", where);
-    r.nominal_q = detail::requiredNumbers(t, "nominal_q", where);
+    r.urdf_path = (dir / reader.requiredString(t, sec, "urdf")).string();
+    r.tip = reader.requiredString(t, sec, "tip");
+    r.task = reader.string(t, sec, "task").value_or("full");
+    r.point = reader.vec3(t, sec, "point", Eigen::Vector3d::Zero());
+    r.nominal_q = reader.requiredNumbers(t, sec, "nominal_q");
     robots.push_back(r);
   });
   return robots;

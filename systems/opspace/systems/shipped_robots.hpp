@@ -21,7 +21,8 @@ struct ShippedRobot {
 /// (<opspace/io/data_directory.hpp>: installed beside the library, or the build tree's).
 std::string systemsDirectory();
 
-/// Parses robots.toml. Throws std::runtime_error naming the file, the table and the field.
+/// Parses robots.toml. Throws BadInput naming the file, the line, the table and the key
+/// ("robots.toml:7: [panda] nominal_q: entry 3 is not a number"); an unknown key is an error.
 std::vector<ShippedRobot> loadShippedRobots(const std::string& registry_path);
 std::vector<ShippedRobot> loadShippedRobots();  ///< from systemsDirectory()/robots.toml
 

@@ -106,6 +106,29 @@ class TomlReader {
     const auto v = numbers(t, section, key, 3);
     return v ? Eigen::Vector3d(*v) : fallback;
   }
+  /// A required string; its absence names the table's line.
+  std::string requiredString(const toml::table& t, const std::string& section, const std::string& key) const {
+    const auto v = string(t, section, key);
+    if (!v) fail(&t, section + " " + key, "required (a string)");
+    return *v;
+  }
+  /// A required list of numbers (`expected` < 0: any length).
+  Eigen::VectorXd requiredNumbers(const toml::table& t, const std::string& section, const std::string& key,
+                                  int expected = -1) const {
+    const auto v = numbers(t, section, key, expected);
+    if (!v) fail(&t, section + " " + key, "required (a list of numbers)");
+    return *v;
+  }
+  /// f(name, table) for every top-level entry of a registry file (robots.toml, ...): each must
+  /// be a table.
+  template <class F>
+  void forEachEntry(const toml::table& root, F f) const {
+    for (const auto& [key, node] : root) {
+      const std::string name(key.str());
+      if (!node.is_table()) fail(&node, "[" + name + "]", "expected a table");
+      f(name, *node.as_table());
+    }
+  }
 
  private:
   std::string path_;
