@@ -21,6 +21,8 @@
 #include <opspace/dynamics/operational_space_kernel.hpp>
 #include <opspace/model/multi_arm.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/shipped_models.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 
 #include "support/matrix_compare.hpp"
@@ -30,14 +32,6 @@
 namespace opspace::test {
 namespace {
 
-Model shippedModel(const std::string& name, ModelRoute route = ModelRoute::Kernel) {
-  const ShippedRobot r = findShippedRobot(name);
-  OperationalPoint p;
-  p.link = r.tip;
-  p.p_L = r.point;
-  p.task = TaskSelection::parse(r.task);
-  return Model::fromUrdfFile(r.urdf_path, {p}, {}, route);
-}
 
 // Simbody's route at (q, qdot) for one point: the reference.
 OperationalSpaceModel simbodyReference(const RobotModel& robot, const OperationalPoint& point, const Eigen::VectorXd& q,
@@ -211,6 +205,42 @@ TEST(ModelApi, FallbacksAreRecorded) {
   Data d(m);
   compute(m, d, Eigen::VectorXd::Constant(1, 0.4), Eigen::VectorXd::Zero(1));
   EXPECT_EQ(d.result().Lambda_inv.rows(), 3);
+}
+
+// shippedModel(name): a robot, a macro/mini system and a multi-arm closed chain by name, each
+// with its registry's point. The composed macro/mini runs on the kernel and equals Simbody; the
+// closed chain falls back to Simbody and says why; an unknown name lists the shipped ones.
+TEST(ModelApi, ShippedModelsByName) {
+  const ShippedRobot panda = findShippedRobot("panda");
+  const Model robot = shippedModel("panda");
+  EXPECT_EQ(robot.point(0).link, panda.tip);
+  EXPECT_EQ(robot.robot().nq(), 7);
+
+  const ShippedMacroMini shipped = findShippedMacroMini("spatial_3r_on_puma");
+  const Model mm = shippedModel(shipped.name);
+  ASSERT_EQ(mm.route(), ModelRoute::Kernel) << mm.fallbackReason();
+  EXPECT_EQ(mm.point(0).link, shipped.operationalPoint().link);
+  EXPECT_EQ(mm.robot().nq(), shipped.nominal_q.size());
+  Data data(mm);
+  RandomConfigurations rc;
+  for (const Eigen::VectorXd& q : rc.sweep(mm.robot(), 5)) {
+    const Eigen::VectorXd qdot = rc.qdot(mm.robot(), 1.0);
+    compute(mm, data, q, qdot);
+    expectSameReport(data.result(0), simbodyReference(mm.robot(), mm.point(0), q, qdot), shipped.name);
+  }
+
+  const Model pair = shippedModel("two_planar_3r");
+  EXPECT_EQ(pair.route(), ModelRoute::Simbody);
+  EXPECT_NE(pair.fallbackReason().find("constraints"), std::string::npos) << pair.fallbackReason();
+  EXPECT_EQ(pair.point(0).link, "object");
+
+  try {
+    shippedModel("pumaa560");
+    ADD_FAILURE() << "an unknown name was accepted";
+  } catch (const BadInput& e) {
+    for (const char* n : {"puma560", "spatial_3r_on_puma", "two_panda"})
+      EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+  }
 }
 
 TEST(ModelApi, OneModelSharedByThreads) {
