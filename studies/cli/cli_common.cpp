@@ -10,6 +10,13 @@
 
 namespace opspace::studies::cli {
 
+std::ostream& textOut(bool json) {
+  static std::ostream sink(nullptr);  // no buffer: everything written is dropped
+  return json ? sink : std::cout;
+}
+
+void printJson(const nlohmann::json& j) { std::cout << std::setprecision(17) << j.dump(2) << "\n"; }
+
 RobotModel loadRobot(const RobotArgs& a, std::string& path) {
   ModelOptions options;
   const Eigen::VectorXd gravity = parseNumberList(a.gravity, "--gravity");

@@ -35,4 +35,10 @@ void printVector(std::ostream& os, const std::string& name, const Eigen::VectorX
 /// {"status", and per check {"residual", "tolerance", "passed"}} (checks only when computed).
 nlohmann::json invarianceJson(const RepresentationInvariance& r);
 
+/// Where a command's human-readable text goes: std::cout, or nowhere when --json asks for one
+/// JSON document on stdout instead (printJson).
+std::ostream& textOut(bool json);
+/// One JSON document on stdout (17 significant digits; non-finite numbers are null, toJson).
+void printJson(const nlohmann::json& j);
+
 }  // namespace opspace::studies::cli

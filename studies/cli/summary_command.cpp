@@ -15,6 +15,7 @@
 
 #include <opspace/analysis/consistency_checks.hpp>
 #include <opspace/compute.hpp>
+#include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/model/robot_model.hpp>
@@ -28,6 +29,7 @@ namespace {
 
 struct SummaryArgs {
   std::string out;  ///< run folder to create; empty: print only
+  bool json = false;
 };
 
 struct Row {
@@ -40,6 +42,7 @@ struct Row {
 };
 
 int runSummary(const SummaryArgs& a) {
+  std::ostream& out = textOut(a.json);
   const auto robots = loadShippedRobots();
   std::vector<Row> rows;
   nlohmann::json inputs = nlohmann::json::array();
@@ -76,27 +79,48 @@ int runSummary(const SummaryArgs& a) {
                       {"qdot", toJson(qdot)}});
   }
 
-  std::cout << "opspace summary: operational-space model of every shipped robot at its nominal "
+  out << "opspace summary: operational-space model of every shipped robot at its nominal "
                "configuration\n";
-  std::cout << std::left << std::setw(14) << "robot" << std::right << std::setw(3) << "n"
+  out << std::left << std::setw(14) << "robot" << std::right << std::setw(3) << "n"
             << std::setw(3) << "m" << std::setw(12) << "cond(L^-1)" << std::setw(12)
             << "eig(L)min" << std::setw(12) << "eig(L)max" << std::setw(11) << "|JJbar-I|"
             << std::setw(11) << "|N^2-N|" << std::setw(11) << "|JA^-1N^T|" << std::setw(11)
             << "eq.22 res" << "\n";
   for (const auto& r : rows) {
-    std::cout << std::left << std::setw(14) << r.robot << std::right << std::setw(3) << r.n
+    out << std::left << std::setw(14) << r.robot << std::right << std::setw(3) << r.n
               << std::setw(3) << r.m << std::setprecision(4) << std::setw(12) << r.cond;
     if (r.singular) {
-      std::cout << "  singular\n";
+      out << "  singular\n";
       continue;
     }
-    std::cout << std::setw(12) << r.lambda_min << std::setw(12) << r.lambda_max
+    out << std::setw(12) << r.lambda_min << std::setw(12) << r.lambda_max
               << std::setprecision(2) << std::setw(11) << r.id.J_Jbar_minus_I << std::setw(11)
               << r.id.NT_squared_minus_NT << std::setw(11) << r.id.J_Ainv_N << std::setw(11)
               << r.eq22 << "\n";
   }
 
-  if (a.out.empty()) return 0;
+  nlohmann::json doc;
+  if (a.json) {
+    doc["command"] = "summary";
+    doc["robots"] = nlohmann::json::array();
+    for (const auto& r : rows) {
+      nlohmann::json j = {{"robot", r.robot}, {"n", r.n}, {"m", r.m}, {"singular", r.singular},
+                          {"cond_Lambda_inv", toJson(r.cond)}};
+      const bool have = !r.singular;
+      j["Lambda_eig_min"] = have ? toJson(r.lambda_min) : nlohmann::json(nullptr);
+      j["Lambda_eig_max"] = have ? toJson(r.lambda_max) : nlohmann::json(nullptr);
+      j["J_Jbar_minus_I"] = have ? toJson(r.id.J_Jbar_minus_I) : nlohmann::json(nullptr);
+      j["NT2_minus_NT"] = have ? toJson(r.id.NT_squared_minus_NT) : nlohmann::json(nullptr);
+      j["J_Ainv_NT"] = have ? toJson(r.id.J_Ainv_N) : nlohmann::json(nullptr);
+      j["eq22_residual"] = have ? toJson(r.eq22) : nlohmann::json(nullptr);
+      doc["robots"].push_back(j);
+    }
+    doc["inputs"] = inputs;
+  }
+  if (a.out.empty()) {
+    if (a.json) printJson(doc);
+    return 0;
+  }
   RunFolder folder(a.out);
   {
     std::ofstream csv(folder.staging() / "summary.csv");
@@ -122,7 +146,11 @@ int runSummary(const SummaryArgs& a) {
   std::ofstream(folder.staging() / "manifest.json") << manifest.dump(2) << "\n";
   folder.commit();
   const std::filesystem::path final_dir = folder.final();
-  std::cout << "wrote " << (final_dir / "summary.csv").string() << " and manifest.json\n";
+  out << "wrote " << (final_dir / "summary.csv").string() << " and manifest.json\n";
+  if (a.json) {
+    doc["folder"] = final_dir.string();
+    printJson(doc);
+  }
   return 0;
 }
 
@@ -133,6 +161,7 @@ std::function<int()> addSummaryCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "summary", "Operational-space model and its checks for every shipped robot (main job)");
   sub->add_option("--out", args->out, "Run folder to create (CSV + manifest.json)");
+  sub->add_flag("--json", args->json, "Print one JSON document instead of the table");
   return [sub, args]() { return sub->parsed() ? runSummary(*args) : -1; };
 }
 

@@ -13,7 +13,9 @@
 
 #include <opspace/analysis/dynamic_consistency.hpp>
 #include <opspace/compute.hpp>
+#include "cli_common.hpp"
 #include "inspect_command.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/studies/usage_error.hpp>
@@ -25,11 +27,14 @@ struct Theorem1Args {
   int samples = 50;
   long long seed = 20261213;
   std::string out;
+  bool json = false;
 };
 
 int runTheorem1(const Theorem1Args& a) {
   if (a.samples < 1 || a.samples > 1000000) throw UsageError("--samples must be in [1, 1000000], got " + std::to_string(a.samples));
   if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
+  std::ostream& out = textOut(a.json);
+  nlohmann::json per_robot = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
   std::ofstream rows_csv, unique_csv;
   if (!a.out.empty()) {
@@ -41,7 +46,7 @@ int runTheorem1(const Theorem1Args& a) {
                 "eq20_damped_least_squares,minimum_energy,tolerance,energy_tolerance,passed\n";
     unique_csv << std::setprecision(17) << "robot,sample,distance,eq20_residual,lower_bound\n";
   }
-  std::cout << "Theorem 1 (dynamic consistency, eqs. 19-21) over " << a.samples
+  out << "Theorem 1 (dynamic consistency, eqs. 19-21) over " << a.samples
             << " random configurations per robot, plus every joint at its lower and at its upper limit (seed "
             << a.seed << ")\n\n"
             << std::left << std::setw(14) << "robot" << std::right << std::setw(6) << "n x m" << std::setw(8) << "ok"
@@ -106,16 +111,22 @@ int runTheorem1(const Theorem1Args& a) {
                      << r.uniqueness_slope * u.distance << "\n";
       }
     }
-    std::cout << std::left << std::setw(14) << robot.name << std::right << std::setw(6)
+    out << std::left << std::setw(14) << robot.name << std::right << std::setw(6)
               << (std::to_string(nn) + "x" + std::to_string(mm)) << std::setw(8) << ok << std::setw(8) << singular
               << std::setprecision(3) << std::setw(14) << worst_gen << std::setw(14) << worst_eq20;
     if (std::isfinite(min_pinv))
-      std::cout << std::setw(14) << min_pinv << std::setw(14) << min_dls;
+      out << std::setw(14) << min_pinv << std::setw(14) << min_dls;
     else
-      std::cout << std::setw(14) << "(n = m)" << std::setw(14) << "(n = m)";
-    std::cout << std::setw(14) << worst_energy << "\n";
+      out << std::setw(14) << "(n = m)" << std::setw(14) << "(n = m)";
+    out << std::setw(14) << worst_energy << "\n";
+    const bool redundant = std::isfinite(min_pinv);
+    per_robot.push_back({{"robot", robot.name}, {"n", nn}, {"m", mm}, {"samples", a.samples + 2}, {"passed", ok},
+                         {"singular", singular}, {"max_J_Jbar_minus_I", toJson(worst_gen)}, {"max_eq20_Jbar", toJson(worst_eq20)},
+                         {"min_eq20_pseudo_inverse", redundant ? toJson(min_pinv) : nlohmann::json(nullptr)},
+                         {"min_eq20_damped_least_squares", redundant ? toJson(min_dls) : nlohmann::json(nullptr)},
+                         {"max_minimum_energy", toJson(worst_energy)}});
   }
-  std::cout << "\neq20: ||J A^-1 (I - J^T J#^T)|| / ||J A^-1|| for J# = Jbar (must be round-off), the pseudo-inverse\n"
+  out << "\neq20: ||J A^-1 (I - J^T J#^T)|| / ||J A^-1|| for J# = Jbar (must be round-off), the pseudo-inverse\n"
                "J+ and damped least squares (smallest over the sweep: they leak). With n = m the generalized\n"
                "inverse is unique (J^-1), so there is nothing to compare. result: "
             << (all ? "PASSED" : "FAILED") << "\n";
@@ -131,7 +142,13 @@ int runTheorem1(const Theorem1Args& a) {
     manifest["outputs"] = {"theorem1.csv", "uniqueness.csv"};
     std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
     folder->commit();
-    std::cout << "wrote " << (folder->final() / "theorem1.csv").string() << ", uniqueness.csv and manifest.json\n";
+    out << "wrote " << (folder->final() / "theorem1.csv").string() << ", uniqueness.csv and manifest.json\n";
+  }
+  if (a.json) {
+    nlohmann::json doc = {{"command", "theorem1"}, {"seed", a.seed}, {"samples_per_robot", a.samples},
+                          {"robots", per_robot}, {"passed", all}};
+    if (folder) doc["folder"] = folder->final().string();
+    printJson(doc);
   }
   return all ? 0 : 1;
 }
@@ -144,6 +161,7 @@ std::function<int()> addTheorem1Command(CLI::App& app) {
   sub->add_option("--samples", args->samples, "Random configurations per robot (default 50)");
   sub->add_option("--seed", args->seed, "Seed (default 20261213)");
   sub->add_option("--out", args->out, "Run folder to create (theorem1.csv, uniqueness.csv, manifest.json)");
+  sub->add_flag("--json", args->json, "Print one JSON document instead of the table");
   return [sub, args]() { return sub->parsed() ? runTheorem1(*args) : -1; };
 }
 

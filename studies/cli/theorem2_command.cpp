@@ -21,6 +21,7 @@
 
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/io/number_list.hpp>
 #include <opspace/compute.hpp>
 #include <opspace/io/progress.hpp>
@@ -39,7 +40,7 @@ struct Theorem2Args {
   int samples = 0;
   long long seed = 20261213;
   std::string q, out;
-  bool quiet = false;
+  bool quiet = false, json = false;
 };
 
 std::string joined(const Eigen::VectorXd& v, const char* sep) {
@@ -56,27 +57,28 @@ ReducedInertiaCheck checkAt(const MacroMiniModel& mm, const Model& api, Data& da
   return checkReducedInertia(r.joint.A, r.task.J, mm.partition.macro, mm.partition.mini);
 }
 
-int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
+int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json) {
+  std::ostream& out = textOut(json);
   const OperationalPoint point = mm.shipped.operationalPoint();
   const Model api(mm.model, {point});
   Data data(api);
   const ReducedInertiaCheck c = checkAt(mm, api, data, q);
-  std::cout << mm.shipped.name << ": " << mm.shipped.description << "\n"
+  out << mm.shipped.name << ": " << mm.shipped.description << "\n"
             << "task " << point.task.describe() << " at " << point.link << "; macro coordinates "
             << mm.partition.macro.size() << ", mini " << mm.partition.mini.size() << "\nq = " << joined(q, ", ")
             << "\n\n";
-  std::cout << std::setw(4) << "k" << std::setw(20) << "lambda_k(combined)" << std::setw(18) << "lambda_k(mini)"
+  out << std::setw(4) << "k" << std::setw(20) << "lambda_k(combined)" << std::setw(18) << "lambda_k(mini)"
             << std::setw(16) << "rel. margin" << "\n";
   const Eigen::Index m = c.mu.size();
   for (Eigen::Index i = 0; i < m; ++i) {
-    std::cout << std::setw(4) << i + 1 << std::setprecision(6) << std::setw(20) << 1.0 / c.mu(i) << std::setw(18);
+    out << std::setw(4) << i + 1 << std::setprecision(6) << std::setw(20) << 1.0 / c.mu(i) << std::setw(18);
     if (c.mu_mini(i) > c.tolerance)
-      std::cout << 1.0 / c.mu_mini(i);
+      out << 1.0 / c.mu_mini(i);
     else
-      std::cout << "inf (singular)";
-    std::cout << std::setw(16) << c.relative_margin(i) << "\n";
+      out << "inf (singular)";
+    out << std::setw(16) << c.relative_margin(i) << "\n";
   }
-  std::cout << "\nLoewner: smallest eigenvalue of Lambda^-1 - Lambda_mini^-1 = " << c.loewner_min
+  out << "\nLoewner: smallest eigenvalue of Lambda^-1 - Lambda_mini^-1 = " << c.loewner_min
             << " (round-off allowance " << c.tolerance << ")\n"
             << "closed form Jt_M S^-1 Jt_M^T against the direct difference: " << c.closed_form_residual << "\n"
             << "|Jt_M| (free-mini macro Jacobian; 0 <=> equality): " << c.free_mini_jacobian_norm << "\n";
@@ -85,9 +87,9 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gap_eig(0.5 * (gap + gap.transpose()));
   for (Eigen::Index i = 0; i < gap.rows(); ++i)
     if (gap_eig.eigenvalues()(i) <= 1e-12 * c.mu.maxCoeff())
-      std::cout << "equality along u = [" << gap_eig.eigenvectors().col(i).transpose()
+      out << "equality along u = [" << gap_eig.eigenvectors().col(i).transpose()
                 << "] (the free mini isolates the effector from the macro there)\n";
-  std::cout << "\n"
+  out << "\n"
             << "effective mass along each task axis (1 / u^T Lambda^-1 u):\n"
             << std::setw(8) << "axis" << std::setw(14) << "combined" << std::setw(14) << "mini alone" << std::setw(14)
             << "macro alone" << "\n";
@@ -96,11 +98,24 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
   for (std::string axis; std::getline(names, axis, ',');) axes.push_back(axis);
   for (Eigen::Index i = 0; i < m; ++i) {
     const Eigen::VectorXd u = Eigen::VectorXd::Unit(m, i);
-    std::cout << std::setw(8) << axes[static_cast<size_t>(i)] << std::setw(14)
+    out << std::setw(8) << axes[static_cast<size_t>(i)] << std::setw(14)
               << effectiveMass(c.Lambda_inv, u) << std::setw(14) << effectiveMass(c.Lambda_mini_inv, u) << std::setw(14)
               << effectiveMass(c.Lambda_macro_inv, u) << "\n";
   }
-  std::cout << "\nresult: " << (c.holds ? "HOLDS" : "VIOLATED") << "\n";
+  out << "\nresult: " << (c.holds ? "HOLDS" : "VIOLATED") << "\n";
+  if (json) {
+    Eigen::VectorXd combined(m);
+    nlohmann::json mini = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      combined(i) = 1.0 / c.mu(i);
+      mini.push_back(c.mu_mini(i) > c.tolerance ? toJson(1.0 / c.mu_mini(i)) : nlohmann::json(nullptr));  // null: singular
+    }
+    printJson({{"command", "theorem2"}, {"system", mm.shipped.name}, {"task", point.task.describe()}, {"q", toJson(q)},
+               {"lambda_combined", toJson(combined)}, {"lambda_mini", mini}, {"relative_margin", toJson(c.relative_margin)},
+               {"loewner_min", toJson(c.loewner_min)}, {"tolerance", toJson(c.tolerance)},
+               {"closed_form_residual", toJson(c.closed_form_residual)},
+               {"free_mini_jacobian_norm", toJson(c.free_mini_jacobian_norm)}, {"holds", c.holds}});
+  }
   return c.holds ? 0 : 1;
 }
 
@@ -126,14 +141,16 @@ int runTheorem2(const Theorem2Args& a) {
     if (q.size() != mm.model->nq())
       throw UsageError("--q has " + std::to_string(q.size()) + " values; " + systems[0].name + " has " +
                        std::to_string(mm.model->nq()) + " coordinates");
-    return printOne(mm, q);
+    return printOne(mm, q, a.json);
   }
   if (a.samples == 0) {
     if (systems.size() != 1) throw UsageError("give one system (or --samples N for a sweep)");
     const MacroMiniModel mm = loadMacroMini(systems[0]);
-    return printOne(mm, systems[0].nominal_q);
+    return printOne(mm, systems[0].nominal_q, a.json);
   }
   if (a.samples < 1 || a.samples > 10000000) throw UsageError("--samples must be in [1, 10000000], got " + std::to_string(a.samples));
+  std::ostream& out = textOut(a.json);
+  nlohmann::json per_system = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
   if (!a.out.empty()) folder = std::make_unique<RunFolder>(a.out);
 
@@ -141,7 +158,7 @@ int runTheorem2(const Theorem2Args& a) {
   summary << std::setprecision(17)
           << "system,samples,violations,mini_singular_samples,smallest_relative_margin,worst_k,worst_q,"
              "largest_loewner_violation,max_closed_form_residual,max_free_mini_jacobian,equality\n";
-  std::cout << "Theorem 2 (eq. 29) over " << a.samples << " random configurations per system, plus all joints at their "
+  out << "Theorem 2 (eq. 29) over " << a.samples << " random configurations per system, plus all joints at their "
             << "lower and at their upper limits (seed " << a.seed << ")\n\n"
             << std::left << std::setw(20) << "system" << std::right << std::setw(10) << "samples" << std::setw(11)
             << "violations" << std::setw(14) << "min margin" << std::setw(8) << "at k" << std::setw(14) << "max |Jt_M|"
@@ -203,14 +220,19 @@ int runTheorem2(const Theorem2Args& a) {
     progress.finish(total);
     all = all && violations == 0;
     const bool equality = max_free < 1e-12;
-    std::cout << std::left << std::setw(20) << shipped.name << std::right << std::setw(10) << total << std::setw(11)
+    out << std::left << std::setw(20) << shipped.name << std::right << std::setw(10) << total << std::setw(11)
               << violations << std::setprecision(4) << std::setw(14) << worst << std::setw(8) << worst_k
               << std::setw(14) << max_free << std::setw(14) << worst_closed << (equality ? "   equality" : "") << "\n";
     summary << shipped.name << "," << total << "," << violations << "," << singular << "," << worst << "," << worst_k
             << "," << joined(worst_q, " ") << "," << worst_loewner << "," << worst_closed << "," << max_free << ","
             << (equality ? "yes" : "no") << "\n";
+    per_system.push_back({{"system", shipped.name}, {"samples", total}, {"violations", violations},
+                          {"mini_singular_samples", singular}, {"smallest_relative_margin", toJson(worst)},
+                          {"worst_k", worst_k}, {"worst_q", toJson(worst_q)}, {"largest_loewner_violation", toJson(worst_loewner)},
+                          {"max_closed_form_residual", toJson(worst_closed)}, {"max_free_mini_jacobian", toJson(max_free)},
+                          {"equality", equality}});
   }
-  std::cout << "\nmin margin: the smallest 1 - lambda_k(combined) / lambda_k(mini) over the sweep (eq. 29 needs >= 0);\n"
+  out << "\nmin margin: the smallest 1 - lambda_k(combined) / lambda_k(mini) over the sweep (eq. 29 needs >= 0);\n"
                "|Jt_M|: the free-mini macro Jacobian, zero exactly when equality holds. result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
@@ -226,7 +248,13 @@ int runTheorem2(const Theorem2Args& a) {
     manifest["outputs"] = outputs;
     std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
     folder->commit();
-    std::cout << "wrote " << folder->final().string() << " (summary.csv, one CSV per system, manifest.json)\n";
+    out << "wrote " << folder->final().string() << " (summary.csv, one CSV per system, manifest.json)\n";
+  }
+  if (a.json) {
+    nlohmann::json doc = {{"command", "theorem2"}, {"seed", a.seed}, {"samples_per_system", a.samples},
+                          {"systems", per_system}, {"passed", all}};
+    if (folder) doc["folder"] = folder->final().string();
+    printJson(doc);
   }
   return all ? 0 : 1;
 }
@@ -242,6 +270,7 @@ std::function<int()> addTheorem2Command(CLI::App& app) {
   sub->add_option("--seed", args->seed, "Seed (default 20261213)");
   sub->add_option("--out", args->out, "Run folder to create (per-system CSV, summary.csv, manifest.json)");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
+  sub->add_flag("--json", args->json, "Print one JSON document instead of the tables");
   return [sub, args]() { return sub->parsed() ? runTheorem2(*args) : -1; };
 }
 

@@ -19,7 +19,9 @@
 
 #include <opspace/analysis/augmented_object.hpp>
 #include <opspace/io/progress.hpp>
+#include "cli_common.hpp"
 #include "inspect_command.hpp"
+#include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/studies/usage_error.hpp>
@@ -32,7 +34,7 @@ struct Theorem3Args {
   int samples = 50;
   long long seed = 20261213;
   std::string out;
-  bool quiet = false;
+  bool quiet = false, json = false;
 };
 
 int runTheorem3(const Theorem3Args& a) {
@@ -50,6 +52,8 @@ int runTheorem3(const Theorem3Args& a) {
       }
     }
   }
+  std::ostream& out = textOut(a.json);
+  nlohmann::json per_system = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
   if (!a.out.empty()) folder = std::make_unique<RunFolder>(a.out);
   std::ofstream csv;
@@ -59,7 +63,7 @@ int runTheorem3(const Theorem3Args& a) {
         << "system,sample,object_x,object_y,object_z,object_rx,object_ry,object_rz,cond_Lambda,lambda_error,mu_error,"
            "p_error,constraint_error,tolerance,passed\n";
   }
-  std::cout << "Theorem 3 (eqs. 33-36): additive augmented object against Simbody's constrained dynamics, " << a.samples
+  out << "Theorem 3 (eqs. 33-36): additive augmented object against Simbody's constrained dynamics, " << a.samples
             << " object poses per system (seed " << a.seed << ")\n\n"
             << std::left << std::setw(18) << "system" << std::right << std::setw(6) << "arms" << std::setw(8) << "ok"
             << std::setw(12) << "unreached" << std::setw(14) << "Lambda" << std::setw(14) << "mu" << std::setw(14) << "p"
@@ -116,11 +120,14 @@ int runTheorem3(const Theorem3Args& a) {
       }
     }
     progress.finish(a.samples);
-    std::cout << std::left << std::setw(18) << shipped.name << std::right << std::setw(6) << shipped.spec.arms.size()
+    out << std::left << std::setw(18) << shipped.name << std::right << std::setw(6) << shipped.spec.arms.size()
               << std::setw(8) << ok << std::setw(12) << unreached << std::setprecision(3) << std::setw(14) << worst_L
               << std::setw(14) << worst_mu << std::setw(14) << worst_p << "\n";
+    per_system.push_back({{"system", shipped.name}, {"arms", shipped.spec.arms.size()}, {"poses", a.samples},
+                          {"passed", ok}, {"unreached", unreached}, {"max_lambda_error", toJson(worst_L)},
+                          {"max_mu_error", toJson(worst_mu)}, {"max_p_error", toJson(worst_p)}});
   }
-  std::cout << "\nLambda, mu, p: the largest relative difference between the additive model and the closed chain's\n"
+  out << "\nLambda, mu, p: the largest relative difference between the additive model and the closed chain's\n"
                "constrained dynamics (must be round-off). result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
@@ -134,7 +141,13 @@ int runTheorem3(const Theorem3Args& a) {
     manifest["outputs"] = {"theorem3.csv"};
     std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
     folder->commit();
-    std::cout << "wrote " << (folder->final() / "theorem3.csv").string() << " and manifest.json\n";
+    out << "wrote " << (folder->final() / "theorem3.csv").string() << " and manifest.json\n";
+  }
+  if (a.json) {
+    nlohmann::json doc = {{"command", "theorem3"}, {"seed", a.seed}, {"samples_per_system", a.samples},
+                          {"systems", per_system}, {"passed", all}};
+    if (folder) doc["folder"] = folder->final().string();
+    printJson(doc);
   }
   return all ? 0 : 1;
 }
@@ -148,6 +161,7 @@ std::function<int()> addTheorem3Command(CLI::App& app) {
   sub->add_option("--samples", args->samples, "Object poses per system (default 50)");
   sub->add_option("--seed", args->seed, "Seed (default 20261213)");
   sub->add_option("--out", args->out, "Run folder to create (theorem3.csv, manifest.json)");
+  sub->add_flag("--json", args->json, "Print one JSON document instead of the table");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
   return [sub, args]() { return sub->parsed() ? runTheorem3(*args) : -1; };
 }

@@ -2,6 +2,8 @@
 // output, the summary run folder, and every bad input (exit code 2, clear message, no files).
 
 #include <opspace/io/data_directory.hpp>
+#include <opspace/compute.hpp>
+#include <opspace/systems/shipped_models.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <gtest/gtest.h>
 
@@ -358,6 +360,65 @@ TEST(Cli, BadUrdfFileIsNamed) {
   EXPECT_NE(r.err.find(path.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("malformed XML"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
+}
+
+// --json on summary and the theorem commands: stdout is one JSON document (no table text), no
+// NaN anywhere, and the numbers are those of an independent route: the summary's eigenvalues of
+// Lambda against the Model API in this process, Theorem 2's effective masses against the closed
+// form of the prismatic system, Theorems 1 and 3 against their pass criteria.
+TEST(Cli, JsonOnSummaryAndTheoremsCarriesTheNumbers) {
+  const Result s = run("summary --json");
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_EQ(s.out.find("nan"), std::string::npos);
+  const auto sj = nlohmann::json::parse(s.out);
+  EXPECT_EQ(sj["command"], "summary");
+  ASSERT_EQ(sj["robots"].size(), loadShippedRobots().size());
+  for (const auto& row : sj["robots"]) {
+    const ShippedRobot r = findShippedRobot(row["robot"].get<std::string>());
+    const Model model = shippedModel(r.name);
+    Data data(model);
+    Eigen::VectorXd qdot(model.nv());
+    for (Eigen::Index i = 0; i < qdot.size(); ++i) qdot(i) = i % 2 ? -0.5 : 0.5;  // the summary's velocity
+    compute(model, data, r.nominal_q, qdot);
+    const OperationalSpaceModel& osm = data.result();
+    ASSERT_FALSE(osm.singular) << r.name;
+    const Eigen::VectorXd& eig = *osm.Lambda_eigenvalues;
+    EXPECT_NEAR(row["Lambda_eig_min"].get<double>(), eig(0), 1e-12 * eig.maxCoeff()) << r.name;
+    EXPECT_NEAR(row["Lambda_eig_max"].get<double>(), eig(eig.size() - 1), 1e-12 * eig.maxCoeff()) << r.name;
+    EXPECT_LT(row["J_Ainv_NT"].get<double>(), 1e-9) << r.name;
+  }
+
+  const Result t1 = run("theorem1 --samples 4 --seed 7 --json");
+  ASSERT_EQ(t1.code, 0) << t1.err;
+  const auto j1 = nlohmann::json::parse(t1.out);
+  EXPECT_EQ(j1["passed"], true);
+  for (const auto& row : j1["robots"]) {
+    EXPECT_EQ(row["passed"].get<int>() + row["singular"].get<int>(), 6) << row;  // 4 random + 2 limit configurations
+    EXPECT_LT(row["max_eq20_Jbar"].get<double>(), 1e-9) << row;
+    if (row["n"] > row["m"])
+      EXPECT_GT(row["min_eq20_pseudo_inverse"].get<double>(), 1e-6) << row;  // J+ leaks on a redundant arm
+    else
+      EXPECT_TRUE(row["min_eq20_pseudo_inverse"].is_null()) << row;  // n = m: J^-1 is the only inverse
+  }
+
+  // xy_on_xy: the mini's x carriage carries its y carriage (0.8 + 0.5 kg along x, 0.5 kg along y),
+  // and a purely prismatic mini isolates the effector from the macro (equality in eq. 29).
+  const Result t2 = run("theorem2 xy_on_xy --q 0.1,0.2,0.03,-0.04 --json");
+  ASSERT_EQ(t2.code, 0) << t2.err;
+  const auto j2 = nlohmann::json::parse(t2.out);
+  EXPECT_EQ(j2["holds"], true);
+  for (const char* key : {"lambda_combined", "lambda_mini"}) {
+    EXPECT_NEAR(j2[key][0].get<double>(), 1.3, 1e-12) << key;
+    EXPECT_NEAR(j2[key][1].get<double>(), 0.5, 1e-12) << key;
+  }
+  EXPECT_LT(j2["free_mini_jacobian_norm"].get<double>(), 1e-12);
+
+  const Result t3 = run("theorem3 two_planar_3r --samples 3 --seed 4 --quiet --json");
+  ASSERT_EQ(t3.code, 0) << t3.err;
+  const auto j3 = nlohmann::json::parse(t3.out);
+  ASSERT_EQ(j3["systems"].size(), 1u);
+  EXPECT_EQ(j3["systems"][0]["passed"].get<int>() + j3["systems"][0]["unreached"].get<int>(), 3);
+  EXPECT_LT(j3["systems"][0]["max_lambda_error"].get<double>(), 1e-9);
 }
 
 TEST(Cli, SummaryWritesCsvAndManifestAndRefusesToOverwrite) {
