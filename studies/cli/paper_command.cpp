@@ -38,7 +38,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PaperArgs {
-  std::string out_root = "notebooks-data", run_id;
+  std::string out, out_root = "notebooks-data", run_id;
   bool full = false, quiet = false;
   int threads = 0;
 };
@@ -152,7 +152,7 @@ int runPaper(const PaperArgs& a) {
   if (a.threads < 0) throw UsageError("--threads must be >= 0");
   const std::string run_id = a.run_id.empty() ? utcStamp() + (a.full ? "-full" : "") : a.run_id;
   if (run_id.find('/') != std::string::npos) throw UsageError("--run-id: a folder name without '/'");
-  RunFolder folder(fs::path(a.out_root) / "paper" / run_id);
+  RunFolder folder(a.out.empty() ? fs::path(a.out_root) / "paper" / run_id : fs::path(a.out));
   Paper p(folder.staging(), a);
   const std::string started = utcStamp();
   std::vector<Claim> claims;
@@ -406,8 +406,10 @@ std::function<int()> addPaperCommand(CLI::App& app) {
   auto args = std::make_shared<PaperArgs>();
   CLI::App* sub = app.add_subcommand("paper", "Reproduce the paper's claims on the shipped systems: notebooks-data/paper/<run-id>/report.md");
   sub->add_flag("--full", args->full, "The large sweeps and the full scenario durations");
-  sub->add_option("--out-root", args->out_root, "Where the paper folder goes (default notebooks-data)");
-  sub->add_option("--run-id", args->run_id, "The folder's name (default: UTC time)");
+  CLI::Option* out_root = sub->add_option("--out-root", args->out_root, "Where the paper folder goes (default notebooks-data)");
+  CLI::Option* run_id = sub->add_option("--run-id", args->run_id, "The folder's name (default: UTC time)");
+  sub->add_option("--out", args->out, "The report folder to create (default <out-root>/paper/<run-id>)")
+      ->excludes(out_root)->excludes(run_id);
   sub->add_option("--threads", args->threads, "Study threads (default: all cores)");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
   return [sub, args]() { return sub->parsed() ? runPaper(*args) : -1; };

@@ -1,6 +1,6 @@
 // `opspace study`: parametric studies (issue #9; studies/engine, docs/studies.md).
 //   opspace study list                         the built-in studies (studies/specs/*.toml)
-//   opspace study run NAME|SPEC [--threads N] [--shard K/N] [--run-id ID] [--out-root DIR]
+//   opspace study run NAME|SPEC [--threads N] [--shard K/N] [--out DIR | --run-id ID] [--out-root DIR]
 //                                             [--route kernel|simbody] [--no-plots] [--quiet]
 //   opspace study merge --out DIR SHARD_DIR...  join the shards of one study
 // Exit codes: 0 done, 1 a sample or the plot failed (finished chunks are kept), 2 bad input.
@@ -20,7 +20,7 @@ namespace opspace::studies::cli {
 namespace {
 
 struct StudyArgs {
-  std::string spec, shard = "1/1", run_id, out_root = "notebooks-data", merge_out, route = "kernel";
+  std::string spec, shard = "1/1", run_id, out, out_root = "notebooks-data", merge_out, route = "kernel";
   std::vector<std::string> merge_inputs;
   int threads = 0;
   long samples = 0;
@@ -39,8 +39,10 @@ std::function<int()> addStudyCommand(CLI::App& app) {
   run->add_option("--threads", args->threads, "Worker threads (default: all cores); the results do not depend on it");
   run->add_option("--shard", args->shard, "Compute only shard K of N (K/N), into its own folder; join with `study merge`");
   run->add_option("--samples", args->samples, "Override the spec's [sweep] samples (random, halton)");
-  run->add_option("--run-id", args->run_id, "The run folder's name (default: s<seed>-<spec hash>, so a rerun resumes)");
-  run->add_option("--out-root", args->out_root, "Where the study folders go (default notebooks-data)");
+  CLI::Option* run_id = run->add_option("--run-id", args->run_id, "The run folder's name (default: s<seed>-<spec hash>, so a rerun resumes)");
+  CLI::Option* out = run->add_option("--out", args->out, "The run folder to create or resume (default <out-root>/<study>/<run-id>)")
+                         ->excludes(run_id);
+  run->add_option("--out-root", args->out_root, "Where the study folders go (default notebooks-data)")->excludes(out);
   run->add_option("--route", args->route,
                   "How arm and macro/mini models are computed: kernel (default; the lean operational-space kernel) or simbody "
                   "(Simbody's operators, the system of record)");
@@ -63,6 +65,7 @@ std::function<int()> addStudyCommand(CLI::App& app) {
     if (run->parsed()) {
       const StudySpec spec = parseStudySpec(resolveStudySpec(args->spec));
       StudyRunOptions o;
+      o.out = args->out;
       o.out_root = args->out_root;
       o.run_id = args->run_id;
       o.threads = args->threads;

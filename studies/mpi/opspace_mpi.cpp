@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     code = 2, message = e.what();
-  } catch (const BadInput& e) {
+  } catch (const opspace::BadInput& e) {
     code = 2, message = e.what();
   }
   // Each rank: its shard into a private folder.
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
       o.plots = false;
       o.samples = samples;
       shard_dir = runStudy(spec, o).folder;
-    } catch (const BadInput& e) {
+    } catch (const opspace::BadInput& e) {
       code = 2, message = e.what();
     } catch (const std::exception& e) {
       code = 1, message = e.what();
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
                                             : run_id;
       const auto res = mergeStudyShards(shards, fs::path(out_root) / spec.name / id, !no_plots, false);
       std::cout << res.folder.string() << "\n";
-    } catch (const BadInput& e) {
+    } catch (const opspace::BadInput& e) {
       std::cerr << "opspace-mpi: error: " << e.what() << "\n";
       merged = 2;
     } catch (const std::exception& e) {

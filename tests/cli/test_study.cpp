@@ -407,6 +407,26 @@ TEST_F(Study, Theorem1ResidualsSeparateJbarFromTheAlternatives) {
   EXPECT_GE(regular, 295);
 }
 
+// --out names the run folder itself, as in every other command that writes one; it excludes
+// --run-id and --out-root (which build the default folder). The samples do not depend on where
+// they are written.
+TEST_F(Study, OutNamesTheRunFolderItself) {
+  const fs::path spec = write(kSmall);
+  ASSERT_EQ(run(spec, "--run-id by_id").code, 0);
+  const CliResult direct = study("run " + shellQuote(spec.string()) + " --quiet --no-plots --out " + shellQuote((dir_ / "mine").string()));
+  ASSERT_EQ(direct.code, 0) << direct.err;
+  EXPECT_EQ(readText(dir_ / "mine" / "samples.csv"), readText(dir_ / "out" / "small" / "by_id" / "samples.csv"));
+  for (const char* clash : {"--run-id x", "--out-root elsewhere"}) {
+    const CliResult r = study("run " + shellQuote(spec.string()) + " --quiet --out " + shellQuote((dir_ / "other").string()) + " " + clash);
+    EXPECT_EQ(r.code, 2) << clash;
+    EXPECT_NE(r.err.find("excludes"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "other"));
+  const CliResult paper = runCli(OPSPACE_CLI, "paper --out " + shellQuote((dir_ / "p").string()) + " --run-id x");
+  EXPECT_EQ(paper.code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "p"));
+}
+
 TEST_F(Study, ResultsDoNotDependOnTheThreadCount) {
   const fs::path spec = write(kSmall);
   ASSERT_EQ(run(spec, "--threads 1 --run-id t1").code, 0);

@@ -135,7 +135,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   if (run_id.find('/') != std::string::npos || run_id == "." || run_id == "..")
     throw UsageError("--run-id: a folder name without '/', got '" + run_id + "'");
   StudyRunResult res;
-  res.folder = o.out_root / spec.name / run_id;
+  res.folder = o.out.empty() ? o.out_root / spec.name / run_id : o.out;
   std::string header;
   for (size_t c = 0; c < ev.columns().size(); ++c) header += (c ? "," : "") + ev.columns()[c];
   header += "\n";

@@ -22,6 +22,8 @@
 namespace opspace::studies {
 
 struct StudyRunOptions {
+  /// The run folder itself (--out); empty: out_root/<study>/<run_id>.
+  std::filesystem::path out;
   std::filesystem::path out_root = "notebooks-data";
   std::string run_id;          ///< default: s<seed>-<spec hash>, plus -shard<K>of<N>
   int threads = 0;             ///< 0: all cores
