@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
@@ -162,19 +163,27 @@ TEST(Puma560, Link1MassAndTransverseMomentsDoNotEnterTheDynamics) {
 // the key. Each registry is copied beside its models with one mistake.
 class BrokenRegistry : public ::testing::Test {
  protected:
-  /// `registry` from the shipped systems folder with `from` replaced by `to`, written next to
-  /// the originals (the URDF paths inside are relative to the registry's folder).
+  /// A scratch folder holding the broken registry, with `models` linked to the shipped models
+  /// (the URDF paths inside a registry are relative to its folder). Nothing is written into the
+  /// shipped systems folder.
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("opspace_registry_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    std::filesystem::create_directory_symlink(std::filesystem::path(systemsDirectory()) / "models", dir_ / "models");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  /// `registry` from the shipped systems folder with `from` replaced by `to`.
   std::string broken(const std::string& registry, const std::string& from, const std::string& to) {
     std::string text = readFile(systemsDirectory() + "/" + registry);
     const auto at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     text.replace(at, from.size(), to);
-    path_ = systemsDirectory() + "/broken_" + std::to_string(::getpid()) + "_" + registry;
-    std::ofstream(path_) << text;
-    return path_;
-  }
-  void TearDown() override {
-    if (!path_.empty()) std::remove(path_.c_str());
+    const std::string path = (dir_ / registry).string();
+    std::ofstream(path) << text;
+    return path;
   }
   /// The message of the BadInput `f` throws (a failure when it throws nothing or something else).
   template <class F>
@@ -194,7 +203,7 @@ class BrokenRegistry : public ::testing::Test {
       if (line.find(needle) != std::string::npos) return k;
     return 0;
   }
-  std::string path_;
+  std::filesystem::path dir_;
 };
 
 TEST_F(BrokenRegistry, RobotsNameFileLineTableAndKey) {
