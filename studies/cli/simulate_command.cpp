@@ -58,7 +58,8 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
        "Override the scenario's integrator: cvode-adams | cvode-bdf | arkode-erk | ida | simbody-rkm");
   text("--null-space", o.null_space,
        "Override an operational-space controller's null-space inverse: dynamically-consistent | "
-       "pseudo-inverse | damped-least-squares");
+       "pseudo-inverse | damped-least-squares[:rho] | dynamically-consistent:<inverse> | kinematic:<inverse> "
+       "(inverse: exact | truncate[:t] | damp[:rho])");
   number("--duration", o.duration, "Override the scenario's duration (s)");
   number("--k-dextrous", o.k_dextrous, "Override a dextrous controller's k_d (eq. 30; 0: no coordination)");
   number("--k-limit", o.k_limit, "Override a dextrous controller's joint-limit potential gain");

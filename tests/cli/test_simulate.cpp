@@ -3,6 +3,7 @@
 // trajectory marked incomplete, and every bad scenario names the file, the line and the key,
 // exits with code 2 and writes nothing.
 
+#include <opspace/control/motion_force.hpp>
 #include <opspace/io/data_directory.hpp>
 #include <opspace/studies/scenario_simulation.hpp>
 #include <opspace/systems/shipped_robots.hpp>
@@ -128,7 +129,9 @@ TEST_F(Simulate, PostureScenarioLeaksOnlyWithoutJbar) {
     for (size_t i = 0; i < csv.rows.size(); ++i)
       w = std::max(w, std::hypot(csv.at(i, "ctrl_e_x"), csv.at(i, "ctrl_e_y"), csv.at(i, "ctrl_e_z")));
     worst[ns] = w;
-    EXPECT_EQ(nlohmann::json::parse(readText(dir_ / "run" / "manifest.json"))["controller"]["null_space"], ns);
+    // The manifest records the canonical form (damped-least-squares gets its default rho).
+    EXPECT_EQ(nlohmann::json::parse(readText(dir_ / "run" / "manifest.json"))["controller"]["null_space"],
+              NullSpaceInverse::parse(ns).describe());
   }
   EXPECT_LT(worst["dynamically-consistent"], 1e-5);
   EXPECT_GT(worst["pseudo-inverse"], 1e3 * worst["dynamically-consistent"]);

@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <iostream>
 
 #include <opspace/control/motion_force.hpp>
+#include <opspace/errors.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include "support/matrix_compare.hpp"
 #include "support/model_state.hpp"
@@ -117,29 +119,96 @@ TEST(NullSpace, OnlyTheDynamicallyConsistentProjectorLeavesTheTaskAlone) {
       return Vec6(osm.task.J * model.qddot(st) + osm.task.Jdot_qdot);
     };
     const Vec6 base = taskAcceleration(osm.task.J.transpose() * F);
-    auto disturbance = [&](NullSpaceInverse kind) {
-      const Eigen::MatrixXd NT = nullSpaceProjector(osm.task.J, osm.joint.A, kind, 1e-2);
+    auto disturbance = [&](const NullSpaceInverse& kind) {
+      const Eigen::MatrixXd NT = nullSpaceProjector(osm.task.J, osm.joint.A, kind);
       return (taskAcceleration(osm.task.J.transpose() * F + NT * gamma0) - base).norm();
     };
     // Scale: what Gamma_0 would do to the task unprojected; round-off grows with cond(Lambda^-1).
     const double unprojected = (osm.task.J * osm.joint.A.llt().solve(gamma0)).norm();
-    const double consistent = disturbance(NullSpaceInverse::DynamicallyConsistent);
+    const double consistent = disturbance(NullSpaceInverse::dynamicallyConsistent());
     EXPECT_LE(consistent, roundoff(7, osm.cond_Lambda_inv) * unprojected) << "unprojected " << unprojected;
     worst_consistent = std::max(worst_consistent, consistent);
-    best_pinv = std::min(best_pinv, disturbance(NullSpaceInverse::PseudoInverse));
-    best_dls = std::min(best_dls, disturbance(NullSpaceInverse::DampedLeastSquares));
+    best_pinv = std::min(best_pinv, disturbance(NullSpaceInverse::pseudoInverse()));
+    best_dls = std::min(best_dls, disturbance(NullSpaceInverse::dampedLeastSquares()));
     // The projector of the toolkit's model is the same as the one built here.
-    EXPECT_TRUE(matricesNear(nullSpaceProjector(osm.task.J, osm.joint.A, NullSpaceInverse::DynamicallyConsistent),
+    EXPECT_TRUE(matricesNear(nullSpaceProjector(osm.task.J, osm.joint.A, NullSpaceInverse::dynamicallyConsistent()),
                              *osm.N_T, 1e-9));
   }
   std::cout << "[ task-acceleration disturbance by a 10 N m posture torque: Jbar " << worst_consistent
             << " (worst), J+ " << best_pinv << " (smallest), DLS " << best_dls << " (smallest) m/s^2 or rad/s^2 ]\n";
   EXPECT_GT(best_pinv, 1e5 * worst_consistent);
   EXPECT_GT(best_dls, 1e5 * worst_consistent);
-  EXPECT_THROW(nullSpaceProjector(Eigen::MatrixXd::Identity(6, 7), Eigen::MatrixXd::Identity(7, 7),
-                                  NullSpaceInverse::DampedLeastSquares, 0.0),
-               std::invalid_argument);
-  EXPECT_THROW(parseNullSpaceInverse("transpose"), std::invalid_argument);
+  NullSpaceInverse undamped = NullSpaceInverse::dampedLeastSquares();
+  undamped.inverse.parameter = 0.0;
+  EXPECT_THROW(nullSpaceProjector(Eigen::MatrixXd::Identity(6, 7), Eigen::MatrixXd::Identity(7, 7), undamped), BadInput);
+  EXPECT_THROW(parseNullSpaceInverse("transpose"), BadInput);
+}
+
+// The null-space inverses are one vocabulary with the operational-space model's
+// (RegularizedInverse): each text form means what it says, each projector equals its closed
+// form by another route, and the dynamic metric with a damped inverse is exactly the N^T of the
+// model computed with that inverse.
+TEST(NullSpace, InversesAreTheRegularizedInversesOfTheModel) {
+  for (const char* text : {"dynamically-consistent", "pseudo-inverse", "damped-least-squares:0.01", "kinematic:truncate",
+                           "dynamically-consistent:damp:0.001", "kinematic:truncate:1e-06"})
+    EXPECT_EQ(NullSpaceInverse::parse(text).describe(), text);
+  EXPECT_EQ(NullSpaceInverse::parse("damped-least-squares"), NullSpaceInverse::dampedLeastSquares(1e-2));
+  EXPECT_EQ(NullSpaceInverse::parse("kinematic"), NullSpaceInverse::pseudoInverse());
+  EXPECT_EQ(NullSpaceInverse::parse("dynamically-consistent:exact"), NullSpaceInverse::dynamicallyConsistent());
+  for (const char* bad : {"pseudo-inverse:damp", "dynamically-consistent:damp:0", "damped-least-squares:x", "kinematic:fast"})
+    EXPECT_THROW(NullSpaceInverse::parse(bad), BadInput) << bad;
+
+  const auto robot = shipped("panda");
+  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
+  RandomConfigurations rnd;
+  const Eigen::MatrixXd I7 = Eigen::MatrixXd::Identity(7, 7);
+  for (int k = 0; k < 5; ++k) {
+    SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+    const OperationalSpaceModel osm = osmAt(model, s, point);
+    ASSERT_FALSE(osm.singular);
+    const Eigen::MatrixXd& J = osm.task.J;
+    const Eigen::MatrixXd& A = osm.joint.A;
+    const Eigen::MatrixXd JJt = J * J.transpose();
+    // J+ by the normal equations (LU), not by the eigendecomposition.
+    const Eigen::MatrixXd pinv = J.transpose() * JJt.inverse();
+    EXPECT_TRUE(matricesNear(nullSpaceProjector(J, A, NullSpaceInverse::pseudoInverse()), I7 - J.transpose() * pinv.transpose(), 1e-8));
+    // damp: l / (l^2 + rho^2) on M = J J^T is M (M^2 + rho^2 I)^-1, rho = 1e-2 l_max.
+    const double rho = 1e-2 * JJt.selfadjointView<Eigen::Lower>().eigenvalues().maxCoeff();
+    const Eigen::MatrixXd damped = J.transpose() * (JJt * JJt + rho * rho * Eigen::MatrixXd::Identity(6, 6)).inverse() * JJt;
+    EXPECT_TRUE(matricesNear(nullSpaceProjector(J, A, NullSpaceInverse::dampedLeastSquares()), I7 - J.transpose() * damped.transpose(), 1e-8));
+    // The dynamic metric with damp: Jbar_damp = A^-1 J^T L (L^2 + rho^2 I)^-1 with L = Lambda^-1
+    // as the operational-space model computes it, rho = 1e-3 l_max.
+    const Eigen::MatrixXd& L = osm.Lambda_inv;
+    const double rho_L = 1e-3 * L.selfadjointView<Eigen::Lower>().eigenvalues().maxCoeff();
+    const Eigen::MatrixXd Jbar_damp =
+        A.llt().solve(J.transpose()) * L * (L * L + rho_L * rho_L * Eigen::MatrixXd::Identity(6, 6)).inverse();
+    const Eigen::MatrixXd NT_damp = nullSpaceProjector(J, A, NullSpaceInverse::parse("dynamically-consistent:damp:0.001"));
+    EXPECT_TRUE(matricesNear(NT_damp, I7 - J.transpose() * Jbar_damp.transpose(), 1e-7));
+    EXPECT_FALSE(matricesNear(NT_damp, *osm.N_T, 1e-6)) << "the damping must show";
+  }
+  {
+    // At a singular configuration (the Panda stretched out, q = 0) the model itself regularises
+    // Lambda^-1 with its inverse; the projector with the same inverse is the model's N^T.
+    SimTK::State s = stateAt(model, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(7));
+    OperationalSpaceOptions opt;
+    opt.inverse = RegularizedInverse::damp(1e-3);
+    const OperationalSpaceModel singular = osmAt(model, s, point, opt);
+    ASSERT_TRUE(singular.singular);
+    ASSERT_TRUE(singular.N_T.has_value());
+    EXPECT_TRUE(matricesNear(nullSpaceProjector(singular.task.J, singular.joint.A,
+                                                NullSpaceInverse::parse("dynamically-consistent:damp:0.001")),
+                             *singular.N_T, 1e-8));
+  }
+  // A rank-deficient J: the exact inverses do not exist, the regularised ones do (and are finite).
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, 3);
+  J(0, 0) = 1.0;
+  J(1, 0) = 1.0;  // two equal rows
+  EXPECT_THROW(nullSpaceProjector(J, Eigen::MatrixXd::Identity(3, 3), NullSpaceInverse::pseudoInverse()), Singular);
+  EXPECT_THROW(nullSpaceProjector(J, Eigen::MatrixXd::Identity(3, 3), NullSpaceInverse::dynamicallyConsistent()), Singular);
+  EXPECT_TRUE(nullSpaceProjector(J, Eigen::MatrixXd::Identity(3, 3), NullSpaceInverse::dampedLeastSquares()).allFinite());
+  const Eigen::MatrixXd NT = nullSpaceProjector(J, Eigen::MatrixXd::Identity(3, 3), NullSpaceInverse::parse("kinematic:truncate"));
+  EXPECT_TRUE(matricesNear(J * NT.transpose(), Eigen::MatrixXd::Zero(2, 3), 1e-12)) << "truncate: J N = 0 on the regular part";
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ TEST(OperationalSpaceController, ClosedLoopIsTheUnitMassSystemOfEquation15) {
 // Scenario (c) in closed loop: the Panda holds its end-effector pose while a posture task
 // pulls joints 1, 3 and 5 by 0.4 rad (a self-motion). The worst task error over 1 s measures
 // how much the null-space torques leak into the task.
-double taskErrorUnderPostureMotion(NullSpaceInverse kind, double* posture_progress) {
+double taskErrorUnderPostureMotion(const NullSpaceInverse& kind, double* posture_progress) {
   const auto robot = shipped("panda");
   const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
@@ -118,9 +118,9 @@ double taskErrorUnderPostureMotion(NullSpaceInverse kind, double* posture_progre
 
 TEST(OperationalSpaceController, PostureTaskDoesNotDisturbTheTaskOnlyWithJbar) {
   double moved_bar = 0, moved_pinv = 0, moved_dls = 0;
-  const double e_bar = taskErrorUnderPostureMotion(NullSpaceInverse::DynamicallyConsistent, &moved_bar);
-  const double e_pinv = taskErrorUnderPostureMotion(NullSpaceInverse::PseudoInverse, &moved_pinv);
-  const double e_dls = taskErrorUnderPostureMotion(NullSpaceInverse::DampedLeastSquares, &moved_dls);
+  const double e_bar = taskErrorUnderPostureMotion(NullSpaceInverse::dynamicallyConsistent(), &moved_bar);
+  const double e_pinv = taskErrorUnderPostureMotion(NullSpaceInverse::pseudoInverse(), &moved_pinv);
+  const double e_dls = taskErrorUnderPostureMotion(NullSpaceInverse::dampedLeastSquares(), &moved_dls);
   std::cout << "[ worst end-effector position error while the posture moves: Jbar " << e_bar << " m, J+ " << e_pinv
             << " m, DLS " << e_dls << " m; posture progress " << moved_bar << ", " << moved_pinv << ", " << moved_dls
             << " ]\n";

@@ -46,7 +46,7 @@ struct OscScenario {
   std::string force_axes = "all-motion";
   Eigen::Vector3d force_frame_rpy = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 6, 1> desired_force = Eigen::Matrix<double, 6, 1>::Zero();
-  NullSpaceInverse null_space = NullSpaceInverse::DynamicallyConsistent;
+  NullSpaceInverse null_space = NullSpaceInverse::dynamicallyConsistent();
   std::optional<Eigen::VectorXd> posture;
   std::string trajectory = "hold";  ///< "hold" | "circle"
   std::optional<Eigen::Vector3d> position, rpy, center;  ///< default: the initial pose

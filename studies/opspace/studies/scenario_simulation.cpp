@@ -383,7 +383,12 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
     for (char& c : stamp)
       if (c == ':') c = '-';
     run_id = stamp + "_" + toString(sc.integrator.kind);
-    if (sc.osc) run_id += std::string("_") + toString(sc.osc->null_space);
+    if (sc.osc) {
+      std::string ns = sc.osc->null_space.describe();
+      for (char& c : ns)
+        if (c == ':') c = '-';
+      run_id += "_" + ns;
+    }
     if (sc.singularity) run_id += std::string("_") + toString(sc.singularity->options.strategy);
     if (sc.dextrous) run_id += sc.dextrous->gains.k_dextrous > 0 ? "_coordinated" : "_uncoordinated";
   }
@@ -415,7 +420,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   manifest["controller"] = {{"type", sc.controller}, {"servo_rate_hz", sc.servo_rate},
                             {"parameter_rate_hz", sc.parameter_rate}};
   if (sc.osc) {
-    manifest["controller"]["null_space"] = toString(sc.osc->null_space);
+    manifest["controller"]["null_space"] = sc.osc->null_space.describe();
     manifest["controller"]["decoupling"] = sc.osc->gains.decoupled ? "full" : "none";
     manifest["controller"]["estimate_mass_scale"] = sc.osc->estimate.mass_scale;
     manifest["controller"]["estimate_payload"] = {{"link", sc.osc->estimate.payload_link},

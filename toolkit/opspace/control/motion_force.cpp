@@ -2,6 +2,7 @@
 #include <opspace/errors.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
 #include <sstream>
@@ -54,41 +55,60 @@ Eigen::Matrix<double, 6, 1> composeMotionForce(const TaskDynamicsEstimate& est, 
   return F_motion + F_force;
 }
 
-const char* toString(NullSpaceInverse k) {
-  switch (k) {
-    case NullSpaceInverse::DynamicallyConsistent: return "dynamically-consistent";
-    case NullSpaceInverse::PseudoInverse: return "pseudo-inverse";
-    case NullSpaceInverse::DampedLeastSquares: return "damped-least-squares";
-  }
-  return "?";
-}
-
-NullSpaceInverse parseNullSpaceInverse(const std::string& text) {
-  for (auto k : {NullSpaceInverse::DynamicallyConsistent, NullSpaceInverse::PseudoInverse,
-                 NullSpaceInverse::DampedLeastSquares})
-    if (text == toString(k)) return k;
-  throw BadInput("unknown null-space inverse '" + text +
-                              "' (expected dynamically-consistent, pseudo-inverse or damped-least-squares)");
-}
-
-Eigen::MatrixXd nullSpaceProjector(const Eigen::MatrixXd& J, const Eigen::MatrixXd& A, NullSpaceInverse kind, double rho) {
-  const Eigen::Index n = J.cols(), m = J.rows();
-  Eigen::MatrixXd Jsharp;
-  switch (kind) {
-    case NullSpaceInverse::DynamicallyConsistent: {
-      if (A.rows() != n || A.cols() != n) throw BadInput("nullSpaceProjector: A must be n x n");
-      const auto llt = A.llt();
-      if (llt.info() != Eigen::Success) throw BadInput("nullSpaceProjector: A is not positive definite");
-      const Eigen::MatrixXd AinvJt = llt.solve(J.transpose());
-      Jsharp = AinvJt * (J * AinvJt).inverse();
-      break;
+NullSpaceInverse NullSpaceInverse::parse(const std::string& text) {
+  const auto colon = text.find(':');
+  const std::string name = text.substr(0, colon), rest = colon == std::string::npos ? "" : text.substr(colon + 1);
+  auto inverseOf = [&](const std::string& inverse_text) {
+    try {
+      return RegularizedInverse::parse(inverse_text);
+    } catch (const BadInput& e) {
+      throw BadInput("null-space inverse '" + text + "': " + e.what());
     }
-    case NullSpaceInverse::PseudoInverse: Jsharp = J.transpose() * (J * J.transpose()).inverse(); break;
-    case NullSpaceInverse::DampedLeastSquares:
-      if (!(rho > 0) || !std::isfinite(rho)) throw BadInput("nullSpaceProjector: damping must be positive");
-      Jsharp = J.transpose() * (J * J.transpose() + rho * rho * Eigen::MatrixXd::Identity(m, m)).inverse();
-      break;
+  };
+  if (name == "dynamically-consistent") return dynamicallyConsistent(inverseOf(rest.empty() ? "exact" : rest));
+  if (name == "kinematic") return {Metric::Kinematic, inverseOf(rest.empty() ? "exact" : rest)};
+  if (name == "pseudo-inverse" && rest.empty()) return pseudoInverse();
+  if (name == "damped-least-squares") return {Metric::Kinematic, inverseOf(rest.empty() ? "damp:0.01" : "damp:" + rest)};
+  throw BadInput("unknown null-space inverse '" + text +
+                 "' (expected dynamically-consistent[:inverse], pseudo-inverse, damped-least-squares[:rho] or "
+                 "kinematic[:inverse], with inverse exact, truncate[:t] or damp[:rho])");
+}
+
+std::string NullSpaceInverse::describe() const {
+  using M = RegularizedInverse::Method;
+  if (metric == Metric::Dynamic) return isJbar() ? "dynamically-consistent" : "dynamically-consistent:" + inverse.describe();
+  if (inverse.method == M::Exact) return "pseudo-inverse";
+  if (inverse.method == M::Damp) return "damped-least-squares:" + inverse.describe().substr(5);  // after "damp:"
+  return "kinematic:" + inverse.describe();
+}
+
+NullSpaceInverse parseNullSpaceInverse(const std::string& text) { return NullSpaceInverse::parse(text); }
+
+Eigen::MatrixXd nullSpaceProjector(const Eigen::MatrixXd& J, const Eigen::MatrixXd& A, const NullSpaceInverse& kind) {
+  const Eigen::Index n = J.cols(), m = J.rows();
+  kind.inverse.validate("nullSpaceProjector");
+  Eigen::MatrixXd WinvJt;  // W^-1 J^T
+  if (kind.metric == NullSpaceInverse::Metric::Dynamic) {
+    if (A.rows() != n || A.cols() != n) throw BadInput("nullSpaceProjector: A must be n x n");
+    const auto llt = A.llt();
+    if (llt.info() != Eigen::Success) throw BadInput("nullSpaceProjector: A is not positive definite");
+    WinvJt = llt.solve(J.transpose());
+  } else {
+    WinvJt = J.transpose();
   }
+  const Eigen::MatrixXd M = J * WinvJt;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (M + M.transpose()));
+  const Eigen::VectorXd& l = eig.eigenvalues();
+  const double l_max = m > 0 ? l(m - 1) : 0.0;
+  Eigen::VectorXd inv(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (kind.inverse.method == RegularizedInverse::Method::Exact && !(l(i) > 1e-12 * l_max))
+      throw Singular("nullSpaceProjector: J W^-1 J^T is rank deficient; the exact " + kind.describe() +
+                     " inverse does not exist (use a truncate or damp inverse)");
+    inv(i) = kind.inverse.invert(l(i), l_max, 1e-8);
+  }
+  const Eigen::MatrixXd Mreg = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  const Eigen::MatrixXd Jsharp = WinvJt * Mreg;
   return Eigen::MatrixXd::Identity(n, n) - J.transpose() * Jsharp.transpose();
 }
 

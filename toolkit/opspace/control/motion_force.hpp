@@ -18,6 +18,8 @@
 #include <array>
 #include <string>
 
+#include <opspace/dynamics/regularized_inverse.hpp>
+
 namespace opspace {
 
 class GeneralizedSelection {
@@ -49,18 +51,48 @@ Eigen::Matrix<double, 6, 1> composeMotionForce(const TaskDynamicsEstimate& estim
                                                const Eigen::Matrix<double, 6, 1>& F_force_star,
                                                const Eigen::Matrix<double, 6, 1>& F_desired);
 
-/// How Gamma_0 is projected in eq. (19): Gamma = J^T F + (I - J^T J#^T) Gamma_0.
-enum class NullSpaceInverse {
-  DynamicallyConsistent,  ///< J# = Jbar = A^-1 J^T Lambda (eq. 21): Theorem 1
-  PseudoInverse,          ///< J# = J^T (J J^T)^-1: kinematic, leaks into the task
-  DampedLeastSquares,     ///< J# = J^T (J J^T + rho^2 I)^-1
-};
-const char* toString(NullSpaceInverse k);
-NullSpaceInverse parseNullSpaceInverse(const std::string& text);  ///< throws std::invalid_argument
+/// How Gamma_0 is projected in eq. (19): Gamma = J^T F + (I - J^T J#^T) Gamma_0, with the
+/// generalized inverse
+///   J# = W^-1 J^T (J W^-1 J^T)^reg
+/// where the metric W is A (dynamic: J# = Jbar, eq. 21, Theorem 1) or I (kinematic), and
+/// (.)^reg is a RegularizedInverse (one vocabulary with the operational-space model and the
+/// task hierarchy) of the m x m matrix M = J W^-1 J^T, eigenvalue by eigenvalue with the scale
+/// l_max = the largest eigenvalue of M. The classic choices:
+///   "dynamically-consistent"      dynamic, exact      J# = Jbar: no leak into the task
+///   "pseudo-inverse"              kinematic, exact    J# = J^+ = J^T (J J^T)^-1: leaks
+///   "damped-least-squares[:rho]"  kinematic, damp     J# = J^T (J J^T)^damp, rho relative to
+///                                                     l_max (default 1e-2): leaks, bounded
+/// and in general "dynamically-consistent:<inverse>" or "kinematic:<inverse>" with <inverse>
+/// a RegularizedInverse text (exact, truncate[:t], damp[:rho]).
+struct NullSpaceInverse {
+  enum class Metric { Dynamic, Kinematic };
+  Metric metric = Metric::Dynamic;
+  RegularizedInverse inverse = RegularizedInverse::exact();
 
-/// N^T = I - J^T J#^T for the chosen inverse. `A` is needed for the dynamically consistent one;
-/// `rho` for damped least squares (absolute, in the units of J).
-Eigen::MatrixXd nullSpaceProjector(const Eigen::MatrixXd& J, const Eigen::MatrixXd& A, NullSpaceInverse kind,
-                                   double rho = 0.0);
+  static NullSpaceInverse dynamicallyConsistent(RegularizedInverse inv = RegularizedInverse::exact()) {
+    return {Metric::Dynamic, inv};
+  }
+  static NullSpaceInverse pseudoInverse() { return {Metric::Kinematic, RegularizedInverse::exact()}; }
+  static NullSpaceInverse dampedLeastSquares(double relative_rho = 1e-2) {
+    return {Metric::Kinematic, RegularizedInverse::damp(relative_rho)};
+  }
+  /// True for J# = Jbar exactly (the operational-space model's own N^T).
+  bool isJbar() const { return metric == Metric::Dynamic && inverse.method == RegularizedInverse::Method::Exact; }
+
+  /// The text forms above; throws BadInput naming the text.
+  static NullSpaceInverse parse(const std::string& text);
+  /// The canonical text: "dynamically-consistent", "pseudo-inverse", "damped-least-squares:0.01",
+  /// "kinematic:truncate", "dynamically-consistent:damp:0.001".
+  std::string describe() const;
+  bool operator==(const NullSpaceInverse& o) const { return metric == o.metric && inverse == o.inverse; }
+  bool operator!=(const NullSpaceInverse& o) const { return !(*this == o); }
+};
+/// NullSpaceInverse::parse (kept for callers that name the function).
+NullSpaceInverse parseNullSpaceInverse(const std::string& text);
+
+/// N^T = I - J^T J#^T for the chosen inverse (`A` is read only by the dynamic metric). Throws
+/// BadInput for mismatched sizes or an A that is not positive definite, and Singular when the
+/// exact inverse meets a rank-deficient J W^-1 J^T (eigenvalue <= 1e-12 l_max).
+Eigen::MatrixXd nullSpaceProjector(const Eigen::MatrixXd& J, const Eigen::MatrixXd& A, const NullSpaceInverse& kind);
 
 }  // namespace opspace

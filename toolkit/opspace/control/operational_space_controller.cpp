@@ -126,9 +126,8 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
   frozen_ = true;
   estimate_.mu = gains_.decoupled ? Eigen::Matrix<double, 6, 1>(*osm.mu) : Eigen::Matrix<double, 6, 1>::Zero();
   estimate_.p = *osm.p;
-  N_T_ = null_space_ == NullSpaceInverse::DynamicallyConsistent
-             ? *osm.N_T
-             : nullSpaceProjector(osm.task.J, osm.joint.A, null_space_, 1e-2 * osm.task.J.norm());
+  // J# = Jbar: the model's own N^T (regularised like its Lambda); any other inverse is built here.
+  N_T_ = null_space_.isJbar() ? *osm.N_T : nullSpaceProjector(osm.task.J, osm.joint.A, null_space_);
   have_parameters_ = true;
 }
 

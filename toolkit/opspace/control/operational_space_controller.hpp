@@ -80,7 +80,7 @@ class OperationalSpaceController final : public Controller {
   OperationalSpaceController(OperationalPoint point, TaskTrajectory trajectory, const OperationalSpaceGains& gains,
                              GeneralizedSelection selection = GeneralizedSelection::parse("all-motion"),
                              Eigen::Matrix<double, 6, 1> F_desired = Eigen::Matrix<double, 6, 1>::Zero(),
-                             NullSpaceInverse null_space = NullSpaceInverse::DynamicallyConsistent);
+                             NullSpaceInverse null_space = NullSpaceInverse::dynamicallyConsistent());
   std::string name() const override { return "operational-space"; }
 
   void updateParameters(const ControllerContext& ctx) override;
