@@ -1,4 +1,5 @@
 #include <opspace/model.hpp>
+#include <opspace/io/detail/enum_names.hpp>
 
 #include <optional>
 
@@ -7,13 +8,13 @@
 
 namespace opspace {
 
-const char* toString(ModelRoute route) { return route == ModelRoute::Kernel ? "kernel" : "simbody"; }
+namespace {
+constexpr detail::EnumName<ModelRoute> kRouteNames[] = {{ModelRoute::Kernel, "kernel"}, {ModelRoute::Simbody, "simbody"}};
+}  // namespace
 
-ModelRoute parseModelRoute(const std::string& text) {
-  if (text == "kernel") return ModelRoute::Kernel;
-  if (text == "simbody") return ModelRoute::Simbody;
-  throw BadInput("unknown model route '" + text + "' (expected kernel or simbody)");
-}
+const char* toString(ModelRoute route) { return detail::nameOf(kRouteNames, route); }
+
+ModelRoute parseModelRoute(const std::string& text) { return detail::parseName(kRouteNames, text, "model route"); }
 
 struct Model::Impl {
   std::shared_ptr<const RobotModel> robot;

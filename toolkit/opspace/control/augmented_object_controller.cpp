@@ -1,4 +1,5 @@
 #include <opspace/control/augmented_object_controller.hpp>
+#include <opspace/io/detail/enum_names.hpp>
 #include <opspace/errors.hpp>
 
 #include <Simbody.h>
@@ -15,13 +16,14 @@
 
 namespace opspace {
 
-const char* toString(ForceSplit s) { return s == ForceSplit::MinimumEffort ? "minimum-effort" : "equal"; }
+namespace {
+constexpr detail::EnumName<ForceSplit> kSplitNames[] = {{ForceSplit::MinimumEffort, "minimum-effort"},
+                                                        {ForceSplit::EqualSplit, "equal"}};
+}  // namespace
 
-ForceSplit parseForceSplit(const std::string& text) {
-  if (text == "minimum-effort") return ForceSplit::MinimumEffort;
-  if (text == "equal") return ForceSplit::EqualSplit;
-  throw BadInput("unknown force split '" + text + "' (expected minimum-effort or equal)");
-}
+const char* toString(ForceSplit s) { return detail::nameOf(kSplitNames, s); }
+
+ForceSplit parseForceSplit(const std::string& text) { return detail::parseName(kSplitNames, text, "force split"); }
 
 void AugmentedObjectGains::validate(size_t arms) const {
   for (const auto& [name, v] : {std::pair{"kp", kp}, std::pair{"kv", kv}, std::pair{"kd_null", kd_null}, std::pair{"tension_ki", tension_ki}})

@@ -1,4 +1,5 @@
 #include <opspace/control/singularity_control.hpp>
+#include <opspace/io/detail/enum_names.hpp>
 #include <opspace/errors.hpp>
 #include <opspace/compute.hpp>
 
@@ -16,36 +17,24 @@
 
 namespace opspace {
 
-const char* toString(SingularityStrategy s) {
-  switch (s) {
-    case SingularityStrategy::Consistent: return "consistent";
-    case SingularityStrategy::Naive: return "naive";
-    case SingularityStrategy::DampedLeastSquares: return "dls";
-    case SingularityStrategy::Truncation: return "truncation";
-  }
-  return "?";
-}
+namespace {
+constexpr detail::EnumName<SingularityStrategy> kStrategyNames[] = {
+    {SingularityStrategy::Consistent, "consistent"}, {SingularityStrategy::Naive, "naive"},
+    {SingularityStrategy::DampedLeastSquares, "dls"}, {SingularityStrategy::Truncation, "truncation"}};
+constexpr detail::EnumName<SingularityCommand> kCommandNames[] = {
+    {SingularityCommand::Cross, "cross"}, {SingularityCommand::Approach, "approach"}, {SingularityCommand::StayOut, "stay-out"}};
+}  // namespace
+
+const char* toString(SingularityStrategy s) { return detail::nameOf(kStrategyNames, s); }
 
 SingularityStrategy parseSingularityStrategy(const std::string& text) {
-  for (auto s : {SingularityStrategy::Consistent, SingularityStrategy::Naive, SingularityStrategy::DampedLeastSquares,
-                 SingularityStrategy::Truncation})
-    if (text == toString(s)) return s;
-  throw BadInput("unknown singularity strategy '" + text + "' (expected consistent, naive, dls or truncation)");
+  return detail::parseName(kStrategyNames, text, "singularity strategy");
 }
 
-const char* toString(SingularityCommand c) {
-  switch (c) {
-    case SingularityCommand::Cross: return "cross";
-    case SingularityCommand::Approach: return "approach";
-    case SingularityCommand::StayOut: return "stay-out";
-  }
-  return "?";
-}
+const char* toString(SingularityCommand c) { return detail::nameOf(kCommandNames, c); }
 
 SingularityCommand parseSingularityCommand(const std::string& text) {
-  for (auto c : {SingularityCommand::Cross, SingularityCommand::Approach, SingularityCommand::StayOut})
-    if (text == toString(c)) return c;
-  throw BadInput("unknown singularity command '" + text + "' (expected cross, approach or stay-out)");
+  return detail::parseName(kCommandNames, text, "singularity command");
 }
 
 void SingularityControlOptions::validate() const {

@@ -1,4 +1,5 @@
 #include <opspace/dynamics/orientation_representation.hpp>
+#include <opspace/io/detail/enum_names.hpp>
 #include <opspace/errors.hpp>
 
 #include <Eigen/Geometry>
@@ -187,11 +188,15 @@ double wrapAngle(double a) {
   return w;
 }
 
+namespace {
+constexpr detail::EnumName<OrientationKind> kKindNames[] = {
+    {OrientationKind::EulerZYZ, "euler-zyz"},  {OrientationKind::EulerZYX, "euler-zyx"},
+    {OrientationKind::DirectionCosines, "dcm"}, {OrientationKind::Quaternion, "quaternion"},
+    {OrientationKind::RotationVector, "rotvec"}};
+}  // namespace
+
 OrientationRepresentation OrientationRepresentation::parse(const std::string& text) {
-  for (const auto& r : all())
-    if (r.name() == text) return r;
-  throw BadInput("unknown orientation representation '" + text +
-                              "' (expected euler-zyz, euler-zyx, dcm, quaternion or rotvec)");
+  return OrientationRepresentation(detail::parseName(kKindNames, text, "orientation representation"));
 }
 
 std::vector<OrientationRepresentation> OrientationRepresentation::all() {
@@ -201,16 +206,7 @@ std::vector<OrientationRepresentation> OrientationRepresentation::all() {
           OrientationRepresentation(OrientationKind::RotationVector)};
 }
 
-std::string OrientationRepresentation::name() const {
-  switch (kind_) {
-    case OrientationKind::EulerZYZ: return "euler-zyz";
-    case OrientationKind::EulerZYX: return "euler-zyx";
-    case OrientationKind::DirectionCosines: return "dcm";
-    case OrientationKind::Quaternion: return "quaternion";
-    case OrientationKind::RotationVector: return "rotvec";
-  }
-  return "?";
-}
+std::string OrientationRepresentation::name() const { return detail::nameOf(kKindNames, kind_); }
 
 int OrientationRepresentation::size() const {
   switch (kind_) {

@@ -1,4 +1,5 @@
 #include <opspace/dynamics/regularized_inverse.hpp>
+#include <opspace/io/detail/enum_names.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -8,14 +9,13 @@
 
 namespace opspace {
 
-const char* toString(RegularizedInverse::Method method) {
-  switch (method) {
-    case RegularizedInverse::Method::Exact: return "exact";
-    case RegularizedInverse::Method::Truncate: return "truncate";
-    case RegularizedInverse::Method::Damp: return "damp";
-  }
-  return "unknown";
-}
+namespace {
+constexpr detail::EnumName<RegularizedInverse::Method> kMethodNames[] = {
+    {RegularizedInverse::Method::Exact, "exact"}, {RegularizedInverse::Method::Truncate, "truncate"},
+    {RegularizedInverse::Method::Damp, "damp"}};
+}  // namespace
+
+const char* toString(RegularizedInverse::Method method) { return detail::nameOf(kMethodNames, method); }
 
 RegularizedInverse RegularizedInverse::parse(const std::string& text) {
   const auto colon = text.find(':');

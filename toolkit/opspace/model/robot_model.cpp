@@ -1,4 +1,5 @@
 #include <opspace/model/robot_model.hpp>
+#include <opspace/io/detail/enum_names.hpp>
 #include <opspace/errors.hpp>
 
 #include <Simbody.h>
@@ -19,17 +20,13 @@
 
 namespace opspace {
 
-const char* toString(JointType t) {
-  switch (t) {
-    case JointType::Revolute: return "revolute";
-    case JointType::Continuous: return "continuous";
-    case JointType::Prismatic: return "prismatic";
-    case JointType::Fixed: return "fixed";
-    case JointType::Floating: return "floating";
-    case JointType::Planar: return "planar";
-  }
-  return "unknown";
-}
+namespace {
+constexpr detail::EnumName<JointType> kJointTypeNames[] = {
+    {JointType::Revolute, "revolute"}, {JointType::Continuous, "continuous"}, {JointType::Prismatic, "prismatic"},
+    {JointType::Fixed, "fixed"},       {JointType::Floating, "floating"},     {JointType::Planar, "planar"}};
+}  // namespace
+
+const char* toString(JointType t) { return detail::nameOf(kJointTypeNames, t); }
 
 namespace {
 

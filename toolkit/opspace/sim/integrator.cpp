@@ -1,4 +1,5 @@
 #include <opspace/sim/integrator.hpp>
+#include <opspace/io/detail/enum_names.hpp>
 #include <opspace/errors.hpp>
 
 #include <Simbody.h>
@@ -17,24 +18,16 @@
 
 namespace opspace {
 
-const char* toString(IntegratorKind k) {
-  switch (k) {
-    case IntegratorKind::CvodeAdams: return "cvode-adams";
-    case IntegratorKind::CvodeBdf: return "cvode-bdf";
-    case IntegratorKind::ArkodeErk: return "arkode-erk";
-    case IntegratorKind::Ida: return "ida";
-    case IntegratorKind::SimbodyRkm: return "simbody-rkm";
-  }
-  return "?";
-}
+namespace {
+constexpr detail::EnumName<IntegratorKind> kIntegratorNames[] = {
+    {IntegratorKind::CvodeAdams, "cvode-adams"}, {IntegratorKind::CvodeBdf, "cvode-bdf"},
+    {IntegratorKind::ArkodeErk, "arkode-erk"},   {IntegratorKind::Ida, "ida"},
+    {IntegratorKind::SimbodyRkm, "simbody-rkm"}};
+}  // namespace
 
-IntegratorKind parseIntegratorKind(const std::string& text) {
-  for (IntegratorKind k : {IntegratorKind::CvodeAdams, IntegratorKind::CvodeBdf, IntegratorKind::ArkodeErk,
-                           IntegratorKind::Ida, IntegratorKind::SimbodyRkm})
-    if (text == toString(k)) return k;
-  throw BadInput("unknown integrator '" + text +
-                              "' (expected cvode-adams, cvode-bdf, arkode-erk, ida or simbody-rkm)");
-}
+const char* toString(IntegratorKind k) { return detail::nameOf(kIntegratorNames, k); }
+
+IntegratorKind parseIntegratorKind(const std::string& text) { return detail::parseName(kIntegratorNames, text, "integrator"); }
 
 Integrator::~Integrator() = default;
 
