@@ -46,6 +46,7 @@ add_library(opspace_toolkit
   opspace/dynamics/augmented_object_model.cpp
   opspace/io/number_list.cpp
   opspace/io/progress.cpp
+  opspace/io/csv_writer.cpp
   opspace/control/motion_force.cpp
   opspace/control/operational_space_controller.cpp
   opspace/control/task_hierarchy.cpp

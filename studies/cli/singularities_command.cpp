@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include <opspace/io/csv_writer.hpp>
 #include <opspace/systems/shipped_singularities.hpp>
 #include <opspace/compute.hpp>
 #include "inspect_command.hpp"
@@ -102,35 +103,29 @@ int runSingularities(const SingularitiesArgs& a) {
   if (a.out.empty()) throw UsageError("--sweep-joint needs --out DIR");
   RunFolder folder(a.out);
   {
-    std::ofstream csv(folder.staging() / "singularity_sweep.csv");
-    csv << std::setprecision(17) << "q_sweep,measure,sigma_min,rank,m_singular";
+    std::ofstream file(folder.staging() / "singularity_sweep.csv");
+    std::vector<std::string> columns{"q_sweep", "measure", "sigma_min", "rank", "m_singular"};
     const Eigen::Index m = point.task.size();
-    for (Eigen::Index i = 0; i + 1 < m; ++i) csv << ",lambda_perp_" << i;
+    for (Eigen::Index i = 0; i + 1 < m; ++i) columns.push_back("lambda_perp_" + std::to_string(i));
     const auto probe = analytic_task ? std::optional<AnalyticSingularities>(closed->evaluate(q0, a.eta)) : std::nullopt;
     if (probe)
-      for (const auto& f : probe->factors) csv << ",s_" << f.name;
-    csv << "\n";
+      for (const auto& f : probe->factors) columns.push_back("s_" + f.name);
+    CsvWriter csv(file, columns);
     for (int k = 0; k < a.steps; ++k) {
       Eigen::VectorXd q = q0;
       q(a.sweep_joint - 1) = a.from + (a.to - a.from) * k / (a.steps - 1);
       const OperationalSpaceModel osm = evaluate(q);
       const SingularInertia in = singularInertia(osm);
       const JacobianSvd svd = analyzeJacobian(osm.task.J);
-      auto cell = [&csv](double v) {
-        csv << ',';
-        if (std::isfinite(v)) csv << v;
-      };
-      csv << q(a.sweep_joint - 1);
-      cell(svd.measure);
-      cell(in.sigma_min);
-      csv << "," << in.rank;
-      cell(in.m_singular);
-      for (Eigen::Index i = 0; i < in.lambda_perp_eigenvalues.size(); ++i) cell(in.lambda_perp_eigenvalues(i));
+      csv.cell(q(a.sweep_joint - 1)).cell(svd.measure).cell(in.sigma_min).cell(in.rank).cell(in.m_singular);
+      for (Eigen::Index i = 0; i + 1 < m; ++i)  // empty where there is no such eigenvalue
+        if (i < in.lambda_perp_eigenvalues.size()) csv.cell(in.lambda_perp_eigenvalues(i));
+        else csv.empty();
       if (probe) {
         const AnalyticSingularities here = closed->evaluate(q, a.eta);
-        for (const auto& f : here.factors) cell(f.value);
+        for (const auto& f : here.factors) csv.cell(f.value);
       }
-      csv << "\n";
+      csv.endRow();
     }
   }
   nlohmann::json manifest = provenance();

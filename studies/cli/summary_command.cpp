@@ -13,6 +13,7 @@
 #include <memory>
 #include <sstream>
 
+#include <opspace/io/csv_writer.hpp>
 #include <opspace/analysis/consistency_checks.hpp>
 #include <opspace/compute.hpp>
 #include "cli_common.hpp"
@@ -123,19 +124,18 @@ int runSummary(const SummaryArgs& a) {
   }
   RunFolder folder(a.out);
   {
-    std::ofstream csv(folder.staging() / "summary.csv");
-    csv << std::setprecision(17)
-        << "robot,n,m,singular,cond_Lambda_inv,Lambda_eig_min,Lambda_eig_max,J_Jbar_minus_I,"
-           "NT2_minus_NT,J_Ainv_NT,eq22_residual\n";
+    std::ofstream file(folder.staging() / "summary.csv");
+    CsvWriter csv(file, {"robot", "n", "m", "singular", "cond_Lambda_inv", "Lambda_eig_min", "Lambda_eig_max",
+                         "J_Jbar_minus_I", "NT2_minus_NT", "J_Ainv_NT", "eq22_residual"});
     for (const auto& r : rows) {
-      csv << r.robot << "," << r.n << "," << r.m << "," << (r.singular ? 1 : 0) << ","
-          << r.cond << ",";
+      csv.cell(r.robot).cell(r.n).cell(r.m).cell(r.singular ? 1 : 0).cell(r.cond);
       if (r.singular) {
-        csv << ",,,,,\n";
-        continue;
+        for (int k = 0; k < 6; ++k) csv.empty();  // no Lambda at a singularity
+      } else {
+        csv.cell(r.lambda_min).cell(r.lambda_max).cell(r.id.J_Jbar_minus_I).cell(r.id.NT_squared_minus_NT)
+            .cell(r.id.J_Ainv_N).cell(r.eq22);
       }
-      csv << r.lambda_min << "," << r.lambda_max << "," << r.id.J_Jbar_minus_I << ","
-          << r.id.NT_squared_minus_NT << "," << r.id.J_Ainv_N << "," << r.eq22 << "\n";
+      csv.endRow();
     }
   }
   nlohmann::json manifest = provenance();

@@ -11,6 +11,7 @@
 #include <memory>
 #include <random>
 
+#include <opspace/io/csv_writer.hpp>
 #include <opspace/analysis/dynamic_consistency.hpp>
 #include <opspace/compute.hpp>
 #include "cli_common.hpp"
@@ -36,15 +37,18 @@ int runTheorem1(const Theorem1Args& a) {
   std::ostream& out = textOut(a.json);
   nlohmann::json per_robot = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
-  std::ofstream rows_csv, unique_csv;
+  std::ofstream rows_file, unique_file;
+  std::unique_ptr<CsvWriter> rows_csv, unique_csv;
   if (!a.out.empty()) {
     folder = std::make_unique<RunFolder>(a.out);
-    rows_csv.open(folder->staging() / "theorem1.csv");
-    unique_csv.open(folder->staging() / "uniqueness.csv");
-    rows_csv << std::setprecision(17)
-             << "robot,sample,kind,n,m,cond_A,cond_Lambda_inv,J_Jbar_minus_I,eq20_Jbar,eq20_pseudo_inverse,"
-                "eq20_damped_least_squares,minimum_energy,tolerance,energy_tolerance,passed\n";
-    unique_csv << std::setprecision(17) << "robot,sample,distance,eq20_residual,lower_bound\n";
+    rows_file.open(folder->staging() / "theorem1.csv");
+    unique_file.open(folder->staging() / "uniqueness.csv");
+    rows_csv = std::make_unique<CsvWriter>(
+        rows_file, std::vector<std::string>{"robot", "sample", "kind", "n", "m", "cond_A", "cond_Lambda_inv", "J_Jbar_minus_I",
+                                            "eq20_Jbar", "eq20_pseudo_inverse", "eq20_damped_least_squares",
+                                            "minimum_energy", "tolerance", "energy_tolerance", "passed"});
+    unique_csv = std::make_unique<CsvWriter>(
+        unique_file, std::vector<std::string>{"robot", "sample", "distance", "eq20_residual", "lower_bound"});
   }
   out << "Theorem 1 (dynamic consistency, eqs. 19-21) over " << a.samples
             << " random configurations per robot, plus every joint at its lower and at its upper limit (seed "
@@ -84,7 +88,11 @@ int runTheorem1(const Theorem1Args& a) {
       const char* kind = mode == 0 ? "random" : (mode == 1 ? "lower_limits" : "upper_limits");
       if (osm.singular) {
         ++singular;
-        if (rows_csv.is_open()) rows_csv << robot.name << "," << k << "," << kind << ",,,,,,,,,,,,singular\n";
+        if (rows_csv) {
+          rows_csv->cell(robot.name).cell(k).cell(kind);
+          for (int c = 0; c < 11; ++c) rows_csv->empty();  // no Lambda, no check at a singularity
+          rows_csv->cell("singular").endRow();
+        }
         continue;
       }
       DynamicConsistencyOptions opt;
@@ -101,14 +109,13 @@ int runTheorem1(const Theorem1Args& a) {
         min_pinv = std::min(min_pinv, r.eq20_pseudo_inverse);
         min_dls = std::min(min_dls, r.eq20_damped);
       }
-      if (rows_csv.is_open()) {
-        rows_csv << robot.name << "," << k << "," << kind << "," << r.n << "," << r.m << "," << r.cond_A << ","
-                 << r.cond_Lambda_inv << "," << r.generalized_inverse << "," << r.eq20 << "," << r.eq20_pseudo_inverse
-                 << "," << r.eq20_damped << "," << r.minimum_energy << "," << r.tolerance << "," << r.energy_tolerance << ","
-                 << (r.passed() ? "yes" : "no") << "\n";
+      if (rows_csv) {
+        rows_csv->cell(robot.name).cell(k).cell(kind).cell(r.n).cell(r.m).cell(r.cond_A).cell(r.cond_Lambda_inv)
+            .cell(r.generalized_inverse).cell(r.eq20).cell(r.eq20_pseudo_inverse).cell(r.eq20_damped)
+            .cell(r.minimum_energy).cell(r.tolerance).cell(r.energy_tolerance).cell(r.passed() ? "yes" : "no").endRow();
         for (const auto& u : r.uniqueness)
-          unique_csv << robot.name << "," << k << "," << u.distance << "," << u.eq20_residual << ","
-                     << r.uniqueness_slope * u.distance << "\n";
+          unique_csv->cell(robot.name).cell(k).cell(u.distance).cell(u.eq20_residual).cell(r.uniqueness_slope * u.distance)
+              .endRow();
       }
     }
     out << std::left << std::setw(14) << robot.name << std::right << std::setw(6)
@@ -131,8 +138,8 @@ int runTheorem1(const Theorem1Args& a) {
                "inverse is unique (J^-1), so there is nothing to compare. result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
-    rows_csv.close();
-    unique_csv.close();
+    rows_file.close();
+    unique_file.close();
     nlohmann::json manifest = provenance();
     manifest["study"] = "theorem1";
     manifest["seed"] = a.seed;

@@ -21,6 +21,7 @@
 
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
+#include <opspace/io/csv_writer.hpp>
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/io/number_list.hpp>
 #include <opspace/compute.hpp>
@@ -154,10 +155,10 @@ int runTheorem2(const Theorem2Args& a) {
   std::unique_ptr<RunFolder> folder;
   if (!a.out.empty()) folder = std::make_unique<RunFolder>(a.out);
 
-  std::ostringstream summary;
-  summary << std::setprecision(17)
-          << "system,samples,violations,mini_singular_samples,smallest_relative_margin,worst_k,worst_q,"
-             "largest_loewner_violation,max_closed_form_residual,max_free_mini_jacobian,equality\n";
+  std::ostringstream summary_text;
+  CsvWriter summary(summary_text, {"system", "samples", "violations", "mini_singular_samples", "smallest_relative_margin",
+                                   "worst_k", "worst_q", "largest_loewner_violation", "max_closed_form_residual",
+                                   "max_free_mini_jacobian", "equality"});
   out << "Theorem 2 (eq. 29) over " << a.samples << " random configurations per system, plus all joints at their "
             << "lower and at their upper limits (seed " << a.seed << ")\n\n"
             << std::left << std::setw(20) << "system" << std::right << std::setw(10) << "samples" << std::setw(11)
@@ -172,14 +173,17 @@ int runTheorem2(const Theorem2Args& a) {
                       {"tip", shipped.tip}, {"task", shipped.task}});
     const OperationalPoint point = shipped.operationalPoint();
     const RobotModel& model = *mm.model;
-    std::ofstream csv;
+    std::ofstream file;
+    std::unique_ptr<CsvWriter> csv;
     const Eigen::Index m = point.task.size();
     if (folder) {
-      csv.open(folder->staging() / ("theorem2_" + shipped.name + ".csv"));
-      csv << std::setprecision(10) << "sample,kind";
-      for (const auto& n : model.coordinateNames()) csv << ",q_" << n;
-      for (Eigen::Index k = 1; k <= m; ++k) csv << ",relative_margin_" << k;
-      csv << ",loewner_min,tolerance,closed_form_residual,free_mini_jacobian,mini_singular,holds\n";
+      file.open(folder->staging() / ("theorem2_" + shipped.name + ".csv"));
+      std::vector<std::string> columns{"sample", "kind"};
+      for (const auto& n : model.coordinateNames()) columns.push_back("q_" + n);
+      for (Eigen::Index k = 1; k <= m; ++k) columns.push_back("relative_margin_" + std::to_string(k));
+      for (const char* c : {"loewner_min", "tolerance", "closed_form_residual", "free_mini_jacobian", "mini_singular", "holds"})
+        columns.emplace_back(c);
+      csv = std::make_unique<CsvWriter>(file, columns);
     }
     std::mt19937 rng(static_cast<unsigned>(a.seed));
     const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
@@ -209,11 +213,10 @@ int runTheorem2(const Theorem2Args& a) {
       worst_loewner = std::max(worst_loewner, -c.loewner_min);
       worst_closed = std::max(worst_closed, c.closed_form_residual);
       max_free = std::max(max_free, c.free_mini_jacobian_norm);
-      if (csv.is_open()) {
-        csv << k << "," << (mode == 0 ? "random" : mode == 1 ? "lower_limits" : "upper_limits") << "," << joined(q, ",");
-        for (Eigen::Index i = 0; i < m; ++i) csv << "," << c.relative_margin(i);
-        csv << "," << c.loewner_min << "," << c.tolerance << "," << c.closed_form_residual << ","
-            << c.free_mini_jacobian_norm << "," << (c.mini_singular ? 1 : 0) << "," << (c.holds ? 1 : 0) << "\n";
+      if (csv) {
+        csv->cell(k).cell(mode == 0 ? "random" : mode == 1 ? "lower_limits" : "upper_limits").cells(q);
+        csv->cells(c.relative_margin.head(m)).cell(c.loewner_min).cell(c.tolerance).cell(c.closed_form_residual)
+            .cell(c.free_mini_jacobian_norm).cell(c.mini_singular ? 1 : 0).cell(c.holds ? 1 : 0).endRow();
       }
       progress.update(k + 1);
     }
@@ -223,9 +226,9 @@ int runTheorem2(const Theorem2Args& a) {
     out << std::left << std::setw(20) << shipped.name << std::right << std::setw(10) << total << std::setw(11)
               << violations << std::setprecision(4) << std::setw(14) << worst << std::setw(8) << worst_k
               << std::setw(14) << max_free << std::setw(14) << worst_closed << (equality ? "   equality" : "") << "\n";
-    summary << shipped.name << "," << total << "," << violations << "," << singular << "," << worst << "," << worst_k
-            << "," << joined(worst_q, " ") << "," << worst_loewner << "," << worst_closed << "," << max_free << ","
-            << (equality ? "yes" : "no") << "\n";
+    summary.cell(shipped.name).cell(total).cell(violations).cell(singular).cell(worst).cell(worst_k)
+        .cell(joined(worst_q, " ")).cell(worst_loewner).cell(worst_closed).cell(max_free).cell(equality ? "yes" : "no")
+        .endRow();
     per_system.push_back({{"system", shipped.name}, {"samples", total}, {"violations", violations},
                           {"mini_singular_samples", singular}, {"smallest_relative_margin", toJson(worst)},
                           {"worst_k", worst_k}, {"worst_q", toJson(worst_q)}, {"largest_loewner_violation", toJson(worst_loewner)},
@@ -236,7 +239,7 @@ int runTheorem2(const Theorem2Args& a) {
                "|Jt_M|: the free-mini macro Jacobian, zero exactly when equality holds. result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
-    std::ofstream(folder->staging() / "summary.csv") << summary.str();
+    std::ofstream(folder->staging() / "summary.csv") << summary_text.str();
     nlohmann::json manifest = provenance();
     manifest["study"] = "theorem2";
     manifest["seed"] = a.seed;

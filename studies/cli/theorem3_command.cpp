@@ -17,6 +17,7 @@
 #include <memory>
 #include <random>
 
+#include <opspace/io/csv_writer.hpp>
 #include <opspace/analysis/augmented_object.hpp>
 #include <opspace/io/progress.hpp>
 #include "cli_common.hpp"
@@ -56,12 +57,14 @@ int runTheorem3(const Theorem3Args& a) {
   nlohmann::json per_system = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
   if (!a.out.empty()) folder = std::make_unique<RunFolder>(a.out);
-  std::ofstream csv;
+  std::ofstream file;
+  std::unique_ptr<CsvWriter> csv;
   if (folder) {
-    csv.open(folder->staging() / "theorem3.csv");
-    csv << std::setprecision(10)
-        << "system,sample,object_x,object_y,object_z,object_rx,object_ry,object_rz,cond_Lambda,lambda_error,mu_error,"
-           "p_error,constraint_error,tolerance,passed\n";
+    file.open(folder->staging() / "theorem3.csv");
+    csv = std::make_unique<CsvWriter>(
+        file, std::vector<std::string>{"system", "sample", "object_x", "object_y", "object_z", "object_rx", "object_ry",
+                                       "object_rz", "cond_Lambda", "lambda_error", "mu_error", "p_error",
+                                       "constraint_error", "tolerance", "passed"});
   }
   out << "Theorem 3 (eqs. 33-36): additive augmented object against Simbody's constrained dynamics, " << a.samples
             << " object poses per system (seed " << a.seed << ")\n\n"
@@ -112,11 +115,10 @@ int runTheorem3(const Theorem3Args& a) {
       worst_L = std::max(worst_L, r.lambda_error);
       worst_mu = std::max(worst_mu, r.mu_error);
       worst_p = std::max(worst_p, r.p_error);
-      if (csv.is_open()) {
+      if (csv) {
         const Eigen::Vector3d p = shipped.p_WO + dp;
-        csv << shipped.name << "," << k << "," << p(0) << "," << p(1) << "," << p(2) << "," << rot(0) << "," << rot(1) << ","
-            << rot(2) << "," << r.cond_Lambda << "," << r.lambda_error << "," << r.mu_error << "," << r.p_error << ","
-            << r.constraint_error << "," << tol << "," << (passed ? "yes" : "no") << "\n";
+        csv->cell(shipped.name).cell(k).cells(p).cells(rot).cell(r.cond_Lambda).cell(r.lambda_error).cell(r.mu_error)
+            .cell(r.p_error).cell(r.constraint_error).cell(tol).cell(passed ? "yes" : "no").endRow();
       }
     }
     progress.finish(a.samples);
@@ -131,7 +133,7 @@ int runTheorem3(const Theorem3Args& a) {
                "constrained dynamics (must be round-off). result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
-    csv.close();
+    file.close();
     nlohmann::json manifest = provenance();
     manifest["study"] = "theorem3";
     manifest["seed"] = a.seed;

@@ -1,4 +1,6 @@
 #include <opspace/studies/study_runner.hpp>
+
+#include <opspace/io/csv_writer.hpp>
 #include <opspace/io/progress.hpp>
 #include <opspace/io/data_directory.hpp>
 #include <opspace/errors.hpp>
@@ -35,17 +37,6 @@ std::string readAll(const fs::path& path) {
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
-}
-
-// Shortest round-trip text of a double ("inf" for infinities; NaN never reaches here).
-void appendNumber(std::string& out, double v) {
-  if (std::isinf(v)) {
-    out += v > 0 ? "inf" : "-inf";
-    return;
-  }
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
 }
 
 std::string chunkName(long k) {
@@ -193,7 +184,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
           local.evaluate(i, row);
           for (size_t c = 0; c < row.size(); ++c) {
             if (c) text += ',';
-            appendNumber(text, row[c]);
+            appendCsvNumber(text, row[c]);  // the one CSV number format (<opspace/io/csv_writer.hpp>)
           }
           text += '\n';
           ++done;

@@ -12,29 +12,36 @@
 
 namespace opspace {
 
-TrajectoryRecorder::TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point,
-                                       bool wrench, const Controller* controller)
-    : model_(model), out_(out), point_(std::move(point)), wrench_(wrench), controller_(controller) {
-  if (point_ && !model_.hasLink(point_->link))
-    throw BadInput("recorder: unknown link '" + point_->link + "'");
-  out_ << "t";
-  for (const auto& n : model_.coordinateNames()) out_ << ",q_" << n;
-  for (const auto& n : model_.speedNames()) out_ << ",qdot_" << n;
-  for (const auto& n : model_.speedNames()) out_ << ",tau_" << n;
-  if (point_) out_ << ",x,y,z,qw,qx,qy,qz";
-  if (wrench_) out_ << ",fx,fy,fz,mx,my,mz";
-  if (controller_)
-    for (const auto& n : controller_->diagnosticNames()) out_ << ",ctrl_" << n;
-  out_ << ",kinetic_energy,potential_energy,position_constraint_error,velocity_constraint_error\n";
-  out_.precision(17);
+namespace {
+
+std::vector<std::string> columnsOf(const RobotModel& model, const std::optional<OperationalPoint>& point, bool wrench,
+                                   const Controller* controller) {
+  if (point && !model.hasLink(point->link)) throw BadInput("recorder: unknown link '" + point->link + "'");
+  std::vector<std::string> c{"t"};
+  for (const auto& n : model.coordinateNames()) c.push_back("q_" + n);
+  for (const auto& n : model.speedNames()) c.push_back("qdot_" + n);
+  for (const auto& n : model.speedNames()) c.push_back("tau_" + n);
+  if (point)
+    for (const char* n : {"x", "y", "z", "qw", "qx", "qy", "qz"}) c.emplace_back(n);
+  if (wrench)
+    for (const char* n : {"fx", "fy", "fz", "mx", "my", "mz"}) c.emplace_back(n);
+  if (controller)
+    for (const auto& n : controller->diagnosticNames()) c.push_back("ctrl_" + n);
+  for (const char* n : {"kinetic_energy", "potential_energy", "position_constraint_error", "velocity_constraint_error"})
+    c.emplace_back(n);
+  return c;
 }
 
+}  // namespace
+
+TrajectoryRecorder::TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point,
+                                       bool wrench, const Controller* controller)
+    : model_(model), point_(std::move(point)), wrench_(wrench), controller_(controller),
+      csv_(out, columnsOf(model, point_, wrench, controller)) {}
+
 void TrajectoryRecorder::record(const Sample& s) {
-  auto cell = [this](double v) {
-    out_ << ',';
-    if (std::isfinite(v)) out_ << v;
-  };
-  out_ << s.t;
+  auto cell = [this](double v) { csv_.cell(v); };
+  cell(s.t);
   const Eigen::VectorXd q = model_.q(s.state), qd = model_.qdot(s.state);
   for (Eigen::Index i = 0; i < q.size(); ++i) cell(q(i));
   for (Eigen::Index i = 0; i < qd.size(); ++i) cell(qd(i));
@@ -64,8 +71,7 @@ void TrajectoryRecorder::record(const Sample& s) {
   cell(system.calcPotentialEnergy(s.state));
   cell(positionConstraintError(s.state));
   cell(velocityConstraintError(s.state));
-  out_ << '\n';
-  ++rows_;
+  csv_.endRow();
 }
 
 }  // namespace opspace

@@ -6,10 +6,13 @@
 //   [ctrl_<name>...]                     the controller's diagnostics at its last tick
 //   kinetic_energy, potential_energy,    Simbody's, contact springs included
 //   position_constraint_error, velocity_constraint_error   (max |.|; 0 without constraints)
-// Numbers have 17 significant digits; a non-finite value is written as an empty cell.
+// Written by the one CsvWriter (<opspace/io/csv_writer.hpp>): shortest round-trip numbers,
+// "inf" for infinities, an empty cell for a value that does not exist (NaN).
 
 #include <iosfwd>
 #include <optional>
+
+#include <opspace/io/csv_writer.hpp>
 
 #include <opspace/model/robot_model.hpp>
 #include <opspace/dynamics/operational_point.hpp>
@@ -23,15 +26,14 @@ class TrajectoryRecorder {
   TrajectoryRecorder(const RobotModel& model, std::ostream& out, std::optional<OperationalPoint> point, bool wrench,
                      const Controller* controller = nullptr);
   void record(const Sample& sample);
-  long rows() const { return rows_; }
+  long rows() const { return csv_.rows(); }
 
  private:
   const RobotModel& model_;
-  std::ostream& out_;
   std::optional<OperationalPoint> point_;
   bool wrench_;
   const Controller* controller_;
-  long rows_ = 0;
+  CsvWriter csv_;
 };
 
 }  // namespace opspace
