@@ -155,7 +155,11 @@ TEST(NullSpace, InversesAreTheRegularizedInversesOfTheModel) {
   EXPECT_EQ(NullSpaceInverse::parse("damped-least-squares"), NullSpaceInverse::dampedLeastSquares(1e-2));
   EXPECT_EQ(NullSpaceInverse::parse("kinematic"), NullSpaceInverse::pseudoInverse());
   EXPECT_EQ(NullSpaceInverse::parse("dynamically-consistent:exact"), NullSpaceInverse::dynamicallyConsistent());
-  for (const char* bad : {"pseudo-inverse:damp", "dynamically-consistent:damp:0", "damped-least-squares:x", "kinematic:fast"})
+  // The recorded text parses back to the same inverse, every digit kept.
+  const NullSpaceInverse odd = NullSpaceInverse::dampedLeastSquares(0.0123456789012345);
+  EXPECT_EQ(NullSpaceInverse::parse(odd.describe()), odd) << odd.describe();
+  for (const char* bad : {"pseudo-inverse:damp", "dynamically-consistent:damp:0", "damped-least-squares:x", "kinematic:fast",
+                          "damped-least-squares:", "dynamically-consistent:"})
     EXPECT_THROW(NullSpaceInverse::parse(bad), BadInput) << bad;
 
   const auto robot = shipped("panda");

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <vector>
 
+#include <opspace/errors.hpp>
 #include <opspace/model/robot_model.hpp>
 #include <opspace/dynamics/joint_space_dynamics.hpp>
 #include <opspace/systems/shipped_robots.hpp>
@@ -156,6 +157,38 @@ TEST(SampledController, TicksAtExactTimesWithZeroOrderHold) {
     const double last_tick = std::min(std::floor(t / 1e-3 + 1e-9) * 1e-3, 0.099);
     EXPECT_NEAR(tau, last_tick * 1e-3, 1e-15) << "t = " << t;
   }
+}
+
+// A controller that meets a singularity it cannot handle (opspace::Singular, e.g. an exact
+// null-space inverse at rank deficiency) ends the run like a non-finite torque: not complete,
+// the message names the controller, the layer and the time, and the trajectory up to there is
+// kept. Without the conversion the exception would escape run() and lose everything.
+class SingularAfter final : public Controller {
+ public:
+  std::string name() const override { return "singular-after"; }
+  void updateParameters(const ControllerContext& ctx) override {
+    if (ctx.t >= 0.05 - 1e-12) throw Singular("J W^-1 J^T is rank deficient");
+  }
+  void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override { tau = Eigen::VectorXd::Zero(ctx.model.nv()); }
+};
+
+TEST(SampledController, SingularControllerEndsTheRunAndKeepsThePartialTrajectory) {
+  const RobotModel model = shippedModel("planar_2r");
+  SimulationOptions options;
+  options.duration = 0.2;
+  options.output_period = 0.01;
+  Simulation sim(model, Eigen::Vector2d(0.3, 0.5), Eigen::Vector2d::Zero(), options);
+  auto ctrl = std::make_shared<SingularAfter>();
+  ctrl->setRates(1e-3, 1e-2);
+  sim.setController(ctrl);
+  double last_t = -1;
+  sim.setRecorder([&](const Sample& smp) { last_t = smp.t; });
+  const SimulationResult r = sim.run();
+  EXPECT_FALSE(r.completed);
+  EXPECT_NE(r.message.find("controller 'singular-after' (parameter layer) at t = 0.05"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("rank deficient"), std::string::npos) << r.message;
+  EXPECT_NEAR(last_t, 0.05, 1e-9);
+  EXPECT_NEAR(r.t_end, 0.05, 1e-9);
 }
 
 TEST(Integrators, FailureNamesTheFlagAndTimeAndKeepsThePartialTrajectory) {

@@ -396,6 +396,16 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   RunFolder folder(out);
   std::ofstream csv(folder.staging() / "trajectory.csv");
   TrajectoryRecorder recorder(*model, csv, sc.record_point, sensor != nullptr, controller.get());
+  ran_ = true;  // from here on the controller has run: even a failed run cannot be repeated
+  // The callbacks capture this function's locals: they must not outlive it (simulation() stays
+  // usable by a caller afterwards), also when the run throws.
+  struct CallbackGuard {
+    Simulation* sim;
+    ~CallbackGuard() {
+      sim->setRecorder(nullptr);
+      sim->setProgress(nullptr);
+    }
+  } guard{sim};
   sim->setRecorder([&recorder](const Sample& s) { recorder.record(s); });
   ProgressDisplay progress("simulate " + fs::path(sc.path).stem().string(), "s simulated", sc.duration, options.quiet);
   sim->setProgress([&progress](double t, double) { progress.update(t); });
@@ -475,7 +485,6 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   manifest["outputs"] = {"trajectory.csv"};
   std::ofstream(folder.staging() / "manifest.json") << std::setprecision(17) << manifest.dump(2) << "\n";
   folder.commit();
-  ran_ = true;
   ScenarioRunResult res;
   res.folder = folder.final();
   res.simulation = result;

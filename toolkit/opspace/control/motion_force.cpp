@@ -58,6 +58,7 @@ Eigen::Matrix<double, 6, 1> composeMotionForce(const TaskDynamicsEstimate& est, 
 NullSpaceInverse NullSpaceInverse::parse(const std::string& text) {
   const auto colon = text.find(':');
   const std::string name = text.substr(0, colon), rest = colon == std::string::npos ? "" : text.substr(colon + 1);
+  if (colon != std::string::npos && rest.empty()) throw BadInput("null-space inverse '" + text + "': nothing after ':'");
   auto inverseOf = [&](const std::string& inverse_text) {
     try {
       return RegularizedInverse::parse(inverse_text);
@@ -84,6 +85,12 @@ std::string NullSpaceInverse::describe() const {
 
 NullSpaceInverse parseNullSpaceInverse(const std::string& text) { return NullSpaceInverse::parse(text); }
 
+namespace {
+// An eigenvalue l of J W^-1 J^T counts as zero when l <= kRankTolerance * l_max: the
+// operational-space model's default rank test (OperationalSpaceOptions::relative_tolerance).
+constexpr double kRankTolerance = 1e-8;
+}  // namespace
+
 Eigen::MatrixXd nullSpaceProjector(const Eigen::MatrixXd& J, const Eigen::MatrixXd& A, const NullSpaceInverse& kind) {
   const Eigen::Index n = J.cols(), m = J.rows();
   kind.inverse.validate("nullSpaceProjector");
@@ -102,10 +109,10 @@ Eigen::MatrixXd nullSpaceProjector(const Eigen::MatrixXd& J, const Eigen::Matrix
   const double l_max = m > 0 ? l(m - 1) : 0.0;
   Eigen::VectorXd inv(m);
   for (Eigen::Index i = 0; i < m; ++i) {
-    if (kind.inverse.method == RegularizedInverse::Method::Exact && !(l(i) > 1e-12 * l_max))
+    if (kind.inverse.method == RegularizedInverse::Method::Exact && !(l(i) > kRankTolerance * l_max))
       throw Singular("nullSpaceProjector: J W^-1 J^T is rank deficient; the exact " + kind.describe() +
                      " inverse does not exist (use a truncate or damp inverse)");
-    inv(i) = kind.inverse.invert(l(i), l_max, 1e-8);
+    inv(i) = kind.inverse.invert(l(i), l_max, kRankTolerance);
   }
   const Eigen::MatrixXd Mreg = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
   const Eigen::MatrixXd Jsharp = WinvJt * Mreg;

@@ -92,7 +92,8 @@ NullSpaceInverse parseNullSpaceInverse(const std::string& text);
 
 /// N^T = I - J^T J#^T for the chosen inverse (`A` is read only by the dynamic metric). Throws
 /// BadInput for mismatched sizes or an A that is not positive definite, and Singular when the
-/// exact inverse meets a rank-deficient J W^-1 J^T (eigenvalue <= 1e-12 l_max).
+/// exact inverse meets a rank-deficient J W^-1 J^T (an eigenvalue <= 1e-8 l_max, the model's
+/// rank test; in a simulation that ends the run with its partial trajectory).
 Eigen::MatrixXd nullSpaceProjector(const Eigen::MatrixXd& J, const Eigen::MatrixXd& A, const NullSpaceInverse& kind);
 
 }  // namespace opspace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <charconv>
 #include <sstream>
 
 #include <opspace/errors.hpp>
@@ -43,10 +44,13 @@ RegularizedInverse RegularizedInverse::parse(const std::string& text) {
 }
 
 std::string RegularizedInverse::describe() const {
-  std::ostringstream os;
-  os << toString(method);
-  if (method == Method::Damp || (method == Method::Truncate && parameter > 0)) os << ":" << parameter;
-  return os.str();
+  std::string text = toString(method);
+  if (method == Method::Damp || (method == Method::Truncate && parameter > 0)) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, parameter);  // shortest text that parses back exactly
+    text += ":" + std::string(buf, r.ptr);
+  }
+  return text;
 }
 
 void RegularizedInverse::validate(const std::string& where) const {

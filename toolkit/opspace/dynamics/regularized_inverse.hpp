@@ -29,7 +29,8 @@ struct RegularizedInverse {
   /// "exact", "truncate", "truncate:1e-6", "damp" (rho 1e-3) or "damp:1e-2"; "report" is read as
   /// "exact" (the operational-space model reports the singularity). Throws BadInput naming the text.
   static RegularizedInverse parse(const std::string& text);
-  /// "exact", "truncate", "truncate:1e-06", "damp:0.001".
+  /// "exact", "truncate", "truncate:1e-06", "damp:0.001": the parameter in the shortest text that
+  /// parses back to the same double.
   std::string describe() const;
   /// Throws BadInput naming `where` for a negative or non-finite parameter, or damp without a
   /// positive one.

@@ -71,13 +71,24 @@ SimulationResult Simulation::run() {
     system.realize(st, SimTK::Stage::Acceleration);
     // The controller sees what a robot gives: t, q, qdot and the sensors' reading.
     ControllerContext ctx{model_, st.getTime(), model_.q(st), model_.qdot(st), wrench};
+    // A controller that meets a singularity it cannot handle (opspace::Singular, e.g. an exact
+    // inverse at rank deficiency) fails like one returning a non-finite torque: the run ends
+    // there and keeps its partial trajectory.
+    auto guarded = [&](const char* layer, const auto& call) {
+      try {
+        call();
+      } catch (const Singular& e) {
+        throw ControllerError("controller '" + controller_->name() + "' (" + layer + ") at t = " +
+                              std::to_string(st.getTime()) + ": " + e.what());
+      }
+    };
     if (parameters) {
-      controller_->updateParameters(ctx);
+      guarded("parameter layer", [&] { controller_->updateParameters(ctx); });
       ++result.parameter_ticks;
     }
     if (servo) {
       if (sensor_) ctx.wrench = wrench = sensor_(st);
-      controller_->servo(ctx, tau);
+      guarded("servo", [&] { controller_->servo(ctx, tau); });
       if (tau.size() != model_.nv() || !tau.allFinite())
         throw ControllerError("controller '" + controller_->name() + "' returned " +
                                  (tau.allFinite() ? "a wrong-size" : "a non-finite") + " torque at t = " +

@@ -48,8 +48,8 @@ struct SimulationResult {
   double wall_seconds = 0;
 };
 
-/// A controller returned a non-finite or wrong-size torque. Thrown at t = 0; later it ends the
-/// run with SimulationResult::completed = false and the message.
+/// A controller returned a non-finite or wrong-size torque, or threw opspace::Singular. Thrown
+/// at t = 0; later it ends the run with SimulationResult::completed = false and the message.
 class ControllerError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
