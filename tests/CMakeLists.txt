@@ -2,7 +2,7 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
-add_library(opspace_test_support STATIC support/reference_dynamics.cpp support/cli_runner.cpp)
+add_library(opspace_test_support STATIC support/reference_dynamics.cpp support/cli_runner.cpp support/urdf_text_perturbation.cpp)
 target_include_directories(opspace_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(opspace_test_support
   PUBLIC opspace::toolkit opspace::studies GTest::gtest
@@ -22,7 +22,7 @@ function(opspace_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp model/test_urdf_perturbation.cpp
+opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp model/test_inertial_edit.cpp
   model/test_macro_mini.cpp)
 target_compile_definitions(test_model PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operational_space_model.cpp

@@ -26,7 +26,6 @@ add_library(opspace_toolkit
   opspace/model/model_error.cpp
   opspace/model/urdf_outline.cpp
   opspace/model/robot_model.cpp
-  opspace/model/urdf_perturbation.cpp
   opspace/model/urdf_compose.cpp
   opspace/model/macro_mini.cpp
   opspace/model/multi_arm.cpp

@@ -7,6 +7,11 @@
 //                         ellipsoid) and the NaN check; R = kernel (the default model route,
 //                         issue #10) or simbody (the route before it)
 //   BM_StudyChunk/R       a whole 500-sample chunk including the CSV text
+//   BM_ParameterPoint/parse  a mass sweep's parameter point as a text route must at least do it:
+//                         the URDF parsed again (panda; the composed spatial_3r_on_puma), the
+//                         rewrite of its numbers not counted (the baseline)
+//   BM_ParameterPoint/edit   the same point as the study engine builds it: the loaded model's
+//                         masses edited in memory (RobotModel::withInertialEdit)
 // Samples per second per core = items_per_second (one thread). Report the ratios.
 //   ./build/studies/benchmarks/bench_study --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
@@ -14,9 +19,13 @@
 #include <benchmark/benchmark.h>
 
 #include <charconv>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/model/macro_mini.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/studies/study_evaluator.hpp>
 #include <opspace/studies/study_spec.hpp>
@@ -81,9 +90,40 @@ void BM_StudyChunk(benchmark::State& st, ModelRoute route) {
   st.SetItemsProcessed(st.iterations() * 500);
 }
 
+// The URDF text of a shipped robot or of a composed macro/mini system.
+std::string systemXml(const std::string& name) {
+  if (name == "panda") {
+    std::ifstream in(resolveRobot("panda"), std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  return composeMacroMini(findShippedMacroMini(name).spec).urdf_xml;
+}
+
+void BM_ParameterPoint(benchmark::State& st, const char* system, bool edit) {
+  const std::string xml = systemXml(system);
+  const RobotModel base = RobotModel::fromUrdfString(xml, system);
+  InertialEdit e;
+  long i = 0;
+  for (auto _ : st) {
+    e.scale = 1.0 + 1e-3 * static_cast<double>(++i % 100);
+    if (edit) {
+      RobotModel m = base.withInertialEdit(e);
+      benchmark::DoNotOptimize(&m);
+    } else {
+      RobotModel m = RobotModel::fromUrdfString(xml, system);
+      benchmark::DoNotOptimize(&m);
+    }
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+
 }  // namespace
 
 BENCHMARK(BM_OpspaceModelOnlyFixedQ);
+BENCHMARK_CAPTURE(BM_ParameterPoint, panda_parse, "panda", false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ParameterPoint, panda_edit, "panda", true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ParameterPoint, macro_mini_parse, "spatial_3r_on_puma", false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ParameterPoint, macro_mini_edit, "spatial_3r_on_puma", true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StudySample, kernel, ModelRoute::Kernel);
 BENCHMARK_CAPTURE(BM_StudySample, simbody, ModelRoute::Simbody);
 BENCHMARK_CAPTURE(BM_StudyChunk, kernel, ModelRoute::Kernel)->Unit(benchmark::kMillisecond);

@@ -136,7 +136,11 @@ int runSingularities(const SingularitiesArgs& a) {
   manifest["outputs"] = {"singularity_sweep.csv"};
   std::ofstream(folder.staging() / "manifest.json") << manifest.dump(2) << "\n";
   folder.commit();
-  std::cout << "wrote " << (folder.final() / "singularity_sweep.csv").string() << " and manifest.json\n";
+  textOut(a.json) << "wrote " << (folder.final() / "singularity_sweep.csv").string() << " and manifest.json\n";
+  if (a.json)
+    printJson({{"command", "singularities"}, {"sweep_joint", a.sweep_joint}, {"from", a.from}, {"to", a.to},
+               {"rows", a.steps}, {"folder", folder.final().string()},
+               {"csv", (folder.final() / "singularity_sweep.csv").string()}});
   return 0;
 }
 

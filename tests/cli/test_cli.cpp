@@ -286,6 +286,15 @@ TEST(Cli, SingularitiesClassifiesAndSweeps) {
   EXPECT_NE(line.find("s_wrist"), std::string::npos);
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 11);
+  // With --json, stdout is one JSON document naming what was written (no "wrote" line).
+  const Result sweep_json = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint 5 --from -0.5 "
+                                "--to 0.5 --steps 11 --json --out " + (dir / "json").string());
+  ASSERT_EQ(sweep_json.code, 0) << sweep_json.err;
+  const auto sj = nlohmann::json::parse(sweep_json.out);
+  EXPECT_EQ(sj["rows"].get<int>(), 11);
+  EXPECT_EQ(sj["sweep_joint"].get<int>(), 5);
+  EXPECT_TRUE(std::filesystem::exists(sj["csv"].get<std::string>()));
+  EXPECT_EQ(sweep_json.out.find("wrote "), std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -18,7 +18,6 @@
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/dynamics/augmented_object_model.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
-#include <opspace/model/urdf_perturbation.hpp>
 #include <opspace/sim/simulation.hpp>
 
 namespace opspace::test {
@@ -210,11 +209,11 @@ SqueezeRun carryWithSqueeze(const CarryCase& cc) {
       g);
   ctrl->setRates(1.0 / cc.servo_rate);
   if (cc.mass_scale != 1.0) {
-    InertialPerturbation pert;
-    pert.mass_scale = cc.mass_scale;
+    InertialEdit edit;
+    edit.scale = cc.mass_scale;
     ModelOptions est = sys.options;
     est.gravity = s.gravity;
-    ctrl->setEstimate(std::make_shared<RobotModel>(RobotModel::fromUrdfString(perturbInertialParameters(sys.urdf_xml, s.name, pert), "estimate", est)),
+    ctrl->setEstimate(std::make_shared<RobotModel>(RobotModel::fromUrdfString(sys.urdf_xml, "estimate", est).withInertialEdit(edit)),
                       cc.mass_scale);
   }
   SimulationOptions so;

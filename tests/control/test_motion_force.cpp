@@ -141,7 +141,11 @@ TEST(NullSpace, OnlyTheDynamicallyConsistentProjectorLeavesTheTaskAlone) {
   NullSpaceInverse undamped = NullSpaceInverse::dampedLeastSquares();
   undamped.inverse.parameter = 0.0;
   EXPECT_THROW(nullSpaceProjector(Eigen::MatrixXd::Identity(6, 7), Eigen::MatrixXd::Identity(7, 7), undamped), BadInput);
-  EXPECT_THROW(parseNullSpaceInverse("transpose"), BadInput);
+  EXPECT_THROW(NullSpaceInverse::parse("transpose"), BadInput);
+  // An inverse without its parameter takes RegularizedInverse's default (damp: 1e-3), which is
+  // not the null space's DLS default (1e-2); the canonical text always carries the number.
+  EXPECT_EQ(NullSpaceInverse::parse("kinematic:damp").describe(), "damped-least-squares:0.001");
+  EXPECT_EQ(NullSpaceInverse::parse("damped-least-squares").describe(), "damped-least-squares:0.01");
 }
 
 // The null-space inverses are one vocabulary with the operational-space model's

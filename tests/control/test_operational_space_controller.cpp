@@ -13,7 +13,6 @@
 #include <iostream>
 
 #include <opspace/control/operational_space_controller.hpp>
-#include <opspace/model/urdf_perturbation.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/sim/simulation.hpp>
@@ -310,11 +309,9 @@ TEST(OperationalSpaceController, ResetForgetsEarlierTicksAndALateEstimateIsUsed)
   c->servo(at0, again);
   EXPECT_TRUE(matricesNear(again, fresh, 0.0));
   // A 30 % heavier estimate, set after the first tick, changes the next tick's torque.
-  InertialPerturbation heavy;
-  heavy.mass_scale = 1.3;
-  std::ifstream in(robot.urdf_path);
-  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto estimate = std::make_shared<const RobotModel>(RobotModel::fromUrdfString(perturbInertialParameters(xml, "panda", heavy), "heavy"));
+  InertialEdit heavy;
+  heavy.scale = 1.3;
+  auto estimate = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(robot.urdf_path).withInertialEdit(heavy));
   gains.decoupled = true;  // Lambda from the estimate at every slow tick
   auto late = make();
   Eigen::VectorXd before, after, reference;

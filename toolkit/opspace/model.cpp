@@ -55,6 +55,10 @@ Model Model::withPoints(std::vector<OperationalPoint> points) const {
   return Model(impl_->robot, std::move(points), impl_->requested);
 }
 
+Model Model::withInertialEdit(const InertialEdit& edit) const {
+  return Model(std::make_shared<const RobotModel>(impl_->robot->withInertialEdit(edit)), impl_->points, impl_->requested);
+}
+
 const RobotModel& Model::robot() const { return *impl_->robot; }
 const std::shared_ptr<const RobotModel>& Model::sharedRobot() const { return impl_->robot; }
 const std::string& Model::name() const { return impl_->robot->name(); }

@@ -54,6 +54,10 @@ class Model {
   Model withRoute(ModelRoute route) const;
   /// The same robot with other operational points.
   Model withPoints(std::vector<OperationalPoint> points) const;
+  /// The same points and requested route on the robot with its mass properties edited in memory
+  /// (RobotModel::withInertialEdit: no URDF text is written or parsed). The kernel, where it
+  /// applies, is compiled again from the edited robot.
+  Model withInertialEdit(const InertialEdit& edit) const;
 
   const RobotModel& robot() const;
   const std::shared_ptr<const RobotModel>& sharedRobot() const;

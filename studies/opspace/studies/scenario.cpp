@@ -247,15 +247,22 @@ Scenario loadScenario(const std::string& path) {
       g.decoupled = decoupling == "full";
       if (const auto ns = r.string(*c, sec, "null_space")) {
         try {
-          o.null_space = parseNullSpaceInverse(*ns);
+          o.null_space = NullSpaceInverse::parse(*ns);
         } catch (const std::invalid_argument& e) {
           r.fail(c->get("null_space"), sec + " null_space", e.what());
         }
       }
-      o.estimate.mass_scale = r.positive(*c, sec, "estimate_mass_scale", 1.0);
-      o.estimate.payload_link = r.string(*c, sec, "estimate_payload_link").value_or("");
-      o.estimate.payload_mass = r.nonNegative(*c, sec, "estimate_payload_mass", 0.0);
-      o.estimate.payload_point = r.vec3(*c, sec, "estimate_payload_point", Eigen::Vector3d::Zero());
+      o.estimate.scale = r.positive(*c, sec, "estimate_mass_scale", 1.0);
+      {
+        const std::optional<std::string> payload_link = r.string(*c, sec, "estimate_payload_link");
+        const double payload_mass = r.nonNegative(*c, sec, "estimate_payload_mass", 0.0);
+        const Eigen::Vector3d payload_point = r.vec3(*c, sec, "estimate_payload_point", Eigen::Vector3d::Zero());
+        if (payload_link)
+          o.estimate.point_masses.push_back({*payload_link, payload_mass, payload_point});
+        else
+          for (const char* k : {"estimate_payload_mass", "estimate_payload_point"})
+            if (c->get(k)) r.fail(c->get(k), sec + " " + k, "needs estimate_payload_link (the link the payload is on)");
+      }
       sc.lines["controller.estimate"] = r.line(c->get("estimate_mass_scale") ? c->get("estimate_mass_scale") : c->get("estimate_payload_link"));
       o.posture = r.numbers(*c, sec, "posture");
       sc.lines["controller.posture"] = r.line(c->get("posture"));

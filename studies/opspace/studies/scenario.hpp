@@ -17,7 +17,7 @@
 #include <opspace/control/dextrous_coordination.hpp>
 #include <opspace/control/augmented_object_controller.hpp>
 #include <opspace/systems/dual_arm.hpp>
-#include <opspace/model/urdf_perturbation.hpp>
+#include <opspace/model/inertial_edit.hpp>
 #include <opspace/dynamics/operational_point.hpp>
 #include <opspace/sim/contact.hpp>
 #include <opspace/sim/integrator.hpp>
@@ -51,7 +51,7 @@ struct OscScenario {
   std::string trajectory = "hold";  ///< "hold" | "circle"
   std::optional<Eigen::Vector3d> position, rpy, center;  ///< default: the initial pose
   CircleSpec circle;
-  InertialPerturbation estimate;  ///< the controller's model error (mass_scale 1: exact)
+  InertialEdit estimate;  ///< the controller's model error, applied to the robot in memory (identity: exact)
   std::optional<Eigen::Matrix<double, 6, 1>> force_step;  ///< desired force after force_step_time
   double force_step_time = 0.0;
 };

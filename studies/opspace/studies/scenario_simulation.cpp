@@ -55,7 +55,7 @@ void applyOverrides(Scenario& sc, const ScenarioOverrides& a) {
       throw UsageError("--estimate-mass-scale: the scenario's controller is not operational-space or augmented-object");
     if (!(*a.estimate_mass_scale > 0) || !std::isfinite(*a.estimate_mass_scale))
       throw UsageError("--estimate-mass-scale must be positive, got " + std::to_string(*a.estimate_mass_scale));
-    if (sc.osc) sc.osc->estimate.mass_scale = *a.estimate_mass_scale;
+    if (sc.osc) sc.osc->estimate.scale = *a.estimate_mass_scale;
     if (sc.augmented) sc.augmented->estimate_mass_scale = *a.estimate_mass_scale;
   }
   if (a.tension_ki) {
@@ -96,7 +96,7 @@ void applyOverrides(Scenario& sc, const ScenarioOverrides& a) {
   if (a.null_space) {
     if (!sc.osc) throw UsageError("--null-space: the scenario's controller is not operational-space");
     try {
-      sc.osc->null_space = parseNullSpaceInverse(*a.null_space);
+      sc.osc->null_space = NullSpaceInverse::parse(*a.null_space);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--null-space: ") + e.what());
     }
@@ -222,14 +222,14 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
                          std::to_string(o.posture->size()) + " values; expected " + std::to_string(model->nq()));
       osc->setPosture(*o.posture);
     }
-    const InertialPerturbation& pert = o.estimate;
-    if (pert.mass_scale != 1.0 || (!pert.payload_link.empty() && pert.payload_mass > 0)) {
+    if (!o.estimate.isIdentity()) {
       if (sc.dual_arm) throw UsageError(sc.where("controller.estimate") + ": [controller] estimate_*: not available for a dual-arm system");
       try {
+        // The robot without the simulation's contact elements, its masses edited in memory.
         ModelOptions est_options;
         est_options.gravity = sc.gravity;
-        osc->setEstimateModel(std::make_shared<RobotModel>(RobotModel::fromUrdfString(
-            perturbInertialParameters(urdf_xml, sc.robot, pert), sc.robot + " (perturbed estimate)", est_options)));
+        osc->setEstimateModel(std::make_shared<RobotModel>(
+            RobotModel::fromUrdfString(urdf_xml, sc.robot, est_options).withInertialEdit(o.estimate)));
       } catch (const std::invalid_argument& e) {
         throw UsageError(sc.where("controller.estimate") + ": [controller] estimate_*: " + e.what());
       }
@@ -299,10 +299,10 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
       if (aug.estimate_mass_scale != 1.0) {
         ModelOptions est_options = sys.options;
         est_options.gravity = sc.gravity;
-        InertialPerturbation pert;
-        pert.mass_scale = aug.estimate_mass_scale;
-        aoc->setEstimate(std::make_shared<RobotModel>(RobotModel::fromUrdfString(perturbInertialParameters(sys.urdf_xml, shipped.name, pert),
-                                                                                 shipped.name + " (perturbed estimate)", est_options)),
+        InertialEdit edit;
+        edit.scale = aug.estimate_mass_scale;
+        aoc->setEstimate(std::make_shared<RobotModel>(
+                             RobotModel::fromUrdfString(sys.urdf_xml, shipped.name, est_options).withInertialEdit(edit)),
                          aug.estimate_mass_scale);
       }
       controller = aoc;
@@ -432,9 +432,10 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   if (sc.osc) {
     manifest["controller"]["null_space"] = sc.osc->null_space.describe();
     manifest["controller"]["decoupling"] = sc.osc->gains.decoupled ? "full" : "none";
-    manifest["controller"]["estimate_mass_scale"] = sc.osc->estimate.mass_scale;
-    manifest["controller"]["estimate_payload"] = {{"link", sc.osc->estimate.payload_link},
-                                                  {"mass", sc.osc->estimate.payload_mass}};
+    manifest["controller"]["estimate_mass_scale"] = sc.osc->estimate.scale;
+    const auto& payloads = sc.osc->estimate.point_masses;
+    manifest["controller"]["estimate_payload"] = {{"link", payloads.empty() ? std::string() : payloads[0].link},
+                                                  {"mass", payloads.empty() ? 0.0 : payloads[0].mass}};
   }
   if (sc.singularity) {
     const SingularityControlOptions& o = sc.singularity->options;

@@ -45,7 +45,7 @@ struct ScenarioOverrides {
   std::optional<std::string> decoupling;   ///< operational-space: full | none
   std::optional<double> k_dextrous, k_limit;  ///< dextrous, >= 0
   std::optional<std::string> strategy;     ///< singularity: consistent | naive | dls | truncation
-  std::optional<std::string> null_space;   ///< operational-space (parseNullSpaceInverse)
+  std::optional<std::string> null_space;   ///< operational-space (NullSpaceInverse::parse)
 };
 
 /// Applies `o` to `sc`; throws BadInput for a bad value or an override the scenario's

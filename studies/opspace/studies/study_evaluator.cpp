@@ -5,13 +5,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <optional>
-#include <fstream>
-#include <sstream>
 
 #include <opspace/analysis/augmented_object.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
-#include <opspace/model/urdf_perturbation.hpp>
 #include <opspace/compute.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
 #include <opspace/dynamics/singularity_measures.hpp>
@@ -24,7 +21,7 @@
 namespace opspace::studies {
 
 struct StudyEvaluator::Point {
-  std::shared_ptr<RobotModel> model;               ///< arm, macro-mini
+  std::shared_ptr<const RobotModel> model;         ///< arm, macro-mini
   std::unique_ptr<AugmentedObjectAnalysis> analysis;  ///< multi-arm (owns its closed chain)
   MultiArmSpec arms;                               ///< multi-arm: guesses from the nominal assembly
   Eigen::Matrix3d R_WO = Eigen::Matrix3d::Identity();
@@ -44,16 +41,6 @@ struct StudyEvaluator::Point {
   void computeModel(const Eigen::VectorXd& q);  ///< osm at (q, qdot = 0)
 };
 
-namespace {
-
-std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-}  // namespace
 
 std::vector<double> StudyEvaluator::parameterValues(long p) const {
   // The parameter grid, the first parameter varying slowest.
@@ -82,39 +69,73 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
     else if (a.name == "object_mass_scale") object_mass_scale = values[k];
     else link_scales.emplace_back(a.link, values[k]);
   }
-  auto pt = std::make_unique<Point>();
-  ModelOptions options;
-  options.gravity = spec_.gravity;
-  // The URDF with every link scaled by `scale`, then each listed link (own name) by its own.
-  auto scaled = [&](std::string xml, const std::string& source, double scale, const std::string& prefix) {
-    if (scale != 1.0) {
-      InertialPerturbation pert;
-      pert.mass_scale = scale;
-      xml = perturbInertialParameters(xml, source, pert);
-    }
-    for (const auto& [link, s] : link_scales) {
-      if (link.rfind(prefix, 0) != 0) continue;
-      InertialPerturbation pert;
-      pert.mass_scale = s;
-      pert.scaled_link = link.substr(prefix.size());
-      try {
-        xml = perturbInertialParameters(xml, source, pert);
-      } catch (const std::invalid_argument& e) {
-        int line = 0;
-        for (const auto& a : spec_.parameters)
-          if (a.link == link) line = a.line;
-        throw UsageError(spec_.path + (line > 0 ? ":" + std::to_string(line) : "") + ": [[parameter]] link: " + e.what());
-      }
-    }
-    return xml;
-  };
   if (spec_.system_type == "macro-mini")
     for (const auto& [link, s] : link_scales)
       if (link.rfind(MacroMiniSystem::kMacroPrefix, 0) != 0 && link.rfind(MacroMiniSystem::kMiniPrefix, 0) != 0)
         throw UsageError(spec_.path + ": [[parameter]] link: '" + link + "' is neither a macro/ nor a mini/ link");
+  if (spec_.system_type != "multi-arm") {
+    // The description is parsed once (unedited()); each parameter point edits its masses in
+    // memory. Every factor is applied as a rewrite of the URDF numbers would apply it: all links
+    // by mass_scale (the mini's by mass_scale x mini_mass_scale in one step), then each listed link.
+    const Point& base = unedited();
+    InertialEdit edit;
+    if (spec_.system_type == "macro-mini") {
+      for (const std::string& link : base.model->linkNames())
+        edit.link_scales.emplace_back(link, link.rfind(MacroMiniSystem::kMiniPrefix, 0) == 0 ? mass_scale * mini_mass_scale
+                                                                                             : mass_scale);
+    } else {
+      edit.scale = mass_scale;
+    }
+    edit.link_scales.insert(edit.link_scales.end(), link_scales.begin(), link_scales.end());
+    for (const auto& a : spec_.parameters)  // checked here too: an edit of factor 1 shares the base model
+      if (!a.link.empty() && !base.model->hasLink(a.link)) {
+        std::string links;
+        for (const auto& l : base.model->linkNames()) links += (links.empty() ? "" : ", ") + l;
+        throw UsageError(spec_.path + (a.line > 0 ? ":" + std::to_string(a.line) : "") + ": [[parameter]] link: '" + a.link +
+                         "' is not a link of " + spec_.robot + " (links: " + links + ")");
+      }
+    auto pt = std::make_unique<Point>();
+    pt->model = edit.isIdentity() ? base.model : std::make_shared<const RobotModel>(base.model->withInertialEdit(edit));
+    pt->op = base.op;
+    pt->analytic = base.analytic;
+    pt->macro = base.macro;
+    pt->mini = base.mini;
+    pt->bind(route_);
+    return *points_.emplace(p, std::move(pt)).first->second;
+  }
+  // multi-arm: grasp_width and object_mass_scale change the composed system itself.
+  auto pt = std::make_unique<Point>();
+  // grasp_width moves every grasp away from the object's operational point by that factor.
+  ShippedMultiArm shipped = findShippedMultiArm(spec_.robot);
+  for (auto& arm : shipped.spec.arms) arm.p_grasp = shipped.spec.object.point + grasp_width * (arm.p_grasp - shipped.spec.object.point);
+  shipped.spec.object.mass *= object_mass_scale;
+  pt->analysis = std::make_unique<AugmentedObjectAnalysis>(shipped.spec, shipped.task, shipped.gravity);
+  const RobotModel& model = pt->analysis->model();
+  Eigen::VectorXd q_nominal;
+  try {
+    q_nominal = assembleMultiArm(model, pt->analysis->system(), shipped.spec, shipped.R_WO, shipped.p_WO);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("study: parameter point " + std::to_string(p) + " (grasp_width " + std::to_string(grasp_width) +
+                             "): the nominal pose cannot be assembled: " + e.what());
+  }
+  for (size_t k = 0; k < shipped.spec.arms.size(); ++k) {  // later samples start from the nominal assembly
+    const std::vector<int> idx = armCoordinates(model, pt->analysis->system(), k);
+    for (size_t i = 0; i < idx.size(); ++i) shipped.spec.arms[k].q_guess(static_cast<Eigen::Index>(i)) = q_nominal(idx[i]);
+  }
+  pt->arms = shipped.spec;
+  pt->R_WO = shipped.R_WO;
+  pt->p_WO = shipped.p_WO;
+  pt->op = pt->analysis->objectPoint();
+  return *points_.emplace(p, std::move(pt)).first->second;
+}
+
+const StudyEvaluator::Point& StudyEvaluator::unedited() {
+  if (unedited_) return *unedited_;
+  auto pt = std::make_unique<Point>();
+  ModelOptions options;
+  options.gravity = spec_.gravity;
   if (spec_.system_type == "arm") {
-    pt->model = std::make_shared<RobotModel>(
-        RobotModel::fromUrdfString(scaled(readAll(spec_.robot), spec_.robot, mass_scale, ""), spec_.robot, options));
+    pt->model = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(spec_.robot, options));
     pt->op.link = spec_.tip;
     pt->op.p_L = spec_.point;
     try {
@@ -129,42 +150,15 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
     }
     pt->analytic = findAnalyticSingularities(*pt->model);
     if (pt->analytic && !pt->analytic->appliesTo(pt->op)) pt->analytic.reset();
-  } else if (spec_.system_type == "multi-arm") {
-    // grasp_width moves every grasp away from the object's operational point by that factor.
-    ShippedMultiArm shipped = findShippedMultiArm(spec_.robot);
-    for (auto& arm : shipped.spec.arms) arm.p_grasp = shipped.spec.object.point + grasp_width * (arm.p_grasp - shipped.spec.object.point);
-    shipped.spec.object.mass *= object_mass_scale;
-    pt->analysis = std::make_unique<AugmentedObjectAnalysis>(shipped.spec, shipped.task, shipped.gravity);
-    const RobotModel& model = pt->analysis->model();
-    Eigen::VectorXd q_nominal;
-    try {
-      q_nominal = assembleMultiArm(model, pt->analysis->system(), shipped.spec, shipped.R_WO, shipped.p_WO);
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error("study: parameter point " + std::to_string(p) + " (grasp_width " + std::to_string(grasp_width) +
-                               "): the nominal pose cannot be assembled: " + e.what());
-    }
-    for (size_t k = 0; k < shipped.spec.arms.size(); ++k) {  // later samples start from the nominal assembly
-      const std::vector<int> idx = armCoordinates(model, pt->analysis->system(), k);
-      for (size_t i = 0; i < idx.size(); ++i) shipped.spec.arms[k].q_guess(static_cast<Eigen::Index>(i)) = q_nominal(idx[i]);
-    }
-    pt->arms = shipped.spec;
-    pt->R_WO = shipped.R_WO;
-    pt->p_WO = shipped.p_WO;
-    pt->op = pt->analysis->objectPoint();
-    return *points_.emplace(p, std::move(pt)).first->second;
   } else {
-    ShippedMacroMini shipped = findShippedMacroMini(spec_.robot);
-    shipped.spec.macro_urdf_xml = scaled(shipped.spec.macro_urdf_xml, shipped.spec.macro_source, mass_scale, MacroMiniSystem::kMacroPrefix);
-    shipped.spec.mini_urdf_xml =
-        scaled(shipped.spec.mini_urdf_xml, shipped.spec.mini_source, mass_scale * mini_mass_scale, MacroMiniSystem::kMiniPrefix);
-    const MacroMiniModel mm = loadMacroMini(shipped, options);
+    const MacroMiniModel mm = loadMacroMini(findShippedMacroMini(spec_.robot), options);
     pt->model = mm.model;
-    pt->op = shipped.operationalPoint();
+    pt->op = mm.shipped.operationalPoint();
     pt->macro = mm.partition.macro;
     pt->mini = mm.partition.mini;
   }
-  pt->bind(route_);
-  return *points_.emplace(p, std::move(pt)).first->second;
+  unedited_ = std::move(pt);
+  return *unedited_;
 }
 
 void StudyEvaluator::Point::computeModel(const Eigen::VectorXd& q) {

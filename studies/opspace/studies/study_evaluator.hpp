@@ -42,12 +42,15 @@ class StudyEvaluator {
  private:
   struct Point;
   Point& point(long p);
+  /// The arm or macro/mini system as described (no parameter applied), loaded once.
+  const Point& unedited();
   std::vector<double> parameterValues(long p) const;
 
   StudySpec spec_;
   ModelRoute route_ = ModelRoute::Kernel;
   long parameter_points_ = 1;
   std::map<long, std::unique_ptr<Point>> points_;
+  std::unique_ptr<Point> unedited_;
   std::unique_ptr<SweepSampler> sampler_;
   std::vector<std::string> columns_;
   std::vector<std::string> coordinate_names_;

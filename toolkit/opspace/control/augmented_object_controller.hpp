@@ -62,7 +62,7 @@ class AugmentedObjectController final : public Controller {
   void reset() override;
 
   /// The controller's estimates: a model with the same coordinates (e.g. the composed URDF
-  /// with perturbed inertias, toolkit/model/urdf_perturbation) for the arms' terms, and the
+  /// with its inertias edited, RobotModel::withInertialEdit) for the arms' terms, and the
   /// object's mass (and so its inertia) as a multiple of the real one. The grasp-wrench reading
   /// stays on the real model: it stands for a sensor.
   void setEstimate(std::shared_ptr<const RobotModel> model, double object_mass_scale);

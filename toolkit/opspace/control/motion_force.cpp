@@ -83,8 +83,6 @@ std::string NullSpaceInverse::describe() const {
   return "kinematic:" + inverse.describe();
 }
 
-NullSpaceInverse parseNullSpaceInverse(const std::string& text) { return NullSpaceInverse::parse(text); }
-
 namespace {
 // An eigenvalue l of J W^-1 J^T counts as zero when l <= kRankTolerance * l_max: the
 // operational-space model's default rank test (OperationalSpaceOptions::relative_tolerance).

@@ -87,8 +87,6 @@ struct NullSpaceInverse {
   bool operator==(const NullSpaceInverse& o) const { return metric == o.metric && inverse == o.inverse; }
   bool operator!=(const NullSpaceInverse& o) const { return !(*this == o); }
 };
-/// NullSpaceInverse::parse (kept for callers that name the function).
-NullSpaceInverse parseNullSpaceInverse(const std::string& text);
 
 /// N^T = I - J^T J#^T for the chosen inverse (`A` is read only by the dynamic metric). Throws
 /// BadInput for mismatched sizes or an A that is not positive definite, and Singular when the

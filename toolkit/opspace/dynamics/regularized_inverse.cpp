@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <charconv>
-#include <sstream>
 
 #include <opspace/errors.hpp>
 

@@ -28,6 +28,25 @@ constexpr detail::EnumName<JointType> kJointTypeNames[] = {
 
 const char* toString(JointType t) { return detail::nameOf(kJointTypeNames, t); }
 
+namespace detail {
+/// A URDF description as parsed once: rebuilding a model with edited masses starts here.
+struct ParsedUrdf {
+  std::string source;
+  UrdfOutline outline;
+  urdf::ModelInterfaceSharedPtr urdf;
+  std::vector<ModelWarning> warnings;
+};
+}  // namespace detail
+
+bool InertialEdit::isIdentity() const {
+  if (scale != 1.0) return false;
+  for (const auto& ls : link_scales)
+    if (ls.second != 1.0) return false;
+  for (const auto& pm : point_masses)
+    if (pm.mass != 0.0) return false;
+  return true;
+}
+
 namespace {
 
 /// Collects urdfdom's console messages so that a rejection can be explained in our error.
@@ -124,6 +143,8 @@ struct RobotModel::Impl {
   Eigen::MatrixXd S;
   SimTK::State default_state;
   int loop_welds = 0;
+  std::shared_ptr<const detail::ParsedUrdf> parsed;  // shared by every edit of one description
+  std::vector<InertialEdit> edits;
 };
 
 RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -144,21 +165,63 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(options.gravity(i)))
       throw ModelError(source, 0, "options", "gravity is not finite");
-
-  auto impl = std::make_unique<Impl>();
-  Impl& M = *impl;
-  M.source = source;
-  M.options = options;
-  const UrdfOutline outline = outlineUrdf(xml, source, &M.warnings);
-
+  auto parsed = std::make_shared<detail::ParsedUrdf>();
+  parsed->source = source;
+  parsed->outline = outlineUrdf(xml, source, &parsed->warnings);
   CapturingHandler handler;
-  urdf::ModelInterfaceSharedPtr urdf;
   {
     HandlerScope scope(&handler);
-    urdf = urdf::parseURDF(xml);
+    parsed->urdf = urdf::parseURDF(xml);
   }
-  if (!urdf)
+  if (!parsed->urdf)
     throw ModelError(source, 0, "", "urdfdom rejected the document: " + handler.last_error);
+  return build(std::move(parsed), options, {});
+}
+
+RobotModel RobotModel::withInertialEdit(const InertialEdit& edit) const {
+  const detail::ParsedUrdf& P = *impl_->parsed;
+  auto known = [&](const std::string& link) {
+    if (P.urdf->getLink(link)) return;
+    std::string links;
+    for (const auto& l : impl_->link_order) links += (links.empty() ? "" : ", ") + l;
+    throw BadInput(P.source + ": inertial edit: link '" + link + "' does not exist (links: " + links + ")");
+  };
+  auto positive = [&](double f, const std::string& what) {
+    if (!(f > 0) || !std::isfinite(f))
+      throw BadInput(P.source + ": inertial edit: " + what + " must be positive and finite, got " + std::to_string(f));
+  };
+  positive(edit.scale, "the mass scale");
+  for (const auto& [link, f] : edit.link_scales) {
+    known(link);
+    positive(f, "the mass scale of link '" + link + "'");
+  }
+  for (const auto& pm : edit.point_masses) {
+    known(pm.link);
+    if (!(pm.mass >= 0) || !std::isfinite(pm.mass))
+      throw BadInput(P.source + ": inertial edit: the point mass on link '" + pm.link + "' must be >= 0 and finite, got " +
+                     std::to_string(pm.mass));
+    if (!pm.p_L.allFinite())
+      throw BadInput(P.source + ": inertial edit: the point of the mass on link '" + pm.link + "' is not finite");
+  }
+  std::vector<InertialEdit> edits = impl_->edits;
+  edits.push_back(edit);
+  return build(impl_->parsed, impl_->options, std::move(edits));
+}
+
+const std::vector<InertialEdit>& RobotModel::inertialEdits() const { return impl_->edits; }
+
+RobotModel RobotModel::build(std::shared_ptr<const detail::ParsedUrdf> parsed, const ModelOptions& options,
+                             std::vector<InertialEdit> edits) {
+  auto impl = std::make_unique<Impl>();
+  Impl& M = *impl;
+  M.parsed = parsed;
+  M.edits = std::move(edits);
+  M.source = parsed->source;
+  M.options = options;
+  M.warnings = parsed->warnings;
+  const std::string& source = parsed->source;
+  const UrdfOutline& outline = parsed->outline;
+  const urdf::ModelInterfaceSharedPtr& urdf = parsed->urdf;
   M.name = urdf->getName();
 
   // Child joints of each link, in document order.
@@ -169,16 +232,45 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
   }
   const bool merge = options.fixed_joints == FixedJointPolicy::Merge;
 
-  // Mass of a link plus (when merging) everything welded to it, in the link's frame.
+  // A link's own <inertial> after the edits: each factor applied in turn, as a rewrite of the
+  // URDF numbers would (the product of the factors could round differently).
+  auto edited = [&M](const std::string& link, urdf::Inertial in) {
+    auto times = [&in](double f) {
+      in.mass *= f;
+      in.ixx *= f;
+      in.iyy *= f;
+      in.izz *= f;
+      in.ixy *= f;
+      in.ixz *= f;
+      in.iyz *= f;
+    };
+    for (const InertialEdit& e : M.edits) {
+      times(e.scale);
+      for (const auto& [l, f] : e.link_scales)
+        if (l == link) times(f);
+    }
+    return in;
+  };
+  // Mass of a link plus (when merging) everything welded to it, in the link's frame; then the
+  // point masses the edits weld to the link.
   std::function<void(const std::string&, const Eigen::Isometry3d&, MassSum&)> collect =
       [&](const std::string& link, const Eigen::Isometry3d& X_BL, MassSum& sum) {
         auto l = urdf->getLink(link);
-        if (l->inertial) sum.add(*l->inertial, X_BL);
-        if (!merge) return;
-        for (const auto& j : children[link])
-          if (j->type == urdf::Joint::FIXED)
-            collect(j->child_link_name, X_BL * toIsometry(j->parent_to_joint_origin_transform),
-                    sum);
+        if (l->inertial) sum.add(edited(link, *l->inertial), X_BL);
+        if (merge)
+          for (const auto& j : children[link])
+            if (j->type == urdf::Joint::FIXED)
+              collect(j->child_link_name, X_BL * toIsometry(j->parent_to_joint_origin_transform), sum);
+        for (const InertialEdit& e : M.edits)
+          for (const auto& pm : e.point_masses) {
+            if (pm.link != link || !(pm.mass > 0)) continue;
+            urdf::Inertial sphere;  // a solid sphere: I = 2/5 m r^2 about its centre
+            sphere.origin.position = urdf::Vector3(pm.p_L.x(), pm.p_L.y(), pm.p_L.z());
+            sphere.mass = pm.mass;
+            sphere.ixx = sphere.iyy = sphere.izz = 0.4 * pm.mass * kPointMassRadius * kPointMassRadius;
+            sphere.ixy = sphere.ixz = sphere.iyz = 0.0;
+            sum.add(sphere, X_BL);
+          }
       };
 
   std::map<std::string, SimTK::MobilizedBody> joint_mobod;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <opspace/model/inertial_edit.hpp>
 #include <opspace/model/model_error.hpp>
 
 namespace SimTK {
@@ -28,6 +29,10 @@ class MobilizedBodyIndex;
 }  // namespace SimTK
 
 namespace opspace {
+
+namespace detail {
+struct ParsedUrdf;
+}  // namespace detail
 
 enum class JointType { Revolute, Continuous, Prismatic, Fixed, Floating, Planar };
 const char* toString(JointType t);
@@ -94,6 +99,15 @@ class RobotModel {
   static RobotModel fromUrdfString(const std::string& xml, const std::string& source,
                                    const ModelOptions& options = {});
 
+  /// The same robot with its mass properties edited in memory (the URDF is not parsed again;
+  /// Simbody's system is rebuilt from the parsed description). Edits accumulate: on an edited
+  /// model, `edit` is applied after the model's own. Options, name, source and warnings are
+  /// kept. Throws BadInput naming the source for a non-positive or non-finite factor, a
+  /// negative or non-finite mass, a non-finite point, or an unknown link.
+  RobotModel withInertialEdit(const InertialEdit& edit) const;
+  /// The edits applied to the URDF's mass properties, in order (empty as loaded).
+  const std::vector<InertialEdit>& inertialEdits() const;
+
   RobotModel(RobotModel&&) noexcept;
   RobotModel& operator=(RobotModel&&) noexcept;
   ~RobotModel();
@@ -156,6 +170,8 @@ class RobotModel {
  private:
   struct Impl;
   explicit RobotModel(std::unique_ptr<Impl> impl);
+  static RobotModel build(std::shared_ptr<const detail::ParsedUrdf> parsed, const ModelOptions& options,
+                          std::vector<InertialEdit> edits);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1,13 +1,13 @@
 #pragma once
-// Deliberately wrong models, for robustness studies (issue #5 scenario d): the same URDF with
-// every link's mass and inertia scaled, and optionally an unmodelled (or a phantom) payload.
-// The coordinates are unchanged, so a RobotModel built from the result can stand in for the
-// real robot in a controller's estimates (OperationalSpaceController::setEstimateModel).
+// The text route of an inertial edit, for the tests only: the URDF with every link's mass and
+// inertia scaled (or one link's), and optionally a payload as a new link welded to another. The
+// library edits a loaded model in memory (RobotModel::withInertialEdit); this rewrite of the XML
+// followed by a fresh parse is the independent route it is checked against.
 
 #include <Eigen/Core>
 #include <string>
 
-namespace opspace {
+namespace opspace::test {
 
 struct InertialPerturbation {
   double mass_scale = 1.0;          ///< every <mass> and <inertia> multiplied by this (> 0)
@@ -19,7 +19,7 @@ struct InertialPerturbation {
 
 /// Returns the perturbed URDF text. Throws std::invalid_argument for malformed XML, a
 /// non-positive scale, a negative payload, or an unknown payload or scaled link (naming `source`).
-std::string perturbInertialParameters(const std::string& urdf_xml, const std::string& source,
-                                      const InertialPerturbation& perturbation);
+std::string rewriteInertialParameters(const std::string& urdf_xml, const std::string& source,
+                                     const InertialPerturbation& perturbation);
 
-}  // namespace opspace
+}  // namespace opspace::test

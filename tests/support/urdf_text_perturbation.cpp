@@ -1,4 +1,4 @@
-#include <opspace/model/urdf_perturbation.hpp>
+#include "support/urdf_text_perturbation.hpp"
 #include <opspace/errors.hpp>
 
 #include <tinyxml2.h>
@@ -7,10 +7,10 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace opspace {
+namespace opspace::test {
 
-std::string perturbInertialParameters(const std::string& urdf_xml, const std::string& source,
-                                      const InertialPerturbation& p) {
+std::string rewriteInertialParameters(const std::string& urdf_xml, const std::string& source,
+                                     const InertialPerturbation& p) {
   if (!(p.mass_scale > 0) || !std::isfinite(p.mass_scale))
     throw BadInput(source + ": mass scale must be positive, got " + std::to_string(p.mass_scale));
   if (!(p.payload_mass >= 0) || !std::isfinite(p.payload_mass))
@@ -65,4 +65,4 @@ std::string perturbInertialParameters(const std::string& urdf_xml, const std::st
   return printer.CStr();
 }
 
-}  // namespace opspace
+}  // namespace opspace::test
