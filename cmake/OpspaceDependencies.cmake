@@ -9,6 +9,8 @@ find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(CLI11 2.0 REQUIRED CONFIG)
 find_package(tinyxml2 REQUIRED CONFIG)
 find_package(tomlplusplus 3 REQUIRED CONFIG)
+# zlib: the CRC-32 of a study chunk (its checksum line).
+find_package(ZLIB REQUIRED)
 
 # P2: libSimTKmath exports an old bundled SUNDIALS. Link SUNDIALS statically and hide its
 # symbols so both CVODE and Simbody's own integrators bind to their own code.

@@ -34,7 +34,7 @@ target_compile_definitions(opspace_studies PRIVATE OPSPACE_VERSION="${PROJECT_VE
   OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
 find_package(Threads REQUIRED)
 target_link_libraries(opspace_studies PUBLIC opspace_analysis opspace_systems Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+  PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB)
 opspace_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/opspace)
 install(TARGETS opspace_studies EXPORT opspaceTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 

@@ -77,7 +77,7 @@ endif()
 
 opspace_test(test_sim sim/test_simulation.cpp sim/test_closed_chain.cpp sim/test_contact.cpp)
 
-opspace_test(test_simulate cli/test_simulate.cpp)
+opspace_test(test_simulate cli/test_simulate.cpp cli/test_output_faults.cpp)
 target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
 add_dependencies(test_simulate opspace)
 

@@ -390,9 +390,9 @@ int runPaper(const PaperArgs& a) {
     cj.push_back({{"id", c.id}, {"section", c.section}, {"statement", c.statement}, {"pass", c.pass}, {"evidence", c.evidence},
                   {"command", c.command}, {"figures", c.figures}, {"seconds", c.seconds}});
   manifest["claims"] = cj;
-  writeFileAtomically(folder.staging() / "claims.json", cj.dump(2) + "\n");
-  writeFileAtomically(folder.staging() / "manifest.json", manifest.dump(2) + "\n");
-  writeFileAtomically(folder.staging() / "report.md", reportMarkdown(claims, manifest));
+  folder.write("claims.json", cj.dump(2) + "\n");
+  folder.write("manifest.json", manifest.dump(2) + "\n");
+  folder.write("report.md", reportMarkdown(claims, manifest));
   folder.commit();
   const long passed = std::count_if(claims.begin(), claims.end(), [](const Claim& c) { return c.pass; });
   std::cout << "paper: " << passed << " of " << claims.size() << " claims hold; report: " << (folder.final() / "report.md").string() << "\n";

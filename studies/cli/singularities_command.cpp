@@ -103,7 +103,7 @@ int runSingularities(const SingularitiesArgs& a) {
   if (a.out.empty()) throw UsageError("--sweep-joint needs --out DIR");
   RunFolder folder(a.out);
   {
-    std::ofstream file(folder.staging() / "singularity_sweep.csv");
+    std::ostream& file = folder.open("singularity_sweep.csv");
     std::vector<std::string> columns{"q_sweep", "measure", "sigma_min", "rank", "m_singular"};
     const Eigen::Index m = point.task.size();
     for (Eigen::Index i = 0; i + 1 < m; ++i) columns.push_back("lambda_perp_" + std::to_string(i));
@@ -134,7 +134,7 @@ int runSingularities(const SingularitiesArgs& a) {
                         {"q", toJson(q0)}, {"sweep_joint", a.sweep_joint}, {"from", a.from}, {"to", a.to},
                         {"steps", a.steps}};
   manifest["outputs"] = {"singularity_sweep.csv"};
-  std::ofstream(folder.staging() / "manifest.json") << manifest.dump(2) << "\n";
+  folder.write("manifest.json", manifest.dump(2) + "\n");
   folder.commit();
   textOut(a.json) << "wrote " << (folder.final() / "singularity_sweep.csv").string() << " and manifest.json\n";
   if (a.json)

@@ -124,7 +124,7 @@ int runSummary(const SummaryArgs& a) {
   }
   RunFolder folder(a.out);
   {
-    std::ofstream file(folder.staging() / "summary.csv");
+    std::ostream& file = folder.open("summary.csv");
     CsvWriter csv(file, {"robot", "n", "m", "singular", "cond_Lambda_inv", "Lambda_eig_min", "Lambda_eig_max",
                          "J_Jbar_minus_I", "NT2_minus_NT", "J_Ainv_NT", "eq22_residual"});
     for (const auto& r : rows) {
@@ -143,7 +143,7 @@ int runSummary(const SummaryArgs& a) {
   manifest["seed"] = nullptr;
   manifest["inputs"] = inputs;
   manifest["outputs"] = {"summary.csv"};
-  std::ofstream(folder.staging() / "manifest.json") << manifest.dump(2) << "\n";
+  folder.write("manifest.json", manifest.dump(2) + "\n");
   folder.commit();
   const std::filesystem::path final_dir = folder.final();
   out << "wrote " << (final_dir / "summary.csv").string() << " and manifest.json\n";

@@ -37,12 +37,11 @@ int runTheorem1(const Theorem1Args& a) {
   std::ostream& out = textOut(a.json);
   nlohmann::json per_robot = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
-  std::ofstream rows_file, unique_file;
   std::unique_ptr<CsvWriter> rows_csv, unique_csv;
   if (!a.out.empty()) {
     folder = std::make_unique<RunFolder>(a.out);
-    rows_file.open(folder->staging() / "theorem1.csv");
-    unique_file.open(folder->staging() / "uniqueness.csv");
+    std::ostream& rows_file = folder->open("theorem1.csv");
+    std::ostream& unique_file = folder->open("uniqueness.csv");
     rows_csv = std::make_unique<CsvWriter>(
         rows_file, std::vector<std::string>{"robot", "sample", "kind", "n", "m", "cond_A", "cond_Lambda_inv", "J_Jbar_minus_I",
                                             "eq20_Jbar", "eq20_pseudo_inverse", "eq20_damped_least_squares",
@@ -138,8 +137,6 @@ int runTheorem1(const Theorem1Args& a) {
                "inverse is unique (J^-1), so there is nothing to compare. result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
-    rows_file.close();
-    unique_file.close();
     nlohmann::json manifest = provenance();
     manifest["study"] = "theorem1";
     manifest["seed"] = a.seed;
@@ -147,7 +144,7 @@ int runTheorem1(const Theorem1Args& a) {
     manifest["inputs"] = inputs;
     manifest["passed"] = all;
     manifest["outputs"] = {"theorem1.csv", "uniqueness.csv"};
-    std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
+    folder->write("manifest.json", manifest.dump(2) + "\n");
     folder->commit();
     out << "wrote " << (folder->final() / "theorem1.csv").string() << ", uniqueness.csv and manifest.json\n";
   }

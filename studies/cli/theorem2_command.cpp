@@ -173,11 +173,10 @@ int runTheorem2(const Theorem2Args& a) {
                       {"tip", shipped.tip}, {"task", shipped.task}});
     const OperationalPoint point = shipped.operationalPoint();
     const RobotModel& model = *mm.model;
-    std::ofstream file;
     std::unique_ptr<CsvWriter> csv;
     const Eigen::Index m = point.task.size();
     if (folder) {
-      file.open(folder->staging() / ("theorem2_" + shipped.name + ".csv"));
+      std::ostream& file = folder->open("theorem2_" + shipped.name + ".csv");
       std::vector<std::string> columns{"sample", "kind"};
       for (const auto& n : model.coordinateNames()) columns.push_back("q_" + n);
       for (Eigen::Index k = 1; k <= m; ++k) columns.push_back("relative_margin_" + std::to_string(k));
@@ -239,7 +238,7 @@ int runTheorem2(const Theorem2Args& a) {
                "|Jt_M|: the free-mini macro Jacobian, zero exactly when equality holds. result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
-    std::ofstream(folder->staging() / "summary.csv") << summary_text.str();
+    folder->write("summary.csv", summary_text.str());
     nlohmann::json manifest = provenance();
     manifest["study"] = "theorem2";
     manifest["seed"] = a.seed;
@@ -249,7 +248,7 @@ int runTheorem2(const Theorem2Args& a) {
     nlohmann::json outputs = {"summary.csv"};
     for (const auto& sys : systems) outputs.push_back("theorem2_" + sys.name + ".csv");
     manifest["outputs"] = outputs;
-    std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
+    folder->write("manifest.json", manifest.dump(2) + "\n");
     folder->commit();
     out << "wrote " << folder->final().string() << " (summary.csv, one CSV per system, manifest.json)\n";
   }

@@ -57,10 +57,9 @@ int runTheorem3(const Theorem3Args& a) {
   nlohmann::json per_system = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
   if (!a.out.empty()) folder = std::make_unique<RunFolder>(a.out);
-  std::ofstream file;
   std::unique_ptr<CsvWriter> csv;
   if (folder) {
-    file.open(folder->staging() / "theorem3.csv");
+    std::ostream& file = folder->open("theorem3.csv");
     csv = std::make_unique<CsvWriter>(
         file, std::vector<std::string>{"system", "sample", "object_x", "object_y", "object_z", "object_rx", "object_ry",
                                        "object_rz", "cond_Lambda", "lambda_error", "mu_error", "p_error",
@@ -133,7 +132,6 @@ int runTheorem3(const Theorem3Args& a) {
                "constrained dynamics (must be round-off). result: "
             << (all ? "PASSED" : "FAILED") << "\n";
   if (folder) {
-    file.close();
     nlohmann::json manifest = provenance();
     manifest["study"] = "theorem3";
     manifest["seed"] = a.seed;
@@ -141,7 +139,7 @@ int runTheorem3(const Theorem3Args& a) {
     manifest["inputs"] = inputs;
     manifest["passed"] = all;
     manifest["outputs"] = {"theorem3.csv"};
-    std::ofstream(folder->staging() / "manifest.json") << manifest.dump(2) << "\n";
+    folder->write("manifest.json", manifest.dump(2) + "\n");
     folder->commit();
     out << "wrote " << (folder->final() / "theorem3.csv").string() << " and manifest.json\n";
   }

@@ -7,7 +7,9 @@
 #include <opspace/io/data_directory.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <Simbody.h>
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -136,6 +138,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "[record] quantities: 'theorem2_margin' needs [system] type = \"macro-mini\""},
         BadSpec{"MissingDirections", {{"directions = .*\n", ""}}, "[record] directions: required by effective_mass"},
         BadSpec{"DirectionOutsideTheTask", {{"\\[0.6, 0.8, 0.0\\]", "[0.0, 0.0, 1.0]"}}, "effective_mass: the direction"},
+        BadSpec{"IntegerBeyond2To53", {{"\\[record\\]", "[[parameter]]\nname = \"mass_scale\"\nvalues = [9007199254740993]\n\n[record]"}},
+                "[[parameter]] values entry 1: integer 9007199254740993 is beyond 2^53"},
         BadSpec{"UnknownParameter", {{"\\[record\\]", "[[parameter]]\nname = \"gravity\"\nvalues = [1.0]\n\n[record]"}},
                 "[[parameter]] name: expected mass_scale, mini_mass_scale, link_mass_scale, grasp_width or object_mass_scale"},
         BadSpec{"LinkScaleWithoutLink", {{"\\[record\\]", "[[parameter]]\nname = \"link_mass_scale\"\nvalues = [1.0]\n\n[record]"}},
@@ -505,6 +509,9 @@ TEST_F(Study, KilledRunResumesWithNothingLostOrDuplicated) {
     if (e.path().filename().string().rfind("chunk_", 0) != 0) continue;
     std::ifstream in(e.path());
     long lines = 0;
+    std::string first;
+    std::getline(in, first);
+    EXPECT_EQ(first.rfind("# opspace-chunk rows=2000 crc32=", 0), 0u) << e.path() << ": " << first;
     for (std::string line; std::getline(in, line);) ++lines;
     EXPECT_EQ(lines, 2000) << e.path();
   }
@@ -577,6 +584,81 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
   const CliResult again = runCli(OPSPACE_CLI, "paper --quiet --run-id p --out-root " + shellQuote((dir_ / "nb").string()));
   EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
+}
+
+}  // namespace
+}  // namespace opspace::test
+
+namespace opspace::test {
+namespace {
+
+// What a power loss can leave (issue #22): a truncated and an emptied chunk. Resume checks every
+// chunk's checksum and row count, recomputes the damaged ones, and the result is the bytes of an
+// uninterrupted run. Before, both were trusted: rows were lost and the manifest said all.
+TEST_F(Study, DamagedChunksAreRecomputedNeverTrusted) {
+  const fs::path spec = variant({});
+  ASSERT_EQ(run(spec, "--run-id clean").code, 0);
+  ASSERT_EQ(run(spec, "--run-id r").code, 0);
+  const fs::path r = dir_ / "out" / "small" / "r", chunks = r / "chunks";
+  fs::remove(r / "samples.csv");
+  fs::remove(r / "manifest.json");
+  const std::string c3 = readText(chunks / "chunk_000003.csv");
+  std::ofstream(chunks / "chunk_000003.csv", std::ios::binary | std::ios::trunc) << c3.substr(0, c3.size() / 2);
+  std::ofstream(chunks / "chunk_000007.csv", std::ios::binary | std::ios::trunc);
+  const std::string c9 = readText(chunks / "chunk_000009.csv");  // one digit changed, length kept
+  std::string flipped = c9;
+  const size_t digit = flipped.find_first_of("123456789", flipped.find('\n') + 1);
+  flipped[digit] = flipped[digit] == '1' ? '2' : '1';
+  std::ofstream(chunks / "chunk_000009.csv", std::ios::binary | std::ios::trunc) << flipped;
+  const CliResult resumed = study("run " + shellQuote(spec.string()) + " --no-plots --out-root " + shellQuote((dir_ / "out").string()) +
+                                  " --run-id r");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  for (const char* c : {"chunk_000003.csv", "chunk_000007.csv", "chunk_000009.csv"})
+    EXPECT_NE(resumed.err.find(std::string(c) + " is damaged"), std::string::npos) << c << "\n" << resumed.err;
+  const nlohmann::json m = nlohmann::json::parse(readText(r / "manifest.json"));
+  EXPECT_EQ(m["damaged_chunks_recomputed"].get<long>(), 3);
+  EXPECT_EQ(m["resumed_chunks"].get<long>(), 27);
+  EXPECT_EQ(m["computed_this_run"].get<long>(), 300);
+  EXPECT_EQ(readText(r / "samples.csv"), readText(dir_ / "out" / "small" / "clean" / "samples.csv"));
+}
+
+// A study folder is locked while a run writes it: a second run is told the folder is busy and
+// writes nothing. Before, two runs computed the same chunks and deleted each other's files.
+TEST_F(Study, ASecondRunOnABusyFolderIsRefused) {
+  const fs::path spec = variant({});
+  const fs::path r = dir_ / "out" / "small" / "r";
+  fs::create_directories(r);
+  const int fd = ::open((r / ".lock").c_str(), O_RDWR | O_CREAT, 0644);  // as a live run holds it
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const CliResult busy = run(spec, "--run-id r");
+  EXPECT_EQ(busy.code, 1) << busy.err;
+  EXPECT_NE(busy.err.find("is busy: another run is writing it"), std::string::npos) << busy.err;
+  EXPECT_FALSE(fs::exists(r / "identity.txt"));
+  ::close(fd);  // the lock goes with its holder, however it ends
+  const CliResult ok = run(spec, "--run-id r");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_TRUE(fs::exists(r / "samples.csv"));
+}
+
+// A run killed after creating its folder and before writing its identity left a folder that
+// every rerun refused; such a folder (nothing but what a run writes first) is now taken over,
+// while a folder holding anything else is still refused.
+TEST_F(Study, AFolderKilledBeforeItsIdentityIsTakenOver) {
+  const fs::path spec = variant({});
+  const fs::path r = dir_ / "out" / "small" / "r";
+  fs::create_directories(r / "chunks");
+  std::ofstream(r / "spec.toml") << "half";
+  const CliResult ok = run(spec, "--run-id r");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_TRUE(fs::exists(r / "samples.csv"));
+  const fs::path other = dir_ / "out" / "small" / "mine";
+  fs::create_directories(other);
+  std::ofstream(other / "notes.txt") << "a user's own file";
+  const CliResult refused = run(spec, "--run-id mine");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("holds files of something else ('notes.txt')"), std::string::npos) << refused.err;
+  EXPECT_EQ(readText(other / "notes.txt"), "a user's own file");
 }
 
 }  // namespace

@@ -26,6 +26,19 @@ void expectModelError(const std::string& xml, const std::string& element,
 
 const std::string kBase = linkXml("base", "") + linkXml("l1");
 
+// tinyxml2 (the outline) and urdfdom's TinyXML read a raw '&' or an unknown entity
+// differently: this was a SIGSEGV (a null joint from urdfdom), and is now an error naming the
+// element. Well-formed entities keep working.
+TEST(UrdfErrors, NamesTheTwoParsersReadDifferentlyAreRefused) {
+  const char* problem = "urdfdom reads this name differently";
+  expectModelError(robotXml(kBase + jointXml("j&1", "revolute", "base", "l1")), "<joint name=\"j&1\">", problem);
+  expectModelError(robotXml(kBase + jointXml("j&unknown;1", "revolute", "base", "l1")), "<joint name=", problem);
+  expectModelError(robotXml(linkXml("base", "") + linkXml("l&1") + jointXml("j1", "revolute", "base", "l&1")), "", problem);
+  const RobotModel ok = RobotModel::fromUrdfString(robotXml(kBase + jointXml("j&amp;1", "revolute", "base", "l1")), "ok.urdf");
+  EXPECT_EQ(ok.joints().at(0).name, "j&1");
+  EXPECT_EQ(ok.nq(), 1);
+}
+
 TEST(UrdfErrors, MalformedXml) {
   expectModelError("<robot name=\"r\"><link name=\"a\"></robot>", "", "malformed XML");
 }

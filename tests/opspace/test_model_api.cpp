@@ -312,6 +312,7 @@ TEST(ModelApi, BadInputIsRefusedWithAClearMessage) {
   EXPECT_EQ(exitCode(BadInput("x")), 2);
   EXPECT_EQ(exitCode(Singular("x")), 1);
   EXPECT_EQ(exitCode(Unsupported("x")), 1);
+  EXPECT_EQ(exitCode(IoError("x")), 1);
   EXPECT_EQ(exitCode(std::runtime_error("x")), 1);
 }
 

@@ -9,6 +9,7 @@ const char* toString(ErrorKind kind) {
     case ErrorKind::BadInput: return "bad input";
     case ErrorKind::Singular: return "singular";
     case ErrorKind::Unsupported: return "unsupported";
+    case ErrorKind::Io: return "i/o";
   }
   return "unknown";
 }

@@ -9,9 +9,12 @@
 //   │   └── ModelError      a robot description that cannot become a model (file:line: element)
 //   ├── Singular            a matrix that must be invertible is not (A not positive definite).
 //   │                       Also a std::runtime_error. The CLI exits with 1.
-//   └── Unsupported         valid input outside what a route covers (the kernel on a closed
-//                           chain, mimic joints, too many joints). Also a std::runtime_error;
-//                           Model falls back and records why instead of throwing it.
+//   ├── Unsupported         valid input outside what a route covers (the kernel on a closed
+//   │                       chain, mimic joints, too many joints). Also a std::runtime_error;
+//   │                       Model falls back and records why instead of throwing it.
+//   └── IoError             a file that could not be written, flushed, synced or renamed (a
+//                           full disk, no permission), naming the path. Also a
+//                           std::runtime_error. The CLI exits with 1 and claims nothing.
 //
 // Anything else that escapes (std::bad_alloc, a Simbody exception) is a failure (exit 1).
 
@@ -20,7 +23,7 @@
 
 namespace opspace {
 
-enum class ErrorKind { BadInput, Singular, Unsupported };
+enum class ErrorKind { BadInput, Singular, Unsupported, Io };
 const char* toString(ErrorKind kind);
 
 class Error {
@@ -53,6 +56,13 @@ class Unsupported : public std::runtime_error, public Error {
  public:
   explicit Unsupported(const std::string& message) : std::runtime_error(message) {}
   ErrorKind kind() const noexcept override { return ErrorKind::Unsupported; }
+  const char* what() const noexcept override { return std::runtime_error::what(); }
+};
+
+class IoError : public std::runtime_error, public Error {
+ public:
+  explicit IoError(const std::string& message) : std::runtime_error(message) {}
+  ErrorKind kind() const noexcept override { return ErrorKind::Io; }
   const char* what() const noexcept override { return std::runtime_error::what(); }
 };
 

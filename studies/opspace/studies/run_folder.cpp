@@ -4,35 +4,128 @@
 #include <sundials/sundials_config.h>
 
 #include <Eigen/Core>
+#include <cerrno>
+#include <cstring>
 #include <ctime>
+#include <random>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 
+#include <opspace/errors.hpp>
 #include <opspace/studies/usage_error.hpp>
 
 namespace opspace::studies {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+/// The process id in a staging folder's name `<dir>.partial-<pid>-<random>`, or -1.
+long stagingPid(const std::string& name, const std::string& prefix) {
+  if (name.rfind(prefix, 0) != 0) return -1;
+  const std::string rest = name.substr(prefix.size());
+  const size_t dash = rest.find('-');
+  if (dash == 0 || dash == std::string::npos) return -1;
+  try {
+    return std::stol(rest.substr(0, dash));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+std::string randomSuffix() {
+  std::random_device rd;
+  std::ostringstream s;
+  s << std::hex << std::setw(8) << std::setfill('0') << rd();
+  return s.str();
+}
+
+}  // namespace
+
 RunFolder::RunFolder(fs::path dir) : final_(std::move(dir)) {
   if (fs::exists(final_)) throw UsageError("--out: '" + final_.string() + "' already exists");
+  if (final_.filename().empty()) final_ = final_.parent_path();  // "out/" names "out"
+  const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
+  const std::string prefix = final_.filename().string() + ".partial-";
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {  // stagings of dead runs
+    const long pid = stagingPid(entry.path().filename().string(), prefix);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+  }
   staging_ = final_;
-  staging_ += ".partial";
-  fs::remove_all(staging_);
+  staging_ += ".partial-" + std::to_string(::getpid()) + "-" + randomSuffix();
   fs::create_directories(staging_);
 }
 
 RunFolder::~RunFolder() {
   if (!committed_) {
+    files_.clear();
     std::error_code ec;
     fs::remove_all(staging_, ec);
   }
 }
 
+std::ostream& RunFolder::open(const std::string& name) {
+  const fs::path path = staging_ / name;
+  auto out = std::make_unique<std::ofstream>(path, std::ios::binary | std::ios::trunc);
+  if (!*out) throw IoError("cannot create " + path.string());
+  files_.emplace_back(path, std::move(out));
+  return *files_.back().second;
+}
+
+void RunFolder::write(const std::string& name, const std::string& bytes) {
+  std::ostream& out = open(name);
+  out << bytes;
+  out.flush();
+  if (!out)
+    throw IoError(final_.string() + ": cannot write " + name + " (" + std::strerror(errno) + "); nothing was committed");
+}
+
 void RunFolder::commit() {
-  fs::rename(staging_, final_);
+  try {
+    for (auto& [path, out] : files_) closeChecked(*out, path);
+    files_.clear();
+    for (const auto& entry : fs::recursive_directory_iterator(staging_))  // also what other programs wrote here
+      if (entry.is_regular_file()) syncPath(entry.path());
+    syncPath(staging_);
+  } catch (const IoError& e) {
+    throw IoError(final_.string() + ": " + e.what() + "; nothing was committed");
+  }
+  std::error_code ec;
+  fs::rename(staging_, final_, ec);
+  if (ec) {
+    if (fs::exists(final_))
+      throw IoError("--out: '" + final_.string() + "' was created by another run while this one ran; this run's results are not kept");
+    throw IoError("cannot rename " + staging_.string() + " to " + final_.string() + ": " + ec.message());
+  }
   committed_ = true;
+  syncPath(final_.has_parent_path() ? final_.parent_path() : fs::path("."));
+}
+
+void closeChecked(std::ofstream& out, const fs::path& path, bool sync) {
+  out.flush();
+  const bool flushed = static_cast<bool>(out);
+  const int flush_errno = errno;
+  out.close();
+  if (!flushed || !out)
+    throw IoError("cannot write " + path.string() + " (" + std::strerror(flushed ? errno : flush_errno) +
+                  "): the file is incomplete");
+  if (sync) syncPath(path);
+}
+
+void syncPath(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError("cannot open " + path.string() + " to sync it (" + std::strerror(errno) + ")");
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0 && err != EINVAL)  // EINVAL: a file system without fsync (nothing to wait for)
+    throw IoError("cannot sync " + path.string() + " (" + std::strerror(err) + ")");
 }
 
 std::string textHash(const std::string& bytes) {
@@ -54,14 +147,21 @@ std::string fileHash(const std::string& path) {
 }
 
 void writeFileAtomically(const std::filesystem::path& path, const std::string& bytes) {
-  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  {
+  const std::filesystem::path tmp =
+      path.parent_path() / ("." + path.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
+  try {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("cannot create " + tmp.string() + " (" + std::strerror(errno) + ")");
     out << bytes;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    closeChecked(out, tmp);
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) throw IoError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
   }
-  std::filesystem::rename(tmp, path);
 }
 
 std::string shellQuoted(const std::string& s) {

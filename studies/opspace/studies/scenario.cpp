@@ -410,7 +410,8 @@ Scenario loadScenario(const std::string& path) {
         for (int i = 0; i < 3; ++i) {
           const auto& e = (*p.as_array())[static_cast<size_t>(i)];
           if (!e.is_number()) r.fail(&e, sec + " points", "coordinates must be numbers");
-          v(i) = e.value<double>().value();
+          v(i) = r.numberValue(e, sec + " points");
+          if (!std::isfinite(v(i))) r.fail(&e, sec + " points", "coordinates must be finite");
         }
         cp.points.push_back(v);
       }

@@ -394,7 +394,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   }
   const fs::path out = options.out.empty() ? fs::path("notebooks-data") / sc.name / run_id : options.out;
   RunFolder folder(out);
-  std::ofstream csv(folder.staging() / "trajectory.csv");
+  std::ostream& csv = folder.open("trajectory.csv");
   TrajectoryRecorder recorder(*model, csv, sc.record_point, sensor != nullptr, controller.get());
   ran_ = true;  // from here on the controller has run: even a failed run cannot be repeated
   // The callbacks capture this function's locals: they must not outlive it (simulation() stays
@@ -411,7 +411,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   sim->setProgress([&progress](double t, double) { progress.update(t); });
   const SimulationResult result = sim->run();
   progress.finish(result.t_end);
-  csv.close();
+  csv.flush();  // commit() closes and checks it
 
   std::ifstream scenario_text(sc.path);
   nlohmann::json manifest = provenance();
@@ -484,7 +484,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
                             {"servo_ticks", result.servo_ticks}, {"parameter_ticks", result.parameter_ticks},
                             {"samples", result.samples}, {"wall_seconds", result.wall_seconds}};
   manifest["outputs"] = {"trajectory.csv"};
-  std::ofstream(folder.staging() / "manifest.json") << std::setprecision(17) << manifest.dump(2) << "\n";
+  folder.write("manifest.json", manifest.dump(2) + "\n");
   folder.commit();
   ScenarioRunResult res;
   res.folder = folder.final();

@@ -5,7 +5,14 @@
 #include <opspace/io/data_directory.hpp>
 #include <opspace/errors.hpp>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <optional>
 
 #include <atomic>
 #include <charconv>
@@ -15,12 +22,15 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <condition_variable>
+#include <deque>
 #include <mutex>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <zlib.h>
 
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/studies/study_evaluator.hpp>
@@ -63,12 +73,85 @@ void runPlots(const StudySpec& spec, const fs::path& folder, bool plots, nlohman
   std::sort(manifest["plots"].begin(), manifest["plots"].end());
 }
 
-// samples.csv from header.csv and every chunk 0..n-1 (all must exist).
-void assembleSamples(const fs::path& folder, const std::vector<fs::path>& chunk_files) {
+// A chunk file is one line "# opspace-chunk rows=<n> crc32=<zlib CRC-32 of the rows, hex>" and
+// then its rows: a chunk that a power loss truncated or emptied is seen as damaged, never trusted.
+constexpr const char* kChunkTag = "# opspace-chunk rows=";
+
+std::string crc32Hex(const char* data, size_t size) {
+  uLong crc = ::crc32(0L, Z_NULL, 0);
+  while (size > 0) {  // zlib takes uInt lengths
+    const uInt n = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
+    crc = ::crc32(crc, reinterpret_cast<const Bytef*>(data), n);
+    data += n;
+    size -= n;
+  }
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%08lx", static_cast<unsigned long>(crc));
+  return buf;
+}
+
+std::string chunkFile(const std::string& rows_text, long rows) {
+  return std::string(kChunkTag) + std::to_string(rows) + " crc32=" + crc32Hex(rows_text.data(), rows_text.size()) + "\n" + rows_text;
+}
+
+// Where the rows of chunk file `text` start when it is whole and holds `rows` rows; else
+// nothing, with why.
+std::optional<size_t> chunkRowsStart(const std::string& text, long rows, std::string* why = nullptr) {
+  const size_t eol = text.find('\n');
+  const std::string expected_tag = std::string(kChunkTag) + std::to_string(rows) + " crc32=";
+  auto bad = [&](const std::string& reason) -> std::optional<size_t> {
+    if (why) *why = reason;
+    return std::nullopt;
+  };
+  if (eol == std::string::npos || text.compare(0, expected_tag.size(), expected_tag) != 0)
+    return bad(text.empty() ? "empty" : "no checksum line for " + std::to_string(rows) + " rows");
+  const char* body = text.data() + eol + 1;
+  const size_t size = text.size() - eol - 1;
+  if (text.compare(expected_tag.size(), eol - expected_tag.size(), crc32Hex(body, size)) != 0) return bad("checksum mismatch");
+  if (static_cast<long>(std::count(body, body + size, '\n')) != rows) return bad("wrong row count");
+  return eol + 1;
+}
+
+bool chunkIsWhole(const fs::path& f, long rows, std::string* why) { return chunkRowsStart(readAll(f), rows, why).has_value(); }
+
+// samples.csv from header.csv and every chunk (each checked whole): chunk_files[i] is chunk
+// `indices[i]` of a study of `total` samples in chunks of `C`.
+void assembleSamples(const fs::path& folder, const std::vector<fs::path>& chunk_files, const std::vector<long>& indices,
+                     long total, long C) {
   std::string all = readAll(folder / "header.csv");
-  for (const auto& f : chunk_files) all += readAll(f);
+  for (size_t i = 0; i < chunk_files.size(); ++i) {
+    std::string why;
+    const std::string text = readAll(chunk_files[i]);
+    const auto start = chunkRowsStart(text, std::min(C, total - indices[i] * C), &why);
+    if (!start) throw IoError(chunk_files[i].string() + ": the chunk is damaged (" + why + "); rerun the study (or that shard) to recompute it");
+    all.append(text, *start, std::string::npos);
+  }
   writeFileAtomically(folder / "samples.csv", all);
 }
+
+// An advisory lock on a study folder (flock on <folder>/.lock), released by the kernel when the
+// process ends however it ends.
+class FolderLock {
+ public:
+  explicit FolderLock(const fs::path& folder) : path_(folder / ".lock") {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw IoError("cannot open " + path_.string() + " (" + std::strerror(errno) + ")");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      ::close(fd_);
+      if (err == EWOULDBLOCK)
+        throw IoError("study folder " + folder.string() + " is busy: another run is writing it (wait for it, or give another --run-id)");
+      throw IoError("cannot lock " + path_.string() + " (" + std::strerror(err) + ")");
+    }
+  }
+  ~FolderLock() { ::close(fd_); }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
 
 nlohmann::json baseManifest(const StudySpec& spec, const StudyEvaluator& ev) {
   nlohmann::json m;
@@ -135,8 +218,24 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   const std::string identity = spec.text + "\n#shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards) +
                                (overridden ? "\n#samples " + std::to_string(spec.samples) : "") +
                                (o.route == ModelRoute::Simbody ? "\n#route simbody" : "");
-  if (fs::exists(res.folder)) {
-    if (!fs::exists(res.folder / "identity.txt") || readAll(res.folder / "identity.txt") != identity)
+  // A folder without its identity is taken over only if it holds nothing else that a run writes
+  // (a run killed right after creating it); anything else is not ours to overwrite.
+  const bool existed = fs::exists(res.folder);
+  if (existed && !fs::exists(res.folder / "identity.txt"))
+    for (const auto& e : fs::directory_iterator(res.folder)) {
+      const std::string f = e.path().filename().string();
+      const bool ours = f == ".lock" || f == "spec.toml" || f == "header.csv" || (f.rfind(".", 0) == 0 && f.size() > 4 && f.substr(f.size() - 4) == ".tmp") ||
+                        (f == "chunks" && fs::is_directory(e.path()) && fs::is_empty(e.path()));
+      if (!ours) throw UsageError("run folder " + res.folder.string() + " holds files of something else ('" + f + "'); give another --run-id");
+    }
+  fs::create_directories(res.folder / "chunks");
+  const FolderLock folder_lock(res.folder);  // held until this function returns
+  if (!fs::exists(res.folder / "identity.txt")) {
+    writeFileAtomically(res.folder / "spec.toml", spec.text);
+    writeFileAtomically(res.folder / "header.csv", header);
+    writeFileAtomically(res.folder / "identity.txt", identity);
+  } else {
+    if (readAll(res.folder / "identity.txt") != identity)
       throw UsageError("run folder " + res.folder.string() + " holds a different study or shard; give another --run-id");
     if (fs::exists(res.folder / "manifest.json")) {
       res.already_complete = true;
@@ -144,11 +243,6 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
       if (!o.quiet) std::cerr << "opspace: study " << spec.name << " is already complete in " << res.folder.string() << "\n";
       return res;
     }
-  } else {
-    fs::create_directories(res.folder / "chunks");
-    writeFileAtomically(res.folder / "spec.toml", spec.text);
-    writeFileAtomically(res.folder / "header.csv", header);
-    writeFileAtomically(res.folder / "identity.txt", identity);
   }
   if (readAll(res.folder / "header.csv") != header)
     throw UsageError("run folder " + res.folder.string() + " has different columns; give another --run-id");
@@ -158,9 +252,20 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   std::vector<long> pending;
   long my_samples = 0;
   for (long k : mine) {
-    my_samples += std::min(C, total - k * C);
-    if (fs::exists(res.folder / "chunks" / chunkName(k))) ++res.resumed_chunks;
-    else pending.push_back(k);
+    const long rows = std::min(C, total - k * C);
+    my_samples += rows;
+    const fs::path f = res.folder / "chunks" / chunkName(k);
+    if (fs::exists(f)) {
+      std::string why;
+      if (chunkIsWhole(f, rows, &why)) {
+        ++res.resumed_chunks;
+        continue;
+      }
+      if (!o.quiet) std::cerr << "opspace: " << f.string() << " is damaged (" << why << "): recomputing it\n";
+      fs::remove(f);
+      ++res.damaged_chunks;
+    }
+    pending.push_back(k);
   }
   res.samples = my_samples;
   long pending_samples = 0;
@@ -173,7 +278,45 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   std::atomic<bool> failed{false};
   std::mutex error_mutex;
   std::string error;
-  auto worker = [&](int tid) {
+  // fsync takes milliseconds of waiting per chunk: one thread does it (and the rename) while the
+  // workers go on computing, so a chunk becomes visible only once its bytes are on disk.
+  struct Committer {
+    std::mutex m;
+    std::condition_variable cv;
+    std::deque<std::pair<fs::path, fs::path>> queue;
+    bool closing = false;
+    void push(const fs::path& tmp, const fs::path& final) {
+      {
+        std::lock_guard<std::mutex> g(m);
+        queue.emplace_back(tmp, final);
+      }
+      cv.notify_one();
+    }
+  } committer;
+  auto commit_loop = [&] {
+    for (;;) {
+      std::pair<fs::path, fs::path> job;
+      {
+        std::unique_lock<std::mutex> g(committer.m);
+        committer.cv.wait(g, [&] { return committer.closing || !committer.queue.empty(); });
+        if (committer.queue.empty()) return;
+        job = committer.queue.front();
+        committer.queue.pop_front();
+      }
+      try {
+        syncPath(job.first);
+        std::error_code ec;
+        fs::rename(job.first, job.second, ec);
+        if (ec) throw IoError("cannot rename " + job.first.string() + " to " + job.second.string() + ": " + ec.message());
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = e.what();
+        failed = true;
+      }
+    }
+  };
+  std::thread committer_thread(commit_loop);
+  auto worker = [&](int) {
     try {
       StudyEvaluator local(spec, o.route);
       std::vector<double> row;
@@ -189,13 +332,15 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
           text += '\n';
           ++done;
         }
-        const fs::path tmp = res.folder / "chunks" / ("." + chunkName(k) + ".tmp" + std::to_string(tid));
+        // Written whole and checksummed under a temporary name; the committer fsyncs and renames it.
+        const fs::path tmp = res.folder / "chunks" / ("." + chunkName(k) + ".tmp");
         {
           std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-          out << text;
-          if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
+          if (!out) throw IoError("cannot create " + tmp.string() + " (" + std::strerror(errno) + ")");
+          out << chunkFile(text, std::min(C, total - k * C));
+          closeChecked(out, tmp, /*sync=*/false);
         }
-        fs::rename(tmp, res.folder / "chunks" / chunkName(k));
+        committer.push(tmp, res.folder / "chunks" / chunkName(k));
       }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(error_mutex);
@@ -214,6 +359,12 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
     }
   });
   for (auto& t : pool) t.join();
+  {
+    std::lock_guard<std::mutex> g(committer.m);
+    committer.closing = true;
+  }
+  committer.cv.notify_one();
+  committer_thread.join();
   finished = true;
   reporter.join();
   progress.finish(static_cast<double>(done));
@@ -225,6 +376,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   m["samples_in_folder"] = my_samples;
   m["computed_this_run"] = res.computed;
   m["resumed_chunks"] = res.resumed_chunks;
+  m["damaged_chunks_recomputed"] = res.damaged_chunks;
   m["chunks"] = static_cast<long>(mine.size());
   m["threads"] = threads;
   m["shard"] = shard_info;
@@ -232,7 +384,8 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   if (o.shards == 1) {
     std::vector<fs::path> files;
     for (long k : mine) files.push_back(res.folder / "chunks" / chunkName(k));
-    assembleSamples(res.folder, files);
+    syncPath(res.folder / "chunks");
+    assembleSamples(res.folder, files, mine, total, C);
     runPlots(spec, res.folder, o.plots, m);
   }
   m["finished_utc"] = utcStamp();
@@ -284,15 +437,17 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
   StudyRunResult res;
   try {
     std::vector<fs::path> files;
+    std::vector<long> indices;
     for (const auto& [c, f] : chunks) {
       fs::copy_file(f, staging / "chunks" / chunkName(c));
       files.push_back(staging / "chunks" / chunkName(c));
+      indices.push_back(c);
     }
     fs::copy_file(shards.front() / "header.csv", staging / "header.csv");
     writeFileAtomically(staging / "spec.toml", spec_text);
     writeFileAtomically(staging / "identity.txt", spec_text + "\n#shard 1/1" +
                                                       (override_samples > 0 ? "\n#samples " + std::to_string(override_samples) : ""));
-    assembleSamples(staging, files);
+    assembleSamples(staging, files, indices, total, spec.chunk);
     nlohmann::json m = baseManifest(spec, ev);
     m["spec"]["path"] = spec_file.string();
     m["samples_total"] = total;

@@ -40,7 +40,8 @@ struct StudyRunResult {
   std::filesystem::path folder;
   long samples = 0;            ///< in this run folder (a shard's share)
   long computed = 0;           ///< computed by this invocation
-  long resumed_chunks = 0;     ///< found finished at the start
+  long resumed_chunks = 0;     ///< found finished (and whole) at the start
+  long damaged_chunks = 0;     ///< found damaged at the start (truncated, emptied): recomputed
   bool already_complete = false;
 };
 

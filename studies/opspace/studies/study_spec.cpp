@@ -253,7 +253,7 @@ StudySpec parseStudySpec(const std::string& path) {
       for (int i = 0; i < 3; ++i) {
         const toml::node& c = *e.as_array()->get(static_cast<size_t>(i));
         if (!c.is_number()) r.fail(&c, "[record] directions", "each direction is three numbers");
-        d(i) = c.value<double>().value();
+        d(i) = r.numberValue(c, "[record] directions");
       }
       if (!d.allFinite() || d.norm() < 1e-12) r.fail(&e, "[record] directions", "a direction must be finite and non-zero");
       sp.directions.push_back(d.normalized());

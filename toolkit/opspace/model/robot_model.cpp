@@ -175,6 +175,25 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
   }
   if (!parsed->urdf)
     throw ModelError(source, 0, "", "urdfdom rejected the document: " + handler.last_error);
+  // The outline (tinyxml2) and urdfdom (TinyXML) must read every name alike; they do not for a
+  // raw '&' or an unknown entity, and a name one of them cannot find would be a null element.
+  const char* const differently =
+      "urdfdom reads this name differently from the XML parser (a raw '&' or an unknown entity?); write '&amp;' for '&'";
+  for (const auto& jn : parsed->outline.joint_order)
+    if (!parsed->urdf->getJoint(jn))
+      throw ModelError(source, parsed->outline.joint_line.at(jn), "<joint name=\"" + jn + "\">", differently);
+  for (const auto& [ln, line] : parsed->outline.link_line)
+    if (!parsed->urdf->getLink(ln)) throw ModelError(source, line, "<link name=\"" + ln + "\">", differently);
+  for (const auto& jn : parsed->outline.joint_order) {  // and the links each joint names
+    const auto j = parsed->urdf->getJoint(jn);
+    for (const std::string& l : {j->parent_link_name, j->child_link_name})
+      if (!parsed->urdf->getLink(l) || !parsed->outline.link_line.count(l))
+        throw ModelError(source, parsed->outline.joint_line.at(jn), "<joint name=\"" + jn + "\">",
+                         "link '" + l + "': " + differently);
+    if (j->mimic && !parsed->urdf->getJoint(j->mimic->joint_name))
+      throw ModelError(source, parsed->outline.joint_line.at(jn), "<joint name=\"" + jn + "\">",
+                       "mimic joint '" + j->mimic->joint_name + "': " + differently);
+  }
   return build(std::move(parsed), options, {});
 }
 

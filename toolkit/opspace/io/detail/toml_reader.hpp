@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
@@ -57,7 +58,7 @@ class TomlReader {
     const toml::node* n = t.get(key);
     if (!n) return std::nullopt;
     if (!n->is_number()) fail(n, section + " " + key, "expected a number");
-    const double v = n->value<double>().value();
+    const double v = numberValue(*n, section + " " + key);
     if (!std::isfinite(v)) fail(n, section + " " + key, "must be finite");
     return v;
   }
@@ -94,7 +95,7 @@ class TomlReader {
     Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
     for (size_t i = 0; i < a.size(); ++i) {
       if (!a[i].is_number()) fail(&a[i], section + " " + key, "entry " + std::to_string(i + 1) + " is not a number");
-      v(static_cast<Eigen::Index>(i)) = a[i].value<double>().value();
+      v(static_cast<Eigen::Index>(i)) = numberValue(a[i], section + " " + key + " entry " + std::to_string(i + 1));
       if (!std::isfinite(v(static_cast<Eigen::Index>(i))))
         fail(&a[i], section + " " + key, "entry " + std::to_string(i + 1) + " is not finite");
     }
@@ -119,6 +120,19 @@ class TomlReader {
     if (!v) fail(&t, section + " " + key, "required (a list of numbers)");
     return *v;
   }
+  /// A number node (is_number()) as a double: an integer beyond 2^53, which no double holds
+  /// exactly, is refused naming the line and `what`.
+  double numberValue(const toml::node& n, const std::string& what) const {
+    if (const auto* i = n.as_integer()) {
+      const std::int64_t v = i->get();
+      constexpr std::int64_t kExact = std::int64_t(1) << 53;
+      if (v > kExact || v < -kExact)
+        fail(&n, what, "integer " + std::to_string(v) + " is beyond 2^53, where doubles are no longer exact");
+      return static_cast<double>(v);
+    }
+    return n.as_floating_point()->get();
+  }
+
   /// f(name, table) for every top-level entry of a registry file (robots.toml, ...): each must
   /// be a table.
   template <class F>
