@@ -27,7 +27,10 @@ TEST(Theorem3, AdditiveAugmentedObjectEqualsTheConstrainedDynamics) {
     double worst_L = 0, worst_mu = 0, worst_p = 0;
     for (int k = 0; k < 8; ++k) {
       // Object poses around the nominal one (in the plane for planar systems).
-      Eigen::Vector3d dp(rnd.uniform(-0.1, 0.1), rnd.uniform(-0.1, 0.1), shipped.spec.object.planar ? 0 : rnd.uniform(-0.05, 0.05));
+      // Drawn last to first: the order gcc evaluated the constructor's arguments in (unspecified).
+      const double dz = shipped.spec.object.planar ? 0 : rnd.uniform(-0.05, 0.05);
+      const double dy = rnd.uniform(-0.1, 0.1), dx = rnd.uniform(-0.1, 0.1);
+      Eigen::Vector3d dp(dx, dy, dz);
       const double yaw = rnd.uniform(-0.2, 0.2);
       const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * shipped.R_WO;
       MultiArmSpec guess = shipped.spec;  // start each arm from the last solution

@@ -48,7 +48,11 @@ struct HoldRun {
 
 HoldRun holdWithOffset(ForceSplit split, double squeeze, double servo_rate) {
   const ClosedChain chain = loadChain("two_planar_3r");
-  const auto& [s, sys, model, q0] = chain;
+  // Plain references, not a structured binding: clang 14 cannot capture those in lambdas.
+  const ShippedMultiArm& s = chain.s;
+  const MultiArmSystem& sys = chain.sys;
+  const RobotModel& model = chain.model;
+  const Eigen::VectorXd& q0 = chain.q0;
   SimTK::State st = model.defaultState();
   model.setState(st, q0, Eigen::VectorXd::Zero(model.nv()));
   const AugmentedObjectModel m0 = computeAugmentedObjectModel(model, st, s.spec, sys, s.task);
@@ -105,7 +109,11 @@ TEST(AugmentedObjectController, ObjectBehavesAsTheUnitMassOfEq39WithOrWithoutASq
 TEST(AugmentedObjectController, WeldWrenchesBalanceTheObjectsNewtonEuler) {
   for (const auto& shipped : loadShippedMultiArm()) {
     const ClosedChain chain = loadChain(shipped.name);
-    const auto& [s, sys, model, q] = chain;
+    // Plain references, not a structured binding: clang 14 cannot capture those in lambdas.
+    const ShippedMultiArm& s = chain.s;
+    const MultiArmSystem& sys = chain.sys;
+    const RobotModel& model = chain.model;
+    const Eigen::VectorXd& q = chain.q0;
     SimTK::State st = model.defaultState();
     Eigen::VectorXd qdot = Eigen::VectorXd::LinSpaced(model.nv(), -0.5, 0.7);
     model.setState(st, q, qdot);
@@ -139,7 +147,11 @@ TEST(AugmentedObjectController, WeldWrenchesBalanceTheObjectsNewtonEuler) {
 TEST(AugmentedObjectController, CommandedSqueezeIsTransmittedExactlyAndMovesNothing) {
   for (const char* name : {"two_planar_3r", "three_planar_3r", "two_panda"}) {
     const ClosedChain chain = loadChain(name);
-    const auto& [s, sys, model, q] = chain;
+    // Plain references, not a structured binding: clang 14 cannot capture those in lambdas.
+    const ShippedMultiArm& s = chain.s;
+    const MultiArmSystem& sys = chain.sys;
+    const RobotModel& model = chain.model;
+    const Eigen::VectorXd& q = chain.q0;
     SimTK::State st = model.defaultState();
     model.setState(st, q, Eigen::VectorXd::LinSpaced(model.nv(), -0.4, 0.6));
     model.system().projectU(st, 1e-13);
@@ -195,7 +207,11 @@ struct SqueezeRun {
 
 SqueezeRun carryWithSqueeze(const CarryCase& cc) {
   const ClosedChain chain = loadChain(cc.system);
-  const auto& [s, sys, model, q0] = chain;
+  // Plain references, not a structured binding: clang 14 cannot capture those in lambdas.
+  const ShippedMultiArm& s = chain.s;
+  const MultiArmSystem& sys = chain.sys;
+  const RobotModel& model = chain.model;
+  const Eigen::VectorXd& q0 = chain.q0;
   SimTK::State st = model.defaultState();
   model.setState(st, q0, Eigen::VectorXd::Zero(model.nv()));
   const AugmentedObjectModel m0 = computeAugmentedObjectModel(model, st, s.spec, sys, s.task);
@@ -298,7 +314,10 @@ TEST(AugmentedObjectController, TwoPandasTrackTheSixDimensionalCircleToTheSampli
 // refuses too. A box 2 cm closer is regular again.
 TEST(AugmentedObjectController, ASingularArmAtTheGraspIsFlaggedAndRefused) {
   const ClosedChain chain = loadChain("two_planar_3r");
-  const auto& [s, sys, model, q_nominal] = chain;
+  // Plain references, not a structured binding: clang 14 cannot capture those in lambdas.
+  const ShippedMultiArm& s = chain.s;
+  const MultiArmSystem& sys = chain.sys;
+  const RobotModel& model = chain.model;
   auto at = [&](double x, const MultiArmSpec& spec) {
     const Eigen::VectorXd q = assembleMultiArm(model, sys, spec, s.R_WO, Eigen::Vector3d(x, 0, 0));
     SimTK::State st = model.defaultState();

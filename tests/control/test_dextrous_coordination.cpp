@@ -44,7 +44,10 @@ TEST(DextrousCoordination, KernelAndSimbodyRoutesGiveTheSameTorque) {
     DextrousGains gains;
     gains.k_dextrous = 30.0;
     for (int k = 0; k < 5; ++k) {
-      const SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+      // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+      const Eigen::VectorXd drawn_qd = rnd.qdot(model);
+      const Eigen::VectorXd drawn_q = rnd.q(model);
+      const SimTK::State s = stateAt(model, drawn_q, drawn_qd);
       const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Matrix3d::Identity());
       const ControllerContext ctx{model, 0.0, model.q(s), model.qdot(s), Eigen::VectorXd()};
       DextrousCoordinationController by_kernel(point, hold, mm.partition.mini, gains), by_simbody(point, hold, mm.partition.mini, gains);
@@ -69,7 +72,10 @@ TEST(DextrousCoordination, NullSpaceTorqueChangesNoTaskAcceleration) {
     const OperationalPoint point = shipped.operationalPoint();
     RandomConfigurations rnd;
     for (int k = 0; k < 10; ++k) {
-      const SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+      // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+      const Eigen::VectorXd drawn_qd = rnd.qdot(model);
+      const Eigen::VectorXd drawn_q = rnd.q(model);
+      const SimTK::State s = stateAt(model, drawn_q, drawn_qd);
       const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Matrix3d::Identity());
       DextrousGains without, with;
       with.k_dextrous = 30.0;

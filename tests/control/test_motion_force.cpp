@@ -77,7 +77,10 @@ TEST(ComposeMotionForce, DecouplesTheTaskAccelerationsInSimbody) {
   const auto sel = GeneralizedSelection::parse("fz,my", Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix());
   int checked = 0;
   for (int k = 0; k < 10; ++k) {
-    SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+    // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+    const Eigen::VectorXd drawn_qd = rnd.qdot(model);
+    const Eigen::VectorXd drawn_q = rnd.q(model);
+    SimTK::State s = stateAt(model, drawn_q, drawn_qd);
     const OperationalSpaceModel osm = osmAt(model, s, point);
     if (osm.singular || osm.cond_Lambda_inv > 1e6) continue;
     TaskDynamicsEstimate est{*osm.Lambda, *osm.mu, *osm.p};
@@ -106,7 +109,10 @@ TEST(NullSpace, OnlyTheDynamicallyConsistentProjectorLeavesTheTaskAlone) {
   RandomConfigurations rnd;
   double worst_consistent = 0, best_pinv = 1e300, best_dls = 1e300;
   for (int k = 0; k < 10; ++k) {
-    SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+    // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+    const Eigen::VectorXd drawn_qd = rnd.qdot(model);
+    const Eigen::VectorXd drawn_q = rnd.q(model);
+    SimTK::State s = stateAt(model, drawn_q, drawn_qd);
     const OperationalSpaceModel osm = osmAt(model, s, point);
     if (osm.singular) continue;
     const Vec6 F = *osm.mu + *osm.p;
@@ -172,7 +178,10 @@ TEST(NullSpace, InversesAreTheRegularizedInversesOfTheModel) {
   RandomConfigurations rnd;
   const Eigen::MatrixXd I7 = Eigen::MatrixXd::Identity(7, 7);
   for (int k = 0; k < 5; ++k) {
-    SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+    // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+    const Eigen::VectorXd drawn_qd = rnd.qdot(model);
+    const Eigen::VectorXd drawn_q = rnd.q(model);
+    SimTK::State s = stateAt(model, drawn_q, drawn_qd);
     const OperationalSpaceModel osm = osmAt(model, s, point);
     ASSERT_FALSE(osm.singular);
     const Eigen::MatrixXd& J = osm.task.J;

@@ -57,7 +57,10 @@ TEST(TaskHierarchy, EveryLevelGetsItsAccelerationAndLowerLevelsNeverDisturbHighe
   RandomConfigurations rnd;
   int checked = 0;
   for (int k = 0; k < 8; ++k) {
-    const SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+    // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+    const Eigen::VectorXd drawn_qd = rnd.qdot(model);
+    const Eigen::VectorXd drawn_q = rnd.q(model);
+    const SimTK::State s = stateAt(model, drawn_q, drawn_qd);
     LevelSet three = makeLevels(model, s, rnd, 3);
     if (three.cond > 1e6) continue;
     const HierarchyResult r3 = composeHierarchy(three.dyn, three.levels);
@@ -118,7 +121,10 @@ TEST(TaskHierarchy, DampedLevelsAndTheFinalProjectorLeaveExactLevelsAlone) {
   RandomConfigurations rnd;
   int checked = 0;
   for (int k = 0; k < 10; ++k) {
-    const SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model));
+    // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+    const Eigen::VectorXd drawn_qd = rnd.qdot(model);
+    const Eigen::VectorXd drawn_q = rnd.q(model);
+    const SimTK::State s = stateAt(model, drawn_q, drawn_qd);
     LevelSet set = makeLevels(model, s, rnd, 2);
     if (set.cond > 1e6) continue;
     ++checked;

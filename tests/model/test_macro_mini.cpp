@@ -87,7 +87,9 @@ TEST(MacroMini, BadSpecsAreRejectedWithTheirSource) {
 TEST(MacroMini, RpyRoundTrip) {
   RandomConfigurations rnd;
   for (int k = 0; k < 50; ++k) {
-    const Eigen::Vector3d rpy(rnd.uniform(-3, 3), rnd.uniform(-1.5, 1.5), rnd.uniform(-3, 3));
+    // Drawn last to first: the order gcc evaluated the constructor's arguments in (unspecified).
+    const double yaw = rnd.uniform(-3, 3), pitch = rnd.uniform(-1.5, 1.5), roll = rnd.uniform(-3, 3);
+    const Eigen::Vector3d rpy(roll, pitch, yaw);
     const Eigen::Matrix3d R = rotationFromRpy(rpy);
     EXPECT_TRUE(matricesNear(rotationFromRpy(urdfRpy(R)), R, 1e-12, 1e-12));
   }

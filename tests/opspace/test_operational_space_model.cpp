@@ -158,7 +158,10 @@ TEST_P(Identities, TaskDynamicsMatchSimbodyForwardDynamics) {
   const OperationalPoint point = pointOn(c.tip, {0.01, 0.02, 0.03}, TaskSelection::parse(c.task));
   RandomConfigurations rnd;
   for (int k = 0; k < 6; ++k) {
-    SimTK::State s = stateAt(model, rnd.q(model), rnd.qdot(model, 1.5));
+    // q̇ before q: a call's arguments are evaluated in no fixed order, and these are the draws gcc made.
+    const Eigen::VectorXd drawn_qd = rnd.qdot(model, 1.5);
+    const Eigen::VectorXd drawn_q = rnd.q(model);
+    SimTK::State s = stateAt(model, drawn_q, drawn_qd);
     const auto osm = osmAt(model, s, point);
     if (osm.singular || osm.cond_Lambda_inv > 1e8) continue;
     Eigen::VectorXd F(point.task.size());

@@ -5,6 +5,7 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include <opspace/io/csv_writer.hpp>
 #include <opspace/io/detail/toml_reader.hpp>
 #include <opspace/studies/usage_error.hpp>
 
@@ -459,7 +460,15 @@ Scenario loadScenario(const std::string& path) {
     sc.integrator.projection_accuracy = r.positive(*t, sec, "projection_accuracy", sc.integrator.projection_accuracy);
     sc.integrator.project = r.boolean(*t, sec, "project").value_or(true);
     sc.integrator.max_step = r.nonNegative(*t, sec, "max_step", 0.0);
-    sc.integrator.max_steps = static_cast<long>(r.positive(*t, sec, "max_steps", static_cast<double>(sc.integrator.max_steps)));
+    if (const toml::node* ms = t->get("max_steps")) {  // a whole number in [1, 1e12]: never cast out of range
+      const double v = r.positive(*t, sec, "max_steps", 1.0);
+      if (v != std::floor(v) || v > 1e12) {
+        std::string got;
+        appendCsvNumber(got, v);  // shortest round-trip text
+        r.fail(ms, sec + " max_steps", "expected a whole number in [1, 1e12], got " + got);
+      }
+      sc.integrator.max_steps = static_cast<long>(v);
+    }
     if (sc.integrator.kind == IntegratorKind::SimbodyRkm && !sc.integrator.project)
       r.fail(t->get("project"), sec + " project", "simbody-rkm always projects");
   }
