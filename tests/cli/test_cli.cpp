@@ -453,7 +453,8 @@ TEST(Cli, SummaryWritesCsvAndManifestAndRefusesToOverwrite) {
   const Result again = run("summary --out " + out.string());
   EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.err.find("already exists"), std::string::npos) << again.err;
-  EXPECT_FALSE(std::filesystem::exists(dir / "run1.partial"));
+  for (const auto& e : std::filesystem::directory_iterator(dir))  // no staging folder left behind
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   std::filesystem::remove_all(dir);
 }
 

@@ -139,25 +139,37 @@ TEST_F(OutputFaults, TwoRunsOnOneOutNeverMixTheirFiles) {
   EXPECT_NEAR(traj.at(traj.rows.size() - 1, "t"), 0.05, 1e-9);
   for (const auto& e : fs::directory_iterator(dir_))
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << "left behind: " << e.path();
+  // An --out that names no new folder is refused before anything runs.
+  for (const std::string& bad : {(dir_ / ".").string(), (dir_ / "run" / "..").string()}) {
+    const CliResult r = runCli(OPSPACE_CLI, "simulate " + shellQuote(fast.string()) + " --quiet --out " + shellQuote(bad));
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+  }
 }
 
-// A run killed before its commit leaves `<out>.partial-<pid>-<random>`; the next run into the
-// same parent folder removes it (its process is gone), and never touches a live run's.
+// A run killed before its commit leaves `<out>.partial-<pid>-<random>-<host>`; the next run on
+// the same host into the same parent folder removes it (its process is gone), and never touches
+// a live run's or another host's.
 TEST_F(OutputFaults, StagingsOfDeadRunsAreRemoved) {
   const pid_t child = ::fork();
   if (child == 0) ::_exit(0);
   ASSERT_GT(child, 0);
   ::waitpid(child, nullptr, 0);  // a pid that no longer runs
-  const fs::path dead = dir_ / ("run.partial-" + std::to_string(child) + "-0badf00d");
-  const fs::path live = dir_ / ("run.partial-" + std::to_string(::getpid()) + "-0badf00d");
+  char host[256] = {0};
+  ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+  const fs::path dead = dir_ / ("run.partial-" + std::to_string(child) + "-0badf00d-" + host);
+  const fs::path live = dir_ / ("run.partial-" + std::to_string(::getpid()) + "-0badf00d-" + host);
+  // A pid on another machine sharing the folder says nothing about that run: never removed.
+  const fs::path elsewhere = dir_ / ("run.partial-" + std::to_string(child) + "-0badf00d-" + host + "-other");
   fs::create_directories(dead);
   fs::create_directories(live);
+  fs::create_directories(elsewhere);
   std::ofstream(dead / "trajectory.csv") << "t\n0\n";
   const CliResult r = runCli(OPSPACE_CLI, "simulate " + shellQuote(scenario(0.02, "pd.toml").string()) + " --quiet --out " +
                                               shellQuote((dir_ / "run").string()));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dead));
   EXPECT_TRUE(fs::exists(live)) << "a live process's staging was removed";
+  EXPECT_TRUE(fs::exists(elsewhere)) << "another host's staging was removed";
 }
 
 }  // namespace

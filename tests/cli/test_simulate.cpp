@@ -221,7 +221,8 @@ TEST_P(SimulateBad, NamesFileLineAndKeyAndWritesNothing) {
   EXPECT_NE(r.err.find(sc.string() + ":"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "run"));
-  EXPECT_FALSE(fs::exists(dir_ / "run.partial"));
+  for (const auto& e : fs::directory_iterator(dir_))  // no staging folder left behind
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   EXPECT_EQ(r.err.find("nan"), std::string::npos);
 }
 

@@ -580,7 +580,8 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
     }
   }
   EXPECT_NE(report.find("13 of 13 claims hold"), std::string::npos);
-  EXPECT_FALSE(fs::exists(dir_ / "nb" / "paper" / "p.partial"));
+  for (const auto& e : fs::directory_iterator(dir_ / "nb" / "paper"))  // no staging folder left behind
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   const CliResult again = runCli(OPSPACE_CLI, "paper --quiet --run-id p --out-root " + shellQuote((dir_ / "nb").string()));
   EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
@@ -620,6 +621,36 @@ TEST_F(Study, DamagedChunksAreRecomputedNeverTrusted) {
   EXPECT_EQ(m["resumed_chunks"].get<long>(), 27);
   EXPECT_EQ(m["computed_this_run"].get<long>(), 300);
   EXPECT_EQ(readText(r / "samples.csv"), readText(dir_ / "out" / "small" / "clean" / "samples.csv"));
+}
+
+// A finished shard whose chunk was damaged: merge refuses it naming the shard's own chunk file,
+// and rerunning that shard reopens it and recomputes the chunk (before, a finished shard was
+// never looked at again, so merge's advice could not be followed).
+TEST_F(Study, ADamagedShardChunkIsRefusedByMergeAndRepairedByARerun) {
+  const fs::path spec = variant({});
+  ASSERT_EQ(run(spec, "--run-id whole").code, 0);
+  std::vector<std::string> folders;
+  for (int k = 1; k <= 2; ++k) {
+    const CliResult r = run(spec, "--shard " + std::to_string(k) + "/2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    folders.push_back(r.out.substr(0, r.out.find('\n')));
+  }
+  const fs::path damaged = fs::path(folders[1]) / "chunks" / "chunk_000003.csv";  // shard 2 holds the odd chunks
+  ASSERT_TRUE(fs::exists(damaged));
+  const std::string text = readText(damaged);
+  std::ofstream(damaged, std::ios::binary | std::ios::trunc) << text.substr(0, text.size() - 10);
+  const std::string shards = " " + shellQuote(folders[0]) + " " + shellQuote(folders[1]);
+  const fs::path merged = dir_ / "merged";
+  const CliResult refused = study("merge --quiet --no-plots --out " + shellQuote(merged.string()) + shards);
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_NE(refused.err.find(damaged.string() + ": the chunk is damaged"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(merged));
+  const CliResult repaired = study("run " + shellQuote(spec.string()) + " --no-plots --shard 2/2 --out-root " + shellQuote((dir_ / "out").string()));
+  ASSERT_EQ(repaired.code, 0) << repaired.err;
+  EXPECT_NE(repaired.err.find("has a damaged chunk: reopening it"), std::string::npos) << repaired.err;
+  const CliResult m = study("merge --quiet --no-plots --out " + shellQuote(merged.string()) + shards);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(readText(merged / "samples.csv"), readText(dir_ / "out" / "small" / "whole" / "samples.csv"));
 }
 
 // A study folder is locked while a run writes it: a second run is told the folder is busy and

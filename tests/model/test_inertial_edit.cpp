@@ -237,6 +237,11 @@ TEST(InertialEdit, BadEditsAreRefusedNamingTheSourceAndTheLink) {
   refused(e, "the point mass on link 'panda_link8' must be >= 0");
   e.point_masses = {{"panda_link8", 1.0, Eigen::Vector3d(0, NAN, 0)}};
   refused(e, "the point of the mass on link 'panda_link8' is not finite");
+  e.point_masses = {{"panda_link0", 1.0, Eigen::Vector3d::Zero()}};  // the root: an edit would change nothing
+  refused(e, "link 'panda_link0' is fixed to the base");
+  e = InertialEdit{};
+  e.link_scales = {{"panda_link0", 2.0}};
+  refused(e, "link 'panda_link0' is fixed to the base");
 }
 
 }  // namespace

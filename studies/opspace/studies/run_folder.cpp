@@ -10,6 +10,7 @@
 #include <random>
 
 #include <fcntl.h>
+#include <stdio.h>  // renameat2
 #include <signal.h>
 #include <unistd.h>
 #include <fstream>
@@ -25,14 +26,25 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The process id in a staging folder's name `<dir>.partial-<pid>-<random>`, or -1.
-long stagingPid(const std::string& name, const std::string& prefix) {
+std::string hostName() {
+  char buf[256] = {0};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+/// The process id in a staging folder's name `<dir>.partial-<pid>-<random>-<host>` when <host>
+/// is this one (a pid means nothing on another machine sharing the folder), or -1.
+long stagingPid(const std::string& name, const std::string& prefix, const std::string& host) {
   if (name.rfind(prefix, 0) != 0) return -1;
   const std::string rest = name.substr(prefix.size());
   const size_t dash = rest.find('-');
   if (dash == 0 || dash == std::string::npos) return -1;
+  const size_t dash2 = rest.find('-', dash + 1);
+  if (dash2 == std::string::npos || rest.substr(dash2 + 1) != host) return -1;
   try {
-    return std::stol(rest.substr(0, dash));
+    size_t used = 0;
+    const long pid = std::stol(rest.substr(0, dash), &used);
+    return used == dash ? pid : -1;
   } catch (const std::exception&) {
     return -1;
   }
@@ -48,17 +60,21 @@ std::string randomSuffix() {
 }  // namespace
 
 RunFolder::RunFolder(fs::path dir) : final_(std::move(dir)) {
-  if (fs::exists(final_)) throw UsageError("--out: '" + final_.string() + "' already exists");
+  const std::string given = final_.string();
+  final_ = final_.lexically_normal();
   if (final_.filename().empty()) final_ = final_.parent_path();  // "out/" names "out"
+  if (final_.empty() || final_.filename() == "." || final_.filename() == "..")
+    throw UsageError("--out: '" + given + "' does not name a new folder");
+  if (fs::exists(final_)) throw UsageError("--out: '" + given + "' already exists");
   const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
-  const std::string prefix = final_.filename().string() + ".partial-";
+  const std::string prefix = final_.filename().string() + ".partial-", host = hostName();
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(parent, ec)) {  // stagings of dead runs
-    const long pid = stagingPid(entry.path().filename().string(), prefix);
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {  // stagings of dead runs on this host
+    const long pid = stagingPid(entry.path().filename().string(), prefix, host);
     if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
   }
   staging_ = final_;
-  staging_ += ".partial-" + std::to_string(::getpid()) + "-" + randomSuffix();
+  staging_ += ".partial-" + std::to_string(::getpid()) + "-" + randomSuffix() + "-" + host;
   fs::create_directories(staging_);
 }
 
@@ -80,10 +96,12 @@ std::ostream& RunFolder::open(const std::string& name) {
 
 void RunFolder::write(const std::string& name, const std::string& bytes) {
   std::ostream& out = open(name);
+  errno = 0;
   out << bytes;
   out.flush();
   if (!out)
-    throw IoError(final_.string() + ": cannot write " + name + " (" + std::strerror(errno) + "); nothing was committed");
+    throw IoError(final_.string() + ": cannot write " + name + " (" + (errno ? std::strerror(errno) : "an I/O error") +
+                  "); nothing was committed");
 }
 
 void RunFolder::commit() {
@@ -95,26 +113,40 @@ void RunFolder::commit() {
     syncPath(staging_);
   } catch (const IoError& e) {
     throw IoError(final_.string() + ": " + e.what() + "; nothing was committed");
+  } catch (const fs::filesystem_error& e) {  // the staging folder went away under us
+    throw IoError(final_.string() + ": " + e.what() + "; nothing was committed");
   }
-  std::error_code ec;
-  fs::rename(staging_, final_, ec);
-  if (ec) {
-    if (fs::exists(final_))
+  // RENAME_NOREPLACE: even an empty folder created meanwhile is not replaced.
+  int rc = ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, final_.c_str(), RENAME_NOREPLACE);
+  if (rc != 0 && errno == EINVAL) rc = ::rename(staging_.c_str(), final_.c_str());  // a file system without it
+  if (rc != 0) {
+    const int err = errno;
+    if (err == EEXIST || err == ENOTEMPTY || fs::exists(final_))
       throw IoError("--out: '" + final_.string() + "' was created by another run while this one ran; this run's results are not kept");
-    throw IoError("cannot rename " + staging_.string() + " to " + final_.string() + ": " + ec.message());
+    throw IoError("cannot rename " + staging_.string() + " to " + final_.string() + ": " + std::strerror(err));
   }
   committed_ = true;
-  syncPath(final_.has_parent_path() ? final_.parent_path() : fs::path("."));
+  // The rename is done; syncing the parent folder is best effort (the results are complete).
+  try {
+    syncPath(final_.has_parent_path() ? final_.parent_path() : fs::path("."));
+  } catch (const IoError&) {
+  }
 }
 
 void closeChecked(std::ofstream& out, const fs::path& path, bool sync) {
+  const bool written = static_cast<bool>(out);  // false: an earlier write already failed
+  errno = 0;
   out.flush();
   const bool flushed = static_cast<bool>(out);
   const int flush_errno = errno;
+  errno = 0;
   out.close();
-  if (!flushed || !out)
-    throw IoError("cannot write " + path.string() + " (" + std::strerror(flushed ? errno : flush_errno) +
+  const int close_errno = errno;
+  if (!written || !flushed || !out) {
+    const int err = flush_errno ? flush_errno : close_errno;
+    throw IoError("cannot write " + path.string() + " (" + (err ? std::strerror(err) : "an I/O error; the disk may be full") +
                   "): the file is incomplete");
+  }
   if (sync) syncPath(path);
 }
 

@@ -81,7 +81,8 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
     InertialEdit edit;
     if (spec_.system_type == "macro-mini") {
       for (const std::string& link : base.model->linkNames())
-        edit.link_scales.emplace_back(link, link.rfind(MacroMiniSystem::kMiniPrefix, 0) == 0 ? mass_scale * mini_mass_scale
+        if (base.model->linkFrame(link).body != 0)  // links fixed to the base carry no dynamics
+          edit.link_scales.emplace_back(link, link.rfind(MacroMiniSystem::kMiniPrefix, 0) == 0 ? mass_scale * mini_mass_scale
                                                                                              : mass_scale);
     } else {
       edit.scale = mass_scale;
@@ -93,6 +94,9 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
         for (const auto& l : base.model->linkNames()) links += (links.empty() ? "" : ", ") + l;
         throw UsageError(spec_.path + (a.line > 0 ? ":" + std::to_string(a.line) : "") + ": [[parameter]] link: '" + a.link +
                          "' is not a link of " + spec_.robot + " (links: " + links + ")");
+      } else if (!a.link.empty() && base.model->linkFrame(a.link).body == 0) {
+        throw UsageError(spec_.path + (a.line > 0 ? ":" + std::to_string(a.line) : "") + ": [[parameter]] link: '" + a.link +
+                         "' is fixed to the base: its mass does not enter the dynamics");
       }
     auto pt = std::make_unique<Point>();
     pt->model = edit.isIdentity() ? base.model : std::make_shared<const RobotModel>(base.model->withInertialEdit(edit));

@@ -20,10 +20,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -221,6 +223,8 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   // A folder without its identity is taken over only if it holds nothing else that a run writes
   // (a run killed right after creating it); anything else is not ours to overwrite.
   const bool existed = fs::exists(res.folder);
+  if (existed && !fs::is_directory(res.folder))
+    throw UsageError("run folder " + res.folder.string() + " exists and is not a folder; give another --run-id or --out");
   if (existed && !fs::exists(res.folder / "identity.txt"))
     for (const auto& e : fs::directory_iterator(res.folder)) {
       const std::string f = e.path().filename().string();
@@ -238,10 +242,23 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
     if (readAll(res.folder / "identity.txt") != identity)
       throw UsageError("run folder " + res.folder.string() + " holds a different study or shard; give another --run-id");
     if (fs::exists(res.folder / "manifest.json")) {
-      res.already_complete = true;
-      for (long k : mine) res.samples += std::min(C, total - k * C);
-      if (!o.quiet) std::cerr << "opspace: study " << spec.name << " is already complete in " << res.folder.string() << "\n";
-      return res;
+      // A shard's chunks are its result (study merge reads them): a finished shard with a damaged
+      // chunk is reopened, so that a rerun repairs what merge refuses.
+      bool whole = true;
+      if (o.shards > 1)
+        for (long k : mine) {
+          std::string why;
+          const fs::path f = res.folder / "chunks" / chunkName(k);
+          if (!fs::exists(f) || !chunkIsWhole(f, std::min(C, total - k * C), &why)) whole = false;
+        }
+      if (whole) {
+        res.already_complete = true;
+        for (long k : mine) res.samples += std::min(C, total - k * C);
+        if (!o.quiet) std::cerr << "opspace: study " << spec.name << " is already complete in " << res.folder.string() << "\n";
+        return res;
+      }
+      if (!o.quiet) std::cerr << "opspace: shard " << res.folder.string() << " has a damaged chunk: reopening it\n";
+      fs::remove(res.folder / "manifest.json");
     }
   }
   if (readAll(res.folder / "header.csv") != header)
@@ -315,7 +332,36 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
       }
     }
   };
-  std::thread committer_thread(commit_loop);
+  // Every thread started here is joined on every way out: if starting one throws (no threads
+  // left, say), the others are told to stop and joined before the exception leaves.
+  ProgressDisplay progress("study " + spec.name, "samples", static_cast<double>(pending_samples), o.quiet);
+  std::vector<std::thread> pool;
+  std::thread committer_thread, reporter;
+  std::atomic<bool> finished{false};
+  bool stopped = false;
+  auto stop_all = [&] {
+    if (stopped) return;
+    stopped = true;
+    for (auto& t : pool)
+      if (t.joinable()) t.join();
+    {
+      std::lock_guard<std::mutex> g(committer.m);
+      committer.closing = true;
+    }
+    committer.cv.notify_one();
+    if (committer_thread.joinable()) committer_thread.join();
+    finished = true;
+    if (reporter.joinable()) reporter.join();
+  };
+  struct ThreadGuard {
+    std::function<void()> stop;
+    std::atomic<bool>& failed;
+    ~ThreadGuard() {
+      if (std::uncaught_exceptions() > 0) failed = true;  // the workers stop at their next chunk
+      stop();
+    }
+  } guard{stop_all, failed};
+  committer_thread = std::thread(commit_loop);
   auto worker = [&](int) {
     try {
       StudyEvaluator local(spec, o.route);
@@ -348,25 +394,14 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
       failed = true;
     }
   };
-  ProgressDisplay progress("study " + spec.name, "samples", static_cast<double>(pending_samples), o.quiet);
-  std::vector<std::thread> pool;
   for (int t = 0; t < std::min<int>(threads, std::max<int>(1, static_cast<int>(pending.size()))); ++t) pool.emplace_back(worker, t);
-  std::atomic<bool> finished{false};
-  std::thread reporter([&] {
+  reporter = std::thread([&] {
     while (!finished) {
       progress.update(static_cast<double>(done));
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   });
-  for (auto& t : pool) t.join();
-  {
-    std::lock_guard<std::mutex> g(committer.m);
-    committer.closing = true;
-  }
-  committer.cv.notify_one();
-  committer_thread.join();
-  finished = true;
-  reporter.join();
+  stop_all();
   progress.finish(static_cast<double>(done));
   if (failed) throw std::runtime_error(error + " (finished chunks are kept in " + res.folder.string() + "; rerun to resume)");
   res.computed = done;
@@ -384,11 +419,11 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   if (o.shards == 1) {
     std::vector<fs::path> files;
     for (long k : mine) files.push_back(res.folder / "chunks" / chunkName(k));
-    syncPath(res.folder / "chunks");
     assembleSamples(res.folder, files, mine, total, C);
     runPlots(spec, res.folder, o.plots, m);
   }
   m["finished_utc"] = utcStamp();
+  syncPath(res.folder / "chunks");  // every chunk's rename is on disk before the manifest says done
   writeFileAtomically(res.folder / "manifest.json", m.dump(2) + "\n");
   if (!o.quiet) std::cerr << "opspace: wrote " << res.folder.string() << " (" << my_samples << " samples)\n";
   return res;
@@ -431,11 +466,16 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
   const long total = ev.total(), n_chunks = (total + spec.chunk - 1) / spec.chunk;
   if (static_cast<long>(chunks.size()) != n_chunks)
     throw UsageError("study merge: the shards hold " + std::to_string(chunks.size()) + " chunks; the study has " + std::to_string(n_chunks));
-  const fs::path staging = out.string() + ".partial";
-  fs::remove_all(staging);
+  for (const auto& [c, f] : chunks) {  // every shard's chunks checked where they are, before anything is written
+    std::string why;
+    if (!chunkIsWhole(f, std::min(spec.chunk, total - c * spec.chunk), &why))
+      throw IoError(f.string() + ": the chunk is damaged (" + why + "); rerun that shard (it reopens itself) to recompute it");
+  }
+  RunFolder folder(out);  // staged in a folder of this merge alone, renamed on commit
+  const fs::path staging = folder.staging();
   fs::create_directories(staging / "chunks");
   StudyRunResult res;
-  try {
+  {
     std::vector<fs::path> files;
     std::vector<long> indices;
     for (const auto& [c, f] : chunks) {
@@ -460,12 +500,8 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
     m["merged_shards"] = from;
     runPlots(spec, staging, plots, m);
     m["finished_utc"] = utcStamp();
-    writeFileAtomically(staging / "manifest.json", m.dump(2) + "\n");
-    fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path());
-    fs::rename(staging, out);
-  } catch (...) {
-    fs::remove_all(staging);
-    throw;
+    folder.write("manifest.json", m.dump(2) + "\n");
+    folder.commit();  // fsyncs every file (the copied chunks too) and renames
   }
   res.folder = out;
   res.samples = total;

@@ -200,10 +200,14 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
 RobotModel RobotModel::withInertialEdit(const InertialEdit& edit) const {
   const detail::ParsedUrdf& P = *impl_->parsed;
   auto known = [&](const std::string& link) {
-    if (P.urdf->getLink(link)) return;
-    std::string links;
-    for (const auto& l : impl_->link_order) links += (links.empty() ? "" : ", ") + l;
-    throw BadInput(P.source + ": inertial edit: link '" + link + "' does not exist (links: " + links + ")");
+    const auto it = impl_->links.find(link);
+    if (it == impl_->links.end()) {
+      std::string links;
+      for (const auto& l : impl_->link_order) links += (links.empty() ? "" : ", ") + l;
+      throw BadInput(P.source + ": inertial edit: link '" + link + "' does not exist (links: " + links + ")");
+    }
+    if (it->second.body == 0)  // the root, or welded to it: its mass never moves, an edit would do nothing
+      throw BadInput(P.source + ": inertial edit: link '" + link + "' is fixed to the base; its mass does not enter the dynamics");
   };
   auto positive = [&](double f, const std::string& what) {
     if (!(f > 0) || !std::isfinite(f))

@@ -1,6 +1,7 @@
 #pragma once
-// A results folder that appears complete or not at all: files are written into
-// `<dir>.partial`, which becomes `<dir>` on commit() and is removed if the run throws first.
+// A results folder that appears complete or not at all: files are written into a staging folder
+// of this run alone (`<dir>.partial-<pid>-<random>-<host>`), which becomes `<dir>` on commit()
+// and is removed if the run throws first.
 // Also the provenance pieces every manifest carries.
 
 #include <nlohmann/json.hpp>
