@@ -13,6 +13,7 @@ option(OPSPACE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(OPSPACE_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(OPSPACE_BUILD_BENCHMARKS "Build the Google Benchmark targets (needs libbenchmark-dev)" ${PROJECT_IS_TOP_LEVEL})
 option(OPSPACE_BUILD_EXAMPLES "Build examples/ in-tree" ${PROJECT_IS_TOP_LEVEL})
+option(OPSPACE_BUILD_PYTHON "Build the Python module (needs pybind11-dev, python3-dev; docs/python.md)" ON)
 
 include(GNUInstallDirs)
 # Where the data (shipped systems, study specs, scenarios, plot scripts) is installed, relative
@@ -42,6 +43,9 @@ add_subdirectory(toolkit)
 add_subdirectory(systems)
 add_subdirectory(analysis)
 add_subdirectory(studies)
+if(OPSPACE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # opspace::opspace: everything (toolkit, systems, analysis, the study engine).
 add_library(opspace_all INTERFACE)

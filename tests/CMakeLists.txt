@@ -121,10 +121,38 @@ else()
   message(STATUS "opspace: jupyter not found; the notebooks test is not registered")
 endif()
 
-# The installed package, consumed as a separate project (find_package and pkg-config).
+# The Python module's pytest suite (python/tests, Debian python3-pytest), one ctest entry per
+# file, against the module in the build tree and the command line of the same build.
+if(OPSPACE_PYTHON_BUILT)
+  execute_process(COMMAND ${OPSPACE_PYTHON_EXECUTABLE} -c "import pytest, numpy"
+    RESULT_VARIABLE pytest_missing OUTPUT_QUIET ERROR_QUIET)
+  file(GLOB python_tests ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+  foreach(t ${python_tests})
+    get_filename_component(name ${t} NAME_WE)
+    if(pytest_missing)
+      opspace_skipped_test(python_${name} "needs pytest and numpy for ${OPSPACE_PYTHON_EXECUTABLE} (python3-pytest, python3-numpy)")
+    else()
+      add_test(NAME python_${name} COMMAND ${OPSPACE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+      set_tests_properties(python_${name} PROPERTIES TIMEOUT 600 ENVIRONMENT
+        "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OPSPACE_CLI=$<TARGET_FILE:opspace>;PYTHONDONTWRITEBYTECODE=1")
+    endif()
+  endforeach()
+  add_test(NAME python_pip_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/pip_install.sh
+    ${OPSPACE_PYTHON_EXECUTABLE} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_pip_install PROPERTIES TIMEOUT 600)
+else()
+  opspace_skipped_test(python_module "the Python module was not built (pybind11-dev, python3-dev)")
+endif()
+
+# The installed package, consumed as a separate project (find_package and pkg-config), and the
+# installed Python module imported from the prefix.
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consume_installed_package.sh
   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 1500)
+if(OPSPACE_PYTHON_BUILT)
+  set_tests_properties(install_consumer PROPERTIES ENVIRONMENT
+    "OPSPACE_PYTHON=${OPSPACE_PYTHON_EXECUTABLE};OPSPACE_PYTHON_SITE=${OPSPACE_PYTHON_INSTALL_DIR}")
+endif()
 
 # The examples, built in-tree, run as a user runs them.
 if(OPSPACE_BUILD_EXAMPLES)

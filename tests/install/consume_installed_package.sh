@@ -77,10 +77,24 @@ OPSPACE_DATA_DIR="$tmp/mydata" "$prefix/bin/opspace" inspect my_panda --tip pand
 if OPSPACE_DATA_DIR="$tmp/nowhere" "$prefix/bin/opspace" inspect panda --tip panda_link8 --q 0,0,0,0,0,0,0 > err.txt 2>&1; then fail "a bad OPSPACE_DATA_DIR was accepted"; fi
 grep -q 'OPSPACE_DATA_DIR' err.txt || { cat err.txt; fail "the error does not name OPSPACE_DATA_DIR"; }
 
+# The Python module, imported from the prefix outside both trees (OPSPACE_PYTHON: the interpreter
+# it was built for; OPSPACE_PYTHON_SITE: its install folder relative to the prefix).
+if [ -n "${OPSPACE_PYTHON:-}" ]; then
+  site="$prefix/$OPSPACE_PYTHON_SITE"
+  [ -f "$site/opspace/__init__.py" ] && [ -f "$site/opspace/_opspace.pyi" ] || fail "the Python package was not installed into $site"
+  PYTHONPATH="$site" "$OPSPACE_PYTHON" -c "
+import numpy, opspace
+assert opspace.__file__.startswith('$site'), opspace.__file__
+r = opspace.Model.shipped('panda').compute(numpy.array([0, -0.785, 0, -2.356, 0, 1.571, 0.785]))
+assert r.Lambda.shape == (6, 6)
+print('python: Lambda[0, 0] =', r.Lambda[0, 0])
+" > out.txt || { cat out.txt; fail "the installed Python module does not import or compute"; }
+fi
+
 # pkg-config: the first example by hand.
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 # shellcheck disable=SC2046
 g++ -std=c++17 -O1 $(pkg-config --cflags opspace) "$src/examples/lambda_at_configuration.cpp" -o "$tmp/lambda_pc" \
   $(pkg-config --libs opspace) -Wl,-rpath,"$prefix/lib" || fail "the pkg-config build failed"
 "$tmp/lambda_pc" | grep -q 'Lambda (eq. 17)' || fail "the pkg-config build does not run"
-echo "consume_installed_package: installed, examples built with find_package and pkg-config, all ran"
+echo "consume_installed_package: installed, examples built with find_package and pkg-config, all ran${OPSPACE_PYTHON:+; the Python module imported from the prefix}"

@@ -1,0 +1,303 @@
+// Simulation from Python: a Model simulated by the SUNDIALS integrators under a sampled
+// controller (zero-order hold), the controller either one of the C++ controllers or written in
+// Python (called at every servo tick with the GIL taken: slower, see docs/python.md), and the
+// trajectory returned as arrays. Scenario files run as `opspace simulate` runs them.
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <filesystem>
+#include <random>
+
+#include <pybind11/stl.h>
+
+#include <opspace/control/controller.hpp>
+#include <opspace/control/operational_space_controller.hpp>
+#include <opspace/sim/simulation.hpp>
+#include <opspace/studies/csv_table.hpp>
+#include <opspace/studies/scenario.hpp>
+#include <opspace/studies/scenario_simulation.hpp>
+
+#include "bind.hpp"
+
+namespace opspace::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A controller written in Python: servo(t, q, qdot, wrench) -> tau, and optionally
+/// update_parameters(t, q, qdot, wrench) and reset(). A Python exception raised in it ends the
+/// run and reaches the caller of Simulation.run() unchanged.
+class PythonController final : public Controller {
+ public:
+  PythonController(py::object obj, int nv) : obj_(std::move(obj)), nv_(nv) {
+    if (py::hasattr(obj_, "servo")) {
+      servo_ = obj_.attr("servo");
+    } else if (PyCallable_Check(obj_.ptr())) {
+      servo_ = obj_;
+    } else {
+      throw BadInput("controller: expected a callable servo(t, q, qdot, wrench) -> tau or an object with servo()");
+    }
+    if (py::hasattr(obj_, "update_parameters")) update_ = obj_.attr("update_parameters");
+    if (py::hasattr(obj_, "reset")) reset_ = obj_.attr("reset");
+  }
+  ~PythonController() override {
+    py::gil_scoped_acquire gil;
+    servo_ = py::object();
+    update_ = py::object();
+    reset_ = py::object();
+    obj_ = py::object();
+  }
+  std::string name() const override { return "python"; }
+  void updateParameters(const ControllerContext& ctx) override {
+    if (!update_) return;
+    py::gil_scoped_acquire gil;
+    update_(ctx.t, toNumpy(ctx.q), toNumpy(ctx.qdot), toNumpy(ctx.wrench));
+  }
+  void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override {
+    py::gil_scoped_acquire gil;
+    const py::object out = servo_(ctx.t, toNumpy(ctx.q), toNumpy(ctx.qdot), toNumpy(ctx.wrench));
+    // A non-finite torque is the simulation's to report (the run ends there, partial trajectory kept).
+    tau = vectorArg(out, "the Python controller's torque at t = " + std::to_string(ctx.t), nv_, true);
+  }
+  void reset() override {
+    if (!reset_) return;
+    py::gil_scoped_acquire gil;
+    reset_();
+  }
+
+ private:
+  py::object obj_, servo_, update_, reset_;
+  int nv_;
+};
+
+struct PySimulation {
+  std::shared_ptr<const RobotModel> robot;
+  Eigen::VectorXd q0, qdot0;
+  SimulationOptions options;
+  double servo_rate = 1000.0, parameter_rate = 0.0;
+  std::shared_ptr<Controller> controller;
+  bool ran = false;
+};
+
+struct PyTrajectory {
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> q, qdot, tau, wrench;
+  SimulationResult result;
+};
+
+py::array_t<double> stack(const std::vector<Eigen::VectorXd>& rows, Eigen::Index width) {
+  py::array_t<double> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(width)});
+  auto w = a.mutable_unchecked<2>();
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (Eigen::Index j = 0; j < width; ++j) w(static_cast<py::ssize_t>(i), j) = j < rows[i].size() ? rows[i][j] : 0.0;
+  return a;
+}
+
+py::dict statsDict(const SimulationResult& r) {
+  py::dict d;
+  d["rhs_evaluations"] = r.stats.rhs_evaluations;
+  d["steps"] = r.stats.steps;
+  d["projections"] = r.stats.projections;
+  d["reinitializations"] = r.stats.reinitializations;
+  d["servo_ticks"] = r.servo_ticks;
+  d["parameter_ticks"] = r.parameter_ticks;
+  d["samples"] = r.samples;
+  d["wall_seconds"] = r.wall_seconds;
+  return d;
+}
+
+std::string uniqueTempName() {
+  std::random_device rd;
+  return "opspace-py-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
+}
+
+}  // namespace
+
+void bindSimulation(py::module_& m) {
+  py::class_<Controller, std::shared_ptr<Controller>>(m, "Controller", "A C++ controller (sampled, two-rate).")
+      .def_property_readonly("name", &Controller::name)
+      .def("reset", &Controller::reset);
+  py::class_<JointPdController, Controller, std::shared_ptr<JointPdController>>(m, "JointPdController",
+                                                                                  "Joint PD with optional gravity compensation.")
+      .def(py::init([](const PyModel& pm, const py::handle& q_desired, const py::handle& kp, const py::handle& kd,
+                       bool gravity_compensation) {
+             const RobotModel& r = pm.model.robot();
+             const Eigen::Index n = static_cast<Eigen::Index>(JointPdController::actuatedJoints(r).size());
+             auto gains = [&](const py::handle& h, const char* what) {
+               if (py::isinstance<py::float_>(h) || py::isinstance<py::int_>(h))
+                 return Eigen::VectorXd::Constant(n, finiteArg(h.cast<double>(), what)).eval();
+               return vectorArg(h, what, n);
+             };
+             return std::make_shared<JointPdController>(r, vectorArg(q_desired, "q_desired", n), gains(kp, "kp"), gains(kd, "kd"),
+                                                        gravity_compensation);
+           }),
+           py::arg("model"), py::arg("q_desired"), py::arg("kp"), py::arg("kd"), py::arg("gravity_compensation") = true,
+           py::keep_alive<1, 2>(),
+           "tau = kp (q_d - q) - kd qdot (+ g(q)); kp, kd a number or one per actuated joint.");
+  py::class_<OperationalSpaceController, Controller, std::shared_ptr<OperationalSpaceController>>(
+      m, "OperationalSpaceController",
+      "The paper's unified controller (sections 4-5): Gamma = J^T (Lambda F* + mu + p) + N^T Gamma_0.")
+      .def(py::init([](const OperationalPoint& point, const py::handle& position, const py::handle& R, double kp, double kv,
+                       double kp_posture, double kd_posture, const std::string& null_space, bool decoupled) {
+             OperationalSpaceGains g;
+             g.kp = kp;
+             g.kv = kv;
+             g.kp_posture = kp_posture;
+             g.kd_posture = kd_posture;
+             g.decoupled = decoupled;
+             g.validate();
+             const Eigen::Matrix3d Rm = R.is_none() ? Eigen::Matrix3d::Identity() : rotationArg(R, "rotation");
+             return std::make_shared<OperationalSpaceController>(point, holdTrajectory(vector3Arg(position, "position"), Rm), g,
+                                                                 GeneralizedSelection::parse("all-motion"),
+                                                                 Eigen::Matrix<double, 6, 1>::Zero(), NullSpaceInverse::parse(null_space));
+           }),
+           py::arg("point"), py::arg("position"), py::arg("rotation") = py::none(), py::kw_only(), py::arg("kp") = 400.0,
+           py::arg("kv") = 40.0, py::arg("kp_posture") = 0.0, py::arg("kd_posture") = 0.0,
+           py::arg("null_space") = "dynamically-consistent", py::arg("decoupled") = true,
+           "Holds the point at `position` with `rotation` (base frame; the point's own task rows).");
+
+  py::class_<PyTrajectory>(m, "Trajectory", "A simulated trajectory: t (N,), q (N, nq), qdot, tau (N, nv), wrench.")
+      .def_property_readonly("t", [](const PyTrajectory& tr) { return toNumpy(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(tr.t.data(), static_cast<Eigen::Index>(tr.t.size())))); })
+      .def_property_readonly("q", [](const PyTrajectory& tr) { return stack(tr.q, tr.q.empty() ? 0 : tr.q[0].size()); })
+      .def_property_readonly("qdot", [](const PyTrajectory& tr) { return stack(tr.qdot, tr.qdot.empty() ? 0 : tr.qdot[0].size()); })
+      .def_property_readonly("tau", [](const PyTrajectory& tr) { return stack(tr.tau, tr.tau.empty() ? 0 : tr.tau[0].size()); },
+                             "The torques held at each sample time.")
+      .def_property_readonly("wrench", [](const PyTrajectory& tr) {
+        Eigen::Index w = 0;
+        for (const Eigen::VectorXd& x : tr.wrench) w = std::max(w, x.size());
+        return stack(tr.wrench, w);
+      })
+      .def_property_readonly("completed", [](const PyTrajectory& tr) { return tr.result.completed; })
+      .def_property_readonly("message", [](const PyTrajectory& tr) { return tr.result.message; }, "The failure, when not completed.")
+      .def_property_readonly("t_end", [](const PyTrajectory& tr) { return tr.result.t_end; })
+      .def_property_readonly("stats", [](const PyTrajectory& tr) { return statsDict(tr.result); })
+      .def("__len__", [](const PyTrajectory& tr) { return tr.t.size(); });
+
+  py::class_<PySimulation>(m, "Simulation",
+                           "A Model simulated from (q0, qdot0) by a SUNDIALS integrator (or Simbody's RKM) under a\n"
+                           "sampled controller held between servo ticks (zero-order hold).")
+      .def(py::init([](const PyModel& pm, const py::handle& q0, const py::handle& qdot0, double duration, double output_rate,
+                       const std::string& integrator, double rtol, double atol, double servo_rate, double parameter_rate) {
+             PySimulation s;
+             s.robot = pm.model.sharedRobot();
+             s.q0 = qArg(pm.model, q0);
+             s.qdot0 = qdotArg(pm.model, qdot0);
+             if (!(duration > 0) || !std::isfinite(duration)) throw BadInput("duration must be > 0 and finite");
+             if (!(output_rate > 0) || !std::isfinite(output_rate)) throw BadInput("output_rate must be > 0 and finite (Hz)");
+             if (!(servo_rate > 0) || !std::isfinite(servo_rate)) throw BadInput("servo_rate must be > 0 and finite (Hz)");
+             if (!(parameter_rate >= 0) || !std::isfinite(parameter_rate)) throw BadInput("parameter_rate must be >= 0 (Hz; 0: none)");
+             if (!(rtol > 0 && rtol < 1) || !(atol > 0 && std::isfinite(atol))) throw BadInput("rtol must be in (0, 1) and atol > 0");
+             s.options.duration = duration;
+             s.options.output_period = 1.0 / output_rate;
+             s.options.integrator.kind = parseIntegratorKind(integrator);
+             s.options.integrator.rtol = rtol;
+             s.options.integrator.atol = atol;
+             s.servo_rate = servo_rate;
+             s.parameter_rate = parameter_rate;
+             return s;
+           }),
+           py::arg("model"), py::arg("q0"), py::arg("qdot0") = py::none(), py::kw_only(), py::arg("duration") = 1.0,
+           py::arg("output_rate") = 100.0, py::arg("integrator") = "cvode-bdf", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10,
+           py::arg("servo_rate") = 1000.0, py::arg("parameter_rate") = 0.0,
+           "integrator: cvode-adams | cvode-bdf | arkode-erk | ida | simbody-rkm; rates in Hz (parameter_rate 0: no slow layer).")
+      .def("set_controller", [](PySimulation& s, const py::object& c) {
+             if (c.is_none()) {
+               s.controller.reset();
+             } else if (py::isinstance<Controller>(c)) {
+               s.controller = c.cast<std::shared_ptr<Controller>>();
+             } else {
+               s.controller = std::make_shared<PythonController>(c, s.robot->nv());
+             }
+             if (s.controller) s.controller->setRates(1.0 / s.servo_rate, s.parameter_rate > 0 ? 1.0 / s.parameter_rate : 0.0);
+           }, py::arg("controller"),
+           "A C++ controller, or Python: a callable servo(t, q, qdot, wrench) -> tau or an object with servo()\n"
+           "(and optionally update_parameters() and reset()); None: zero torque.")
+      .def("run", [](PySimulation& s) {
+             if (s.ran) throw BadInput("this Simulation has already run; make a new one to run again");
+             s.ran = true;
+             auto tr = std::make_unique<PyTrajectory>();
+             {
+               py::gil_scoped_release release;
+               Simulation sim(*s.robot, s.q0, s.qdot0, s.options);
+               if (s.controller) sim.setController(s.controller);
+               PyTrajectory* out = tr.get();
+               const RobotModel* robot = s.robot.get();
+               sim.setRecorder([out, robot](const Sample& x) {
+                 out->t.push_back(x.t);
+                 out->q.push_back(robot->q(x.state));
+                 out->qdot.push_back(robot->qdot(x.state));
+                 out->tau.push_back(x.tau);
+                 out->wrench.push_back(x.wrench);
+               });
+               tr->result = sim.run();
+             }
+             return tr;
+           }, "Runs the simulation once: a Trajectory (completed False with a message when the integrator or the\n"
+              "controller failed part-way; the partial trajectory is kept).");
+
+  m.def("_simulate_scenario",
+        [](const std::string& path, const std::string& out, const py::dict& overrides, bool quiet) {
+          studies::Scenario sc = studies::loadScenario(path);
+          studies::ScenarioOverrides o;
+          for (const auto& kv : overrides) {
+            const std::string key = py::str(kv.first);
+            const py::handle v = kv.second;
+            if (key == "integrator") o.integrator = v.cast<std::string>();
+            else if (key == "duration") o.duration = v.cast<double>();
+            else if (key == "estimate_mass_scale") o.estimate_mass_scale = v.cast<double>();
+            else if (key == "tension_ki") o.tension_ki = v.cast<double>();
+            else if (key == "split") o.split = v.cast<std::string>();
+            else if (key == "decoupling") o.decoupling = v.cast<std::string>();
+            else if (key == "k_dextrous") o.k_dextrous = v.cast<double>();
+            else if (key == "k_limit") o.k_limit = v.cast<double>();
+            else if (key == "strategy") o.strategy = v.cast<std::string>();
+            else if (key == "null_space") o.null_space = v.cast<std::string>();
+            else throw BadInput("simulate: unknown override '" + key + "' (integrator, duration, estimate_mass_scale, tension_ki, "
+                                "split, decoupling, k_dextrous, k_limit, strategy, null_space)");
+          }
+          studies::applyOverrides(sc, o);
+          fs::path folder = out;
+          const bool temporary = out.empty();
+          if (temporary) folder = fs::temp_directory_path() / uniqueTempName();
+          studies::ScenarioRunResult r;
+          studies::CsvTable table;
+          std::string manifest;
+          {
+            py::gil_scoped_release release;
+            studies::ScenarioSimulation simulation(std::move(sc));
+            studies::ScenarioRunOptions ro;
+            ro.out = folder;
+            ro.quiet = quiet;
+            r = simulation.run(ro);
+            table = studies::readCsvTable((r.folder / "trajectory.csv").string());
+            std::ifstream in(r.folder / "manifest.json");
+            manifest.assign(std::istreambuf_iterator<char>(in), {});
+            if (temporary) {
+              std::error_code ec;
+              fs::remove_all(r.folder, ec);
+            }
+          }
+          py::dict columns;
+          for (size_t c = 0; c < table.header.size(); ++c) {
+            py::array_t<double> a(static_cast<py::ssize_t>(table.rows.size()));
+            double* p = a.mutable_data();
+            for (size_t i = 0; i < table.rows.size(); ++i) p[i] = table.rows[i][c];
+            columns[py::str(table.header[c])] = a;
+          }
+          py::dict d;
+          d["columns"] = columns;
+          d["header"] = table.header;
+          d["completed"] = r.simulation.completed;
+          d["message"] = r.simulation.message;
+          d["t_end"] = r.simulation.t_end;
+          d["stats"] = statsDict(r.simulation);
+          d["manifest"] = manifest;
+          d["folder"] = temporary ? py::object(py::none()) : py::object(py::str(r.folder.string()));
+          return d;
+        },
+        py::arg("path"), py::arg("out"), py::arg("overrides"), py::arg("quiet"));
+}
+
+}  // namespace opspace::python

@@ -1,0 +1,130 @@
+"""Simulation from Python: a controller written in Python closing the loop gives the same
+trajectory as the same law in C++; scenario files run as `opspace simulate` runs them."""
+import csv
+import os
+
+import numpy as np
+import pytest
+
+import opspace
+from conftest import run_cli
+
+Q_D = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+KP = np.array([184.5, 578.1, 351.7, 315.5, 11.14, 13.02, 1.96])
+KD = KP / 10
+Q0 = Q_D + 0.1
+
+
+def simulate(model, controller, duration=0.3):
+    sim = opspace.Simulation(model, Q0, duration=duration, output_rate=100, integrator="cvode-bdf", servo_rate=1000)
+    sim.set_controller(controller)
+    return sim.run()
+
+
+def test_a_python_controller_gives_the_cpp_trajectory():
+    model = opspace.Model.shipped("panda")
+    data = model.create_data()
+    calls = []
+
+    def joint_pd(t, q, qdot, wrench):
+        calls.append(t)
+        opspace.compute(model, data, q)  # g(q): the kernel's, the C++ law uses Simbody's
+        return KP * (Q_D - q) - KD * qdot + data.result().g
+
+    py = simulate(model, joint_pd)
+    cpp = simulate(model, opspace.JointPdController(model, Q_D, KP, KD, gravity_compensation=True))
+    assert py.completed and cpp.completed, (py.message, cpp.message)
+    assert len(calls) == 300 and len(py) == len(cpp) == 31
+    np.testing.assert_array_equal(py.t, cpp.t)
+    np.testing.assert_allclose(py.q, cpp.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(py.tau, cpp.tau, rtol=1e-8, atol=1e-8)
+    # It closes the loop: the arm moves towards q_d, and without the controller it falls.
+    assert np.abs(py.q[-1] - Q_D).max() < np.abs(Q0 - Q_D).max()
+    falling = simulate(model, None)
+    assert np.abs(falling.q[-1] - py.q[-1]).max() > 0.05
+    # The mutation: the same law without gravity compensation is a different trajectory.
+    wrong = simulate(model, lambda t, q, qdot, w: KP * (Q_D - q) - KD * qdot)
+    assert np.abs(wrong.q - py.q).max() > 1e-3
+
+
+def test_an_object_controller_with_two_layers():
+    model = opspace.Model.shipped("planar_2r")
+
+    class Hold:
+        def __init__(self):
+            self.updates = 0
+            self.g = np.zeros(2)
+
+        def update_parameters(self, t, q, qdot, wrench):
+            self.updates += 1
+            self.g = model.compute(q).g
+
+        def servo(self, t, q, qdot, wrench):
+            return 50 * (np.array([0.3, 1.0]) - q) - 5 * qdot + self.g
+
+    c = Hold()
+    sim = opspace.Simulation(model, [0.3, 1.0], duration=0.1, servo_rate=1000, parameter_rate=100)
+    sim.set_controller(c)
+    tr = sim.run()
+    assert tr.completed and c.updates == 10
+    assert tr.stats["servo_ticks"] == 100 and tr.stats["parameter_ticks"] == 10
+
+
+def test_errors_in_a_python_controller():
+    model = opspace.Model.shipped("planar_2r")
+
+    def broken(t, q, qdot, w):
+        if t > 0.05:
+            raise KeyError("my controller broke")
+        return np.zeros(2)
+
+    sim = opspace.Simulation(model, [0.3, 1.0], duration=0.1)
+    sim.set_controller(broken)
+    with pytest.raises(KeyError, match="my controller broke"):
+        sim.run()
+    with pytest.raises(opspace.BadInput, match="already run"):
+        sim.run()
+    sim = opspace.Simulation(model, [0.3, 1.0], duration=0.1)
+    sim.set_controller(lambda t, q, qdot, w: np.zeros(3))
+    with pytest.raises(opspace.BadInput, match="expected 2 entries"):
+        sim.run()
+    sim = opspace.Simulation(model, [0.3, 1.0], duration=0.1)
+    sim.set_controller(lambda t, q, qdot, w: np.array([np.nan, 0.0]) if t > 0.02 else np.zeros(2))
+    tr = sim.run()
+    assert not tr.completed and "non-finite" in tr.message and 0.02 <= tr.t_end < 0.1
+    with pytest.raises(opspace.BadInput):
+        opspace.Simulation(model, [0.3, 1.0], duration=-1)
+    with pytest.raises(opspace.BadInput, match="integrator|euler"):
+        opspace.Simulation(model, [0.3, 1.0], integrator="euler")
+    with pytest.raises(opspace.BadInput, match="callable"):
+        opspace.Simulation(model, [0.3, 1.0]).set_controller(42)
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def test_a_scenario_file_as_the_command_line_runs_it(tmp_path):
+    scenarios = os.path.join(os.path.dirname(__file__), "..", "..", "studies", "scenarios")
+    path = os.path.join(scenarios, "panda_joint_pd.toml")
+    run = opspace.simulate(path, duration=0.2, as_frame=False)
+    run_cli("simulate", path, "--duration", "0.2", "--out", tmp_path / "cli", "--quiet")
+    header, values = read_csv(tmp_path / "cli" / "trajectory.csv")
+    assert run.completed and list(run.data) == header
+    for j, name in enumerate(header):
+        np.testing.assert_array_equal(run.data[name], values[:, j], err_msg=name)
+    assert run.manifest["scenario"]["name"] == "panda_joint_pd" and run.folder is None
+    # The same scenario built in Python.
+    import tomllib
+    with open(path, "rb") as f:
+        doc = tomllib.load(f)
+    doc["run"]["duration"] = 0.2
+    again = opspace.simulate(doc, out=str(tmp_path / "py"), as_frame=False)
+    np.testing.assert_array_equal(again.data["q_panda_joint4"], run.data["q_panda_joint4"])
+    assert os.path.isfile(tmp_path / "py" / "trajectory.csv")
+    with pytest.raises(opspace.BadInput, match="unknown override 'speed'"):
+        opspace.simulate(path, speed=2)
+    with pytest.raises(opspace.BadInput, match="nowhere.toml"):
+        opspace.simulate(str(tmp_path / "nowhere.toml"))
