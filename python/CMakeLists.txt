@@ -23,7 +23,8 @@ set(OPSPACE_PYTHON_EXECUTABLE ${Python_EXECUTABLE} PARENT_SCOPE)
 
 pybind11_add_module(opspace_python MODULE
   src/module.cpp src/convert.cpp src/bind_errors.cpp src/bind_model.cpp src/bind_batch.cpp
-  src/bind_orientation.cpp src/bind_systems.cpp src/bind_simulation.cpp src/bind_studies.cpp)
+  src/bind_orientation.cpp src/bind_systems.cpp src/bind_simulation.cpp src/bind_studies.cpp
+  src/bind_benchmark.cpp)
 target_link_libraries(opspace_python PRIVATE opspace::opspace opspace_compile_options)
 set(py_build_dir ${CMAKE_BINARY_DIR}/python/opspace)
 set_target_properties(opspace_python PROPERTIES OUTPUT_NAME _opspace

@@ -12,12 +12,20 @@
 
 namespace opspace::python {
 
-/// opspace.Model: an opspace::Model (immutable, cheap to copy) and the scratch Data that
-/// model.compute() uses (the GIL is held through a single compute, so one is enough).
+/// opspace.Model: an opspace::Model (immutable, cheap to copy) and the Datas model.compute()
+/// fills. A Result keeps the Data it reads alive (and unchanged: a Data is filled again only when
+/// nothing but the pool holds it), so that model.compute() copies nothing; in a loop two Datas
+/// alternate. The GIL is held through model.compute(), which serialises the pool.
 struct PyModel {
-  explicit PyModel(Model m) : model(std::move(m)), scratch(std::make_shared<Data>(model)) {}
+  explicit PyModel(Model m) : model(std::move(m)) {}
+  PyModel(const PyModel& other) : model(other.model) {}  // a copy starts its own pool
+  PyModel& operator=(const PyModel&) = delete;
+  /// A Data no Result refers to (from the pool, or a new one).
+  std::shared_ptr<Data> freeData() const;
   Model model;
-  std::shared_ptr<Data> scratch;
+
+ private:
+  mutable std::vector<std::shared_ptr<Data>> pool_;
 };
 
 /// opspace.Data: one per thread, as in C++; opspace.compute(model, data, q, qdot) fills it.
@@ -30,9 +38,8 @@ struct PyData {
 /// opspace.Result: a snapshot of one operational point's model at one state (never changes).
 struct PyResult {
   std::shared_ptr<const OperationalSpaceModel> osm;
+  Model model;  ///< for the point's link and task (a shared handle: cheap)
   int point = 0;
-  std::string link;
-  std::string task;  ///< "vx,vy,vz,wx,wy,wz"
 };
 
 /// The operational-space options from the Python keywords (policy text and tolerance).
@@ -45,6 +52,11 @@ int pointArg(const Model& model, int point);
 
 PyObject* badInputType();
 
+/// compute_batch's stacking (bind_batch.cpp), shared with the C++ baseline of the benchmark:
+/// the per-sample sizes of the 16 stacked quantities, and the writer of quantity `id`.
+std::vector<Eigen::Index> stackedSizes(int n, int m);
+void put(size_t id, const OperationalSpaceModel& r, double* out, Eigen::Index size);
+
 void bindErrors(py::module_& m);
 void bindModel(py::module_& m);
 void bindBatch(py::module_& m);
@@ -52,5 +64,6 @@ void bindOrientation(py::module_& m);
 void bindSystems(py::module_& m);
 void bindSimulation(py::module_& m);
 void bindStudies(py::module_& m);
+void bindBenchmark(py::module_& m);
 
 }  // namespace opspace::python

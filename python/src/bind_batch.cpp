@@ -37,6 +37,8 @@ struct BatchResult {
 
 int dim(int kind, int n, int m) { return kind == 0 ? n : kind == 1 ? m : kind == 2 ? 3 : 6; }
 
+}  // namespace
+
 /// Writes quantity `id` (an index into kQuantities) of one sample, row-major, at `out`; NaN where
 /// it is absent.
 void put(size_t id, const OperationalSpaceModel& r, double* out, Eigen::Index size) {
@@ -66,6 +68,14 @@ void put(size_t id, const OperationalSpaceModel& r, double* out, Eigen::Index si
   }
 }
 static_assert(sizeof(kQuantities) / sizeof(kQuantities[0]) == 16, "put() covers every quantity");
+
+std::vector<Eigen::Index> stackedSizes(int n, int m) {
+  std::vector<Eigen::Index> sizes;
+  for (const Quantity& q : kQuantities) sizes.push_back(dim(q.rows_kind, n, m) * (q.cols_kind >= 0 ? dim(q.cols_kind, n, m) : 1));
+  return sizes;
+}
+
+namespace {
 
 struct Failure {
   long sample = std::numeric_limits<long>::max();

@@ -67,7 +67,6 @@ ModelOptions optionsFrom(const py::handle& gravity, const std::string& fixed_joi
   return o;
 }
 
-std::string rowsText(const TaskSelection& t) { return t.describe(); }
 
 py::object optionalMatrix(const std::optional<Eigen::MatrixXd>& m) {
   return m ? py::object(toNumpy(*m)) : py::object(py::none());
@@ -76,13 +75,14 @@ py::object optionalVector(const std::optional<Eigen::VectorXd>& v) {
   return v ? py::object(toNumpy(*v)) : py::object(py::none());
 }
 
+/// A Result reading point `point` of `data`, which it keeps alive (no copy).
+PyResult resultOf(const Model& model, const std::shared_ptr<const Data>& data, int point) {
+  return PyResult{std::shared_ptr<const OperationalSpaceModel>(data, &data->result(point)), model, point};
+}
+
+/// A Result holding its own copy (data.result(i) of a user's Data, which the next compute changes).
 PyResult snapshot(const Model& model, const Data& data, int point) {
-  PyResult r;
-  r.osm = std::make_shared<const OperationalSpaceModel>(data.result(point));
-  r.point = point;
-  r.link = model.point(point).link;
-  r.task = rowsText(model.point(point).task);
-  return r;
+  return PyResult{std::make_shared<const OperationalSpaceModel>(data.result(point)), model, point};
 }
 
 double conditionOfA(const Eigen::MatrixXd& A) {
@@ -114,6 +114,14 @@ InertialEdit editArg(double scale, const py::handle& link_scales, const py::hand
 }
 
 }  // namespace
+
+std::shared_ptr<Data> PyModel::freeData() const {
+  for (const std::shared_ptr<Data>& d : pool_)
+    if (d.use_count() == 1) return d;
+  auto d = std::make_shared<Data>(model);
+  if (pool_.size() < 4) pool_.push_back(d);  // more Results kept alive: unpooled Datas
+  return d;
+}
 
 OperationalSpaceOptions optionsArg(const std::string& policy, double relative_tolerance) {
   OperationalSpaceOptions o;
@@ -188,10 +196,11 @@ void bindModel(py::module_& m) {
       .def_property_readonly("cond_Lambda", [](const PyResult& r) { return r.osm->cond_Lambda_inv; }, "Equal to cond_Lambda_inv (Lambda's eigenvalues are the reciprocals).")
       .def_property_readonly("cond_A", [](const PyResult& r) { return conditionOfA(r.osm->joint.A); }, "l_max / l_min of A.")
       .def_property_readonly("point", [](const PyResult& r) { return r.point; }, "Index of the operational point.")
-      .def_property_readonly("link", [](const PyResult& r) { return r.link; })
-      .def_property_readonly("task", [](const PyResult& r) { return r.task; })
+      .def_property_readonly("link", [](const PyResult& r) { return r.model.point(r.point).link; })
+      .def_property_readonly("task", [](const PyResult& r) { return r.model.point(r.point).task.describe(); })
       .def("__repr__", [](const PyResult& r) {
-        return "<opspace.Result point " + std::to_string(r.point) + " on '" + r.link + "' (" + r.task + "): rank " +
+        return "<opspace.Result point " + std::to_string(r.point) + " on '" + r.model.point(r.point).link + "' (" +
+               r.model.point(r.point).task.describe() + "): rank " +
                std::to_string(r.osm->rank) + (r.osm->singular ? ", singular>" : ">");
       });
 
@@ -277,8 +286,9 @@ void bindModel(py::module_& m) {
                          double relative_tolerance) {
              const int k = pointArg(pm.model, point);
              const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
-             compute(pm.model, *pm.scratch, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
-             return snapshot(pm.model, *pm.scratch, k);
+             const std::shared_ptr<Data> data = pm.freeData();
+             compute(pm.model, *data, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
+             return resultOf(pm.model, data, k);
            },
            py::arg("q"), py::arg("qdot") = py::none(), py::kw_only(), py::arg("point") = 0, py::arg("policy") = "exact",
            py::arg("relative_tolerance") = 1e-8,
@@ -287,9 +297,10 @@ void bindModel(py::module_& m) {
       .def("compute_all", [](PyModel& pm, const py::handle& q, const py::handle& qdot, const std::string& policy,
                              double relative_tolerance) {
              const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
-             compute(pm.model, *pm.scratch, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
+             const std::shared_ptr<Data> data = pm.freeData();
+             compute(pm.model, *data, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
              std::vector<PyResult> out;
-             for (int k = 0; k < pm.model.pointCount(); ++k) out.push_back(snapshot(pm.model, *pm.scratch, k));
+             for (int k = 0; k < pm.model.pointCount(); ++k) out.push_back(resultOf(pm.model, data, k));
              return out;
            },
            py::arg("q"), py::arg("qdot") = py::none(), py::kw_only(), py::arg("policy") = "exact",
@@ -303,6 +314,19 @@ void bindModel(py::module_& m) {
       .def(py::init<const PyModel&>(), py::arg("model"))
       .def("result", [](const PyData& d, int point) { return snapshot(d.model, *d.data, pointArg(d.model, point)); },
            py::arg("point") = 0, "A snapshot of point `point` at the last compute().")
+      .def("compute", [](PyData& d, const py::handle& q, const py::handle& qdot) {
+             const VectorView qv(q, "q", d.model.nq()), qdv(qdot, "qdot", d.model.nv(), true);
+             compute(d.model, *d.data, qv.map(), qdv.map());
+           }, py::arg("q"), py::arg("qdot"),
+           "Fills this Data at (q, qdot) (exact policy): the fastest call from Python. With keywords:\n"
+           "compute(q, qdot=None, *, policy='exact', relative_tolerance=1e-8).")
+      .def("compute", [](PyData& d, const py::handle& q, const py::handle& qdot, const std::string& policy,
+                         double relative_tolerance) {
+             const VectorView qv(q, "q", d.model.nq()), qdv(qdot, "qdot", d.model.nv(), true);
+             compute(d.model, *d.data, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
+           }, py::arg("q"), py::arg("qdot") = py::none(), py::kw_only(), py::arg("policy") = "exact",
+           py::arg("relative_tolerance") = 1e-8)
+      .def_property_readonly("model", [](const PyData& d) { return PyModel(d.model); }, "The Model this Data was made for.")
       .def_property_readonly("compute_count", [](const PyData& d) { return d.data->computeCount(); });
 
   m.def("compute",

@@ -124,13 +124,14 @@ void bindOrientation(py::module_& m) {
         const int k = pointArg(pm.model, point);
         const Rep rep = Rep::parse(representation);
         const Eigen::VectorXd qd = qdotArg(pm.model, qdot);
-        compute(pm.model, *pm.scratch, qArg(pm.model, q), qd, optionsArg(policy, 1e-8));
+        const std::shared_ptr<Data> data = pm.freeData();
+        compute(pm.model, *data, qArg(pm.model, q), qd, optionsArg(policy, 1e-8));
         PyTaskCoordinates out;
         if (reference.is_none()) {
-          computeTaskCoordinates(pm.scratch->result(k), pm.model.point(k), qd, rep, out.tc, nullptr, singular_margin);
+          computeTaskCoordinates(data->result(k), pm.model.point(k), qd, rep, out.tc, nullptr, singular_margin);
         } else {
           const Eigen::VectorXd ref = vectorArg(reference, "reference");
-          computeTaskCoordinates(pm.scratch->result(k), pm.model.point(k), qd, rep, out.tc, &ref, singular_margin);
+          computeTaskCoordinates(data->result(k), pm.model.point(k), qd, rep, out.tc, &ref, singular_margin);
         }
         return out;
       },

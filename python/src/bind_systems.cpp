@@ -64,8 +64,9 @@ PyMacroMini makeMacroMini(ShippedMacroMini shipped, const ModelOptions& options)
 ReducedInertiaCheck theorem2(const PyMacroMini& mm, const py::handle& q_in) {
   const Model& model = mm.model->model;
   const Eigen::VectorXd q = qArg(model, q_in);
-  compute(model, *mm.model->scratch, q, Eigen::VectorXd::Zero(model.nv()));
-  const OperationalSpaceModel& r = mm.model->scratch->result(0);
+  const std::shared_ptr<Data> data = mm.model->freeData();
+  compute(model, *data, q, Eigen::VectorXd::Zero(model.nv()));
+  const OperationalSpaceModel& r = data->result(0);
   return checkReducedInertia(r.joint.A, r.task.J, mm.mm.partition.macro, mm.mm.partition.mini);
 }
 

@@ -12,4 +12,5 @@ PYBIND11_MODULE(_opspace, m) {
   opspace::python::bindSystems(m);
   opspace::python::bindSimulation(m);
   opspace::python::bindStudies(m);
+  opspace::python::bindBenchmark(m);
 }

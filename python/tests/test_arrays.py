@@ -139,3 +139,16 @@ def test_the_error_hierarchy():
     assert issubclass(opspace.Singular, RuntimeError) and issubclass(opspace.IoError, OSError)
     assert issubclass(opspace.Unsupported, opspace.Error)
     assert issubclass(opspace.RepresentationSingularity, opspace.Error)
+
+
+def test_a_result_never_changes_after_later_calls(panda):
+    q1, q2 = Q, Q + 0.3
+    r1 = panda.compute(q1)
+    before = {k: getattr(r1, k) for k in ["A", "Lambda", "mu", "p", "Jbar"]}
+    kept = [panda.compute(q2) for _ in range(10)]  # more live results than the model's pool
+    r3 = panda.compute(q1)
+    for k, v in before.items():
+        np.testing.assert_array_equal(getattr(r1, k), v, err_msg=k)
+        np.testing.assert_array_equal(getattr(r3, k), v, err_msg=k)
+    assert not np.array_equal(kept[-1].Lambda, r1.Lambda)
+    np.testing.assert_array_equal(kept[0].Lambda, kept[-1].Lambda)
