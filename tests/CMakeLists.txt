@@ -114,8 +114,12 @@ endif()
 # fresh study and paper runs (.ci/install-deps installs Jupyter, so CI always runs it).
 find_program(OPSPACE_JUPYTER jupyter)
 if(OPSPACE_JUPYTER)
+  set(notebook_module "")
+  if(OPSPACE_PYTHON_BUILT)
+    set(notebook_module ${CMAKE_BINARY_DIR}/python)
+  endif()
   add_test(NAME notebooks COMMAND bash ${PROJECT_SOURCE_DIR}/tests/notebooks/run_notebooks.sh $<TARGET_FILE:opspace>
-    ${PROJECT_SOURCE_DIR})
+    ${PROJECT_SOURCE_DIR} ${notebook_module})
   set_tests_properties(notebooks PROPERTIES TIMEOUT 600)
 else()
   message(STATUS "opspace: jupyter not found; the notebooks test is not registered")
