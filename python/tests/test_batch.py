@@ -94,5 +94,6 @@ def test_the_gil_is_released_while_the_threads_run():
     stop.set()
     th.join()
     during = [t for t in ticks if t0 < t < t1]
-    # A held GIL would let the ticker run at most once or twice in the call (switch interval 5 ms).
-    assert (t1 - t0) < 0.02 or len(during) >= 0.25 * (t1 - t0) / 0.002, (len(during), t1 - t0)
+    # With the GIL held through the call the ticker could not run inside it at all (C++ code is
+    # never preempted for Python threads); released, it ticks every millisecond or so.
+    assert len(during) >= 3, (len(during), t1 - t0)

@@ -126,3 +126,20 @@ def test_the_condition_number_of_A():
     assert r.cond_A == pytest.approx(ev.max() / ev.min(), rel=1e-9)
     ev = np.linalg.eigvalsh(r.Lambda_inv)
     assert r.cond_Lambda_inv == pytest.approx(ev.max() / ev.min(), rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["planar_3r_on_3r", "planar_3r_on_xy", "xy_on_xy", "spatial_3r_on_puma"])
+def test_shipped_macro_mini_systems_match_the_command_line(name, tmp_path):
+    """The composed system's URDF, given to the command line as a file of its own."""
+    mm = opspace.MacroMini.shipped(name)
+    path = tmp_path / f"{name}.urdf"
+    path.write_text(mm.urdf_xml)
+    pt = mm.model.points[0]
+    rng = np.random.default_rng(3)
+    for q in [mm.nominal_q, rng.uniform(-1, 1, mm.model.nq)]:
+        qdot = rng.uniform(-1, 1, mm.model.nv)
+        r = mm.model.compute(q, qdot)
+        ref = cli_json("inspect", path, "--tip", pt.link, "--point", numbers(pt.point), "--task", pt.task,
+                       "--q", numbers(q), "--qdot", numbers(qdot))
+        for key in ["A", "b", "g", "J", "Lambda_inv", "Lambda", "mu", "p", "Jbar"]:
+            np.testing.assert_array_equal(getattr(r, key), np.array(ref[key]), err_msg=f"{name} {key}")
