@@ -25,8 +25,16 @@ class CMakeBuild(build_ext):
         build = os.environ.get("OPSPACE_CMAKE_BUILD_DIR")
         if build:
             build = Path(build).resolve()
-            if not (build / "CMakeCache.txt").is_file():
+            cache = build / "CMakeCache.txt"
+            if not cache.is_file():
                 sys.exit(f"OPSPACE_CMAKE_BUILD_DIR={build} is not a CMake build folder of opspace")
+            # The module of that build is for its interpreter: refuse another one.
+            for line in cache.read_text().splitlines():
+                if line.startswith("Python_EXECUTABLE:"):
+                    built_for = line.split("=", 1)[1]
+                    if os.path.realpath(built_for) != os.path.realpath(sys.executable):
+                        sys.exit(f"OPSPACE_CMAKE_BUILD_DIR={build} builds the module for {built_for}, "
+                                 f"not for {sys.executable} (pip's interpreter)")
         else:
             build = STAGING / "cmake"
             subprocess.check_call(["cmake", "-S", str(SOURCE), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",

@@ -88,7 +88,9 @@ class Result:
     def task(self) -> str: ...
 
 class BatchResult:
-    """Stacked results: A (N, n, n), Lambda (N, m, m), mu (N, m), ..., singular, rank (N,)."""
+    """Stacked results: A (N, n, n), Lambda (N, m, m), mu (N, m), ..., singular, rank (N,).
+    Only the quantities asked for (compute_batch's `quantities`) are present, with singular,
+    rank, cond_Lambda_inv and det_JJT always."""
     A: Array
     b: Array
     g: Array
@@ -501,14 +503,16 @@ class Trajectory:
     def stats(self) -> Dict[str, Any]: ...
     def __len__(self) -> int: ...
 
-PythonController = Union[Callable[[float, Array, Array, Array], ArrayLike], Any]
+# A controller written in Python: servo(t, q, qdot, wrench) -> tau, or an object with servo()
+# (and optionally update_parameters(), reset()). A typing alias only, not in the module.
+_PythonController = Union[Callable[[float, Array, Array, Array], ArrayLike], Any]
 
 class Simulation:
     """A Model simulated from (q0, qdot0) under a sampled controller (zero-order hold)."""
     def __init__(self, model: Model, q0: ArrayLike, qdot0: Optional[ArrayLike] = None, *, duration: float = 1.0,
                  output_rate: float = 100.0, integrator: str = "cvode-bdf", rtol: float = 1e-8, atol: float = 1e-10,
                  servo_rate: float = 1000.0, parameter_rate: float = 0.0) -> None: ...
-    def set_controller(self, controller: Union[Controller, PythonController, None]) -> None: ...
+    def set_controller(self, controller: Union[Controller, _PythonController, None]) -> None: ...
     def run(self) -> Trajectory: ...
 
 def builtin_studies() -> List[str]: ...

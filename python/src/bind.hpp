@@ -20,12 +20,15 @@ struct PyModel {
   explicit PyModel(Model m) : model(std::move(m)) {}
   PyModel(const PyModel& other) : model(other.model) {}  // a copy starts its own pool
   PyModel& operator=(const PyModel&) = delete;
-  /// A Data no Result refers to (from the pool, or a new one).
+  /// A Data no Result refers to, from the pool; null when every pooled Data is held by Results
+  /// (then compute into scratch() and copy: a kept Result must not pin a whole Data each).
   std::shared_ptr<Data> freeData() const;
+  Data& scratch() const;
   Model model;
 
  private:
   mutable std::vector<std::shared_ptr<Data>> pool_;
+  mutable std::unique_ptr<Data> scratch_;
 };
 
 /// opspace.Data: one per thread, as in C++; opspace.compute(model, data, q, qdot) fills it.
@@ -42,6 +45,8 @@ struct PyResult {
   int point = 0;
 };
 
+/// model.compute: into a free pooled Data (the Result keeps it), else into the scratch Data and copied.
+PyResult modelCompute(PyModel& pm, const py::handle& q, const py::handle& qdot, int point, const OperationalSpaceOptions& options);
 /// The operational-space options from the Python keywords (policy text and tolerance).
 OperationalSpaceOptions optionsArg(const std::string& policy, double relative_tolerance);
 /// q (size nq) and qdot (size nv; None: zeros) for a model.

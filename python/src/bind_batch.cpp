@@ -77,6 +77,8 @@ std::vector<Eigen::Index> stackedSizes(int n, int m) {
 
 namespace {
 
+constexpr int kMaxThreads = 256;
+
 struct Failure {
   long sample = std::numeric_limits<long>::max();
   std::exception_ptr error;
@@ -90,12 +92,15 @@ BatchResult computeBatch(const PyModel& pm, const py::handle& Q_in, const py::ha
   const Eigen::MatrixXd Q = matrixArg(Q_in, "Q", -1, model.nq());
   const long N = Q.rows();
   const Eigen::MatrixXd Qdot = Qdot_in.is_none() ? Eigen::MatrixXd::Zero(N, model.nv()) : matrixArg(Qdot_in, "Qdot", N, model.nv());
-  if (threads < 0) throw BadInput("threads must be >= 0 (0: all cores), got " + std::to_string(threads));
+  if (threads < 0 || threads > kMaxThreads)
+    throw BadInput("threads must be in [0, " + std::to_string(kMaxThreads) + "] (0: all cores), got " + std::to_string(threads));
   std::vector<const Quantity*> chosen;
   if (which.is_none()) {
     for (const Quantity& q : kQuantities) chosen.push_back(&q);
   } else {
+    if (py::isinstance<py::str>(which)) throw BadInput("quantities: expected a list of names, got a str");
     for (const py::handle h : py::iter(which)) {
+      if (!py::isinstance<py::str>(h)) throw BadInput("quantities: expected names (str), got a " + typeName(h));
       const std::string name = py::str(h);
       const Quantity* found = nullptr;
       for (const Quantity& q : kQuantities)
@@ -105,6 +110,8 @@ BatchResult computeBatch(const PyModel& pm, const py::handle& Q_in, const py::ha
         for (const Quantity& q : kQuantities) known += std::string(known.empty() ? "" : ", ") + q.name;
         throw BadInput("quantities: unknown quantity '" + name + "' (known: " + known + ")");
       }
+      if (std::find(chosen.begin(), chosen.end(), found) != chosen.end())
+        throw BadInput("quantities: '" + name + "' is listed twice");
       chosen.push_back(found);
     }
   }
@@ -158,9 +165,19 @@ BatchResult computeBatch(const PyModel& pm, const py::handle& Q_in, const py::ha
   {
     py::gil_scoped_release release;
     std::vector<std::thread> pool;
-    for (int t = 1; t < T; ++t) pool.emplace_back(work, t);
+    struct Joiner {  // every started thread is joined, also when starting another one fails
+      std::vector<std::thread>& pool;
+      ~Joiner() {
+        for (std::thread& th : pool)
+          if (th.joinable()) th.join();
+      }
+    } joiner{pool};
+    try {
+      for (int t = 1; t < T; ++t) pool.emplace_back(work, t);
+    } catch (const std::system_error& e) {  // fewer threads than asked: the rest run here
+      for (int t = static_cast<int>(pool.size()) + 1; t < T; ++t) work(t);
+    }
     work(0);
-    for (std::thread& th : pool) th.join();
   }
   const Failure* first = nullptr;
   for (const Failure& f : failures)

@@ -29,21 +29,29 @@ void bindBenchmark(py::module_& m) {
           const long N = Q.rows();
           const int T = std::max(1, threads);
           const std::vector<Eigen::Index> sizes = stackedSizes(pm.model.nv(), pm.model.point(0).task.size());
+          if (T > 256) throw BadInput("threads must be <= 256");
           py::gil_scoped_release release;
           const auto t0 = std::chrono::steady_clock::now();
           std::vector<std::vector<double>> out;
           if (store)
             for (Eigen::Index size : sizes) out.emplace_back(static_cast<size_t>(N * size));
           std::vector<std::thread> pool;
+          std::vector<std::exception_ptr> errors(static_cast<size_t>(T));
           for (int t = 0; t < T; ++t)
             pool.emplace_back([&, t] {
-              Data data(pm.model);
-              for (long k = N * t / T; k < N * (t + 1) / T; ++k) {
-                compute(pm.model, data, Q.row(k).transpose(), qdot);
-                for (size_t i = 0; i < out.size(); ++i) put(i, data.result(0), out[i].data() + k * sizes[i], sizes[i]);
+              try {
+                Data data(pm.model);
+                for (long k = N * t / T; k < N * (t + 1) / T; ++k) {
+                  compute(pm.model, data, Q.row(k).transpose(), qdot);
+                  for (size_t i = 0; i < out.size(); ++i) put(i, data.result(0), out[i].data() + k * sizes[i], sizes[i]);
+                }
+              } catch (...) {
+                errors[static_cast<size_t>(t)] = std::current_exception();
               }
             });
           for (std::thread& th : pool) th.join();
+          for (const std::exception_ptr& e : errors)
+            if (e) std::rethrow_exception(e);
           return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         },
         py::arg("model"), py::arg("Q"), py::arg("threads"), py::arg("store"),

@@ -19,8 +19,8 @@ TaskSelection taskArg(const py::handle& task) {
   std::vector<int> rows;
   try {
     for (const py::handle r : py::iter(task)) {
-      if (!py::isinstance<py::int_>(r)) throw BadInput("task: expected a text such as 'position' or 'vx,vy,wz', or row indices 0-5");
-      rows.push_back(r.cast<int>());
+      if (!isIndex(r)) throw BadInput("task: expected a text such as 'position' or 'vx,vy,wz', or row indices 0-5");
+      rows.push_back(castArg<int>(r, "task"));
     }
   } catch (const py::error_already_set&) {
     throw BadInput("task: expected a text such as 'position' or 'vx,vy,wz', or row indices 0-5");
@@ -52,7 +52,7 @@ std::vector<OperationalPoint> pointsArg(const py::handle& points, const py::hand
     return out;
   }
   if (tip.is_none()) throw BadInput("give tip= (the link carrying the operational point) or points=");
-  return {makePoint(tip.cast<std::string>(), point, task, py::none())};
+  return {makePoint(castArg<std::string>(tip, "tip"), point, task, py::none())};
 }
 
 ModelOptions optionsFrom(const py::handle& gravity, const std::string& fixed_joints) {
@@ -97,15 +97,17 @@ InertialEdit editArg(double scale, const py::handle& link_scales, const py::hand
   if (!link_scales.is_none()) {
     if (!py::isinstance<py::dict>(link_scales)) throw BadInput("link_scales: expected a dict {link: factor}");
     for (const auto& kv : py::reinterpret_borrow<py::dict>(link_scales))
-      e.link_scales.emplace_back(kv.first.cast<std::string>(), kv.second.cast<double>());
+      e.link_scales.emplace_back(castArg<std::string>(kv.first, "link_scales key"), castArg<double>(kv.second, "link_scales factor"));
   }
   if (!point_masses.is_none()) {
     for (const py::handle pm : py::iter(point_masses)) {
-      const py::tuple t = py::reinterpret_borrow<py::object>(pm).cast<py::tuple>();
+      if (!py::isinstance<py::tuple>(pm) && !py::isinstance<py::list>(pm))
+        throw BadInput("point_masses: expected (link, mass, point) triples");
+      const py::sequence t = py::reinterpret_borrow<py::sequence>(pm);
       if (t.size() != 3) throw BadInput("point_masses: expected (link, mass, point) triples");
       InertialEdit::PointMass p;
-      p.link = t[0].cast<std::string>();
-      p.mass = t[1].cast<double>();
+      p.link = castArg<std::string>(t[0], "point_masses link");
+      p.mass = castArg<double>(t[1], "point_masses mass");
       p.p_L = vectorArg(t[2], "point_masses point", 3, true);
       e.point_masses.push_back(p);
     }
@@ -115,12 +117,29 @@ InertialEdit editArg(double scale, const py::handle& link_scales, const py::hand
 
 }  // namespace
 
+PyResult modelCompute(PyModel& pm, const py::handle& q, const py::handle& qdot, int point, const OperationalSpaceOptions& options) {
+  const int k = pointArg(pm.model, point);
+  const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
+  const std::shared_ptr<Data> data = pm.freeData();
+  if (!data) {  // every pooled Data is held by kept Results: compute, then copy
+    compute(pm.model, pm.scratch(), qv.map(), qdv.map(), options);
+    return snapshot(pm.model, pm.scratch(), k);
+  }
+  compute(pm.model, *data, qv.map(), qdv.map(), options);
+  return resultOf(pm.model, data, k);
+}
+
 std::shared_ptr<Data> PyModel::freeData() const {
   for (const std::shared_ptr<Data>& d : pool_)
     if (d.use_count() == 1) return d;
-  auto d = std::make_shared<Data>(model);
-  if (pool_.size() < 4) pool_.push_back(d);  // more Results kept alive: unpooled Datas
-  return d;
+  if (pool_.size() >= 4) return nullptr;
+  pool_.push_back(std::make_shared<Data>(model));
+  return pool_.back();
+}
+
+Data& PyModel::scratch() const {
+  if (!scratch_) scratch_ = std::make_unique<Data>(model);
+  return *scratch_;
 }
 
 OperationalSpaceOptions optionsArg(const std::string& policy, double relative_tolerance) {
@@ -282,13 +301,14 @@ void bindModel(py::module_& m) {
            "The robot with its mass properties edited in memory: every link's mass and inertia times `scale`,\n"
            "named links times link_scales[link], and point masses [(link, kg, point in the link frame)] welded on.")
       .def("create_data", [](const PyModel& pm) { return PyData(pm); }, "A Data for this model (one per thread).")
+      .def("compute", [](PyModel& pm, const py::handle& q, const py::handle& qdot) {
+             return modelCompute(pm, q, qdot, 0, OperationalSpaceOptions{});
+           },
+           py::arg("q"), py::arg("qdot"),
+           "The operational-space model of point 0 at (q, qdot), exact policy: a Result (the fast call).")
       .def("compute", [](PyModel& pm, const py::handle& q, const py::handle& qdot, int point, const std::string& policy,
                          double relative_tolerance) {
-             const int k = pointArg(pm.model, point);
-             const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
-             const std::shared_ptr<Data> data = pm.freeData();
-             compute(pm.model, *data, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
-             return resultOf(pm.model, data, k);
+             return modelCompute(pm, q, qdot, point, optionsArg(policy, relative_tolerance));
            },
            py::arg("q"), py::arg("qdot") = py::none(), py::kw_only(), py::arg("point") = 0, py::arg("policy") = "exact",
            py::arg("relative_tolerance") = 1e-8,
@@ -298,8 +318,13 @@ void bindModel(py::module_& m) {
                              double relative_tolerance) {
              const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
              const std::shared_ptr<Data> data = pm.freeData();
-             compute(pm.model, *data, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
              std::vector<PyResult> out;
+             if (!data) {
+               compute(pm.model, pm.scratch(), qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
+               for (int k = 0; k < pm.model.pointCount(); ++k) out.push_back(snapshot(pm.model, pm.scratch(), k));
+               return out;
+             }
+             compute(pm.model, *data, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
              for (int k = 0; k < pm.model.pointCount(); ++k) out.push_back(resultOf(pm.model, data, k));
              return out;
            },
@@ -312,7 +337,10 @@ void bindModel(py::module_& m) {
 
   py::class_<PyData>(m, "Data", "The per-thread workspace and outputs of one Model (Pinocchio's Model/Data split).")
       .def(py::init<const PyModel&>(), py::arg("model"))
-      .def("result", [](const PyData& d, int point) { return snapshot(d.model, *d.data, pointArg(d.model, point)); },
+      .def("result", [](const PyData& d, int point) {
+             if (d.data->computeCount() == 0) throw BadInput("Data.result: nothing computed yet (call compute first)");
+             return snapshot(d.model, *d.data, pointArg(d.model, point));
+           },
            py::arg("point") = 0, "A snapshot of point `point` at the last compute().")
       .def("compute", [](PyData& d, const py::handle& q, const py::handle& qdot) {
              const VectorView qv(q, "q", d.model.nq()), qdv(qdot, "qdot", d.model.nv(), true);
@@ -329,6 +357,14 @@ void bindModel(py::module_& m) {
       .def_property_readonly("model", [](const PyData& d) { return PyModel(d.model); }, "The Model this Data was made for.")
       .def_property_readonly("compute_count", [](const PyData& d) { return d.data->computeCount(); });
 
+  m.def("compute",
+        [](const PyModel& pm, PyData& d, const py::handle& q, const py::handle& qdot) {
+          if (!pm.model.sameAs(d.model)) throw BadInput("compute: this Data was made for another Model ('" + d.model.name() + "')");
+          const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
+          compute(pm.model, *d.data, qv.map(), qdv.map());
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("qdot"),
+        "Fills `data` at (q, qdot), exact policy (the fast call); read it with data.result(i).");
   m.def("compute",
         [](const PyModel& pm, PyData& d, const py::handle& q, const py::handle& qdot, const std::string& policy,
            double relative_tolerance) {

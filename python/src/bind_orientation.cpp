@@ -32,12 +32,13 @@ std::vector<Eigen::Vector3d> pointListArg(const py::handle& obj, const std::stri
 std::vector<SqueezePair> pairsArg(const py::handle& obj, const std::string& what) {
   std::vector<SqueezePair> out;
   for (const py::handle h : py::iter(obj)) {
-    const py::tuple t = py::reinterpret_borrow<py::object>(h).cast<py::tuple>();
-    if (t.size() != 3) throw BadInput(what + ": expected (i, j, tension) triples");
+    if (!py::isinstance<py::tuple>(h) && !py::isinstance<py::list>(h)) throw BadInput(what + ": expected (i, j, tension) triples");
+    const py::sequence t = py::reinterpret_borrow<py::sequence>(h);
+    if (t.size() != 3 || !isIndex(t[0]) || !isIndex(t[1])) throw BadInput(what + ": expected (i, j, tension) triples");
     SqueezePair p;
-    p.i = t[0].cast<int>();
-    p.j = t[1].cast<int>();
-    p.tension = finiteArg(t[2].cast<double>(), what + " tension");
+    p.i = castArg<int>(t[0], what + " i");
+    p.j = castArg<int>(t[1], what + " j");
+    p.tension = finiteArg(castArg<double>(t[2], what + " tension"), what + " tension");
     out.push_back(p);
   }
   return out;
@@ -124,7 +125,7 @@ void bindOrientation(py::module_& m) {
         const int k = pointArg(pm.model, point);
         const Rep rep = Rep::parse(representation);
         const Eigen::VectorXd qd = qdotArg(pm.model, qdot);
-        const std::shared_ptr<Data> data = pm.freeData();
+        Data* data = &pm.scratch();
         compute(pm.model, *data, qArg(pm.model, q), qd, optionsArg(policy, 1e-8));
         PyTaskCoordinates out;
         if (reference.is_none()) {
@@ -203,8 +204,13 @@ void bindOrientation(py::module_& m) {
           std::vector<Eigen::MatrixXd> Js;
           for (const py::handle h : py::iter(J)) Js.push_back(matrixArg(h, "J"));
           const Eigen::VectorXd F = vectorArg(F_total, "F_total");
+          if (Js.size() < 2) throw BadInput("J: expected the Jacobians of two or more arms");
+          for (size_t i = 0; i < Js.size(); ++i)
+            if (Js[i].rows() != F.size())
+              throw BadInput("J[" + std::to_string(i) + "] has " + std::to_string(Js[i].rows()) + " rows, F_total " +
+                             std::to_string(F.size()) + " entries");
           if (linkage.is_none()) return toList(minimumEffortDistribution(Js, F));
-          return toList(minimumEffortDistribution(Js, F, linkage.cast<const VirtualLinkage&>(), pairsArg(commanded, "commanded")));
+          return toList(minimumEffortDistribution(Js, F, castArg<const VirtualLinkage&>(linkage, "linkage"), pairsArg(commanded, "commanded")));
         },
         py::arg("J"), py::arg("F_total"), py::arg("linkage") = py::none(), py::arg("commanded") = py::list(),
         "F_i minimizing sum |J_i^T F_i|^2 with sum F_i = F_total (eq. 37), optionally with commanded tensions.");

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <fstream>
 #include <filesystem>
 #include <random>
@@ -31,7 +32,7 @@ namespace fs = std::filesystem;
 /// run and reaches the caller of Simulation.run() unchanged.
 class PythonController final : public Controller {
  public:
-  PythonController(py::object obj, int nv) : obj_(std::move(obj)), nv_(nv) {
+  explicit PythonController(py::object obj) : obj_(std::move(obj)) {
     if (py::hasattr(obj_, "servo")) {
       servo_ = obj_.attr("servo");
     } else if (PyCallable_Check(obj_.ptr())) {
@@ -58,8 +59,9 @@ class PythonController final : public Controller {
   void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override {
     py::gil_scoped_acquire gil;
     const py::object out = servo_(ctx.t, toNumpy(ctx.q), toNumpy(ctx.qdot), toNumpy(ctx.wrench));
-    // A non-finite torque is the simulation's to report (the run ends there, partial trajectory kept).
-    tau = vectorArg(out, "the Python controller's torque at t = " + std::to_string(ctx.t), nv_, true);
+    // A wrong-size or non-finite torque is the simulation's to report, as for a C++ controller
+    // (the run ends there, the partial trajectory kept); what is not an array of numbers is bad input.
+    tau = vectorArg(out, "the Python controller's torque at t = " + std::to_string(ctx.t), -1, true);
   }
   void reset() override {
     if (!reset_) return;
@@ -69,8 +71,19 @@ class PythonController final : public Controller {
 
  private:
   py::object obj_, servo_, update_, reset_;
-  int nv_;
 };
+
+/// A C++ controller as Python holds it: the controller and the robots it is tied to. A
+/// JointPdController is made for one robot (its joints, its cached state) and refuses another;
+/// every robot a controller has run on is kept alive, so that a controller that recognises its
+/// robot by address never meets a new robot at a freed one's address.
+struct PyCppController {
+  std::shared_ptr<Controller> controller;
+  std::shared_ptr<const RobotModel> made_for;  ///< null: any robot (the operational-space controller)
+  std::vector<std::shared_ptr<const RobotModel>> used_with;
+};
+struct PyJointPd : PyCppController {};
+struct PyOsc : PyCppController {};
 
 struct PySimulation {
   std::shared_ptr<const RobotModel> robot;
@@ -79,6 +92,7 @@ struct PySimulation {
   double servo_rate = 1000.0, parameter_rate = 0.0;
   std::shared_ptr<Controller> controller;
   bool ran = false;
+  bool running = false;
 };
 
 struct PyTrajectory {
@@ -116,11 +130,10 @@ std::string uniqueTempName() {
 }  // namespace
 
 void bindSimulation(py::module_& m) {
-  py::class_<Controller, std::shared_ptr<Controller>>(m, "Controller", "A C++ controller (sampled, two-rate).")
-      .def_property_readonly("name", &Controller::name)
-      .def("reset", &Controller::reset);
-  py::class_<JointPdController, Controller, std::shared_ptr<JointPdController>>(m, "JointPdController",
-                                                                                  "Joint PD with optional gravity compensation.")
+  py::class_<PyCppController>(m, "Controller", "A C++ controller (sampled, two-rate).")
+      .def_property_readonly("name", [](const PyCppController& c) { return c.controller->name(); })
+      .def("reset", [](PyCppController& c) { c.controller->reset(); });
+  py::class_<PyJointPd, PyCppController>(m, "JointPdController", "Joint PD with optional gravity compensation.")
       .def(py::init([](const PyModel& pm, const py::handle& q_desired, const py::handle& kp, const py::handle& kd,
                        bool gravity_compensation) {
              const RobotModel& r = pm.model.robot();
@@ -130,13 +143,15 @@ void bindSimulation(py::module_& m) {
                  return Eigen::VectorXd::Constant(n, finiteArg(h.cast<double>(), what)).eval();
                return vectorArg(h, what, n);
              };
-             return std::make_shared<JointPdController>(r, vectorArg(q_desired, "q_desired", n), gains(kp, "kp"), gains(kd, "kd"),
-                                                        gravity_compensation);
+             PyJointPd c;
+             c.controller = std::make_shared<JointPdController>(r, vectorArg(q_desired, "q_desired", n), gains(kp, "kp"),
+                                                                gains(kd, "kd"), gravity_compensation);
+             c.made_for = pm.model.sharedRobot();
+             return c;
            }),
            py::arg("model"), py::arg("q_desired"), py::arg("kp"), py::arg("kd"), py::arg("gravity_compensation") = true,
-           py::keep_alive<1, 2>(),
            "tau = kp (q_d - q) - kd qdot (+ g(q)); kp, kd a number or one per actuated joint.");
-  py::class_<OperationalSpaceController, Controller, std::shared_ptr<OperationalSpaceController>>(
+  py::class_<PyOsc, PyCppController>(
       m, "OperationalSpaceController",
       "The paper's unified controller (sections 4-5): Gamma = J^T (Lambda F* + mu + p) + N^T Gamma_0.")
       .def(py::init([](const OperationalPoint& point, const py::handle& position, const py::handle& R, double kp, double kv,
@@ -149,9 +164,11 @@ void bindSimulation(py::module_& m) {
              g.decoupled = decoupled;
              g.validate();
              const Eigen::Matrix3d Rm = R.is_none() ? Eigen::Matrix3d::Identity() : rotationArg(R, "rotation");
-             return std::make_shared<OperationalSpaceController>(point, holdTrajectory(vector3Arg(position, "position"), Rm), g,
-                                                                 GeneralizedSelection::parse("all-motion"),
-                                                                 Eigen::Matrix<double, 6, 1>::Zero(), NullSpaceInverse::parse(null_space));
+             PyOsc c;
+             c.controller = std::make_shared<OperationalSpaceController>(point, holdTrajectory(vector3Arg(position, "position"), Rm), g,
+                                                                         GeneralizedSelection::parse("all-motion"),
+                                                                         Eigen::Matrix<double, 6, 1>::Zero(), NullSpaceInverse::parse(null_space));
+             return c;
            }),
            py::arg("point"), py::arg("position"), py::arg("rotation") = py::none(), py::kw_only(), py::arg("kp") = 400.0,
            py::arg("kv") = 40.0, py::arg("kp_posture") = 0.0, py::arg("kd_posture") = 0.0,
@@ -203,14 +220,27 @@ void bindSimulation(py::module_& m) {
            py::arg("servo_rate") = 1000.0, py::arg("parameter_rate") = 0.0,
            "integrator: cvode-adams | cvode-bdf | arkode-erk | ida | simbody-rkm; rates in Hz (parameter_rate 0: no slow layer).")
       .def("set_controller", [](PySimulation& s, const py::object& c) {
+             if (s.running) throw BadInput("set_controller: this Simulation is running");
              if (c.is_none()) {
                s.controller.reset();
-             } else if (py::isinstance<Controller>(c)) {
-               s.controller = c.cast<std::shared_ptr<Controller>>();
-             } else {
-               s.controller = std::make_shared<PythonController>(c, s.robot->nv());
+               return;
              }
-             if (s.controller) s.controller->setRates(1.0 / s.servo_rate, s.parameter_rate > 0 ? 1.0 / s.parameter_rate : 0.0);
+             if (py::isinstance<PyCppController>(c)) {
+               PyCppController& cpp = c.cast<PyCppController&>();
+               if (cpp.made_for && cpp.made_for != s.robot) {
+                 if (JointPdController::actuatedJoints(*cpp.made_for) != JointPdController::actuatedJoints(*s.robot) ||
+                     cpp.made_for->nq() != s.robot->nq())
+                   throw BadInput("set_controller: this " + cpp.controller->name() + " controller was made for '" +
+                                  cpp.made_for->name() + "', whose joints differ from those of '" + s.robot->name() + "'");
+               }
+               if (std::find(cpp.used_with.begin(), cpp.used_with.end(), s.robot) == cpp.used_with.end())
+                 cpp.used_with.push_back(s.robot);
+               // A fresh copy of the rates for this simulation; the controller itself is shared.
+               s.controller = cpp.controller;
+             } else {
+               s.controller = std::make_shared<PythonController>(c);
+             }
+             s.controller->setRates(1.0 / s.servo_rate, s.parameter_rate > 0 ? 1.0 / s.parameter_rate : 0.0);
            }, py::arg("controller"),
            "A C++ controller, or Python: a callable servo(t, q, qdot, wrench) -> tau or an object with servo()\n"
            "(and optionally update_parameters() and reset()); None: zero torque.")
@@ -218,12 +248,22 @@ void bindSimulation(py::module_& m) {
              if (s.ran) throw BadInput("this Simulation has already run; make a new one to run again");
              s.ran = true;
              auto tr = std::make_unique<PyTrajectory>();
+             // What the run uses, taken while the GIL is held (no other Python thread changes it then).
+             const std::shared_ptr<const RobotModel> robot_owner = s.robot;
+             const std::shared_ptr<Controller> controller = s.controller;
+             const Eigen::VectorXd q0 = s.q0, qdot0 = s.qdot0;
+             const SimulationOptions options = s.options;
+             s.running = true;
+             struct Running {
+               bool& flag;
+               ~Running() { flag = false; }
+             } running{s.running};
              {
                py::gil_scoped_release release;
-               Simulation sim(*s.robot, s.q0, s.qdot0, s.options);
-               if (s.controller) sim.setController(s.controller);
+               Simulation sim(*robot_owner, q0, qdot0, options);
+               if (controller) sim.setController(controller);
                PyTrajectory* out = tr.get();
-               const RobotModel* robot = s.robot.get();
+               const RobotModel* robot = robot_owner.get();
                sim.setRecorder([out, robot](const Sample& x) {
                  out->t.push_back(x.t);
                  out->q.push_back(robot->q(x.state));
@@ -244,16 +284,16 @@ void bindSimulation(py::module_& m) {
           for (const auto& kv : overrides) {
             const std::string key = py::str(kv.first);
             const py::handle v = kv.second;
-            if (key == "integrator") o.integrator = v.cast<std::string>();
-            else if (key == "duration") o.duration = v.cast<double>();
-            else if (key == "estimate_mass_scale") o.estimate_mass_scale = v.cast<double>();
-            else if (key == "tension_ki") o.tension_ki = v.cast<double>();
-            else if (key == "split") o.split = v.cast<std::string>();
-            else if (key == "decoupling") o.decoupling = v.cast<std::string>();
-            else if (key == "k_dextrous") o.k_dextrous = v.cast<double>();
-            else if (key == "k_limit") o.k_limit = v.cast<double>();
-            else if (key == "strategy") o.strategy = v.cast<std::string>();
-            else if (key == "null_space") o.null_space = v.cast<std::string>();
+            if (key == "integrator") o.integrator = castArg<std::string>(v, "integrator");
+            else if (key == "duration") o.duration = castArg<double>(v, "duration");
+            else if (key == "estimate_mass_scale") o.estimate_mass_scale = castArg<double>(v, "estimate_mass_scale");
+            else if (key == "tension_ki") o.tension_ki = castArg<double>(v, "tension_ki");
+            else if (key == "split") o.split = castArg<std::string>(v, "split");
+            else if (key == "decoupling") o.decoupling = castArg<std::string>(v, "decoupling");
+            else if (key == "k_dextrous") o.k_dextrous = castArg<double>(v, "k_dextrous");
+            else if (key == "k_limit") o.k_limit = castArg<double>(v, "k_limit");
+            else if (key == "strategy") o.strategy = castArg<std::string>(v, "strategy");
+            else if (key == "null_space") o.null_space = castArg<std::string>(v, "null_space");
             else throw BadInput("simulate: unknown override '" + key + "' (integrator, duration, estimate_mass_scale, tension_ki, "
                                 "split, decoupling, k_dextrous, k_limit, strategy, null_space)");
           }
@@ -266,6 +306,14 @@ void bindSimulation(py::module_& m) {
           std::string manifest;
           {
             py::gil_scoped_release release;
+            struct Cleanup {  // the temporary folder goes, also when the run or the read fails
+              const fs::path& folder;
+              bool active;
+              ~Cleanup() {
+                std::error_code ec;
+                if (active) fs::remove_all(folder, ec);
+              }
+            } cleanup{folder, temporary};
             studies::ScenarioSimulation simulation(std::move(sc));
             studies::ScenarioRunOptions ro;
             ro.out = folder;
@@ -274,10 +322,6 @@ void bindSimulation(py::module_& m) {
             table = studies::readCsvTable((r.folder / "trajectory.csv").string());
             std::ifstream in(r.folder / "manifest.json");
             manifest.assign(std::istreambuf_iterator<char>(in), {});
-            if (temporary) {
-              std::error_code ec;
-              fs::remove_all(r.folder, ec);
-            }
           }
           py::dict columns;
           for (size_t c = 0; c < table.header.size(); ++c) {

@@ -32,12 +32,12 @@ std::string readUrdf(const std::string& path, const std::string& what) {
 void urdfArg(const py::object& path, const py::object& xml, const std::string& what, std::string& text, std::string& source) {
   if (!xml.is_none()) {
     if (!path.is_none()) throw BadInput(what + ": give the file or the text (" + what + "_xml), not both");
-    text = xml.cast<std::string>();
+    text = castArg<std::string>(xml, what + "_xml");
     source = what + " (URDF text)";
     return;
   }
   if (path.is_none()) throw BadInput(what + ": the URDF file (or " + what + "_xml) is missing");
-  source = path.cast<std::string>();
+  source = castArg<std::string>(path, what);
   text = readUrdf(source, what);
 }
 
@@ -64,16 +64,22 @@ PyMacroMini makeMacroMini(ShippedMacroMini shipped, const ModelOptions& options)
 ReducedInertiaCheck theorem2(const PyMacroMini& mm, const py::handle& q_in) {
   const Model& model = mm.model->model;
   const Eigen::VectorXd q = qArg(model, q_in);
-  const std::shared_ptr<Data> data = mm.model->freeData();
+  Data* data = &mm.model->scratch();
   compute(model, *data, q, Eigen::VectorXd::Zero(model.nv()));
   const OperationalSpaceModel& r = data->result(0);
   return checkReducedInertia(r.joint.A, r.task.J, mm.mm.partition.macro, mm.mm.partition.mini);
 }
 
+/// opspace.MultiArm: the analysis owns the closed chain's RobotModel; every Model made from it
+/// holds the analysis through an aliasing shared_ptr, so no Data, Simulation or copy outlives it.
 struct PyAugmented {
   MultiArmSpec spec;
-  std::unique_ptr<AugmentedObjectAnalysis> analysis;
+  std::shared_ptr<const AugmentedObjectAnalysis> analysis;
   std::shared_ptr<PyModel> model;
+  void finish() {
+    model = std::make_shared<PyModel>(
+        Model(std::shared_ptr<const RobotModel>(analysis, &analysis->model()), {analysis->objectPoint()}));
+  }
 };
 
 ArmMount armArg(const py::object& urdf, const py::object& urdf_xml, const std::string& tip, const py::handle& base_xyz,
@@ -121,6 +127,7 @@ void bindSystems(py::module_& m) {
         "Theorem 2 (eq. 29) from A, J and the macro's and the mini's coordinate indices.");
   m.def("effective_mass", [](const py::handle& Li, const py::handle& u) {
           const Eigen::MatrixXd L = matrixArg(Li, "Lambda_inv");
+          if (L.rows() != L.cols()) throw BadInput("Lambda_inv: expected a square matrix");
           return effectiveMass(L, vectorArg(u, "u", L.rows()));
         }, py::arg("Lambda_inv"), py::arg("u"), "1 / (u^T Lambda^-1 u): the effective mass along the unit direction u.");
 
@@ -238,14 +245,14 @@ void bindSystems(py::module_& m) {
              a.spec.name = name;
              for (const py::handle h : py::iter(arms)) {
                if (!py::isinstance<ArmMount>(h)) throw BadInput("arms: expected a list of opspace.ArmMount");
-               a.spec.arms.push_back(h.cast<ArmMount>());
+               a.spec.arms.push_back(castArg<ArmMount>(h, "arms"));
              }
              a.spec.object.mass = finiteArg(mass, "mass");
              a.spec.object.size = vector3Arg(size, "size");
              a.spec.object.point = vector3Arg(point, "point");
              a.spec.object.planar = planar;
-             a.analysis = std::make_unique<AugmentedObjectAnalysis>(a.spec, TaskSelection::parse(task), vector3Arg(gravity, "gravity"));
-             a.model = std::make_shared<PyModel>(Model::referencing(a.analysis->model(), {a.analysis->objectPoint()}));
+             a.analysis = std::make_shared<const AugmentedObjectAnalysis>(a.spec, TaskSelection::parse(task), vector3Arg(gravity, "gravity"));
+             a.finish();
              return a;
            }),
            py::arg("arms"), py::kw_only(), py::arg("mass") = 1.0, py::arg("size") = py::make_tuple(0.2, 0.3, 0.1),
@@ -257,11 +264,11 @@ void bindSystems(py::module_& m) {
              const ShippedMultiArm s = findShippedMultiArm(name);
              PyAugmented a;
              a.spec = s.spec;
-             a.analysis = std::make_unique<AugmentedObjectAnalysis>(a.spec, s.task, s.gravity);
-             a.model = std::make_shared<PyModel>(Model::referencing(a.analysis->model(), {a.analysis->objectPoint()}));
+             a.analysis = std::make_shared<const AugmentedObjectAnalysis>(a.spec, s.task, s.gravity);
+             a.finish();
              return a;
            }, py::arg("name"), "A shipped multi-arm system (systems/multi_arm.toml).")
-      .def_property_readonly("model", [](const PyAugmented& a) { return *a.model; }, py::keep_alive<0, 1>(),
+      .def_property_readonly("model", [](const PyAugmented& a) { return *a.model; },
                              "The closed chain's Model (Simbody route), its point on the object.")
       .def("arm_indices", [](const PyAugmented& a, size_t k) {
              if (k >= a.spec.arms.size()) throw BadInput("arm " + std::to_string(k) + ": the system has " + std::to_string(a.spec.arms.size()) + " arms");

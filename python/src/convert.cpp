@@ -18,9 +18,11 @@ std::string shapeText(const py::array& a) {
   return s.str();
 }
 
+}  // namespace
+
 std::string typeName(const py::handle& obj) { return py::str(py::type::handle_of(obj).attr("__name__")); }
 
-}  // namespace
+bool isIndex(const py::handle& obj) { return PyIndex_Check(obj.ptr()) && !PyBool_Check(obj.ptr()); }
 
 py::array_t<double> asFloatArray(const py::handle& obj, const std::string& what, int ndim) {
   if (obj.is_none()) throw BadInput(what + ": expected an array of numbers, got None");
@@ -67,7 +69,7 @@ Eigen::VectorXd vectorArg(const py::handle& obj, const std::string& what, Eigen:
 VectorView::VectorView(const py::handle& obj, const std::string& what, Eigen::Index size, bool none_is_zero) {
   if (none_is_zero && obj.is_none()) {
     copy_ = Eigen::VectorXd::Zero(size);
-    new (&map_) Eigen::Map<const Eigen::VectorXd>(copy_.data(), size);
+    map_.emplace(copy_.data(), size);
     return;
   }
   if (py::isinstance<py::array_t<double>>(obj)) {
@@ -81,12 +83,12 @@ VectorView::VectorView(const py::handle& obj, const std::string& what, Eigen::In
           throw BadInput(what + "[" + std::to_string(i) + "] is " + (std::isnan(p[i]) ? "NaN" : "infinite") +
                          ": every entry must be finite");
       keep_ = a;
-      new (&map_) Eigen::Map<const Eigen::VectorXd>(p, size);
+      map_.emplace(p, size);
       return;
     }
   }
   copy_ = vectorArg(obj, what, size);
-  new (&map_) Eigen::Map<const Eigen::VectorXd>(copy_.data(), copy_.size());
+  map_.emplace(copy_.data(), copy_.size());
 }
 
 Eigen::Vector3d vector3Arg(const py::handle& obj, const std::string& what) { return vectorArg(obj, what, 3); }
@@ -126,10 +128,8 @@ std::vector<int> indexListArg(const py::handle& obj, const std::string& what, in
   std::vector<int> out;
   try {
     for (const py::handle item : py::iter(obj)) {
-      if (!py::isinstance<py::int_>(item) && !(py::isinstance<py::array>(item) &&
-                                                py::reinterpret_borrow<py::array>(item).dtype().kind() == 'i'))
-        throw BadInput(what + ": expected integer indices, got a " + typeName(item));
-      const long k = item.cast<long>();
+      if (!isIndex(item)) throw BadInput(what + ": expected integer indices, got a " + typeName(item));
+      const long long k = castArg<long long>(py::reinterpret_steal<py::object>(PyNumber_Index(item.ptr())), what);
       if (k < 0 || k >= limit)
         throw BadInput(what + ": index " + std::to_string(k) + " is outside [0, " + std::to_string(limit) + ")");
       out.push_back(static_cast<int>(k));

@@ -4,10 +4,12 @@
 // or not) or a Python sequence of numbers. A wrong shape or length, a non-finite entry, or a
 // dtype that is not real (bool, complex, object, strings) is an opspace.BadInput (a ValueError)
 // naming the argument. Outputs are fresh C-contiguous float64 arrays owned by the caller.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <opspace/errors.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
@@ -27,13 +29,12 @@ class VectorView {
   VectorView(const py::handle& obj, const std::string& what, Eigen::Index size, bool none_is_zero = false);
   VectorView(const VectorView&) = delete;
   VectorView& operator=(const VectorView&) = delete;
-  const Eigen::Map<const Eigen::VectorXd>& map() const { return map_; }
-  operator const Eigen::Map<const Eigen::VectorXd>&() const { return map_; }
+  const Eigen::Map<const Eigen::VectorXd>& map() const { return *map_; }
 
  private:
   py::object keep_;
   Eigen::VectorXd copy_;
-  Eigen::Map<const Eigen::VectorXd> map_{nullptr, 0};
+  std::optional<Eigen::Map<const Eigen::VectorXd>> map_;
 };
 
 /// A vector of `size` entries (any size when size < 0); finite unless allow_nonfinite.
@@ -45,6 +46,18 @@ Eigen::MatrixXd matrixArg(const py::handle& obj, const std::string& what, Eigen:
                           Eigen::Index cols = -1);
 /// A 3 x 3 rotation matrix (orthonormal to 1e-9, det +1).
 Eigen::Matrix3d rotationArg(const py::handle& obj, const std::string& what);
+/// An integer (Python int or numpy integer; not bool).
+bool isIndex(const py::handle& obj);
+std::string typeName(const py::handle& obj);
+/// obj converted to T, or a BadInput naming `what` and the type it got.
+template <class T>
+T castArg(const py::handle& obj, const std::string& what) {
+  try {
+    return obj.cast<T>();
+  } catch (const py::cast_error&) {
+    throw BadInput(what + ": cannot use a " + typeName(obj) + " here");
+  }
+}
 /// A finite number.
 double finiteArg(double value, const std::string& what);
 /// A list of non-negative indices below `limit`.

@@ -1,9 +1,13 @@
 """Shapes, dtypes, memory order and read-only flags of what goes in and comes out, and bad
 input: every case a clear opspace.BadInput (a ValueError) naming the argument, never a crash."""
+import os
+
 import numpy as np
 import pytest
 
 import opspace
+
+SCENARIOS = os.path.join(os.path.dirname(__file__), "..", "..", "studies", "scenarios")
 
 
 @pytest.fixture(scope="module")
@@ -38,6 +42,10 @@ def test_inputs_of_any_order_stride_dtype_and_flag(panda):
     ro.flags.writeable = False
     for q in [Q.tolist(), tuple(Q), wide[::2], ro, np.asfortranarray(Q), Q.astype(np.longdouble)]:
         np.testing.assert_array_equal(panda.compute(q).Lambda, ref)
+    # numpy integers are indices and rows too
+    r = opspace.check_reduced_inertia(np.eye(3), np.ones((2, 3)), np.array([0]), np.arange(1, 3))
+    assert r.Lambda_inv.shape == (2, 2)
+    assert opspace.Model.from_urdf(panda.source, tip="panda_link8", task=np.array([0, 1, 5])).points[0].task == "vx,vy,wz"
     # integer arrays are exact numbers: accepted
     np.testing.assert_array_equal(panda.compute(np.zeros(7, dtype=np.int64)).Lambda, panda.compute(np.zeros(7)).Lambda)
     # Batch: a Fortran-ordered or strided Q gives the same numbers.
@@ -85,7 +93,7 @@ def test_other_bad_arguments(panda, tmp_path):
         (lambda: panda.compute_batch(np.zeros((3, 6))), r"Q: expected shape \(any, 7\), got \(3, 6\)"),
         (lambda: panda.compute_batch(np.zeros(7)), r"Q: expected a 2-D array"),
         (lambda: panda.compute_batch(np.zeros((3, 7)), np.zeros((2, 7))), r"Qdot: expected shape \(3, 7\)"),
-        (lambda: panda.compute_batch(np.zeros((3, 7)), threads=-1), r"threads must be >= 0"),
+        (lambda: panda.compute_batch(np.zeros((3, 7)), threads=-1), r"threads must be in \[0, 256\]"),
         (lambda: panda.compute_batch(np.zeros((3, 7)), quantities=["Lambda", "lambda"]), r"unknown quantity 'lambda'"),
         (lambda: opspace.compute(panda, opspace.Model.shipped("puma560").create_data(), Q), r"made for another Model"),
         (lambda: opspace.Model.from_urdf(str(tmp_path / "missing.urdf"), tip="x"), r"missing.urdf"),
@@ -106,6 +114,21 @@ def test_other_bad_arguments(panda, tmp_path):
         (lambda: panda.task_coordinates(Q, representation="euler-xyz"), r"euler-xyz"),
         (lambda: opspace.OrientationRepresentation("quaternion").E([1, 0, 0]), r"x: expected 4 entries"),
         (lambda: opspace.check_reduced_inertia(np.eye(3), np.ones((2, 3)), [0], [5]), r"mini: index 5"),
+        (lambda: opspace.check_reduced_inertia(np.eye(3), np.ones((2, 3)), [True], [1, 2]), r"macro: expected integer"),
+        (lambda: panda.compute_batch(np.zeros((3, 7)), quantities=["A", "A"]), r"'A' is listed twice"),
+        (lambda: panda.compute_batch(np.zeros((3, 7)), quantities="Lambda"), r"expected a list of names, got a str"),
+        (lambda: panda.compute_batch(np.zeros((3, 7)), threads=100000), r"threads must be in \[0, 256\]"),
+        (lambda: panda.create_data().result(), r"nothing computed yet"),
+        (lambda: opspace.effective_mass(np.ones((2, 5)), [1, 0]), r"square"),
+        (lambda: opspace.Model.from_urdf(panda.source, tip=5), r"tip: cannot use a int"),
+        (lambda: panda.with_inertial_edit(link_scales={"panda_link3": "big"}), r"link_scales factor"),
+        (lambda: panda.with_inertial_edit(point_masses=["panda_link3"]), r"point_masses"),
+        (lambda: opspace.minimum_effort_distribution([np.ones((6, 7))] * 2, np.zeros(3)), r"J\[0\] has 6 rows"),
+        (lambda: opspace.minimum_effort_distribution([np.random.default_rng(1).normal(size=(3, 7))] * 2, np.zeros(3),
+                                                     opspace.VirtualLinkage([[0, -1, 0], [0, 1, 0]], [0, 0, 0], "full"),
+                                                     [(0, 1, 1.0)]), r"linkage's task has 6 rows"),
+        (lambda: opspace.internal_wrenches([[0, -1, 0], [0, 1, 0]], [0, 0, 0], [(0, 1)]), r"triples"),
+        (lambda: opspace.simulate(os.path.join(SCENARIOS, "panda_joint_pd.toml"), duration="long"), r"duration"),
     ]
     for call, message in cases:
         with pytest.raises(opspace.BadInput, match=message):

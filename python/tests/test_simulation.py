@@ -85,8 +85,12 @@ def test_errors_in_a_python_controller():
     with pytest.raises(opspace.BadInput, match="already run"):
         sim.run()
     sim = opspace.Simulation(model, [0.3, 1.0], duration=0.1)
-    sim.set_controller(lambda t, q, qdot, w: np.zeros(3))
-    with pytest.raises(opspace.BadInput, match="expected 2 entries"):
+    sim.set_controller(lambda t, q, qdot, w: np.zeros(3) if t > 0.03 else np.zeros(2))
+    tr = sim.run()  # as for a C++ controller: the run ends there, the partial trajectory kept
+    assert not tr.completed and "wrong-size" in tr.message and 0.03 <= tr.t_end < 0.1 and len(tr) >= 4
+    sim = opspace.Simulation(model, [0.3, 1.0], duration=0.1)
+    sim.set_controller(lambda t, q, qdot, w: "torque")
+    with pytest.raises(opspace.BadInput, match="torque"):
         sim.run()
     sim = opspace.Simulation(model, [0.3, 1.0], duration=0.1)
     sim.set_controller(lambda t, q, qdot, w: np.array([np.nan, 0.0]) if t > 0.02 else np.zeros(2))
@@ -128,3 +132,26 @@ def test_a_scenario_file_as_the_command_line_runs_it(tmp_path):
         opspace.simulate(path, speed=2)
     with pytest.raises(opspace.BadInput, match="nowhere.toml"):
         opspace.simulate(str(tmp_path / "nowhere.toml"))
+
+
+def test_a_cpp_controller_for_another_robot_is_refused():
+    panda, puma = opspace.Model.shipped("panda"), opspace.Model.shipped("puma560")
+    pd = opspace.JointPdController(panda, Q_D, KP, KD)
+    with pytest.raises(opspace.BadInput, match="made for 'panda'"):
+        opspace.Simulation(puma, np.zeros(6)).set_controller(pd)
+    # The same robot loaded again is another object with the same joints: accepted, same numbers.
+    again = opspace.Model.from_urdf(panda.source, tip="panda_link8")
+    a, b = simulate(panda, pd, 0.05), simulate(again, opspace.JointPdController(again, Q_D, KP, KD), 0.05)
+    np.testing.assert_array_equal(a.q, b.q)
+
+
+def test_a_multi_arm_model_outlives_its_system():
+    import gc
+    model = opspace.MultiArm.shipped("two_planar_3r").model
+    gc.collect()
+    data = model.create_data()
+    q = opspace.MultiArm.shipped("two_planar_3r").assemble((1.3, 0.0, 0.0))
+    data.compute(q)
+    assert data.result().Lambda.shape == (3, 3)
+    sim = opspace.Simulation(model, q, duration=0.02)
+    assert sim.run().completed

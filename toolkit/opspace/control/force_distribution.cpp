@@ -55,6 +55,9 @@ std::vector<Eigen::VectorXd> minimumEffortDistribution(const std::vector<Eigen::
   const std::vector<Eigen::MatrixXd> Winv = inverseWeights(J, F);
   if (linkage.grasps() != J.size()) throw BadInput("force distribution: the linkage has a different number of grasps");
   const Eigen::Index m = F.size(), N = static_cast<Eigen::Index>(J.size()), c = static_cast<Eigen::Index>(commanded.size());
+  if (linkage.tensionReader({}).cols() != m * N)
+    throw BadInput("force distribution: the linkage's task has " + std::to_string(linkage.tensionReader({}).cols() / N) +
+                   " rows, the wrench " + std::to_string(m));
   std::vector<size_t> members;
   Eigen::VectorXd d(m + c);
   d.head(m) = F;
