@@ -131,6 +131,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"UnknownCoordinate", {{"coordinates = \"all\"", "coordinates = [\"joint9\"]"}}, "[sweep] unknown coordinate 'joint9'"},
         BadSpec{"BadRange", {{"coordinates = \"all\"", "coordinates = \"all\"\nranges = { joint1 = [1.0, -1.0] }"}},
                 "[sweep.ranges] joint1: expected [lo, hi] with lo < hi"},
+        BadSpec{"OverflowingRange", {{"coordinates = \"all\"", "coordinates = \"all\"\nranges = { joint1 = [-1e308, 1e308] }"}},
+                "[sweep.ranges] joint1: the width hi - lo overflows a double"},
         BadSpec{"FixedWrongLength", {{"coordinates = \"all\"", "coordinates = [\"joint1\"]\nfixed = [0.0]"}},
                 "[sweep] fixed: has 1 values; the model has 2 coordinates"},
         BadSpec{"UnknownQuantity", {{"\"tip_position\"", "\"tip_speed\""}}, "[record] quantities: unknown quantity 'tip_speed'"},

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -182,6 +183,9 @@ StudySpec parseStudySpec(const std::string& path) {
       const std::string key(k.str());
       const auto range = r.numbers(*n->as_table(), "[sweep.ranges]", key, 2);
       if (!((*range)(0) < (*range)(1))) r.fail(&v, "[sweep.ranges] " + key, "expected [lo, hi] with lo < hi");
+      // A sample is lo + u (hi - lo): a width that overflows would make every sample inf or NaN.
+      if (!std::isfinite((*range)(1) - (*range)(0)))
+        r.fail(&v, "[sweep.ranges] " + key, "the width hi - lo overflows a double; use a range of finite width");
       sp.ranges[key] = {(*range)(0), (*range)(1)};
       sp.lines["sweep.ranges." + key] = r.line(&v);
     }
