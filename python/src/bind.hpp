@@ -55,8 +55,6 @@ Eigen::VectorXd qdotArg(const Model& model, const py::handle& qdot);
 /// A bad point index is a BadInput naming the model and how many points it has.
 int pointArg(const Model& model, int point);
 
-PyObject* badInputType();
-
 /// compute_batch's stacking (bind_batch.cpp), shared with the C++ baseline of the benchmark:
 /// the per-sample sizes of the 16 stacked quantities, and the writer of quantity `id`.
 std::vector<Eigen::Index> stackedSizes(int n, int m);

@@ -29,11 +29,7 @@ PyObject* newException(py::module_& m, const char* name, std::initializer_list<P
   return type;  // the module keeps a reference for the life of the process
 }
 
-PyObject* g_bad_input = nullptr;
-
 }  // namespace
-
-PyObject* badInputType() { return g_bad_input; }
 
 void bindErrors(py::module_& m) {
   static PyObject* error = newException(m, "Error", {PyExc_Exception},
@@ -50,7 +46,6 @@ void bindErrors(py::module_& m) {
                                            "An output that could not be written, flushed, synced or renamed.");
   static PyObject* representation = newException(m, "RepresentationSingularity", {error, PyExc_RuntimeError},
                                                  "E(x) asked for where the orientation representation is singular.");
-  g_bad_input = bad_input;
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -117,16 +117,27 @@ InertialEdit editArg(double scale, const py::handle& link_scales, const py::hand
 
 }  // namespace
 
+namespace {
+
+/// Computes into a free pooled Data and returns it (Results keep it), or, when every pooled Data
+/// is held by kept Results, into the scratch Data and returns null (Results then copy).
+std::shared_ptr<Data> computePooled(PyModel& pm, const py::handle& q, const py::handle& qdot,
+                                    const OperationalSpaceOptions& options) {
+  const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
+  std::shared_ptr<Data> data = pm.freeData();
+  compute(pm.model, data ? *data : pm.scratch(), qv.map(), qdv.map(), options);
+  return data;
+}
+
+PyResult pooledResult(PyModel& pm, const std::shared_ptr<Data>& data, int k) {
+  return data ? resultOf(pm.model, data, k) : snapshot(pm.model, pm.scratch(), k);
+}
+
+}  // namespace
+
 PyResult modelCompute(PyModel& pm, const py::handle& q, const py::handle& qdot, int point, const OperationalSpaceOptions& options) {
   const int k = pointArg(pm.model, point);
-  const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
-  const std::shared_ptr<Data> data = pm.freeData();
-  if (!data) {  // every pooled Data is held by kept Results: compute, then copy
-    compute(pm.model, pm.scratch(), qv.map(), qdv.map(), options);
-    return snapshot(pm.model, pm.scratch(), k);
-  }
-  compute(pm.model, *data, qv.map(), qdv.map(), options);
-  return resultOf(pm.model, data, k);
+  return pooledResult(pm, computePooled(pm, q, qdot, options), k);
 }
 
 std::shared_ptr<Data> PyModel::freeData() const {
@@ -316,16 +327,9 @@ void bindModel(py::module_& m) {
            "at a singularity), 'truncate[:t]' or 'damp[:rho]' (relative to Lambda^-1's largest eigenvalue).")
       .def("compute_all", [](PyModel& pm, const py::handle& q, const py::handle& qdot, const std::string& policy,
                              double relative_tolerance) {
-             const VectorView qv(q, "q", pm.model.nq()), qdv(qdot, "qdot", pm.model.nv(), true);
-             const std::shared_ptr<Data> data = pm.freeData();
+             const std::shared_ptr<Data> data = computePooled(pm, q, qdot, optionsArg(policy, relative_tolerance));
              std::vector<PyResult> out;
-             if (!data) {
-               compute(pm.model, pm.scratch(), qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
-               for (int k = 0; k < pm.model.pointCount(); ++k) out.push_back(snapshot(pm.model, pm.scratch(), k));
-               return out;
-             }
-             compute(pm.model, *data, qv.map(), qdv.map(), optionsArg(policy, relative_tolerance));
-             for (int k = 0; k < pm.model.pointCount(); ++k) out.push_back(resultOf(pm.model, data, k));
+             for (int k = 0; k < pm.model.pointCount(); ++k) out.push_back(pooledResult(pm, data, k));
              return out;
            },
            py::arg("q"), py::arg("qdot") = py::none(), py::kw_only(), py::arg("policy") = "exact",

@@ -235,7 +235,7 @@ void bindSimulation(py::module_& m) {
                }
                if (std::find(cpp.used_with.begin(), cpp.used_with.end(), s.robot) == cpp.used_with.end())
                  cpp.used_with.push_back(s.robot);
-               // A fresh copy of the rates for this simulation; the controller itself is shared.
+               // The controller itself is shared: the rates set below are this simulation's.
                s.controller = cpp.controller;
              } else {
                s.controller = std::make_shared<PythonController>(c);
