@@ -14,6 +14,7 @@ option(OPSPACE_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(OPSPACE_BUILD_BENCHMARKS "Build the Google Benchmark targets (needs libbenchmark-dev)" ${PROJECT_IS_TOP_LEVEL})
 option(OPSPACE_BUILD_EXAMPLES "Build examples/ in-tree" ${PROJECT_IS_TOP_LEVEL})
 option(OPSPACE_BUILD_PYTHON "Build the Python module (needs pybind11-dev, python3-dev; docs/python.md)" ON)
+option(OPSPACE_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only; docs/reliability.md)" OFF)
 
 include(GNUInstallDirs)
 # Where the data (shipped systems, study specs, scenarios, plot scripts) is installed, relative
@@ -96,6 +97,9 @@ else()
   message(STATUS "opspace: doxygen not found (apt-get install doxygen): no 'docs' target")
 endif()
 
+if(OPSPACE_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
 if(OPSPACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -38,15 +38,19 @@ target_link_libraries(opspace_studies PUBLIC opspace_analysis opspace_systems Th
 opspace_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/opspace)
 install(TARGETS opspace_studies EXPORT opspaceTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
-add_executable(opspace cli/main.cpp cli/cli_common.cpp cli/inspect_command.cpp
+# The command line's subcommands as a library (cli/cli_app.hpp): the executable and the CLI fuzz
+# target (tests/fuzz) link the same application. Internal: not installed.
+add_library(opspace_cli STATIC cli/cli_app.cpp cli/cli_common.cpp cli/inspect_command.cpp
   cli/invariance_command.cpp cli/simulate_command.cpp cli/theorem1_command.cpp
   cli/singularities_command.cpp cli/theorem2_command.cpp cli/theorem3_command.cpp
   cli/summary_command.cpp cli/study_command.cpp cli/paper_command.cpp)
-target_include_directories(opspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_compile_definitions(opspace PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
+target_include_directories(opspace_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_compile_definitions(opspace_cli PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
   OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
-target_link_libraries(opspace PRIVATE opspace::studies opspace::analysis opspace::systems CLI11::CLI11
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json opspace_compile_options)
+target_link_libraries(opspace_cli PUBLIC opspace::studies opspace::analysis opspace::systems CLI11::CLI11
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json opspace_compile_options)
+add_executable(opspace cli/main.cpp)
+target_link_libraries(opspace PRIVATE opspace_cli opspace_compile_options)
 install(TARGETS opspace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The data the commands read: study specs, scenarios and the plot scripts.
 install(DIRECTORY specs scenarios plots DESTINATION ${OPSPACE_INSTALL_DATADIR}/studies

@@ -76,6 +76,13 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
   text("--split", o.split, "Override an augmented-object controller's force split: minimum-effort | equal");
   sub->add_option("--run-id", args->run.run_id, "Name of the run folder (default: UTC time and integrator)");
   sub->add_flag("--quiet", args->run.quiet, "No progress on stderr");
+  sub->add_option("--max-servo-ticks", args->run.max_servo_ticks, "Refuse a run of more servo ticks (duration x servo rate)")
+      ->capture_default_str();
+  sub->add_option("--max-output-rows", args->run.max_output_rows, "Refuse a run whose trajectory.csv would have more rows")
+      ->capture_default_str();
+  sub->add_option("--max-output-bytes", args->run.max_output_bytes,
+                  "Refuse a run whose trajectory.csv would be larger (rows x columns x 24 B)")
+      ->capture_default_str();
   return [sub, args]() { return sub->parsed() ? runSimulate(*args) : -1; };
 }
 

@@ -24,6 +24,7 @@ struct StudyArgs {
   std::vector<std::string> merge_inputs;
   int threads = 0;
   long samples = 0;
+  double max_samples = 1e9, max_output_bytes = 8e9;
   bool quiet = false, no_plots = false;
 };
 
@@ -39,6 +40,10 @@ std::function<int()> addStudyCommand(CLI::App& app) {
   run->add_option("--threads", args->threads, "Worker threads (default: all cores); the results do not depend on it");
   run->add_option("--shard", args->shard, "Compute only shard K of N (K/N), into its own folder; join with `study merge`");
   run->add_option("--samples", args->samples, "Override the spec's [sweep] samples (random, halton)");
+  run->add_option("--max-samples", args->max_samples, "Refuse a study of more samples than this (configurations x parameter points)")
+      ->capture_default_str();
+  run->add_option("--max-output-bytes", args->max_output_bytes, "Refuse a study whose samples.csv would be larger (samples x columns x 24 B)")
+      ->capture_default_str();
   CLI::Option* run_id = run->add_option("--run-id", args->run_id, "The run folder's name (default: s<seed>-<spec hash>, so a rerun resumes)");
   CLI::Option* out = run->add_option("--out", args->out, "The run folder to create or resume (default <out-root>/<study>/<run-id>)")
                          ->excludes(run_id);
@@ -70,6 +75,8 @@ std::function<int()> addStudyCommand(CLI::App& app) {
       o.run_id = args->run_id;
       o.threads = args->threads;
       o.samples = args->samples;
+      o.max_samples = args->max_samples;
+      o.max_output_bytes = args->max_output_bytes;
       try {
         o.route = parseModelRoute(args->route);
       } catch (const BadInput&) {

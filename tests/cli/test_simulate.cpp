@@ -263,6 +263,14 @@ INSTANTIATE_TEST_SUITE_P(
                     "max_steps: expected a whole number in [1, 1e12]"},
         BadScenario{"FractionalMaxSteps", "puma_joint_pd.toml", {{"rtol", "1e-8\nmax_steps = 0.5"}},
                     "max_steps: expected a whole number in [1, 1e12], got 0.5"},
+        BadScenario{"HugeDuration", "puma_joint_pd.toml", {{"duration", "1e300"}},
+                    "servo ticks (duration 1e+300 s x 1e+03 Hz), more than --max-servo-ticks = 1e+08"},
+        BadScenario{"HugeServoRate", "puma_joint_pd.toml", {{"servo_rate", "1e12"}},
+                    "the run needs 2e+12 servo ticks (duration 2 s x 1e+12 Hz), more than --max-servo-ticks = 1e+08"},
+        BadScenario{"HugeOutputRate", "puma_joint_pd.toml", {{"output_rate", "1e9"}},
+                    "trajectory.csv would have 2e+09 rows (duration 2 s x output_rate 1e+09 Hz), more than --max-output-rows = 1e+07"},
+        BadScenario{"HugeOutput", "puma_joint_pd.toml", {{"output_rate", "4.9e6"}},
+                    "trajectory.csv would be about"},
         BadScenario{"OscUnknownTip", "puma_track_circle.toml", {{"tip", "\"hand\""}}, "[controller] tip: unknown link 'hand'"},
         BadScenario{"BadSingularityStrategy", "puma_wrist_line.toml", {{"strategy", "\"magic\""}},
                     "[controller] strategy: unknown singularity strategy 'magic'"},
@@ -294,6 +302,33 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"ZeroEstimateMassScale", "dual_planar_carry.toml", {{"squeeze", "10.0\nestimate_mass_scale = 0.0"}},
                     "[controller] estimate_mass_scale: must be positive"}),
     [](const auto& p) { return std::string(p.param.name); });
+
+// The work bounds are stated in the message with the flag that raises them, and the flag does:
+// 0.05 s at an output rate of 10 kHz is 501 rows, refused under --max-output-rows 100 and
+// written under 1000. Before, `output_rate = 1e9` started writing a ~25 GB file and
+// `servo_rate = 1e12` ran for ever.
+TEST_F(Simulate, WorkBoundsAreRaisedByTheirFlags) {
+  const fs::path sc = variant("puma_joint_pd.toml", {{"duration", "0.05"}, {"output_rate", "1e4"}});
+  const std::string base = "simulate " + shellQuote(sc.string()) + " --quiet --out " + shellQuote((dir_ / "run").string());
+  const CliResult refused = runCli(OPSPACE_CLI, base + " --max-output-rows 100");
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("would have 501 rows"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("give --max-output-rows"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+  const CliResult ticks = runCli(OPSPACE_CLI, base + " --max-servo-ticks 49");
+  EXPECT_EQ(ticks.code, 2) << ticks.err;
+  EXPECT_NE(ticks.err.find("needs 50 servo ticks"), std::string::npos) << ticks.err;
+  const CliResult bytes = runCli(OPSPACE_CLI, base + " --max-output-bytes 1000");
+  EXPECT_EQ(bytes.code, 2) << bytes.err;
+  EXPECT_NE(bytes.err.find("more than --max-output-bytes = 1e+03"), std::string::npos) << bytes.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+  const CliResult raised = runCli(OPSPACE_CLI, base + " --max-output-rows 1000 --max-servo-ticks 50");
+  ASSERT_EQ(raised.code, 0) << raised.err;
+  EXPECT_EQ(readCsv(dir_ / "run" / "trajectory.csv").rows.size(), 501u);
+  const CliResult bad = runCli(OPSPACE_CLI, base + "2 --max-output-rows 0");
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("must be at least 1"), std::string::npos) << bad.err;
+}
 
 TEST_F(Simulate, StrategyOverrideIsCheckedAndApplied) {
   const fs::path wrist = variant("puma_wrist_line.toml", {{"duration(?= = 2)", "0.05"}}, "wrist.toml");

@@ -99,6 +99,39 @@ struct BadSpec {
   const char* message;  // must appear in stderr, after "spec.toml:<line>: "
 };
 
+// Work is bounded before it starts, with the figure and the flag in the message, and nothing
+// written. Before, `--samples 1e12` or 1e8 samples x 1e5 parameter values exhausted memory.
+TEST_F(Study, WorkBoundsAreStatedRefusedBeforeAnythingIsWrittenAndRaisedByTheirFlags) {
+  const fs::path spec = variant({});
+  const CliResult many = run(spec, "--samples 2000000000");
+  EXPECT_EQ(many.code, 2) << many.err;
+  EXPECT_NE(many.err.find(spec.string() + ": the study has 2e+09 samples (2e+09 configurations x 1 parameter points), "
+                                         "more than --max-samples = 1e+09; give --max-samples"),
+            std::string::npos)
+      << many.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  // 1e8 configurations x 1e3 parameter values: the product, not either factor, is bounded.
+  std::string values = "[1.0";
+  for (int i = 2; i <= 1000; ++i) values += ", " + std::to_string(i) + ".0";
+  const fs::path product = variant({{"samples = 3000", "samples = 100000000"},
+                                    {"\\[record\\]", "[[parameter]]\nname = \"mass_scale\"\nvalues = " + values + "]\n\n[record]"}},
+                                   "product.toml");
+  const CliResult p = run(product);
+  EXPECT_EQ(p.code, 2) << p.err;
+  EXPECT_NE(p.err.find("the study has 1e+11 samples (1e+08 configurations x 1e+03 parameter points)"), std::string::npos) << p.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const CliResult small = run(spec, "--max-samples 2999");
+  EXPECT_EQ(small.code, 2) << small.err;
+  EXPECT_NE(small.err.find("has 3e+03 samples"), std::string::npos) << small.err;
+  const CliResult bytes = run(spec, "--max-output-bytes 1e4");
+  EXPECT_EQ(bytes.code, 2) << bytes.err;
+  EXPECT_NE(bytes.err.find("samples.csv would be about"), std::string::npos) << bytes.err;
+  EXPECT_NE(bytes.err.find("--shard K/N"), std::string::npos) << bytes.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const CliResult raised = run(spec, "--max-samples 3000");
+  EXPECT_EQ(raised.code, 0) << raised.err;
+}
+
 class StudyBad : public Study, public ::testing::WithParamInterface<BadSpec> {};
 
 TEST_P(StudyBad, NamesFileLineAndKeyAndWritesNothing) {

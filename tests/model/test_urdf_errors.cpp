@@ -167,6 +167,18 @@ TEST(UrdfErrors, MissingFile) {
   }
 }
 
+// A file that never ends (a device) or is far too large for a robot description is refused
+// after 256 MiB instead of being read until memory runs out.
+TEST(UrdfErrors, AFileThatNeverEndsIsRefused) {
+  try {
+    RobotModel::fromUrdfFile("/dev/zero");
+    FAIL() << "no error for /dev/zero";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/zero"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("larger than 256 MiB"), std::string::npos) << e.what();
+  }
+}
+
 TEST(UrdfErrors, ErrorsCarryTheLineNumber) {
   const std::string xml = robotXml(kBase + jointXml("j1", "revolute", "base", "l1", "0 0 0",
                                                     "0 0 0", "0 0 0"));
@@ -187,14 +199,96 @@ TEST(UrdfWarnings, MasslessMovingLink) {
       "warn.urdf");
   // l2 is fixed to l1: a massless flange is normal and not reported.
   EXPECT_TRUE(model.warnings().empty());
+  // l2 moves on its own joint and carries nothing, but l3 beyond it has mass: a warning.
   const auto model2 = RobotModel::fromUrdfString(
-      robotXml(linkXml("base", "") + linkXml("l1") + linkXml("l2", "") +
-               jointXml("j1", "revolute", "base", "l1") + jointXml("j2", "revolute", "l1", "l2")),
+      robotXml(linkXml("base", "") + linkXml("l1") + linkXml("l2", "") + linkXml("l3") +
+               jointXml("j1", "revolute", "base", "l1") + jointXml("j2", "revolute", "l1", "l2") +
+               jointXml("j3", "revolute", "l2", "l3", "0 0 0.3", "0 0 0", "0 1 0")),
       "warn.urdf");
   ASSERT_EQ(model2.warnings().size(), 1u);
   EXPECT_NE(model2.warnings()[0].message().find("<link name=\"l2\">: moving link has no <inertial>"),
             std::string::npos)
       << model2.warnings()[0].message();
+}
+
+// The mass of a link often sits in a child welded to it (a base's inertia, a sensor's housing):
+// no "no <inertial>" warning then. Before, every such link was reported as massless.
+TEST(UrdfWarnings, NoMissingInertialWarningWhenAWeldedChildCarriesTheMass) {
+  const auto welded = RobotModel::fromUrdfString(
+      robotXml(linkXml("base", "") + linkXml("l1", "") + linkXml("l1_inertia", inertialXml(2.0, "0 0 0.2")) +
+               jointXml("j1", "revolute", "base", "l1") + jointXml("w", "fixed", "l1", "l1_inertia")),
+      "welded.urdf");
+  EXPECT_TRUE(welded.warnings().empty()) << welded.warnings()[0].message();
+  EXPECT_EQ(welded.nq(), 1);
+  // Welded two levels down still counts; a massless welded child does not.
+  const auto deep = RobotModel::fromUrdfString(
+      robotXml(linkXml("base", "") + linkXml("l1", "") + linkXml("mid", "") + linkXml("leaf", inertialXml(1.0, "0 0.1 0")) +
+               linkXml("l2") + jointXml("j1", "revolute", "base", "l1") + jointXml("w1", "fixed", "l1", "mid") +
+               jointXml("w2", "fixed", "mid", "leaf") + jointXml("j2", "revolute", "l1", "l2", "0 0 0.3", "0 0 0", "0 1 0")),
+      "deep.urdf");
+  EXPECT_TRUE(deep.warnings().empty());
+  const auto empty = RobotModel::fromUrdfString(
+      robotXml(linkXml("base", "") + linkXml("l1", "") + linkXml("flange", "") + linkXml("l2") +
+               jointXml("j1", "revolute", "base", "l1") + jointXml("w", "fixed", "l1", "flange") +
+               jointXml("j2", "revolute", "l1", "l2", "0 0 0.3", "0 0 0", "0 1 0")),
+      "empty.urdf");
+  ASSERT_EQ(empty.warnings().size(), 1u);
+  EXPECT_NE(empty.warnings()[0].message().find("<link name=\"l1\">: moving link has no <inertial>"), std::string::npos);
+}
+
+// A movable joint that carries only massless links makes A singular at every configuration.
+// It used to load, and every computation then failed with exit 1 ("A is not positive
+// definite"), naming neither the file nor the joint; it is now bad input at the joint's line.
+TEST(UrdfErrors, AJointThatMovesOnlyMasslessLinks) {
+  expectModelError(robotXml(kBase + linkXml("l2", "") + linkXml("tool", "") + jointXml("j1", "revolute", "base", "l1") +
+                            jointXml("j2", "revolute", "l1", "l2") + jointXml("t", "fixed", "l2", "tool")),
+                   "<joint name=\"j2\">", "joint 'j2' moves only massless links ('l2', 'tool')");
+  expectModelError(robotXml(linkXml("base", "") + linkXml("l1", inertialXml(0.0, "0 0 0", "0 0 0",
+                                                                          "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"")) +
+                            jointXml("j1", "prismatic", "base", "l1")),
+                   "<joint name=\"j1\">", "the joint-space inertia A is singular at every configuration");
+  // A massless link followed by one with mass is fine (a warning, checked above), and so is a
+  // mimic joint: it has no coordinate of its own.
+  const auto mimic = RobotModel::fromUrdfString(
+      robotXml(kBase + linkXml("finger", "") + jointXml("j1", "revolute", "base", "l1") +
+               jointXml("jf", "revolute", "l1", "finger", "0 0 0.1", "0 0 0", "0 0 1", "<mimic joint=\"j1\"/>")),
+      "mimic.urdf");
+  EXPECT_EQ(mimic.nq(), 1);
+}
+
+// Huge but finite numbers: beyond the physical scale the loader accepts (docs/reliability.md),
+// each is bad input naming the element. Before: a raw Simbody exception (an axis of 1e308,
+// whose norm overflows to NaN), "A is not positive definite" (a joint origin of 1e300), or a
+// model that loaded and gave digits-free results (a COM offset of 5e6 m, an inertia of 1e308).
+TEST(UrdfErrors, NumbersBeyondThePhysicalScale) {
+  const std::string scale = "is beyond the physical scale opspace accepts";
+  expectModelError(robotXml(kBase + jointXml("j1", "revolute", "base", "l1", "0 0 0", "0 0 0", "1e308 1e308 0")),
+                   "<axis>", "axis component 1e+308 " + scale);
+  expectModelError(robotXml(kBase + jointXml("j1", "revolute", "base", "l1", "1e300 0 0")),
+                   "<origin>", "joint origin offset 1e+300 " + scale + " (|value| <= 10000 m)");
+  expectModelError(robotXml(linkXml("base", "") + linkXml("l1", inertialXml(1.0, "5e6 0 0")) + jointXml("j1", "revolute", "base", "l1")),
+                   "<origin>", "centre of mass offset 5e+06 " + scale);
+  expectModelError(robotXml(linkXml("base", "") + linkXml("l1", inertialXml(1e13)) + jointXml("j1", "revolute", "base", "l1")),
+                   "<mass>", "mass 1e+13 " + scale + " (|value| <= 1e+12 kg)");
+  expectModelError(robotXml(linkXml("base", "") +
+                            linkXml("l1", inertialXml(1.0, "0 0 0", "0 0 0",
+                                                      "ixx=\"1e308\" ixy=\"0\" ixz=\"0\" iyy=\"1e308\" iyz=\"0\" izz=\"1e308\"")) +
+                            jointXml("j1", "revolute", "base", "l1")),
+                   "<inertia>", "inertia entry 1e+308 " + scale);
+  // At the bounds themselves a body of consistent scale loads.
+  const auto edge = RobotModel::fromUrdfString(
+      robotXml(linkXml("base", "") +
+               linkXml("l1", inertialXml(1e6, "1e4 0 0", "0 0 0",
+                                         "ixx=\"1e12\" ixy=\"0\" ixz=\"0\" iyy=\"1e12\" iyz=\"0\" izz=\"1e12\"")) +
+               jointXml("j1", "revolute", "base", "l1", "-1e4 0 0", "0 0 0", "0 0 1e6")),
+      "edge.urdf");
+  EXPECT_EQ(edge.nq(), 1);
+  // Within the bounds but inconsistent: 1e12 kg at 1e4 m with central moments of 0.01 kg m^2.
+  // The shift to the body origin (1e20 kg m^2) leaves nothing of the moments, and Simbody
+  // refused the body with a raw exception; now it is bad input naming the link.
+  expectModelError(robotXml(linkXml("base", "") + linkXml("l1", inertialXml(1e12, "1e4 0 0")) +
+                            jointXml("j1", "revolute", "base", "l1")),
+                   "<link name=\"l1\">", "Simbody cannot represent this body's inertia about its origin");
 }
 
 TEST(UrdfWarnings, TriangleInequality) {

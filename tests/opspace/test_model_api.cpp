@@ -316,5 +316,25 @@ TEST(ModelApi, BadInputIsRefusedWithAClearMessage) {
   EXPECT_EQ(exitCode(std::runtime_error("x")), 1);
 }
 
+// Finite inputs whose results overflow (b grows like |qdot|^2, past 1e154 rad/s) are refused,
+// on both routes, instead of returned as NaN: `inspect` printed "b: -nan -nan" with exit 0.
+// Just below the overflow the same call gives finite, large numbers, and b scales as |qdot|^2.
+TEST(ModelApi, ResultsThatOverflowAreRefusedNeverReturnedAsNaN) {
+  for (ModelRoute route : {ModelRoute::Kernel, ModelRoute::Simbody}) {
+    const Model model = shippedModel("panda", route);
+    Data data(model);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.3);
+    const std::string message =
+        badInputMessage([&] { compute(model, data, q, Eigen::VectorXd::Constant(7, 1e160)); });
+    EXPECT_NE(message.find("are not finite (b, Jdot qdot"), std::string::npos) << message;
+    EXPECT_NE(message.find("max |qdot| = 1e+160"), std::string::npos) << message;
+    compute(model, data, q, Eigen::VectorXd::Constant(7, 1e150));
+    const Eigen::VectorXd b_big = data.result().joint.b;
+    EXPECT_TRUE(b_big.allFinite());
+    compute(model, data, q, Eigen::VectorXd::Constant(7, 1e149));
+    EXPECT_LE((b_big - 100.0 * data.result().joint.b).cwiseAbs().maxCoeff(), 1e-12 * b_big.cwiseAbs().maxCoeff());  // no norm(): its squares overflow
+  }
+}
+
 }  // namespace
 }  // namespace opspace::test

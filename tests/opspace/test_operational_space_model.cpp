@@ -9,6 +9,8 @@
 #include <Eigen/SVD>
 #include <cmath>
 
+#include <opspace/compute.hpp>
+#include <opspace/model.hpp>
 #include <opspace/model/robot_model.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
 #include <opspace/systems/shipped_robots.hpp>
@@ -310,16 +312,79 @@ TEST(Preconditions, StateBelowVelocityStageThrows) {
   }
 }
 
-TEST(Preconditions, MasslessTerminalLinkIsReportedNotNaN) {
+// A point mass on the joint axis: the loader accepts it (the link has mass), but A = 0 at every
+// configuration. The computation says so (Singular) instead of returning NaN. (A joint that
+// carries no mass at all is refused earlier, by the loader: UrdfErrors.AJointThatMovesOnlyMasslessLinks.)
+TEST(Preconditions, MassOnTheAxisWithoutInertiaIsReportedNotNaN) {
   const std::string xml =
-      "<robot name=\"r\"><link name=\"base\"/><link name=\"l1\"/>"
+      "<robot name=\"r\"><link name=\"base\"/><link name=\"l1\"><inertial><mass value=\"1\"/>"
+      "<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial></link>"
       "<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/>"
       "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint></robot>";
-  const RobotModel model = RobotModel::fromUrdfString(xml, "massless");
+  const RobotModel model = RobotModel::fromUrdfString(xml, "on_axis");
   OperationalSpaceModel osm;
   EXPECT_THROW(computeOperationalSpaceModel(model, stateAt(model, Eigen::VectorXd::Zero(1)),
                                             pointOn("l1", {1, 0, 0}, TaskSelection::parse("vy")), {}, osm),
                Singular);
+}
+
+// ---------------------------------------------------------------- masses spread over 1e9
+// A spatial 3R arm whose links weigh 1e6 kg, 1 kg and 1e-3 kg. At a regular pose Lambda^-1's
+// eigenvalues differ by more than 1/relative_tolerance (the heavy link makes one direction very
+// heavy, not singular), so the eigenvalue test alone (the named wrong implementation below)
+// called it singular while det(J J^T) is of order 0.1. The scale-aware test reports full rank,
+// and Lambda agrees with an independent long-double inverse. At the stretched elbow the same
+// arm is still singular.
+std::string spreadMassArm() {
+  auto inertial = [](double m, const char* com) {
+    const std::string I = std::to_string(0.01 * m);
+    return "<inertial><origin xyz=\"" + std::string(com) + "\"/><mass value=\"" + std::to_string(m) +
+           "\"/><inertia ixx=\"" + I + "\" ixy=\"0\" ixz=\"0\" iyy=\"" + I + "\" iyz=\"0\" izz=\"" + I + "\"/></inertial>";
+  };
+  auto joint = [](const char* name, const char* parent, const char* child, const char* xyz, const char* axis) {
+    return std::string("<joint name=\"") + name + "\" type=\"revolute\"><parent link=\"" + parent + "\"/><child link=\"" +
+           child + "\"/><origin xyz=\"" + xyz + "\"/><axis xyz=\"" + axis +
+           "\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/></joint>";
+  };
+  return "<robot name=\"spread\"><link name=\"base\"/><link name=\"l1\">" + inertial(1e6, "0.05 0 0.15") +
+         "</link><link name=\"l2\">" + inertial(1.0, "0 0 0.2") + "</link><link name=\"l3\">" + inertial(1e-3, "0 0 0.15") +
+         "</link>" + joint("j1", "base", "l1", "0 0 0", "0 0 1") + joint("j2", "l1", "l2", "0 0 0.3", "0 1 0") +
+         joint("j3", "l2", "l3", "0 0 0.4", "0 1 0") + "</robot>";
+}
+
+TEST(Singularities, MassesSpreadOver1e9AreNotASingularity) {
+  const RobotModel model = RobotModel::fromUrdfString(spreadMassArm(), "spread.urdf");
+  const OperationalPoint tip = pointOn("l3", {0, 0, 0.3}, TaskSelection::parse("position"));
+  const Eigen::Vector3d q(0.3, 0.7, 0.9);
+  const auto osm = osmAt(model, stateAt(model, q), tip);
+  const Eigen::VectorXd& ev = osm.Lambda_inv_eigenvalues;
+  // The named wrong implementation: the eigenvalue test alone. It calls this pose singular.
+  const OperationalSpaceOptions defaults;
+  ASSERT_LE(ev(0), defaults.relative_tolerance * ev(2)) << "the arm no longer spreads Lambda^-1 enough to test this";
+  EXPECT_GT(osm.det_JJT, 1e-3);  // (0.0027; the arm is 0.7 m long, and det J is a volume)
+  EXPECT_FALSE(osm.singular);
+  EXPECT_EQ(osm.rank, 3);
+  ASSERT_TRUE(osm.Lambda.has_value());
+  // Independent route: Lambda = (J A^-1 J^T)^-1 in long double with full-pivot LU.
+  using MatL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const MatL A = osm.joint.A.cast<long double>(), J = osm.task.J.cast<long double>();
+  const MatL Li = J * A.fullPivLu().solve(J.transpose());
+  const Eigen::MatrixXd Lambda_ref = Li.fullPivLu().inverse().cast<double>();
+  EXPECT_LE((*osm.Lambda - Lambda_ref).norm(), 1e-6 * Lambda_ref.norm());
+  EXPECT_TRUE(matricesNear(osm.task.J * *osm.Jbar, Eigen::Matrix3d::Identity(), 0, 1e-6));
+  // The kernel route (the Model API) reports the same.
+  const Model api = Model::fromUrdfString(spreadMassArm(), "spread.urdf", {tip});
+  ASSERT_EQ(api.route(), ModelRoute::Kernel) << api.fallbackReason();
+  Data data(api);
+  compute(api, data, q, Eigen::Vector3d::Zero());
+  EXPECT_FALSE(data.result().singular);
+  ASSERT_TRUE(data.result().Lambda.has_value());
+  EXPECT_LE((*data.result().Lambda - Lambda_ref).norm(), 1e-6 * Lambda_ref.norm());
+  // At the stretched elbow (q3 = 0: j2 and j3 move the point along one line) it is singular.
+  const auto stretched = osmAt(model, stateAt(model, Eigen::Vector3d(0.3, 0.7, 0.0)), tip);
+  EXPECT_TRUE(stretched.singular);
+  EXPECT_EQ(stretched.rank, 2);
+  EXPECT_FALSE(stretched.Lambda.has_value());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <Simbody.h>
 
 #include <cmath>
+#include <sstream>
 
 #include <opspace/dynamics/operational_space_kernel.hpp>
 #include <opspace/errors.hpp>
@@ -59,6 +60,38 @@ void checkVector(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& v,
       throw BadInput("opspace::compute: " + std::string(what) + "[" + std::to_string(i) + "] is not finite");
 }
 
+bool allFinite(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v(i))) return false;
+  return true;
+}
+
+// Finite inputs can still give non-finite results: b grows like |qdot|^2 and overflows past
+// about 1e154 rad/s. Those are never returned as numbers (docs/reliability.md). The check reads
+// the vectors only; A and J enter through the eigenvalues of Lambda^-1.
+void checkResultsFinite(const Model& model, const Data::Impl& d, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& qdot) {
+  for (const OperationalSpaceModel& r : d.results) {
+    std::string bad;
+    auto check = [&bad](const Eigen::Ref<const Eigen::VectorXd>& v, const char* name) {
+      if (!allFinite(v)) bad += (bad.empty() ? "" : ", ") + std::string(name);
+    };
+    check(r.joint.b, "b");
+    check(r.joint.g, "g");
+    check(r.task.Jdot_qdot, "Jdot qdot");
+    check(r.task.p_BP, "the point's position");
+    check(r.Lambda_inv_eigenvalues, "the eigenvalues of Lambda^-1");
+    if (r.mu) check(*r.mu, "mu");
+    if (r.p) check(*r.p, "p");
+    if (bad.empty()) continue;
+    std::ostringstream s;
+    s << "opspace::compute: at this state the results of '" << model.name() << "' are not finite (" << bad
+      << "): the state is beyond double precision (max |q| = " << q.cwiseAbs().maxCoeff()
+      << ", max |qdot| = " << qdot.cwiseAbs().maxCoeff() << "; velocity terms grow like |qdot|^2)";
+    throw BadInput(s.str());
+  }
+}
+
 void computeKernel(const Model& model, Data::Impl& d, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const Eigen::Ref<const Eigen::VectorXd>& qdot, const OperationalSpaceOptions& options) {
   auto& ws0 = *d.workspaces[0];
@@ -90,6 +123,7 @@ void compute(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vecto
     model.robot().setState(*d.state, q, qdot);
     computeSimbody(model, d, *d.state, options);
   }
+  checkResultsFinite(model, d, q, qdot);
   ++d.count;
 }
 
@@ -101,8 +135,10 @@ void compute(const Model& model, Data& data, const SimTK::State& state, const Op
   if (model.route() == ModelRoute::Kernel) {
     const Eigen::VectorXd q = model.robot().q(state), qdot = model.robot().qdot(state);
     computeKernel(model, d, q, qdot, options);
+    checkResultsFinite(model, d, q, qdot);
   } else {
     computeSimbody(model, d, state, options);
+    checkResultsFinite(model, d, model.robot().q(state), model.robot().qdot(state));
   }
   ++d.count;
 }

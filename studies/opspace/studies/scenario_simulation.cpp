@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <sstream>
 #include <opspace/studies/scenario_simulation.hpp>
 
 #include <Simbody.h>
@@ -367,6 +369,42 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
 
 ScenarioSimulation::~ScenarioSimulation() = default;
 
+namespace {
+std::string figure(double x) {
+  std::ostringstream s;
+  s << std::setprecision(3) << x;
+  return s.str();
+}
+}  // namespace
+
+void ScenarioSimulation::checkRunBounds(const ScenarioRunOptions& o) const {
+  const Scenario& sc = sc_;
+  if (!(o.max_servo_ticks >= 1) || !(o.max_output_rows >= 1) || !(o.max_output_bytes >= 1))
+    throw UsageError("--max-servo-ticks, --max-output-rows and --max-output-bytes must be at least 1");
+  if (controller_) {
+    const double rate = std::max(sc.servo_rate, sc.parameter_rate);
+    const double ticks = sc.duration * rate;
+    if (ticks > o.max_servo_ticks)
+      throw UsageError(sc.path + ": the run needs " + figure(ticks) + " servo ticks (duration " + figure(sc.duration) + " s x " +
+                       figure(rate) + " Hz), more than --max-servo-ticks = " + figure(o.max_servo_ticks) +
+                       "; give --max-servo-ticks to run it anyway, or shorten [run] duration");
+  }
+  const double rows = std::floor(sc.duration * sc.output_rate) + 1;
+  if (rows > o.max_output_rows)
+    throw UsageError(sc.path + ": trajectory.csv would have " + figure(rows) + " rows (duration " + figure(sc.duration) + " s x output_rate " +
+                     figure(sc.output_rate) + " Hz), more than --max-output-rows = " + figure(o.max_output_rows) +
+                     "; give --max-output-rows to write it anyway, or lower [run] output_rate");
+  std::ostringstream header;
+  TrajectoryRecorder probe(*model_, header, sc.record_point, sensor_ != nullptr, controller_.get());
+  const std::string h = header.str();
+  const double columns = static_cast<double>(std::count(h.begin(), h.end(), ',') + 1);
+  const double bytes = rows * columns * 24.0;
+  if (bytes > o.max_output_bytes)
+    throw UsageError(sc.path + ": trajectory.csv would be about " + figure(bytes) + " bytes (" + figure(rows) + " rows x " +
+                     figure(columns) + " columns x 24 bytes), more than --max-output-bytes = " + figure(o.max_output_bytes) +
+                     "; give --max-output-bytes to write it anyway, or lower [run] output_rate");
+}
+
 ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   if (ran_) throw BadInput(sc_.path + ": this ScenarioSimulation has already run; build a new one to run again");
   const Scenario& sc = sc_;
@@ -393,6 +431,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
     if (sc.dextrous) run_id += sc.dextrous->gains.k_dextrous > 0 ? "_coordinated" : "_uncoordinated";
   }
   const fs::path out = options.out.empty() ? fs::path("notebooks-data") / sc.name / run_id : options.out;
+  checkRunBounds(options);
   RunFolder folder(out);
   std::ostream& csv = folder.open("trajectory.csv");
   TrajectoryRecorder recorder(*model, csv, sc.record_point, sensor != nullptr, controller.get());

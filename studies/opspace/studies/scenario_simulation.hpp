@@ -56,6 +56,13 @@ struct ScenarioRunOptions {
   std::filesystem::path out;  ///< the run folder; empty: notebooks-data/<scenario>/<run-id>
   std::string run_id;         ///< empty: UTC time, integrator and the controller's variant
   bool quiet = false;         ///< no progress display on stderr
+  /// Work bounds, checked before anything is written (docs/reliability.md "Bounds"): servo
+  /// ticks (duration x the faster of servo_rate and parameter_rate, with a controller),
+  /// trajectory rows (duration x output_rate) and trajectory.csv's estimated size (rows x
+  /// columns x 24 bytes). Beyond any, the run is bad input naming the figure and the flag.
+  double max_servo_ticks = 1e8;      ///< --max-servo-ticks
+  double max_output_rows = 1e7;      ///< --max-output-rows
+  double max_output_bytes = 4e9;     ///< --max-output-bytes
 };
 
 struct ScenarioRunResult {
@@ -92,6 +99,8 @@ class ScenarioSimulation {
   ScenarioRunResult run(const ScenarioRunOptions& options = {});
 
  private:
+  /// ScenarioRunOptions' work bounds against this scenario; throws UsageError (bad input).
+  void checkRunBounds(const ScenarioRunOptions& o) const;
   Scenario sc_;
   std::string urdf_xml_, label_;
   std::shared_ptr<ContactModel> contact_;

@@ -173,6 +173,10 @@ void StudyEvaluator::Point::computeModel(const Eigen::VectorXd& q) {
 StudyEvaluator::~StudyEvaluator() = default;
 
 StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(spec), route_(route) {
+  double product = 1;  // in double: the product of several long lists overflows a long
+  for (const auto& a : spec_.parameters) product *= static_cast<double>(a.values.size());
+  if (product > 1e15)
+    throw UsageError("the [[parameter]] lists give " + std::to_string(product) + " parameter points, more than 1e15");
   for (const auto& a : spec_.parameters) parameter_points_ *= static_cast<long>(a.values.size());
   Point& p0 = point(0);
   const bool multi = spec_.system_type == "multi-arm";

@@ -29,6 +29,8 @@ class StudyEvaluator {
 
   long total() const { return parameter_points_ * sampler_->configurations(); }
   long configurationsPerPoint() const { return sampler_->configurations(); }
+  /// The number of parameter points (the product of the [[parameter]] list lengths).
+  double parameterPoints() const { return static_cast<double>(parameter_points_); }
   const std::vector<std::string>& columns() const { return columns_; }
   /// The row of sample i (columns().size() values). Throws std::runtime_error naming the
   /// sample and the column for a NaN.

@@ -189,6 +189,30 @@ std::pair<int, int> parseShard(const std::string& text) {
   return {k, n};
 }
 
+namespace {
+std::string figure(double x) {
+  std::ostringstream s;
+  s << std::setprecision(3) << x;
+  return s.str();
+}
+}  // namespace
+
+void checkStudyBounds(const std::string& where, const StudyEvaluator& ev, const StudyRunOptions& o) {
+  const double configurations = static_cast<double>(ev.configurationsPerPoint());
+  const double points = ev.parameterPoints();
+  const double samples = configurations * points;
+  if (samples > o.max_samples)
+    throw UsageError(where + ": the study has " + figure(samples) + " samples (" + figure(configurations) + " configurations x " +
+                     figure(points) + " parameter points), more than --max-samples = " + figure(o.max_samples) +
+                     "; give --max-samples to run it anyway, or sweep less");
+  const double bytes = samples * static_cast<double>(ev.columns().size()) * 24.0;
+  if (bytes > o.max_output_bytes)
+    throw UsageError(where + ": samples.csv would be about " + figure(bytes) + " bytes (" + figure(samples) + " samples x " +
+                     std::to_string(ev.columns().size()) + " columns x 24 bytes; it is assembled in memory), more than "
+                     "--max-output-bytes = " + figure(o.max_output_bytes) + "; give --max-output-bytes to run it anyway, or "
+                     "split it into shards (--shard K/N; each shard's folder holds its own chunks)");
+}
+
 StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   StudySpec spec = spec_in;
   if (o.samples < 0) throw UsageError("--samples must be positive, got " + std::to_string(o.samples));
@@ -196,7 +220,10 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   if (overridden) spec.samples = o.samples;
   if (o.threads < 0 || o.threads > 1024) throw UsageError("--threads must be in [0, 1024], got " + std::to_string(o.threads));
   if (o.shards < 1 || o.shard < 1 || o.shard > o.shards) throw UsageError("--shard: expected 1 <= K <= N");
+  if (!(o.max_samples >= 1) || !(o.max_output_bytes >= 1))
+    throw UsageError("--max-samples and --max-output-bytes must be at least 1");
   StudyEvaluator ev(spec, o.route);  // every spec error surfaces here, before anything is written
+  checkStudyBounds(spec.path.empty() ? "study " + spec.name : spec.path, ev, o);
   const long total = ev.total(), C = spec.chunk;
   const long n_chunks = (total + C - 1) / C;
   std::vector<long> mine;

@@ -31,10 +31,21 @@ struct StudyRunOptions {
   bool quiet = false;
   bool plots = true;
   long samples = 0;            ///< overrides [sweep] samples (random, halton); 0: the spec's
+  /// Work bounds, checked before anything is written (docs/reliability.md "Bounds"): the
+  /// study's samples (configurations x parameter points, all shards) and the estimated size of
+  /// samples.csv (samples x columns x 24 bytes; it is assembled in memory). Beyond either the
+  /// run is bad input naming the figure and the flag that raises it.
+  double max_samples = 1e9;        ///< --max-samples
+  double max_output_bytes = 8e9;   ///< --max-output-bytes
   /// The model route (study_evaluator.hpp). Simbody runs get their own folder (run id
   /// suffix -simbody): the routes agree to round-off, not to the last digit.
   ModelRoute route = ModelRoute::Kernel;
 };
+
+class StudyEvaluator;
+/// The work bounds of StudyRunOptions against a study; throws UsageError (bad input) naming the
+/// figure and the flag; `where` (the spec's file) starts the message.
+void checkStudyBounds(const std::string& where, const StudyEvaluator& ev, const StudyRunOptions& o);
 
 struct StudyRunResult {
   std::filesystem::path folder;

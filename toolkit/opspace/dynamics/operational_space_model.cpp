@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <cmath>
 #include <limits>
 
@@ -12,8 +13,39 @@ namespace opspace {
 
 
 namespace {
+// The numerical rank of J scaled to unit rows and columns (zero rows and columns left as they
+// are): singular values with (sigma_i / sigma_max)^2 above `threshold`. Neither the units of
+// the rows (m/s against rad/s) and columns (revolute against prismatic) nor the masses move it.
+int equilibratedJacobianRank(const Eigen::MatrixXd& J, double threshold) {
+  Eigen::MatrixXd S = J;
+  for (int pass = 0; pass < 2; ++pass) {  // rows then columns, twice: close to equilibrated
+    for (Eigen::Index i = 0; i < S.rows(); ++i) {
+      const double r = S.row(i).norm();
+      if (r > 0) S.row(i) /= r;
+    }
+    for (Eigen::Index k = 0; k < S.cols(); ++k) {
+      const double c = S.col(k).norm();
+      if (c > 0) S.col(k) /= c;
+    }
+  }
+  const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(S).singularValues();
+  int rank = 0;
+  for (Eigen::Index i = 0; i < sigma.size(); ++i)
+    if (sigma(0) > 0 && (sigma(i) / sigma(0)) * (sigma(i) / sigma(0)) > threshold) ++rank;
+  return rank;
+}
+
 // From the ascending eigenvalues of Lambda^-1 in out: the rank (eigenvalues above
 // relative_tolerance * l_max), `singular` and cond(Lambda^-1). Returns l_max (>= 0).
+//
+// Scale-aware: a small eigenvalue of Lambda^-1 = J A^-1 J^T has two causes, a Jacobian that
+// loses rank and masses spread over many orders of magnitude (A ill-conditioned: a 1e6 kg link
+// makes the task direction it moves very heavy, not singular). Only the first is a
+// singularity. So where the eigenvalue test finds a deficiency, J itself decides: the rank is
+// the larger of the eigenvalue count and the rank of J scaled to unit rows and columns, with
+// (sigma_i / sigma_max)^2 above sqrt(relative_tolerance). Where that is full, the deficiency was
+// the masses', and Lambda comes from the Cholesky factor of Lambda^-1 as anywhere else. (Before,
+// a chain whose masses differed by 1e9 was reported `singular` at a regular pose.)
 double rankTest(const OperationalSpaceOptions& options, OperationalSpaceModel& out) {
   const Eigen::VectorXd& ev = out.Lambda_inv_eigenvalues;
   const Eigen::Index m = ev.size();
@@ -23,6 +55,10 @@ double rankTest(const OperationalSpaceOptions& options, OperationalSpaceModel& o
   for (Eigen::Index i = 0; i < m; ++i)
     if (ev(i) > threshold) ++out.rank;
   out.singular = out.rank < m || l_max <= 0.0;
+  if (out.singular && l_max > 0.0) {
+    out.rank = std::max(out.rank, equilibratedJacobianRank(out.task.J, std::sqrt(options.relative_tolerance)));
+    out.singular = out.rank < m || l_min <= 0.0;
+  }
   out.cond_Lambda_inv = l_min > 0 ? l_max / l_min : std::numeric_limits<double>::infinity();
   return l_max;
 }

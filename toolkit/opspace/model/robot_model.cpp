@@ -155,9 +155,16 @@ RobotModel::~RobotModel() = default;
 RobotModel RobotModel::fromUrdfFile(const std::string& path, const ModelOptions& options) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path, 0, "", "cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return fromUrdfString(ss.str(), path, options);
+  // Read at most 256 MiB: a robot description is far smaller, and a device such as /dev/zero
+  // would otherwise be read until memory runs out.
+  constexpr std::size_t kMaxBytes = std::size_t{256} << 20;
+  std::string xml;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    xml.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (xml.size() > kMaxBytes) throw ModelError(path, 0, "", "the file is larger than 256 MiB; is it a robot description?");
+  }
+  return fromUrdfString(xml, path, options);
 }
 
 RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string& source,
@@ -318,9 +325,13 @@ RobotModel RobotModel::build(std::shared_ptr<const detail::ParsedUrdf> parsed, c
           SimTK::Body::Rigid rigid;
           try {
             const Eigen::Matrix3d& I = sum.I_o;
-            rigid = SimTK::Body::Rigid(SimTK::MassProperties(
-                sum.m, com,
-                SimTK::Inertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2))));
+            const SimTK::MassProperties mp(sum.m, com,
+                                           SimTK::Inertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
+            // Simbody shifts the inertia back to the centre of mass when it builds the system;
+            // a mass so far from its body's origin that the shift m |c|^2 dwarfs the central
+            // moments loses them to round-off there, as a raw exception with no file or line.
+            if (sum.m > 0) (void)mp.calcCentralInertia();
+            rigid = SimTK::Body::Rigid(mp);
           } catch (const std::exception& e) {
             const std::string& child = j->child_link_name;
             throw ModelError(source, outline.link_line.at(child), "<link name=\"" + child + "\">",

@@ -10,6 +10,20 @@
 namespace opspace {
 namespace {
 
+// Physical scale (docs/reliability.md "Input"): beyond these a description is not a robot, and
+// the products the dynamics forms (m r^2, shifted inertias, normalised axes) lose every digit
+// or overflow.
+constexpr double kMaxLength = 1e4;      // m: joint origins and centres of mass
+constexpr double kMaxMass = 1e12;       // kg
+constexpr double kMaxInertia = 1e16;    // kg m^2, each tensor entry
+constexpr double kMaxAxisComponent = 1e6;
+
+std::string sci(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 const std::set<std::string> kJointTypes = {"revolute", "continuous", "prismatic",
                                            "fixed",    "floating",   "planar"};
 
@@ -60,31 +74,46 @@ class Checker {
     return v;
   }
 
+  /// numbers() whose magnitudes are at most `bound` (in `unit`).
+  std::vector<double> bounded(const tinyxml2::XMLElement* e, const char* attr, int n, bool required,
+                              double bound, const char* what, const char* unit) const {
+    auto v = numbers(e, attr, n, required);
+    for (double x : v)
+      if (std::abs(x) > bound)
+        fail(e, std::string("attribute '") + attr + "': " + what + " " + sci(x) + " is beyond the physical scale opspace accepts (|value| <= " +
+                    sci(bound) + unit + ")");
+    return v;
+  }
+
   double number(const tinyxml2::XMLElement* e, const char* attr, bool required,
                 double fallback = 0.0) const {
     auto v = numbers(e, attr, 1, required);
     return v.empty() ? fallback : v[0];
   }
 
-  void checkInertial(const tinyxml2::XMLElement* link, bool moving) const {
+  /// Checks a link's <inertial> and returns its mass and trace of inertia (0, 0 without one).
+  /// `welded_mass`: whether a child welded to it by fixed joints carries mass, so a missing
+  /// <inertial> is the common "inertia on a welded child" pattern, not a massless link.
+  std::pair<double, double> checkInertial(const tinyxml2::XMLElement* link, bool moving,
+                                          bool welded_mass) const {
     const tinyxml2::XMLElement* inertial = link->FirstChildElement("inertial");
     if (!inertial) {
-      if (moving) warn(link, "moving link has no <inertial> (no mass)");
-      return;
+      if (moving && !welded_mass) warn(link, "moving link has no <inertial> (no mass)");
+      return {0.0, 0.0};
     }
     if (const auto* o = inertial->FirstChildElement("origin")) {
-      numbers(o, "xyz", 3, false);
+      bounded(o, "xyz", 3, false, kMaxLength, "centre of mass offset", " m");
       numbers(o, "rpy", 3, false);
     }
     const auto* m = inertial->FirstChildElement("mass");
     if (!m) fail(inertial, "missing <mass>");
-    const double mass = number(m, "value", true);
+    const double mass = bounded(m, "value", 1, true, kMaxMass, "mass", " kg")[0];
     if (mass < 0) fail(m, "negative mass " + std::to_string(mass));
     const auto* in = inertial->FirstChildElement("inertia");
     if (!in) fail(inertial, "missing <inertia>");
     const char* names[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
     double c[6];
-    for (int i = 0; i < 6; ++i) c[i] = number(in, names[i], true);
+    for (int i = 0; i < 6; ++i) c[i] = bounded(in, names[i], 1, true, kMaxInertia, "inertia entry", " kg m^2")[0];
     Eigen::Matrix3d I;
     I << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
     const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
@@ -96,7 +125,7 @@ class Checker {
         << ev(2) << ")";
       fail(in, s.str());
     }
-    if (mass == 0 && moving) warn(link, "moving link has zero mass");
+    if (mass == 0 && moving && !welded_mass) warn(link, "moving link has zero mass");
     if (mass > 0 && ev(0) <= tol)
       warn(in, "inertia is only semi-definite (a point or a line); A may be singular");
     // Principal moments must satisfy the triangle inequality for a real body.
@@ -110,6 +139,7 @@ class Checker {
         << shift << " kg m^2)";
       warn(in, s.str());
     }
+    return {mass, I.trace()};
   }
 
  private:
@@ -180,13 +210,13 @@ UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
                         "' (a link may have one parent; closed loops are not URDF)");
     parent_joint_of[child] = name;
     if (const auto* o = j->FirstChildElement("origin")) {
-      check.numbers(o, "xyz", 3, false);
+      check.bounded(o, "xyz", 3, false, kMaxLength, "joint origin offset", " m");
       check.numbers(o, "rpy", 3, false);
     }
     const std::string t = type;
     if (t == "revolute" || t == "continuous" || t == "prismatic" || t == "planar") {
       if (const auto* a = j->FirstChildElement("axis")) {
-        auto v = check.numbers(a, "xyz", 3, true);
+        auto v = check.bounded(a, "xyz", 3, true, kMaxAxisComponent, "axis component", "; an axis is a direction, write it with components of order 1");
         if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) < 1e-12)
           check.fail(a, "axis is the zero vector");
       }
@@ -247,10 +277,54 @@ UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
   }
 
   // Mass is expected on links carried by a movable joint (a massless tool flange welded to
-  // its parent is normal and is not reported).
+  // its parent is normal and is not reported, and neither is a link whose mass sits in a child
+  // welded to it).
+  std::map<std::string, std::vector<std::string>> children;  // link -> child links
+  for (const auto& [name, edge] : joints) children[edge.parent].push_back(edge.child);
+  auto fixedParent = [&](const std::string& link) {
+    const auto it = parent_joint_of.find(link);
+    return it != parent_joint_of.end() && joints[it->second].type == "fixed";
+  };
+  std::map<std::string, std::pair<double, double>> own;  // link -> (mass, trace of inertia)
   for (const auto& [name, l] : links) {
     const auto it = parent_joint_of.find(name);
-    check.checkInertial(l, it != parent_joint_of.end() && joints[it->second].type != "fixed");
+    const bool moving = it != parent_joint_of.end() && joints[it->second].type != "fixed";
+    bool welded_mass = false;
+    std::vector<std::string> stack = children[name];
+    while (!stack.empty() && !welded_mass) {
+      const std::string c = stack.back();
+      stack.pop_back();
+      if (!fixedParent(c)) continue;
+      const auto* ci = links[c]->FirstChildElement("inertial");
+      const auto* cm = ci ? ci->FirstChildElement("mass") : nullptr;
+      double cmass = 0;
+      if (cm && cm->QueryDoubleAttribute("value", &cmass) == tinyxml2::XML_SUCCESS && cmass > 0)
+        welded_mass = true;
+      for (const auto& g : children[c]) stack.push_back(g);
+    }
+    own[name] = check.checkInertial(l, moving, welded_mass);
+  }
+  // A movable joint that carries no mass and no inertia at all makes A singular at every
+  // configuration: that is a description error, named where it is, not a failure later.
+  for (const auto& [name, edge] : joints) {
+    if (edge.type == "fixed" || edge.e->FirstChildElement("mimic")) continue;  // no DOF of its own
+    double mass = 0, trace = 0;
+    std::vector<std::string> carried, stack{edge.child};
+    while (!stack.empty()) {
+      const std::string c = stack.back();
+      stack.pop_back();
+      carried.push_back(c);
+      mass += own[c].first;
+      trace += own[c].second;
+      for (const auto& g : children[c]) stack.push_back(g);
+    }
+    if (mass == 0 && trace == 0) {
+      std::string list;
+      for (const auto& c : carried) list += (list.empty() ? "'" : ", '") + c + "'";
+      check.fail(edge.e, "joint '" + name + "' moves only massless links (" + list +
+                             "), so the joint-space inertia A is singular at every configuration; "
+                             "give one of them an <inertial> with mass");
+    }
   }
   return out;
 }
