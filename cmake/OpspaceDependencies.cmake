@@ -17,7 +17,14 @@ find_package(ZLIB REQUIRED)
 add_library(opspace_sundials INTERFACE)
 target_link_libraries(opspace_sundials INTERFACE
   SUNDIALS::cvode_static SUNDIALS::ida_static SUNDIALS::arkode_static)
-target_link_options(opspace_sundials INTERFACE "LINKER:--exclude-libs,ALL")
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  target_link_options(opspace_sundials INTERFACE "LINKER:--exclude-libs,ALL")
+else()
+  # A sanitizer build (.ci/sanitize) links the sanitizer runtime as static archives too; ALL would
+  # hide its operator new and delete from the rest of the program. Name SUNDIALS' archives.
+  target_link_options(opspace_sundials INTERFACE
+    "LINKER:--exclude-libs,$<TARGET_FILE_NAME:SUNDIALS::cvode_static>:$<TARGET_FILE_NAME:SUNDIALS::ida_static>:$<TARGET_FILE_NAME:SUNDIALS::arkode_static>")
+endif()
 
 # Simbody's exported targets carry no include directory of their own on Debian (the installed
 # package adds it in opspaceConfig.cmake, after finding Simbody on the consumer's machine).

@@ -18,7 +18,12 @@ target_include_directories(opspace_integrators PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(opspace_integrators PRIVATE opspace_sundials PUBLIC Eigen3::Eigen opspace_simbody
   PRIVATE $<BUILD_INTERFACE:opspace_compile_options> ${CMAKE_DL_LIBS})
-target_link_options(opspace_integrators PRIVATE "LINKER:-Bsymbolic" "LINKER:--no-undefined")
+target_link_options(opspace_integrators PRIVATE "LINKER:-Bsymbolic")
+# Every symbol resolved at link time, except in a sanitizer build (.ci/sanitize), where the
+# sanitizer runtime comes with the executable.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  target_link_options(opspace_integrators PRIVATE "LINKER:--no-undefined")
+endif()
 
 add_library(opspace_toolkit
   opspace/model.cpp

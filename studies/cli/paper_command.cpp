@@ -9,6 +9,7 @@
 // studies in process. Defaults finish in a few minutes on 2 cores; --full runs the large
 // sweeps. Exit 0 when every claim holds, 1 when one fails, 2 for bad arguments.
 
+#include <limits>
 #include <CLI/CLI.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -115,7 +116,7 @@ class Paper {
 };
 
 double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
@@ -193,7 +194,7 @@ int runPaper(const PaperArgs& a) {
           const fs::path s = p.study("theorem1_panda", full ? 0 : 1000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           long regular = 0, passed = 0;
-          double leak = INFINITY;
+          double leak = std::numeric_limits<double>::infinity();
           for (size_t i = 0; i < t.rows.size(); ++i)
             if (t.at(i, "singular") == 0.0) {
               ++regular;
@@ -301,7 +302,7 @@ int runPaper(const PaperArgs& a) {
           const fs::path s = p.study("panda_lambda_eigenvalues", full ? 0 : 5000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           long bad = 0;
-          double lo = INFINITY, hi = 0;
+          double lo = std::numeric_limits<double>::infinity(), hi = 0;
           for (const auto& col : t.header)
             if (col.rfind("lambda_", 0) == 0)
               for (double l : t.values(col)) {

@@ -58,7 +58,7 @@ std::function<int()> addStudyCommand(CLI::App& app) {
   merge->add_option("--out", args->merge_out, "The merged run folder to create")->required();
   merge->add_flag("--no-plots", args->no_plots, "Skip the plot script");
   merge->add_flag("--quiet", args->quiet, "No messages on stderr");
-  return [study, list, run, merge, args]() -> int {
+  return [study, list, run, args]() -> int {
     if (!study->parsed()) return -1;
     if (list->parsed()) {
       for (const auto& name : builtinStudies()) {

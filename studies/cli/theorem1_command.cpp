@@ -3,6 +3,7 @@
 // theorem1.csv (one row per configuration), uniqueness.csv (residual against the distance of a
 // generalized inverse from Jbar) and manifest.json. Exit code 1 if any check fails.
 
+#include <limits>
 #include <Simbody.h>
 
 #include <fstream>
@@ -74,7 +75,7 @@ int runTheorem1(const Theorem1Args& a) {
       return std::uniform_real_distribution<double>(l, h)(rng);
     };
     int ok = 0, singular = 0;
-    double worst_gen = 0, worst_eq20 = 0, worst_energy = 0, min_pinv = INFINITY, min_dls = INFINITY;
+    double worst_gen = 0, worst_eq20 = 0, worst_energy = 0, min_pinv = std::numeric_limits<double>::infinity(), min_dls = std::numeric_limits<double>::infinity();
     int nn = 0, mm = 0;
     const Model api = Model::referencing(model, {point});
     Data data(api);

@@ -7,6 +7,7 @@
 //                                             sample), summary.csv, manifest.json
 // Exit code 1 if the theorem fails anywhere (beyond round-off), 2 for bad arguments.
 
+#include <limits>
 #include <Simbody.h>
 
 #include <Eigen/Eigenvalues>
@@ -189,7 +190,7 @@ int runTheorem2(const Theorem2Args& a) {
     const Model api(mm.model, {point});
     Data data(api);
     long violations = 0, singular = 0;
-    double worst = INFINITY, worst_loewner = 0, worst_closed = 0, max_free = 0;
+    double worst = std::numeric_limits<double>::infinity(), worst_loewner = 0, worst_closed = 0, max_free = 0;
     int worst_k = 0;
     Eigen::VectorXd worst_q;
     const int total = a.samples + 2;

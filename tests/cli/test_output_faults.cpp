@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <random>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -170,6 +172,52 @@ TEST_F(OutputFaults, StagingsOfDeadRunsAreRemoved) {
   EXPECT_FALSE(fs::exists(dead));
   EXPECT_TRUE(fs::exists(live)) << "a live process's staging was removed";
   EXPECT_TRUE(fs::exists(elsewhere)) << "another host's staging was removed";
+}
+
+// SIGKILL at seeded points of a simulation (before the staging folder exists, while the
+// trajectory is written, near the commit): the run folder is never seen half-written (it is
+// either absent or whole), a rerun into the same --out succeeds, its trajectory.csv is
+// byte-identical to an uninterrupted run's, and no staging folder is left once the rerun ends.
+TEST_F(OutputFaults, KilledSimulationsLeaveNothingHalfWrittenAndARerunGivesIdenticalBytes) {
+  const fs::path sc = scenario(0.4, "pd.toml");
+  const fs::path reference = dir_ / "reference";
+  const auto started = std::chrono::steady_clock::now();
+  const CliResult ref = runCli(OPSPACE_CLI, "simulate " + shellQuote(sc.string()) + " --quiet --out " + shellQuote(reference.string()));
+  ASSERT_EQ(ref.code, 0) << ref.err;
+  const double run_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  const std::string expected = readText(reference / "trajectory.csv");
+  ASSERT_FALSE(expected.empty());
+  std::mt19937 rng(22);
+  int killed = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const fs::path out = dir_ / ("run" + std::to_string(trial));
+    // Kill points spread over the whole run: 0 (at once) to 1.2 run times (often after the commit).
+    const double delay_ms = trial == 0 ? 0.0 : std::uniform_real_distribution<double>(0.0, 1.2 * run_ms)(rng);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const std::string cmd = "exec " + std::string(OPSPACE_CLI) + " simulate " + shellQuote(sc.string()) + " --quiet --out " +
+                              shellQuote(out.string()) + " > /dev/null 2>&1";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(delay_ms));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    killed += WIFSIGNALED(status) ? 1 : 0;
+    if (fs::exists(out)) {  // the kill came after the commit: the folder must be whole
+      EXPECT_FALSE(WIFSIGNALED(status) && !fs::exists(out / "manifest.json")) << "trial " << trial << ": a half-written run folder";
+      EXPECT_EQ(readText(out / "trajectory.csv"), expected) << "trial " << trial;
+      fs::remove_all(out);
+    }
+    const CliResult rerun = runCli(OPSPACE_CLI, "simulate " + shellQuote(sc.string()) + " --quiet --out " + shellQuote(out.string()));
+    ASSERT_EQ(rerun.code, 0) << "trial " << trial << " (killed after " << delay_ms << " ms): " << rerun.err;
+    EXPECT_EQ(readText(out / "trajectory.csv"), expected) << "trial " << trial;
+    for (const auto& e : fs::directory_iterator(dir_))
+      EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << "trial " << trial << ": left " << e.path();
+  }
+  EXPECT_GE(killed, 3) << "too few trials killed the run mid-way to test anything";
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // against Simbody's forward dynamics, and the null-space projectors: the dynamically
 // consistent one leaves the task acceleration untouched (round-off); J+ and DLS do not.
 
+#include <limits>
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
@@ -63,7 +64,7 @@ TEST(ComposeMotionForce, HandComputedCase) {
   expected << 2 * 1 + 0.1, 3 * -1 + 0.2, 4 * 0.5 + 0.3 + 9.81 + 10, 5 * 2 + 0.4, 6 * -2 + 0.5, 7 * 3 + 0.6;
   EXPECT_TRUE(matricesNear(F, expected, 0, 1e-14));
   Vec6 bad = Fm;
-  bad(0) = NAN;
+  bad(0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(composeMotionForce(est, sel, bad, Ff, Fd), std::invalid_argument);
 }
 

@@ -4,6 +4,7 @@
 // infeasible level (a full 7-joint posture) changes nothing above it; changing any lower
 // level's command leaves every higher level's acceleration untouched (round-off).
 
+#include <limits>
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
@@ -105,7 +106,7 @@ TEST(TaskHierarchy, BadLevelsAreRejected) {
   EXPECT_THROW(composeHierarchy(d, {{"wrong", Eigen::MatrixXd::Identity(2, 4), Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2)}}),
                std::invalid_argument);
   Eigen::VectorXd nan = Eigen::VectorXd::Zero(2);
-  nan(1) = NAN;
+  nan(1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(composeHierarchy(d, {{"nan", Eigen::MatrixXd::Identity(2, 3), Eigen::VectorXd::Zero(2), nan}}),
                std::invalid_argument);
   d.A(2, 2) = -1;

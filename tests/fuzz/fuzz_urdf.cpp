@@ -3,6 +3,8 @@
 // a perturbed one, on the kernel route when it applies and on the Simbody route, at its last
 // link; every result must be finite.
 
+#include <Simbody.h>
+
 #include <Eigen/Core>
 #include <cmath>
 

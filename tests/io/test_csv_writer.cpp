@@ -44,7 +44,7 @@ TEST(CsvWriter, NumbersRoundTripAndNonFiniteIsNeverNan) {
 
   std::ostringstream special;
   CsvWriter s(special, {"x", "y", "z", "w"});
-  s.cell(std::numeric_limits<double>::quiet_NaN()).cell(INFINITY).cell(-INFINITY).empty().endRow();
+  s.cell(std::numeric_limits<double>::quiet_NaN()).cell(std::numeric_limits<double>::infinity()).cell(-std::numeric_limits<double>::infinity()).empty().endRow();
   s.cell("plain").cell("a,b").cell("say \"hi\"").cell(0.5).endRow();
   EXPECT_EQ(special.str(), "x,y,z,w\n,inf,-inf,\nplain,\"a,b\",\"say \"\"hi\"\"\",0.5\n");
   EXPECT_EQ(special.str().find("nan"), std::string::npos);
@@ -62,15 +62,15 @@ TEST(CsvWriter, RowsMustMatchTheHeaderAndReadBack) {
   {
     std::ofstream file(path);
     CsvWriter w(file, {"t", "q", "f"});
-    w.cell(0.1).cell(1.0 / 3.0).cell(INFINITY).endRow();
-    w.cell(0.2).cell(-2.5e-300).cell(-INFINITY).endRow();
+    w.cell(0.1).cell(1.0 / 3.0).cell(std::numeric_limits<double>::infinity()).endRow();
+    w.cell(0.2).cell(-2.5e-300).cell(-std::numeric_limits<double>::infinity()).endRow();
   }
   const studies::CsvTable t = studies::readCsvTable(path.string());
   ASSERT_EQ(t.rows.size(), 2u);
   EXPECT_EQ(t.at(0, "q"), 1.0 / 3.0);
   EXPECT_EQ(t.at(1, "q"), -2.5e-300);
-  EXPECT_EQ(t.at(0, "f"), INFINITY);
-  EXPECT_EQ(t.at(1, "f"), -INFINITY);
+  EXPECT_EQ(t.at(0, "f"), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(t.at(1, "f"), -std::numeric_limits<double>::infinity());
   std::filesystem::remove(path);
 }
 

@@ -10,6 +10,7 @@
 //    joints kept as welds;
 //  * bad edits are refused naming the source and the link.
 
+#include <limits>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -223,7 +224,7 @@ TEST(InertialEdit, BadEditsAreRefusedNamingTheSourceAndTheLink) {
   refused(e, "the mass scale must be positive and finite");
   e.scale = std::nan("");
   refused(e, "the mass scale must be positive and finite");
-  e.scale = INFINITY;
+  e.scale = std::numeric_limits<double>::infinity();
   refused(e, "the mass scale must be positive and finite");
   e = InertialEdit{};
   e.link_scales = {{"hand", 2.0}};
@@ -235,7 +236,7 @@ TEST(InertialEdit, BadEditsAreRefusedNamingTheSourceAndTheLink) {
   refused(e, "link 'hand' does not exist");
   e.point_masses = {{"panda_link8", -1.0, Eigen::Vector3d::Zero()}};
   refused(e, "the point mass on link 'panda_link8' must be >= 0");
-  e.point_masses = {{"panda_link8", 1.0, Eigen::Vector3d(0, NAN, 0)}};
+  e.point_masses = {{"panda_link8", 1.0, Eigen::Vector3d(0, std::numeric_limits<double>::quiet_NaN(), 0)}};
   refused(e, "the point of the mass on link 'panda_link8' is not finite");
   e.point_masses = {{"panda_link0", 1.0, Eigen::Vector3d::Zero()}};  // the root: an edit would change nothing
   refused(e, "link 'panda_link0' is fixed to the base");

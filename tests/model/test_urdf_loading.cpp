@@ -1,6 +1,7 @@
 // URDF -> Simbody: conventions and edge cases, each checked against the independent reference
 // implementation in tests/support or against a closed form.
 
+#include <limits>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -282,7 +283,7 @@ TEST(UrdfLoading, StateSizeAndFiniteChecks) {
   const RobotModel model = RobotModel::fromUrdfString(spatialArm3R(), "arm");
   SimTK::State s = model.defaultState();
   EXPECT_THROW(model.setState(s, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(3)), std::invalid_argument);
-  EXPECT_THROW(model.setState(s, Eigen::Vector3d(0, NAN, 0), Eigen::VectorXd::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(model.setState(s, Eigen::Vector3d(0, std::numeric_limits<double>::quiet_NaN(), 0), Eigen::VectorXd::Zero(3)), std::invalid_argument);
   EXPECT_THROW(model.linkFrame("nope"), std::invalid_argument);
 }
 

@@ -3,6 +3,7 @@
 // inverse, every representation singularity, continuity through the branch cuts, and the
 // orientation error functions.
 
+#include <limits>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -286,7 +287,7 @@ TEST(OrientationRepresentation, BadInputIsNamed) {
   EXPECT_THROW(qr.E(VectorXd::Zero(3)), std::invalid_argument);
   EXPECT_THROW(qr.normalized(VectorXd::Zero(4)), std::invalid_argument);
   VectorXd bad(4);
-  bad << 1, 0, NAN, 0;
+  bad << 1, 0, std::numeric_limits<double>::quiet_NaN(), 0;
   EXPECT_THROW(qr.toRotation(bad), std::invalid_argument);
 }
 

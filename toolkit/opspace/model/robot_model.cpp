@@ -1,3 +1,4 @@
+#include <limits>
 #include <opspace/model/robot_model.hpp>
 #include <opspace/io/detail/enum_names.hpp>
 #include <opspace/errors.hpp>
@@ -518,13 +519,13 @@ const std::vector<std::string>& RobotModel::speedNames() const { return impl_->s
 const std::vector<std::string>& RobotModel::coordinateNames() const { return impl_->coord_names; }
 
 Eigen::VectorXd RobotModel::lowerLimits() const {
-  Eigen::VectorXd lo = Eigen::VectorXd::Constant(nq(), -INFINITY);
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(nq(), -std::numeric_limits<double>::infinity());
   for (const auto& j : impl_->joints)
     if (j.nq == 1) lo(j.q_index) = j.lower;
   return lo;
 }
 Eigen::VectorXd RobotModel::upperLimits() const {
-  Eigen::VectorXd hi = Eigen::VectorXd::Constant(nq(), INFINITY);
+  Eigen::VectorXd hi = Eigen::VectorXd::Constant(nq(), std::numeric_limits<double>::infinity());
   for (const auto& j : impl_->joints)
     if (j.nq == 1) hi(j.q_index) = j.upper;
   return hi;

@@ -10,6 +10,7 @@
 //  * Mimic joints are Simbody CoordinateCoupler constraints; their values follow from q.
 //  * Gravity defaults to (0, 0, -9.81) m/s^2 in the base frame.
 
+#include <limits>
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
@@ -78,8 +79,8 @@ struct JointInfo {
   Eigen::Vector3d axis{0, 0, 1};  ///< unit axis in the joint frame (normalised on load)
   int nq = 0, nu = 0;             ///< 0 for fixed and mimic joints in the independent view
   int q_index = -1, u_index = -1; ///< first index into the independent q and speeds
-  double lower = -INFINITY, upper = INFINITY;  ///< position limits (rad or m)
-  double effort = INFINITY, velocity = INFINITY;
+  double lower = -std::numeric_limits<double>::infinity(), upper = std::numeric_limits<double>::infinity();  ///< position limits (rad or m)
+  double effort = std::numeric_limits<double>::infinity(), velocity = std::numeric_limits<double>::infinity();
   std::optional<std::string> mimic_of;  ///< set for mimic joints
   double mimic_multiplier = 1.0, mimic_offset = 0.0;
 };

@@ -108,7 +108,7 @@ class Checker {
     const auto* m = inertial->FirstChildElement("mass");
     if (!m) fail(inertial, "missing <mass>");
     const double mass = bounded(m, "value", 1, true, kMaxMass, "mass", " kg")[0];
-    if (mass < 0) fail(m, "negative mass " + std::to_string(mass));
+    if (mass < 0) fail(m, "negative mass " + sci(mass));
     const auto* in = inertial->FirstChildElement("inertia");
     if (!in) fail(inertial, "missing <inertia>");
     const char* names[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
