@@ -128,6 +128,9 @@ TEST_F(Study, WorkBoundsAreStatedRefusedBeforeAnythingIsWrittenAndRaisedByTheirF
   EXPECT_NE(bytes.err.find("samples.csv would be about"), std::string::npos) << bytes.err;
   EXPECT_NE(bytes.err.find("--shard K/N"), std::string::npos) << bytes.err;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+  // A shard never assembles samples.csv: the size bound is not its to apply.
+  const CliResult shard = run(spec, "--max-output-bytes 1e4 --shard 1/2");
+  EXPECT_EQ(shard.code, 0) << shard.err;
   const CliResult raised = run(spec, "--max-samples 3000");
   EXPECT_EQ(raised.code, 0) << raised.err;
 }

@@ -1,6 +1,6 @@
 // libFuzzer target: the scenario parser (docs/reliability.md "Fuzzing"). Input: scenario TOML.
-// A scenario that loads is also built (its robot, controller, sensor and simulation), and its
-// work bounds are checked; it is not run.
+// A scenario that loads is also built (its robot, controller, sensor and simulation); it is not
+// run (its work bounds are checked by run(), before anything is written).
 
 #include <opspace/studies/scenario.hpp>
 #include <opspace/studies/scenario_simulation.hpp>

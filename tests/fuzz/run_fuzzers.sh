@@ -7,9 +7,13 @@
 # crashes to $OPSPACE_FUZZ_ARTIFACTS (default BUILD_DIR/fuzz-artifacts). Exits non-zero on
 # the first finding, naming the target and the input that caused it.
 set -euo pipefail
+if [ $# -lt 2 ]; then echo "usage: $0 BUILD_DIR RUNS [SECONDS] [TARGET...]" >&2; exit 2; fi
 build=$(cd "$1" && pwd)
 runs=$2
 seconds=${3:-0}
+for n in "$runs" "$seconds"; do
+  case $n in ''|*[!0-9]*) echo "run_fuzzers.sh: RUNS and SECONDS are whole numbers, got '$n'" >&2; exit 2 ;; esac
+done
 shift $(($# < 3 ? $# : 3))
 src=$(cd "$(dirname "$0")/../.." && pwd)
 targets=("$@")

@@ -254,6 +254,14 @@ TEST(UrdfErrors, AJointThatMovesOnlyMasslessLinks) {
                jointXml("jf", "revolute", "l1", "finger", "0 0 0.1", "0 0 0", "0 0 1", "<mimic joint=\"j1\"/>")),
       "mimic.urdf");
   EXPECT_EQ(mimic.nq(), 1);
+  // A driver joint that moves only a massless link, while the fingers that mimic it carry mass:
+  // the driver's coordinate moves mass, so A is regular and the description loads.
+  const auto driver = RobotModel::fromUrdfString(
+      robotXml(kBase + linkXml("driver", "") + linkXml("finger") + jointXml("j1", "revolute", "base", "l1") +
+               jointXml("jd", "revolute", "l1", "driver", "0 0 0.1") +
+               jointXml("jf", "prismatic", "l1", "finger", "0 0.1 0.1", "0 0 0", "0 1 0", "<mimic joint=\"jd\"/>")),
+      "driver.urdf");
+  EXPECT_EQ(driver.nq(), 2);
 }
 
 // Huge but finite numbers: beyond the physical scale the loader accepts (docs/reliability.md),

@@ -316,16 +316,21 @@ TEST(ModelApi, BadInputIsRefusedWithAClearMessage) {
   EXPECT_EQ(exitCode(std::runtime_error("x")), 1);
 }
 
-// Finite inputs whose results overflow (b grows like |qdot|^2, past 1e154 rad/s) are refused,
-// on both routes, instead of returned as NaN: `inspect` printed "b: -nan -nan" with exit 0.
+// Finite inputs whose results overflow (b grows like |qdot|^2, past 1e154 rad/s) are a
+// numerical failure (Singular), on both routes, instead of returned as NaN: `inspect` printed "b: -nan -nan" with exit 0.
 // Just below the overflow the same call gives finite, large numbers, and b scales as |qdot|^2.
 TEST(ModelApi, ResultsThatOverflowAreRefusedNeverReturnedAsNaN) {
   for (ModelRoute route : {ModelRoute::Kernel, ModelRoute::Simbody}) {
     const Model model = shippedModel("panda", route);
     Data data(model);
     const Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.3);
-    const std::string message =
-        badInputMessage([&] { compute(model, data, q, Eigen::VectorXd::Constant(7, 1e160)); });
+    std::string message;
+    try {
+      compute(model, data, q, Eigen::VectorXd::Constant(7, 1e160));
+      ADD_FAILURE() << "no error for qdot = 1e160";
+    } catch (const Singular& e) {  // a numerical failure (exit 1), never NaN
+      message = e.what();
+    }
     EXPECT_NE(message.find("are not finite (b, Jdot qdot"), std::string::npos) << message;
     EXPECT_NE(message.find("max |qdot| = 1e+160"), std::string::npos) << message;
     compute(model, data, q, Eigen::VectorXd::Constant(7, 1e150));

@@ -352,6 +352,38 @@ std::string spreadMassArm() {
          joint("j3", "l2", "l3", "0 0 0.4", "0 1 0") + "</robot>";
 }
 
+// The kinematic side of the scale-aware test must never turn a singularity into a regular pose.
+// The named wrong implementation: J scaled to unit rows (and columns) before its rank is taken.
+// At the planar 2R folded or stretched with q1 = 0 or pi/2, the singular direction is a task
+// axis, so one row of J nearly vanishes; scaled up to unit length it looks independent, and that
+// version reported these poses regular with (sigma_2/sigma_1)^2 = 0.04 to 0.81 (caught in
+// review). J as it is keeps them singular, on both routes.
+TEST(Singularities, AxisAlignedSingularitiesStaySingular) {
+  const RobotModel model = shipped("planar_2r");
+  const OperationalPoint tip = pointOn("tip", Eigen::Vector3d::Zero(), TaskSelection::parse("vx,vy"));
+  const Model api = Model::referencing(model, {tip});
+  Data data(api);
+  for (double q1 : {0.0, M_PI / 2})
+    for (double q2 : {1e-9, 1e-6, M_PI, M_PI - 1e-6, 0.0}) {
+      const Eigen::Vector2d q(q1, q2);
+      const auto osm = osmAt(model, stateAt(model, q), tip);
+      EXPECT_TRUE(osm.singular) << "q = " << q.transpose();
+      EXPECT_EQ(osm.rank, 1) << "q = " << q.transpose();
+      EXPECT_FALSE(osm.Lambda.has_value());
+      compute(api, data, q, Eigen::Vector2d::Zero());
+      EXPECT_TRUE(data.result().singular) << "kernel route, q = " << q.transpose();
+      // The mutation: unit rows make the vanishing row look independent.
+      Eigen::MatrixXd S = osm.task.J;
+      for (Eigen::Index i = 0; i < S.rows(); ++i)
+        if (S.row(i).norm() > 0) S.row(i).normalize();
+      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(S).singularValues();
+      if (q2 != 0.0 && std::abs(q2 - M_PI) > 0) {
+        EXPECT_GT(std::pow(sv(1) / sv(0), 2), std::sqrt(OperationalSpaceOptions{}.relative_tolerance))
+            << "the named wrong implementation no longer fails here, q = " << q.transpose();
+      }
+    }
+}
+
 TEST(Singularities, MassesSpreadOver1e9AreNotASingularity) {
   const RobotModel model = RobotModel::fromUrdfString(spreadMassArm(), "spread.urdf");
   const OperationalPoint tip = pointOn("l3", {0, 0, 0.3}, TaskSelection::parse("position"));

@@ -67,8 +67,10 @@ bool allFinite(const Eigen::Ref<const Eigen::VectorXd>& v) {
 }
 
 // Finite inputs can still give non-finite results: b grows like |qdot|^2 and overflows past
-// about 1e154 rad/s. Those are never returned as numbers (docs/reliability.md). The check reads
-// the vectors only; A and J enter through the eigenvalues of Lambda^-1.
+// about 1e154 rad/s. Those are never returned as numbers (docs/reliability.md): compute throws
+// Singular, the numerical-failure error (exit 1), which a simulation's controller guard turns
+// into the end of the run with its partial trajectory. The check reads the vectors only; A and J
+// enter through the eigenvalues of Lambda^-1.
 void checkResultsFinite(const Model& model, const Data::Impl& d, const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qdot) {
   for (const OperationalSpaceModel& r : d.results) {
@@ -88,7 +90,7 @@ void checkResultsFinite(const Model& model, const Data::Impl& d, const Eigen::Re
     s << "opspace::compute: at this state the results of '" << model.name() << "' are not finite (" << bad
       << "): the state is beyond double precision (max |q| = " << q.cwiseAbs().maxCoeff()
       << ", max |qdot| = " << qdot.cwiseAbs().maxCoeff() << "; velocity terms grow like |qdot|^2)";
-    throw BadInput(s.str());
+    throw Singular(s.str());  // a numerical failure (exit 1): a diverging simulation ends there, keeping its trajectory
   }
 }
 

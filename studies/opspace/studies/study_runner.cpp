@@ -206,11 +206,11 @@ void checkStudyBounds(const std::string& where, const StudyEvaluator& ev, const 
                      figure(points) + " parameter points), more than --max-samples = " + figure(o.max_samples) +
                      "; give --max-samples to run it anyway, or sweep less");
   const double bytes = samples * static_cast<double>(ev.columns().size()) * 24.0;
-  if (bytes > o.max_output_bytes)
+  if (o.shards == 1 && bytes > o.max_output_bytes)  // a shard never assembles samples.csv (study merge does)
     throw UsageError(where + ": samples.csv would be about " + figure(bytes) + " bytes (" + figure(samples) + " samples x " +
                      std::to_string(ev.columns().size()) + " columns x 24 bytes; it is assembled in memory), more than "
                      "--max-output-bytes = " + figure(o.max_output_bytes) + "; give --max-output-bytes to run it anyway, or "
-                     "split it into shards (--shard K/N; each shard's folder holds its own chunks)");
+                     "run it as shards (--shard K/N), whose folders keep their chunks without assembling samples.csv");
 }
 
 StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {

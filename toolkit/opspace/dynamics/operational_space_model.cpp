@@ -13,22 +13,14 @@ namespace opspace {
 
 
 namespace {
-// The numerical rank of J scaled to unit rows and columns (zero rows and columns left as they
-// are): singular values with (sigma_i / sigma_max)^2 above `threshold`. Neither the units of
-// the rows (m/s against rad/s) and columns (revolute against prismatic) nor the masses move it.
-int equilibratedJacobianRank(const Eigen::MatrixXd& J, double threshold) {
-  Eigen::MatrixXd S = J;
-  for (int pass = 0; pass < 2; ++pass) {  // rows then columns, twice: close to equilibrated
-    for (Eigen::Index i = 0; i < S.rows(); ++i) {
-      const double r = S.row(i).norm();
-      if (r > 0) S.row(i) /= r;
-    }
-    for (Eigen::Index k = 0; k < S.cols(); ++k) {
-      const double c = S.col(k).norm();
-      if (c > 0) S.col(k) /= c;
-    }
-  }
-  const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(S).singularValues();
+// The numerical rank of J itself: singular values with (sigma_i / sigma_max)^2 above `threshold`.
+// J is used as it is, not scaled: scaling a nearly zero row or column up to unit length would
+// turn the very direction a singularity takes away into a regular one (the planar 2R folded at
+// q1 = 0, where the x row of J vanishes). J carries no mass, so a mass spread cannot move this
+// rank; the units of mixed rows only make it more conservative (the eigenvalue test then
+// decides, as before).
+int jacobianRank(const Eigen::MatrixXd& J, double threshold) {
+  const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues();
   int rank = 0;
   for (Eigen::Index i = 0; i < sigma.size(); ++i)
     if (sigma(0) > 0 && (sigma(i) / sigma(0)) * (sigma(i) / sigma(0)) > threshold) ++rank;
@@ -41,11 +33,11 @@ int equilibratedJacobianRank(const Eigen::MatrixXd& J, double threshold) {
 // Scale-aware: a small eigenvalue of Lambda^-1 = J A^-1 J^T has two causes, a Jacobian that
 // loses rank and masses spread over many orders of magnitude (A ill-conditioned: a 1e6 kg link
 // makes the task direction it moves very heavy, not singular). Only the first is a
-// singularity. So where the eigenvalue test finds a deficiency, J itself decides: the rank is
-// the larger of the eigenvalue count and the rank of J scaled to unit rows and columns, with
-// (sigma_i / sigma_max)^2 above sqrt(relative_tolerance). Where that is full, the deficiency was
-// the masses', and Lambda comes from the Cholesky factor of Lambda^-1 as anywhere else. (Before,
-// a chain whose masses differed by 1e9 was reported `singular` at a regular pose.)
+// singularity. So where the eigenvalue test finds a deficiency (and Lambda^-1 is still positive
+// definite), J itself decides: the rank is the larger of the eigenvalue count and the rank of J,
+// with (sigma_i / sigma_max)^2 above sqrt(relative_tolerance). Where that is full, the deficiency
+// was the masses', and Lambda comes from the Cholesky factor of Lambda^-1 as anywhere else.
+// (Before, a chain whose masses differed by 1e9 was reported `singular` at a regular pose.)
 double rankTest(const OperationalSpaceOptions& options, OperationalSpaceModel& out) {
   const Eigen::VectorXd& ev = out.Lambda_inv_eigenvalues;
   const Eigen::Index m = ev.size();
@@ -56,8 +48,10 @@ double rankTest(const OperationalSpaceOptions& options, OperationalSpaceModel& o
     if (ev(i) > threshold) ++out.rank;
   out.singular = out.rank < m || l_max <= 0.0;
   if (out.singular && l_max > 0.0) {
-    out.rank = std::max(out.rank, equilibratedJacobianRank(out.task.J, std::sqrt(options.relative_tolerance)));
-    out.singular = out.rank < m || l_min <= 0.0;
+    const int kinematic = jacobianRank(out.task.J, std::sqrt(options.relative_tolerance));
+    // With l_min <= 0, Lambda^-1 is singular to round-off whatever J says: the rank stays below m.
+    out.rank = std::max(out.rank, l_min > 0.0 ? kinematic : std::min(kinematic, static_cast<int>(m) - 1));
+    out.singular = out.rank < m;
   }
   out.cond_Lambda_inv = l_min > 0 ? l_max / l_min : std::numeric_limits<double>::infinity();
   return l_max;

@@ -162,8 +162,9 @@ RobotModel RobotModel::fromUrdfFile(const std::string& path, const ModelOptions&
   std::string xml;
   char buffer[1 << 16];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    if (xml.size() + static_cast<std::size_t>(in.gcount()) > kMaxBytes)
+      throw ModelError(path, 0, "", "the file is larger than 256 MiB; is it a robot description?");
     xml.append(buffer, static_cast<std::size_t>(in.gcount()));
-    if (xml.size() > kMaxBytes) throw ModelError(path, 0, "", "the file is larger than 256 MiB; is it a robot description?");
   }
   return fromUrdfString(xml, path, options);
 }

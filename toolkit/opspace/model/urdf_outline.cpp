@@ -310,6 +310,10 @@ UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
     if (edge.type == "fixed" || edge.e->FirstChildElement("mimic")) continue;  // no DOF of its own
     double mass = 0, trace = 0;
     std::vector<std::string> carried, stack{edge.child};
+    // A joint that others mimic moves their subtrees too (a gripper's driver and its fingers).
+    for (const auto& [other, oedge] : joints)
+      if (const auto* m = oedge.e->FirstChildElement("mimic"); m && m->Attribute("joint") && name == m->Attribute("joint"))
+        stack.push_back(oedge.child);
     while (!stack.empty()) {
       const std::string c = stack.back();
       stack.pop_back();
