@@ -112,19 +112,22 @@ def _as_file(doc: Union[str, os.PathLike, dict], suffix: str, tmp: list) -> str:
 
 def run_study(spec: Union[str, os.PathLike, dict], out: Optional[str] = None, *, out_root: str = "notebooks-data",
               run_id: str = "", samples: int = 0, threads: int = 0, shard: str = "1/1", route: str = "kernel",
-              plots: bool = False, quiet: bool = True, as_frame: Optional[bool] = None) -> Run:
+              plots: bool = False, quiet: bool = True, as_frame: Optional[bool] = None,
+              max_samples: Optional[float] = None, max_output_bytes: Optional[float] = None) -> Run:
     """Runs a study spec as `opspace study run` does and loads its folder.
 
     spec: a shipped study name (builtin_studies()), a spec file, or the spec as a dict of tables
     (written to a temporary TOML file). out: the run folder (default out_root/<study>/<run id>).
     Resumes a folder a killed run left, as the command does. The study's own numbers are in
-    .data; what the run did (samples computed, chunks resumed) in .result.
+    .data; what the run did (samples computed, chunks resumed) in .result. max_samples and
+    max_output_bytes raise the work bounds (defaults 1e9 samples, 8e9 bytes of samples.csv), as
+    the command's --max-samples and --max-output-bytes do; a study beyond them is a BadInput.
     """
     tmp: list = []
     try:
         path = _as_file(spec, ".toml", tmp)
         result = _opspace._run_study(path, os.fspath(out) if out else "", os.fspath(out_root), run_id, samples,
-                                     threads, shard, route, plots, quiet)
+                                     threads, shard, route, plots, quiet, max_samples, max_output_bytes)
     finally:
         for p in tmp:
             os.unlink(p)
@@ -134,18 +137,24 @@ def run_study(spec: Union[str, os.PathLike, dict], out: Optional[str] = None, *,
 
 
 def simulate(scenario: Union[str, os.PathLike, dict], out: Optional[str] = None, *, quiet: bool = True,
-             as_frame: Optional[bool] = None, **overrides) -> ScenarioRun:
+             as_frame: Optional[bool] = None, max_servo_ticks: Optional[float] = None,
+             max_output_rows: Optional[float] = None, max_output_bytes: Optional[float] = None,
+             **overrides) -> ScenarioRun:
     """Runs a scenario as `opspace simulate` does and returns its trajectory.
 
     scenario: a scenario file (studies/scenarios/*.toml) or the same thing as a dict of tables
     (URDF paths in it are best absolute, or shipped names). out: keep the run folder there
     (default: a temporary folder, removed). overrides: integrator, duration, estimate_mass_scale,
     tension_ki, split, decoupling, k_dextrous, k_limit, strategy, null_space (the command's options).
+    max_servo_ticks, max_output_rows and max_output_bytes raise the work bounds (defaults 1e8
+    ticks, 1e7 rows, 4e9 bytes), as the command's flags of those names do.
     """
     tmp: list = []
     try:
         path = _as_file(scenario, ".toml", tmp)
-        r = _opspace._simulate_scenario(path, os.fspath(out) if out else "", overrides, quiet)
+        bounds = {"max_servo_ticks": max_servo_ticks, "max_output_rows": max_output_rows,
+                  "max_output_bytes": max_output_bytes}
+        r = _opspace._simulate_scenario(path, os.fspath(out) if out else "", overrides, quiet, bounds)
     finally:
         for p in tmp:
             os.unlink(p)

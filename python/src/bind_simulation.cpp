@@ -278,7 +278,7 @@ void bindSimulation(py::module_& m) {
               "controller failed part-way; the partial trajectory is kept).");
 
   m.def("_simulate_scenario",
-        [](const std::string& path, const std::string& out, const py::dict& overrides, bool quiet) {
+        [](const std::string& path, const std::string& out, const py::dict& overrides, bool quiet, const py::dict& bounds) {
           studies::Scenario sc = studies::loadScenario(path);
           studies::ScenarioOverrides o;
           for (const auto& kv : overrides) {
@@ -298,6 +298,15 @@ void bindSimulation(py::module_& m) {
                                 "split, decoupling, k_dextrous, k_limit, strategy, null_space)");
           }
           studies::applyOverrides(sc, o);
+          studies::ScenarioRunOptions ro;  // its bounds: the library's unless given, as the CLI's flags
+          for (const auto& kv : bounds) {
+            const std::string key = py::str(kv.first);
+            if (kv.second.is_none()) continue;
+            if (key == "max_servo_ticks") ro.max_servo_ticks = castArg<double>(kv.second, key);
+            else if (key == "max_output_rows") ro.max_output_rows = castArg<double>(kv.second, key);
+            else if (key == "max_output_bytes") ro.max_output_bytes = castArg<double>(kv.second, key);
+            else throw BadInput("simulate: unknown bound '" + key + "' (max_servo_ticks, max_output_rows, max_output_bytes)");
+          }
           fs::path folder = out;
           const bool temporary = out.empty();
           if (temporary) folder = fs::temp_directory_path() / uniqueTempName();
@@ -315,7 +324,6 @@ void bindSimulation(py::module_& m) {
               }
             } cleanup{folder, temporary};
             studies::ScenarioSimulation simulation(std::move(sc));
-            studies::ScenarioRunOptions ro;
             ro.out = folder;
             ro.quiet = quiet;
             r = simulation.run(ro);
@@ -341,7 +349,7 @@ void bindSimulation(py::module_& m) {
           d["folder"] = temporary ? py::object(py::none()) : py::object(py::str(r.folder.string()));
           return d;
         },
-        py::arg("path"), py::arg("out"), py::arg("overrides"), py::arg("quiet"));
+        py::arg("path"), py::arg("out"), py::arg("overrides"), py::arg("quiet"), py::arg("bounds") = py::dict());
 }
 
 }  // namespace opspace::python

@@ -2,6 +2,8 @@
 // manifest.json, chunks for resume); opspace.load_run (python/opspace/_runs.py) reads it back.
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include <opspace/studies/study_runner.hpp>
 #include <opspace/studies/study_spec.hpp>
 
@@ -15,7 +17,8 @@ void bindStudies(py::module_& m) {
         "The spec file of a shipped study name, or the path itself.");
   m.def("_run_study",
         [](const std::string& spec_path, const std::string& out, const std::string& out_root, const std::string& run_id,
-           long samples, int threads, const std::string& shard, const std::string& route, bool plots, bool quiet) {
+           long samples, int threads, const std::string& shard, const std::string& route, bool plots, bool quiet,
+           std::optional<double> max_samples, std::optional<double> max_output_bytes) {
           const studies::StudySpec spec = studies::parseStudySpec(studies::resolveStudySpec(spec_path));
           studies::StudyRunOptions o;
           o.out = out;
@@ -29,6 +32,8 @@ void bindStudies(py::module_& m) {
           o.route = parseModelRoute(route);
           o.plots = plots;
           o.quiet = quiet;
+          if (max_samples) o.max_samples = *max_samples;  // unset: the library's bound, as the CLI's default
+          if (max_output_bytes) o.max_output_bytes = *max_output_bytes;
           studies::StudyRunResult r;
           {
             py::gil_scoped_release release;
@@ -44,7 +49,8 @@ void bindStudies(py::module_& m) {
           return d;
         },
         py::arg("spec"), py::arg("out"), py::arg("out_root"), py::arg("run_id"), py::arg("samples"), py::arg("threads"),
-        py::arg("shard"), py::arg("route"), py::arg("plots"), py::arg("quiet"));
+        py::arg("shard"), py::arg("route"), py::arg("plots"), py::arg("quiet"),
+        py::arg("max_samples") = py::none(), py::arg("max_output_bytes") = py::none());
 }
 
 }  // namespace opspace::python

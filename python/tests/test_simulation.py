@@ -155,3 +155,19 @@ def test_a_multi_arm_model_outlives_its_system():
     assert data.result().Lambda.shape == (3, 3)
     sim = opspace.Simulation(model, q, duration=0.02)
     assert sim.run().completed
+
+
+def test_the_work_bounds_are_the_commands_and_raised_by_keywords(tmp_path):
+    scenarios = os.path.join(os.path.dirname(__file__), "..", "..", "studies", "scenarios")
+    path = os.path.join(scenarios, "panda_joint_pd.toml")
+    # 0.05 s at the scenario's output rate gives a handful of rows: a bound of 2 refuses it before
+    # anything is written, the message names the keyword; raising it runs the same scenario.
+    with pytest.raises(opspace.BadInput, match=r"more than --max-output-rows = 2; give --max-output-rows \(Python: max_output_rows=\)"):
+        opspace.simulate(path, out=str(tmp_path / "r"), duration=0.05, max_output_rows=2)
+    assert not os.path.exists(tmp_path / "r")
+    with pytest.raises(opspace.BadInput, match="servo ticks"):
+        opspace.simulate(path, duration=0.05, max_servo_ticks=3)
+    with pytest.raises(opspace.BadInput, match=r"--max-output-bytes must be a number in \[1, 1e15\]"):
+        opspace.simulate(path, duration=0.05, max_output_bytes=1e300)
+    run = opspace.simulate(path, duration=0.05, max_output_rows=1e4, max_servo_ticks=1e4, as_frame=False)
+    assert run.completed and len(run.data["t"]) > 2

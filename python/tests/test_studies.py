@@ -1,6 +1,7 @@
 """Studies from Python: run_study writes the run folder `opspace study run` writes; load_run
 reads it as a DataFrame (or a dict of arrays) with its manifest."""
 import csv
+import os
 
 import numpy as np
 import pytest
@@ -47,3 +48,17 @@ def test_load_run_bad_folders(tmp_path):
     with pytest.raises(opspace.BadInput, match="not JSON"):
         opspace.load_run(tmp_path / "empty")
     assert "planar_2r_ellipses" in opspace.builtin_studies()
+
+
+def test_the_work_bounds_are_the_commands_and_raised_by_keywords(tmp_path):
+    # planar_2r_ellipses has 225 samples: a bound of 100 refuses it before anything is written.
+    with pytest.raises(opspace.BadInput, match=r"225 samples .* more than --max-samples = 100; give --max-samples \(Python: max_samples=\)"):
+        opspace.run_study("planar_2r_ellipses", out=str(tmp_path / "r"), max_samples=100)
+    assert not os.path.exists(tmp_path / "r")
+    with pytest.raises(opspace.BadInput, match="samples.csv would be about"):
+        opspace.run_study("planar_2r_ellipses", out=str(tmp_path / "r"), max_output_bytes=1000)
+    with pytest.raises(opspace.BadInput, match=r"--max-samples must be a number in \[1, 1e15\]"):
+        opspace.run_study("planar_2r_ellipses", out=str(tmp_path / "r"), max_samples=float("nan"))
+    assert not os.path.exists(tmp_path / "r")
+    run = opspace.run_study("planar_2r_ellipses", out=str(tmp_path / "r"), max_samples=225)
+    assert len(run.data) == 225

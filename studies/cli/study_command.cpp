@@ -24,7 +24,7 @@ struct StudyArgs {
   std::vector<std::string> merge_inputs;
   int threads = 0;
   long samples = 0;
-  double max_samples = 1e9, max_output_bytes = 8e9;
+  double max_samples = StudyRunOptions{}.max_samples, max_output_bytes = StudyRunOptions{}.max_output_bytes;
   bool quiet = false, no_plots = false;
 };
 

@@ -45,8 +45,11 @@ std::vector<CatalogCase> loadCatalog() {
     for (std::string cell; std::getline(s, cell, '\t');) f.push_back(cell);
     CatalogCase c;
     c.line = n;
-    if (f.size() == 4) c = {f[0], substitute(f[2]), substitute(f[3]), std::stoi(f[1]), n};
-    else c.name = "malformed_line_" + std::to_string(n);  // fails below
+    int exit = -1;  // a malformed line becomes a case that fails below, never an exception at registration
+    if (f.size() == 4 && !f[1].empty() && f[1].find_first_not_of("0123456789") == std::string::npos && f[1].size() < 4)
+      exit = std::stoi(f[1]);
+    if (exit >= 0) c = {f[0], substitute(f[2]), substitute(f[3]), exit, n};
+    else c.name = "malformed_line_" + std::to_string(n);
     cases.push_back(c);
   }
   return cases;

@@ -327,7 +327,12 @@ TEST_F(Simulate, WorkBoundsAreRaisedByTheirFlags) {
   EXPECT_EQ(readCsv(dir_ / "run" / "trajectory.csv").rows.size(), 501u);
   const CliResult bad = runCli(OPSPACE_CLI, base + "2 --max-output-rows 0");
   EXPECT_EQ(bad.code, 2) << bad.err;
-  EXPECT_NE(bad.err.find("must be at least 1"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--max-output-rows must be a number in [1, 1e15], got 0"), std::string::npos) << bad.err;
+  // Counts are compared in double and kept in 64-bit integers: a bound beyond 1e15 is refused, not trusted.
+  const CliResult huge = runCli(OPSPACE_CLI, base + "2 --max-servo-ticks 1e16");
+  EXPECT_EQ(huge.code, 2) << huge.err;
+  EXPECT_NE(huge.err.find("--max-servo-ticks must be a number in [1, 1e15], got 1e+16"), std::string::npos) << huge.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run2"));
 }
 
 TEST_F(Simulate, StrategyOverrideIsCheckedAndApplied) {

@@ -128,6 +128,13 @@ TEST_F(Study, WorkBoundsAreStatedRefusedBeforeAnythingIsWrittenAndRaisedByTheirF
   EXPECT_NE(bytes.err.find("samples.csv would be about"), std::string::npos) << bytes.err;
   EXPECT_NE(bytes.err.find("--shard K/N"), std::string::npos) << bytes.err;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+  for (const char* limit : {"--max-samples 1e16", "--max-samples 0.5", "--max-output-bytes 1e300", "--max-samples nan"}) {
+    const CliResult r = run(spec, limit);
+    EXPECT_EQ(r.code, 2) << limit << ": " << r.err;
+    EXPECT_NE(r.err.find("must be a number in [1, 1e15], got"), std::string::npos) << limit << ": " << r.err;
+    EXPECT_EQ(r.out, "") << limit;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
   // A shard never assembles samples.csv: the size bound is not its to apply.
   const CliResult shard = run(spec, "--max-output-bytes 1e4 --shard 1/2");
   EXPECT_EQ(shard.code, 0) << shard.err;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <optional>
 
 #include <opspace/compute.hpp>
 #include <opspace/model.hpp>
@@ -29,22 +30,24 @@ void checkFinite(const opspace::OperationalSpaceModel& r) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 1 << 16) return 0;
   const std::string xml(reinterpret_cast<const char*>(data), size);
-  opspace::fuzz::expectOnlyOpspaceErrors("urdf", [&] {
-    const opspace::RobotModel robot = opspace::RobotModel::fromUrdfString(xml, "fuzz.urdf");
-    if (robot.nv() == 0 || robot.nv() > 32) return;
-    opspace::OperationalPoint point;
-    point.link = robot.linkNames().back();
-    const Eigen::VectorXd q0 = robot.q(robot.defaultState());
-    for (opspace::ModelRoute route : {opspace::ModelRoute::Kernel, opspace::ModelRoute::Simbody}) {
-      const opspace::Model model = opspace::Model::referencing(robot, {point}, route);
-      opspace::Data data(model);
-      for (double shift : {0.0, 0.3}) {
+  std::optional<opspace::RobotModel> robot;
+  opspace::fuzz::expectOnlyOpspaceErrors("urdf", [&] { robot.emplace(opspace::RobotModel::fromUrdfString(xml, "fuzz.urdf")); });
+  if (!robot || robot->nv() == 0 || robot->nv() > 32) return 0;
+  opspace::OperationalPoint point;
+  point.link = robot->linkNames().back();
+  const Eigen::VectorXd q0 = robot->q(robot->defaultState());
+  // Each route and configuration on its own: a Singular refusal on one must not hide the others.
+  for (opspace::ModelRoute route : {opspace::ModelRoute::Kernel, opspace::ModelRoute::Simbody}) {
+    for (double shift : {0.0, 0.3}) {
+      opspace::fuzz::expectOnlyOpspaceErrors("model", [&] {
+        const opspace::Model model = opspace::Model::referencing(*robot, {point}, route);
+        opspace::Data d(model);
         const Eigen::VectorXd q = q0.array() + shift;
-        const Eigen::VectorXd qdot = Eigen::VectorXd::Constant(robot.nv(), 0.5);
-        opspace::compute(model, data, q, qdot);
-        checkFinite(data.result());
-      }
+        const Eigen::VectorXd qdot = Eigen::VectorXd::Constant(robot->nv(), 0.5);
+        opspace::compute(model, d, q, qdot);
+        checkFinite(d.result());
+      });
     }
-  });
+  }
   return 0;
 }

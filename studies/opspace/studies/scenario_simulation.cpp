@@ -20,6 +20,7 @@
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/sim/trajectory_recorder.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/detail/work_bounds.hpp>
 #include <opspace/studies/usage_error.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
@@ -369,40 +370,34 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
 
 ScenarioSimulation::~ScenarioSimulation() = default;
 
-namespace {
-std::string figure(double x) {
-  std::ostringstream s;
-  s << std::setprecision(3) << x;
-  return s.str();
-}
-}  // namespace
-
 void ScenarioSimulation::checkRunBounds(const ScenarioRunOptions& o) const {
   const Scenario& sc = sc_;
-  if (!(o.max_servo_ticks >= 1) || !(o.max_output_rows >= 1) || !(o.max_output_bytes >= 1))
-    throw UsageError("--max-servo-ticks, --max-output-rows and --max-output-bytes must be at least 1");
+  using detail::boundFigure;
+  detail::checkWorkBound("--max-servo-ticks", o.max_servo_ticks);
+  detail::checkWorkBound("--max-output-rows", o.max_output_rows);
+  detail::checkWorkBound("--max-output-bytes", o.max_output_bytes);
   if (controller_) {
     const double rate = std::max(sc.servo_rate, sc.parameter_rate);
     const double ticks = sc.duration * rate;
     if (ticks > o.max_servo_ticks)
-      throw UsageError(sc.path + ": the run needs " + figure(ticks) + " servo ticks (duration " + figure(sc.duration) + " s x " +
-                       figure(rate) + " Hz), more than --max-servo-ticks = " + figure(o.max_servo_ticks) +
-                       "; give --max-servo-ticks to run it anyway, or shorten [run] duration");
+      throw UsageError(sc.path + ": the run needs " + boundFigure(ticks) + " servo ticks (duration " + boundFigure(sc.duration) + " s x " +
+                       boundFigure(rate) + " Hz), more than --max-servo-ticks = " + boundFigure(o.max_servo_ticks) +
+                       "; give --max-servo-ticks (Python: max_servo_ticks=) to run it anyway, or shorten [run] duration");
   }
   const double rows = std::floor(sc.duration * sc.output_rate) + 1;
   if (rows > o.max_output_rows)
-    throw UsageError(sc.path + ": trajectory.csv would have " + figure(rows) + " rows (duration " + figure(sc.duration) + " s x output_rate " +
-                     figure(sc.output_rate) + " Hz), more than --max-output-rows = " + figure(o.max_output_rows) +
-                     "; give --max-output-rows to write it anyway, or lower [run] output_rate");
+    throw UsageError(sc.path + ": trajectory.csv would have " + boundFigure(rows) + " rows (duration " + boundFigure(sc.duration) + " s x output_rate " +
+                     boundFigure(sc.output_rate) + " Hz), more than --max-output-rows = " + boundFigure(o.max_output_rows) +
+                     "; give --max-output-rows (Python: max_output_rows=) to write it anyway, or lower [run] output_rate");
   std::ostringstream header;
   TrajectoryRecorder probe(*model_, header, sc.record_point, sensor_ != nullptr, controller_.get());
   const std::string h = header.str();
   const double columns = static_cast<double>(std::count(h.begin(), h.end(), ',') + 1);
   const double bytes = rows * columns * 24.0;
   if (bytes > o.max_output_bytes)
-    throw UsageError(sc.path + ": trajectory.csv would be about " + figure(bytes) + " bytes (" + figure(rows) + " rows x " +
-                     figure(columns) + " columns x 24 bytes), more than --max-output-bytes = " + figure(o.max_output_bytes) +
-                     "; give --max-output-bytes to write it anyway, or lower [run] output_rate");
+    throw UsageError(sc.path + ": trajectory.csv would be about " + boundFigure(bytes) + " bytes (" + boundFigure(rows) + " rows x " +
+                     boundFigure(columns) + " columns x 24 bytes), more than --max-output-bytes = " + boundFigure(o.max_output_bytes) +
+                     "; give --max-output-bytes (Python: max_output_bytes=) to write it anyway, or lower [run] output_rate");
 }
 
 ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {

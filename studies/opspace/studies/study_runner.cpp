@@ -35,6 +35,7 @@
 #include <zlib.h>
 
 #include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/detail/work_bounds.hpp>
 #include <opspace/studies/study_evaluator.hpp>
 #include <opspace/studies/usage_error.hpp>
 
@@ -189,27 +190,22 @@ std::pair<int, int> parseShard(const std::string& text) {
   return {k, n};
 }
 
-namespace {
-std::string figure(double x) {
-  std::ostringstream s;
-  s << std::setprecision(3) << x;
-  return s.str();
-}
-}  // namespace
-
 void checkStudyBounds(const std::string& where, const StudyEvaluator& ev, const StudyRunOptions& o) {
+  using detail::boundFigure;
+  detail::checkWorkBound("--max-samples", o.max_samples);
+  detail::checkWorkBound("--max-output-bytes", o.max_output_bytes);
   const double configurations = static_cast<double>(ev.configurationsPerPoint());
   const double points = ev.parameterPoints();
   const double samples = configurations * points;
   if (samples > o.max_samples)
-    throw UsageError(where + ": the study has " + figure(samples) + " samples (" + figure(configurations) + " configurations x " +
-                     figure(points) + " parameter points), more than --max-samples = " + figure(o.max_samples) +
-                     "; give --max-samples to run it anyway, or sweep less");
+    throw UsageError(where + ": the study has " + boundFigure(samples) + " samples (" + boundFigure(configurations) + " configurations x " +
+                     boundFigure(points) + " parameter points), more than --max-samples = " + boundFigure(o.max_samples) +
+                     "; give --max-samples (Python: max_samples=) to run it anyway, or sweep less");
   const double bytes = samples * static_cast<double>(ev.columns().size()) * 24.0;
   if (o.shards == 1 && bytes > o.max_output_bytes)  // a shard never assembles samples.csv (study merge does)
-    throw UsageError(where + ": samples.csv would be about " + figure(bytes) + " bytes (" + figure(samples) + " samples x " +
+    throw UsageError(where + ": samples.csv would be about " + boundFigure(bytes) + " bytes (" + boundFigure(samples) + " samples x " +
                      std::to_string(ev.columns().size()) + " columns x 24 bytes; it is assembled in memory), more than "
-                     "--max-output-bytes = " + figure(o.max_output_bytes) + "; give --max-output-bytes to run it anyway, or "
+                     "--max-output-bytes = " + boundFigure(o.max_output_bytes) + "; give --max-output-bytes (Python: max_output_bytes=) to run it anyway, or "
                      "run it as shards (--shard K/N), whose folders keep their chunks without assembling samples.csv");
 }
 
@@ -220,8 +216,6 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   if (overridden) spec.samples = o.samples;
   if (o.threads < 0 || o.threads > 1024) throw UsageError("--threads must be in [0, 1024], got " + std::to_string(o.threads));
   if (o.shards < 1 || o.shard < 1 || o.shard > o.shards) throw UsageError("--shard: expected 1 <= K <= N");
-  if (!(o.max_samples >= 1) || !(o.max_output_bytes >= 1))
-    throw UsageError("--max-samples and --max-output-bytes must be at least 1");
   StudyEvaluator ev(spec, o.route);  // every spec error surfaces here, before anything is written
   checkStudyBounds(spec.path.empty() ? "study " + spec.name : spec.path, ev, o);
   const long total = ev.total(), C = spec.chunk;
