@@ -2,8 +2,6 @@
 // manifest.json, chunks for resume); opspace.load_run (python/opspace/_runs.py) reads it back.
 #include <pybind11/stl.h>
 
-#include <optional>
-
 #include <opspace/studies/study_runner.hpp>
 #include <opspace/studies/study_spec.hpp>
 
@@ -18,7 +16,7 @@ void bindStudies(py::module_& m) {
   m.def("_run_study",
         [](const std::string& spec_path, const std::string& out, const std::string& out_root, const std::string& run_id,
            long samples, int threads, const std::string& shard, const std::string& route, bool plots, bool quiet,
-           std::optional<double> max_samples, std::optional<double> max_output_bytes) {
+           const py::object& max_samples, const py::object& max_output_bytes) {
           const studies::StudySpec spec = studies::parseStudySpec(studies::resolveStudySpec(spec_path));
           studies::StudyRunOptions o;
           o.out = out;
@@ -32,8 +30,9 @@ void bindStudies(py::module_& m) {
           o.route = parseModelRoute(route);
           o.plots = plots;
           o.quiet = quiet;
-          if (max_samples) o.max_samples = *max_samples;  // unset: the library's bound, as the CLI's default
-          if (max_output_bytes) o.max_output_bytes = *max_output_bytes;
+          // None: the library's bound, as the CLI's default; anything but a number is a BadInput
+          if (!max_samples.is_none()) o.max_samples = castArg<double>(max_samples, "max_samples");
+          if (!max_output_bytes.is_none()) o.max_output_bytes = castArg<double>(max_output_bytes, "max_output_bytes");
           studies::StudyRunResult r;
           {
             py::gil_scoped_release release;

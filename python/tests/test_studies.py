@@ -62,3 +62,5 @@ def test_the_work_bounds_are_the_commands_and_raised_by_keywords(tmp_path):
     assert not os.path.exists(tmp_path / "r")
     run = opspace.run_study("planar_2r_ellipses", out=str(tmp_path / "r"), max_samples=225)
     assert len(run.data) == 225
+    with pytest.raises(opspace.BadInput, match="max_samples: cannot use a str here"):
+        opspace.run_study("planar_2r_ellipses", out=str(tmp_path / "s"), max_samples="many")

@@ -3,6 +3,7 @@
 // the file, line and element with the stated words on stderr, print nothing on stdout and
 // leave nothing behind.
 
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -25,6 +26,7 @@ struct CatalogCase {
   std::string name, args, words;
   int exit = 0;
   int line = 0;
+  std::string problem;  ///< what is wrong with the catalog line itself (the case then fails)
 };
 void PrintTo(const CatalogCase& c, std::ostream* os) { *os << c.name; }
 
@@ -45,11 +47,21 @@ std::vector<CatalogCase> loadCatalog() {
     for (std::string cell; std::getline(s, cell, '\t');) f.push_back(cell);
     CatalogCase c;
     c.line = n;
-    int exit = -1;  // a malformed line becomes a case that fails below, never an exception at registration
-    if (f.size() == 4 && !f[1].empty() && f[1].find_first_not_of("0123456789") == std::string::npos && f[1].size() < 4)
-      exit = std::stoi(f[1]);
-    if (exit >= 0) c = {f[0], substitute(f[2]), substitute(f[3]), exit, n};
-    else c.name = "malformed_line_" + std::to_string(n);
+    // A bad line becomes a case that fails with the problem, never an exception or a duplicate
+    // name at registration (either would stop gtest before any test runs).
+    const bool good_exit = f.size() == 4 && !f[1].empty() && f[1].size() < 4 &&
+                           f[1].find_first_not_of("0123456789") == std::string::npos;
+    const bool good_name = !f.empty() && !f[0].empty() &&
+                           f[0].find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
+    const bool unique = good_name && std::none_of(cases.begin(), cases.end(), [&](const CatalogCase& o) { return o.name == f[0]; });
+    if (good_exit && unique) {
+      c = {f[0], substitute(f[2]), substitute(f[3]), std::stoi(f[1]), n, ""};
+    } else {
+      c.name = "catalog_line_" + std::to_string(n);
+      c.problem = !good_exit ? "expected 4 tab-separated fields, the second an exit code"
+                  : !good_name ? "a case name is letters, digits and '_'"
+                               : "the name '" + f[0] + "' is used twice";
+    }
     cases.push_back(c);
   }
   return cases;
@@ -59,7 +71,7 @@ class BadInputCatalog : public ::testing::TestWithParam<CatalogCase> {};
 
 TEST_P(BadInputCatalog, ExitsWithItsCodeNamesTheProblemAndWritesNothing) {
   const CatalogCase& c = GetParam();
-  ASSERT_FALSE(c.args.empty()) << "catalog.tsv:" << c.line << ": expected 4 tab-separated fields";
+  ASSERT_TRUE(c.problem.empty()) << "catalog.tsv:" << c.line << ": " << c.problem;
   const fs::path dir = fs::temp_directory_path() / ("opspace_catalog_" + std::to_string(::getpid()) + "_" + c.name);
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -81,7 +93,10 @@ TEST(BadInputCatalogItself, EveryDescriptionHasItsCaseAndNamesAreUnique) {
   const std::vector<CatalogCase> cases = loadCatalog();
   EXPECT_GE(cases.size(), 46u);
   std::set<std::string> names;
-  for (const auto& c : cases) EXPECT_TRUE(names.insert(c.name).second) << "twice: " << c.name;
+  for (const auto& c : cases) {
+    EXPECT_TRUE(names.insert(c.name).second) << "twice: " << c.name;
+    EXPECT_EQ(c.problem, "") << "catalog.tsv:" << c.line;
+  }
   for (const auto& e : fs::directory_iterator(std::string(OPSPACE_BAD_INPUTS) + "/urdf")) {
     const std::string file = e.path().filename().string();
     int uses = 0;
