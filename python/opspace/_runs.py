@@ -152,9 +152,8 @@ def simulate(scenario: Union[str, os.PathLike, dict], out: Optional[str] = None,
     tmp: list = []
     try:
         path = _as_file(scenario, ".toml", tmp)
-        bounds = {"max_servo_ticks": max_servo_ticks, "max_output_rows": max_output_rows,
-                  "max_output_bytes": max_output_bytes}
-        r = _opspace._simulate_scenario(path, os.fspath(out) if out else "", overrides, quiet, bounds)
+        r = _opspace._simulate_scenario(path, os.fspath(out) if out else "", overrides, quiet, max_servo_ticks,
+                                        max_output_rows, max_output_bytes)
     finally:
         for p in tmp:
             os.unlink(p)

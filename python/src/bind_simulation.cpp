@@ -278,7 +278,8 @@ void bindSimulation(py::module_& m) {
               "controller failed part-way; the partial trajectory is kept).");
 
   m.def("_simulate_scenario",
-        [](const std::string& path, const std::string& out, const py::dict& overrides, bool quiet, const py::dict& bounds) {
+        [](const std::string& path, const std::string& out, const py::dict& overrides, bool quiet,
+           const py::object& max_servo_ticks, const py::object& max_output_rows, const py::object& max_output_bytes) {
           studies::Scenario sc = studies::loadScenario(path);
           studies::ScenarioOverrides o;
           for (const auto& kv : overrides) {
@@ -298,15 +299,10 @@ void bindSimulation(py::module_& m) {
                                 "split, decoupling, k_dextrous, k_limit, strategy, null_space)");
           }
           studies::applyOverrides(sc, o);
-          studies::ScenarioRunOptions ro;  // its bounds: the library's unless given, as the CLI's flags
-          for (const auto& kv : bounds) {
-            const std::string key = py::str(kv.first);
-            if (kv.second.is_none()) continue;
-            if (key == "max_servo_ticks") ro.max_servo_ticks = castArg<double>(kv.second, key);
-            else if (key == "max_output_rows") ro.max_output_rows = castArg<double>(kv.second, key);
-            else if (key == "max_output_bytes") ro.max_output_bytes = castArg<double>(kv.second, key);
-            else throw BadInput("simulate: unknown bound '" + key + "' (max_servo_ticks, max_output_rows, max_output_bytes)");
-          }
+          studies::ScenarioRunOptions ro;  // None: the library's bound, as the CLI's default
+          if (!max_servo_ticks.is_none()) ro.max_servo_ticks = castArg<double>(max_servo_ticks, "max_servo_ticks");
+          if (!max_output_rows.is_none()) ro.max_output_rows = castArg<double>(max_output_rows, "max_output_rows");
+          if (!max_output_bytes.is_none()) ro.max_output_bytes = castArg<double>(max_output_bytes, "max_output_bytes");
           fs::path folder = out;
           const bool temporary = out.empty();
           if (temporary) folder = fs::temp_directory_path() / uniqueTempName();
@@ -349,7 +345,8 @@ void bindSimulation(py::module_& m) {
           d["folder"] = temporary ? py::object(py::none()) : py::object(py::str(r.folder.string()));
           return d;
         },
-        py::arg("path"), py::arg("out"), py::arg("overrides"), py::arg("quiet"), py::arg("bounds") = py::dict());
+        py::arg("path"), py::arg("out"), py::arg("overrides"), py::arg("quiet"), py::arg("max_servo_ticks") = py::none(),
+        py::arg("max_output_rows") = py::none(), py::arg("max_output_bytes") = py::none());
 }
 
 }  // namespace opspace::python
