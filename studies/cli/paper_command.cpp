@@ -29,6 +29,7 @@
 #include <opspace/io/data_directory.hpp>
 #include "inspect_command.hpp"
 #include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/paper/claims.hpp>
 #include <opspace/studies/study_runner.hpp>
 #include <opspace/studies/study_spec.hpp>
 #include <opspace/studies/usage_error.hpp>
@@ -177,20 +178,26 @@ int runPaper(const PaperArgs& a) {
     claims.push_back(c);
   };
   const bool full = a.full;
-  const std::string S1 = full ? "500" : "50", S2 = full ? "100000" : "2000", S3 = full ? "500" : "50";
+  const std::string S2 = full ? "100000" : "2000", S3 = full ? "500" : "50";
 
-  timed("identities", "3-5", "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26: J Jbar = I, N^T idempotent, J A^-1 N^T = 0, ...)",
-        [&](Claim& c) {
-          c.command = "opspace summary --out DIR";
-          const int rc = p.sub("summary", "summary --out " + shellQuoted(p.path("summary").string()));
-          c.pass = rc == 0;
-          c.evidence = "exit " + std::to_string(rc) + "; the largest residuals are in the table below";
-          c.details = p.table("summary");
-        });
+  paper::ClaimOptions claim_options;
+  claim_options.samples = full ? 200 : 20;
+  claim_options.threads = a.threads;
+  const paper::PaperImplementation product = paper::PaperImplementation::product();
+  // A claim evaluated by the library (studies/opspace/studies/paper), the same function the
+  // mutation tests run with wrong implementations.
+  auto adopt = [](Claim& c, const paper::ClaimResult& r) {
+    c.pass = r.pass;
+    c.evidence = r.evidence;
+    c.command = r.command;
+    c.details = r.details;
+    c.figures = r.figures;
+  };
+  timed("identities", "3-5", "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26) and eq. 22 against Simbody's forward dynamics",
+        [&](Claim& c) { adopt(c, paper::identitiesClaim(product, claim_options)); });
   timed("theorem1", "5.1", "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one",
         [&](Claim& c) {
-          c.command = "opspace theorem1 --samples " + S1 + " --out DIR; opspace study run theorem1_panda";
-          const int rc = p.sub("theorem1", "theorem1 --samples " + S1 + " --out " + shellQuoted(p.path("theorem1").string()));
+          adopt(c, paper::theorem1Claim(product, claim_options));
           const fs::path s = p.study("theorem1_panda", full ? 0 : 1000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           long regular = 0, passed = 0;
@@ -201,23 +208,14 @@ int runPaper(const PaperArgs& a) {
               passed += t.at(i, "passed") == 1.0;
               leak = std::min(leak, t.at(i, "eq20_pseudo_inverse"));
             }
-          c.pass = rc == 0 && passed == regular && regular > 0;
-          c.evidence = "exit " + std::to_string(rc) + "; " + p.resultLine("theorem1") + " (" + S1 + " configurations per robot); Panda: holds at " +
-                       std::to_string(passed) + " of " + std::to_string(regular) + " regular Halton samples, the pseudo-inverse leaks at least " +
-                       fixed(leak);
+          c.pass = c.pass && passed == regular && regular > 0;
+          c.evidence += "; Panda study: holds at " + std::to_string(passed) + " of " + std::to_string(regular) +
+                        " regular Halton samples, the pseudo-inverse leaks at least " + fixed(leak);
+          c.command += "; opspace study run theorem1_panda";
           c.figures.push_back(p.rel(s / "theorem1_panda.png"));
-          c.details = p.table("theorem1");
         });
-  timed("invariance", "3", "Lambda, mu and p do not depend on the orientation representation (E(x)): PUMA 560 and Panda",
-        [&](Claim& c) {
-          c.command = "opspace invariance puma560 --tip link6 --samples " + S1 + " (and panda --tip panda_link8)";
-          const int r1 = p.sub("invariance_puma560", "invariance puma560 --tip link6 --samples " + S1);
-          const int r2 = p.sub("invariance_panda", "invariance panda --tip panda_link8 --point 0,0,0.1 --samples " + S1);
-          c.pass = r1 == 0 && r2 == 0;
-          c.evidence = "exit " + std::to_string(r1) + " / " + std::to_string(r2) + "; PUMA " + p.resultLine("invariance_puma560") +
-                       ", Panda " + p.resultLine("invariance_panda");
-          c.details = p.table("invariance_puma560") + "\n" + p.table("invariance_panda");
-        });
+  timed("invariance", "3.2", "Lambda, mu and p in orientation coordinates (eqs. 3, 4, 7): E and Edot against finite differences, eq. 3 in x against Simbody (PUMA 560 and Panda, five representations)",
+        [&](Claim& c) { adopt(c, paper::invarianceClaim(product, claim_options)); });
   timed("theorem2", "6", "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone",
         [&](Claim& c) {
           c.command = "opspace theorem2 --samples " + S2 + " --out DIR; opspace study run theorem2_margins";

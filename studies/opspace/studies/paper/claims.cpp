@@ -1,0 +1,85 @@
+// What the claims share: the judged check, the product's routes, the sampled configurations.
+
+#include <opspace/studies/paper/claims.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <opspace/compute.hpp>
+#include <opspace/data.hpp>
+
+namespace opspace::studies::paper {
+
+void ClaimCheck::record(double residual, double tolerance, const std::string& at) {
+  ++evaluated;
+  const bool finite = std::isfinite(residual) && std::isfinite(tolerance) && tolerance > 0;
+  const double ratio = finite ? residual / tolerance : std::numeric_limits<double>::infinity();
+  if (!(ratio <= 1.0)) ++failed;
+  if (evaluated == 1 || !(ratio <= worst_ratio)) {
+    worst_ratio = ratio;
+    worst_residual = residual;
+    tolerance_at_worst = tolerance;
+    worst_at = at;
+  }
+}
+
+const ClaimCheck* ClaimResult::check(const std::string& name) const {
+  for (const auto& c : checks)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::string ClaimResult::failedChecks() const {
+  std::string out;
+  for (const auto& c : checks)
+    if (!c.pass()) out += (out.empty() ? "" : ", ") + c.name;
+  return out;
+}
+
+PaperImplementation PaperImplementation::product() {
+  PaperImplementation impl;
+  impl.operational_space = [](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    Data data(model);
+    compute(model, data, q, qdot);
+    return data.result(0);
+  };
+  impl.task_coordinates = [](const OperationalSpaceModel& basic, const OperationalPoint& point, const Eigen::VectorXd& qdot,
+                             const OrientationRepresentation& rep, const Eigen::VectorXd* reference, TaskCoordinates& out) {
+    computeTaskCoordinates(basic, point, qdot, rep, out, reference);
+  };
+  return impl;
+}
+
+std::vector<ClaimSample> claimSamples(const RobotModel& model, const Eigen::VectorXd* nominal, int random, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  const int n = model.nq();
+  auto lower = [&](int i) { return std::isfinite(lo(i)) ? lo(i) : -M_PI; };
+  auto upper = [&](int i) { return std::isfinite(hi(i)) ? hi(i) : M_PI; };
+  auto velocity = [&] {
+    Eigen::VectorXd v(model.nv());
+    for (int i = 0; i < model.nv(); ++i) v(i) = unit(rng);  // rad/s or m/s: the Coriolis terms matter
+    return v;
+  };
+  std::vector<ClaimSample> out;
+  if (nominal) out.push_back({*nominal, velocity(), "nominal"});
+  for (int k = 0; k < random; ++k) {
+    Eigen::VectorXd q(n);
+    for (int i = 0; i < n; ++i) q(i) = lower(i) + (upper(i) - lower(i)) * 0.5 * (1.0 + unit(rng));
+    out.push_back({q, velocity(), "random " + std::to_string(k)});
+  }
+  Eigen::VectorXd at_lo(n), at_hi(n), near_zero(n);
+  for (int i = 0; i < n; ++i) {
+    at_lo(i) = lower(i);
+    at_hi(i) = upper(i);
+    near_zero(i) = std::clamp(1e-3 * (i % 2 ? -1.0 : 1.0), lower(i), upper(i));
+  }
+  out.push_back({at_lo, velocity(), "lower limits"});
+  out.push_back({at_hi, velocity(), "upper limits"});
+  out.push_back({near_zero, velocity(), "near zero"});
+  return out;
+}
+
+}  // namespace opspace::studies::paper

@@ -1,0 +1,115 @@
+#pragma once
+// The paper's claims as library functions (issue #19), the evaluation `opspace paper` uses.
+//
+// Each claim gathers its evidence through the routes of a PaperImplementation and judges it
+// against derived tolerances. `opspace paper` passes PaperImplementation::product(): the
+// library's own routes. The mutation tests (tests/studies/test_paper_claims.cpp) pass named
+// wrong implementations, built in the test code, through the same functions and expect the
+// claim to FAIL, naming the check that catches each one; docs/studies.md lists them.
+//
+// What each claim checks (section numbers and equations of the paper):
+//   identitiesClaim  (§3-5, eqs. 17-26) on every shipped robot, at its nominal configuration,
+//                    seeded random ones, every joint at its lower and at its upper limit and
+//                    near q = 0 (the stretched posture of most arms):
+//                      J Jbar = I, N^T N^T = N^T, J A^-1 N^T = 0, Lambda = Lambda^T, each
+//                      against 64 n eps cond(Lambda^-1) (relative), and eq. 22,
+//                      Lambda xddot + mu + p = F, with xddot = J qddot + Jdot qdot and qddot
+//                      from Simbody's own forward dynamics under Gamma = J^T F (an independent
+//                      O(n) route), against 64 n eps cond(A) cond(Lambda^-1).
+//   theorem1Claim    (§5.1, eqs. 19-21) on every shipped robot (analysis/dynamic_consistency):
+//                      J Jbar = I and eq. 20 for Jbar, uniqueness among the generalized inverses,
+//                      minimum kinetic energy against the KKT system.
+//   invarianceClaim  (§3.2, eqs. 3, 4, 7) on the PUMA 560 and the Panda, for each of the five
+//                    orientation representations:
+//                      E against finite differences of x(R(q(t))) along q(t) = q + t qdot,
+//                      Edot against finite differences of E along the same path, and eq. 3
+//                      written in x, Lambda(x) xddot + mu(x) + p(x) = F, with xddot the second
+//                      difference of x(R(q(t))) along q(t) = q + t qdot + t^2/2 qddot and qddot
+//                      from Simbody's forward dynamics under Gamma = J^T F; x(R) is the
+//                      representation's definition (OrientationRepresentation::fromRotation)
+//                      and the positions come from Simbody's frame kinematics, not from J.
+//                      Plus the section 3.2 comparisons of analysis/representation_invariance.
+// A check holds when every evaluated sample's residual is within its tolerance and at least
+// one sample was evaluated (a singular sample is counted, not judged).
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opspace/dynamics/operational_point.hpp>
+#include <opspace/dynamics/operational_space_model.hpp>
+#include <opspace/dynamics/orientation_representation.hpp>
+#include <opspace/dynamics/task_coordinates.hpp>
+#include <opspace/model.hpp>
+#include <opspace/model/robot_model.hpp>
+
+namespace opspace::studies::paper {
+
+/// One judged check of a claim: the worst residual over the samples, as a ratio to its
+/// tolerance (<= 1 holds), and where it occurred.
+struct ClaimCheck {
+  ClaimCheck() = default;
+  ClaimCheck(std::string name_, std::string what_) : name(std::move(name_)), what(std::move(what_)) {}
+  std::string name;        ///< e.g. "eq22_forward_dynamics"
+  std::string what;        ///< one line: what is compared with what
+  long evaluated = 0, failed = 0, skipped = 0;  ///< skipped: singular samples
+  double worst_ratio = 0;  ///< max residual / tolerance (+inf for a non-finite residual)
+  double worst_residual = 0, tolerance_at_worst = 0;
+  std::string worst_at;    ///< "panda, sample 3 (random)"
+  bool pass() const { return evaluated > 0 && failed == 0; }
+  /// Records one sample; a non-finite residual or tolerance fails.
+  void record(double residual, double tolerance, const std::string& at);
+};
+
+struct ClaimResult {
+  std::string id, section, statement;
+  bool pass = false;
+  std::string evidence;  ///< one sentence for the report's table
+  std::string command;   ///< how to reproduce it
+  std::string details;   ///< a console table (the report's code block)
+  std::vector<ClaimCheck> checks;
+  std::vector<std::string> figures;  ///< relative to the paper folder
+  const ClaimCheck* check(const std::string& name) const;  ///< nullptr if absent
+  /// The names of the checks that failed, "a, b".
+  std::string failedChecks() const;
+};
+
+/// The routes a claim evaluates. product() holds the library's own; a test replaces one with a
+/// wrong implementation to show that the claim catches it.
+struct PaperImplementation {
+  /// The operational-space model of the model's first point at (q, qdot): A, b, g, J,
+  /// Jdot qdot, Lambda, Jbar, N^T, mu, p (product: opspace::compute).
+  using OperationalSpace =
+      std::function<OperationalSpaceModel(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot)>;
+  /// The task in orientation coordinates from the basic model (product: computeTaskCoordinates):
+  /// x, xdot, E, E^+, Edot, J = E J_o, Jdot qdot, Lambda(x), mu(x), p(x).
+  using TaskCoordinatesRoute = std::function<void(const OperationalSpaceModel& basic, const OperationalPoint& point,
+                                                  const Eigen::VectorXd& qdot, const OrientationRepresentation& rep,
+                                                  const Eigen::VectorXd* reference, TaskCoordinates& out)>;
+  OperationalSpace operational_space;
+  TaskCoordinatesRoute task_coordinates;
+  static PaperImplementation product();
+};
+
+struct ClaimOptions {
+  int samples = 20;             ///< seeded random configurations per robot (besides the fixed ones)
+  unsigned seed = 20261217u;
+  int threads = 0;              ///< for the claims that run a study (0: all cores)
+};
+
+ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions& options);
+
+/// The configurations a claim visits on `model`: its nominal one (if given), `random` seeded
+/// uniform ones inside the limits, every joint at its lower and at its upper limit, and q = 0
+/// moved by 1e-3 rad (near the stretched posture of most arms). Labels say which is which.
+struct ClaimSample {
+  Eigen::VectorXd q, qdot;
+  std::string label;  ///< "nominal", "random 3", "lower limits", "upper limits", "near zero"
+};
+std::vector<ClaimSample> claimSamples(const RobotModel& model, const Eigen::VectorXd* nominal, int random, unsigned seed);
+
+}  // namespace opspace::studies::paper

@@ -1,0 +1,91 @@
+// Claim "theorem1" (§5.1, eqs. 19-21): see claims.hpp.
+
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include <opspace/analysis/dynamic_consistency.hpp>
+#include <opspace/studies/paper/claims.hpp>
+#include <opspace/studies/paper/detail/claim_format.hpp>
+#include <opspace/systems/shipped_robots.hpp>
+
+namespace opspace::studies::paper {
+
+ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& options) {
+  ClaimResult c;
+  c.id = "theorem1";
+  c.section = "5.1";
+  c.statement = "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one";
+  c.command = "opspace paper (claim theorem1); opspace theorem1 --samples N";
+  c.checks = {
+      {"generalized_inverse", "max |J Jbar - I| against 64 n eps cond(Lambda^-1)"},
+      {"eq20_null_space", "||J A^-1 (I - J^T Jbar^T)||_2 / ||J A^-1||_2 (A^-1 by LU) against 64 n eps cond(Lambda^-1)"},
+      {"minimum_energy",
+       "|Jbar dx - dq*| / |dq*|, dq* the minimum of 1/2 dq^T A dq subject to J dq = dx (KKT, full-pivot LU), against "
+       "64 n eps cond(Lambda^-1) cond(A)"},
+      {"uniqueness",
+       "for J# = Jbar + (I - Jbar J) Y at distances 1e-6 .. 1: the bound sigma_min(Lambda^-1) / ||J A^-1|| * distance / 2 "
+       "over the eq. 20 residual of J# (every other generalized inverse leaks)"},
+  };
+  std::ostringstream table;
+  table << std::left << std::setw(14) << "robot" << std::right << std::setw(6) << "n x m" << std::setw(8) << "samples"
+        << std::setw(9) << "singular";
+  for (const auto& k : c.checks) table << std::setw(21) << k.name;
+  table << std::setw(14) << "eq20 of J+" << "\n" << std::setw(37) << "" << "(worst residual / tolerance; eq. 20 of the pseudo-inverse: the smallest)\n";
+  long total = 0;
+  for (const auto& robot : loadShippedRobots()) {
+    const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+    OperationalPoint point;
+    point.link = robot.tip;
+    point.p_L = robot.point;
+    point.task = TaskSelection::parse(robot.task);
+    const Model api = Model::referencing(model, {point});
+    std::vector<ClaimCheck> mine;
+    for (const auto& k : c.checks) mine.push_back(ClaimCheck{k.name, k.what});
+    long singular = 0;
+    double pinv_leak = std::numeric_limits<double>::infinity();
+    const auto samples = claimSamples(model, &robot.nominal_q, options.samples, options.seed);
+    int index = 0;
+    for (const auto& s : samples) {
+      ++total;
+      const std::string at = robot.name + ", " + s.label;
+      const OperationalSpaceModel osm = impl.operational_space(api, s.q, Eigen::VectorXd::Zero(model.nv()));
+      ++index;
+      if (osm.singular || !osm.Lambda || !osm.Jbar) {
+        ++singular;
+        for (auto& k : c.checks) ++k.skipped;
+        continue;
+      }
+      DynamicConsistencyOptions opt;
+      opt.seed = options.seed + static_cast<unsigned>(index);
+      const DynamicConsistencyReport r = checkDynamicConsistency(osm, opt);
+      auto both = [&](int i, double residual, double tolerance) {
+        c.checks[i].record(residual, tolerance, at);
+        mine[i].record(residual, tolerance, at);
+      };
+      both(0, r.generalized_inverse, r.tolerance);
+      both(1, r.eq20, r.tolerance);
+      both(2, r.minimum_energy, r.energy_tolerance);
+      // A ratio <= 1 holds: the bound below the residual that every other inverse must show.
+      for (const auto& u : r.uniqueness)
+        both(3, 0.5 * r.uniqueness_slope * u.distance, std::max(u.eq20_residual, std::numeric_limits<double>::min()));
+      if (r.n > r.m) pinv_leak = std::min(pinv_leak, r.eq20_pseudo_inverse);
+    }
+    table << std::left << std::setw(14) << robot.name << std::right << std::setw(6)
+          << (std::to_string(model.nv()) + "x" + std::to_string(point.task.size())) << std::setw(8) << samples.size()
+          << std::setw(9) << singular;
+    for (const auto& k : mine) table << std::setw(21) << detail::ratioText(k);
+    std::ostringstream leak;
+    leak << std::setprecision(3) << pinv_leak;
+    table << std::setw(14) << (std::isfinite(pinv_leak) ? leak.str() : std::string("(n = m)")) << "\n";
+  }
+  // With n = m the generalized inverse is unique (J^-1): no uniqueness sample, which is not a failure
+  // as long as some robot is redundant (the Panda is).
+  c.pass = true;
+  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.details = table.str();
+  c.evidence = std::to_string(total) + " configurations of the shipped robots; " + detail::worstSummary(c);
+  return c;
+}
+
+}  // namespace opspace::studies::paper

@@ -1,0 +1,244 @@
+// The paper's claims (studies/opspace/studies/paper) hold with the library's routes and FAIL
+// with named wrong implementations (mutations), through the same functions `opspace paper`
+// evaluates. Each mutation is built here, in test code; the product has no switch for it. Each
+// test also names the checks that must catch the mutation, and that the others still hold, so
+// that a claim cannot pass or fail for a reason other than the one under test.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+
+#include <opspace/compute.hpp>
+#include <opspace/data.hpp>
+#include <opspace/studies/paper/claims.hpp>
+
+namespace opspace::studies::paper {
+namespace {
+
+ClaimOptions fewSamples() {
+  ClaimOptions o;
+  o.samples = 4;
+  return o;
+}
+
+std::set<std::string> failedSet(const ClaimResult& r) {
+  std::set<std::string> out;
+  for (const auto& k : r.checks)
+    if (!k.pass()) out.insert(k.name);
+  return out;
+}
+
+void expectEveryCheckJudged(const ClaimResult& r) {
+  for (const auto& k : r.checks) EXPECT_GT(k.evaluated, 0) << r.id << ": " << k.name << " judged nothing";
+}
+
+// ---- the mutations ---------------------------------------------------------------------------
+
+/// Jbar replaced by the kinematic pseudo-inverse J+ = J^T (J J^T)^-1 everywhere it is used: N^T,
+/// mu and p are formed from it as a consistent (but wrong) implementation would.
+PaperImplementation jbarIsPseudoInverse() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    OperationalSpaceModel osm = product(model, q, qdot);
+    if (!osm.Lambda) return osm;
+    const Eigen::MatrixXd& J = osm.task.J;
+    const Eigen::MatrixXd Jplus = J.transpose() * (J * J.transpose()).inverse();
+    osm.Jbar = Jplus;
+    osm.N_T = Eigen::MatrixXd::Identity(J.cols(), J.cols()) - J.transpose() * Jplus.transpose();
+    osm.mu = Jplus.transpose() * osm.joint.b - *osm.Lambda * osm.task.Jdot_qdot;
+    osm.p = Jplus.transpose() * osm.joint.g;
+    return osm;
+  };
+  return impl;
+}
+
+/// One link's mass and inertia 5 % too large in the operational-space route only (Simbody's
+/// forward dynamics keeps the URDF's): the link carried by the second moving joint.
+PaperImplementation linkMassOff5PercentInOneRoute() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  struct Cache {
+    std::mutex lock;
+    std::map<std::string, std::shared_ptr<const Model>> edited;  // by URDF source
+  };
+  auto cache = std::make_shared<Cache>();
+  impl.operational_space = [product, cache](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    std::shared_ptr<const Model> wrong;
+    {
+      std::lock_guard<std::mutex> guard(cache->lock);
+      auto& slot = cache->edited[model.robot().source()];
+      if (!slot) {
+        std::string link;
+        int moving = 0;
+        for (const auto& j : model.robot().joints())
+          if (j.nu > 0 && ++moving == 2) link = j.child_link;
+        InertialEdit edit;
+        edit.link_scales = {{link, 1.05}};
+        slot = std::make_shared<const Model>(model.withInertialEdit(edit));
+      }
+      wrong = slot;
+    }
+    return product(*wrong, q, qdot);
+  };
+  return impl;
+}
+
+/// mu without the centrifugal and Coriolis forces: mu = -Lambda Jdot qdot (b dropped).
+PaperImplementation muWithoutCoriolis() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    OperationalSpaceModel osm = product(model, q, qdot);
+    if (osm.Lambda) osm.mu = -*osm.Lambda * osm.task.Jdot_qdot;
+    return osm;
+  };
+  return impl;
+}
+
+/// Rebuilds the coordinate quantities of `tc` from its (changed) E and Edot, as an
+/// implementation holding that E would: xdot, J, Jdot qdot, E^+, Lambda(x), mu(x), p(x) (eq. 7).
+void reassembleFromE(const OperationalSpaceModel& basic, const Eigen::VectorXd& qdot, TaskCoordinates& tc) {
+  const Eigen::MatrixXd& E = *tc.E;
+  const Eigen::VectorXd theta = basic.task.J * qdot;
+  tc.xdot = E * theta;
+  tc.J = E * basic.task.J;
+  tc.Jdot_qdot = *tc.E_dot * theta + E * basic.task.Jdot_qdot;
+  tc.E_plus = E.completeOrthogonalDecomposition().pseudoInverse();  // E^-1 for the minimal sets
+  if (basic.Lambda && basic.mu && basic.p) {
+    const Eigen::MatrixXd& Ep = tc.E_plus;
+    tc.Lambda = Ep.transpose() * *basic.Lambda * Ep;
+    tc.mu = Ep.transpose() * *basic.mu - *tc.Lambda * (*tc.E_dot * theta);
+    tc.p = Ep.transpose() * *basic.p;
+  }
+}
+
+/// E with one wrong entry: the orientation block's first row, second column, off by 0.05.
+PaperImplementation orientationEWithOneWrongEntry() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.task_coordinates;
+  impl.task_coordinates = [product](const OperationalSpaceModel& basic, const OperationalPoint& point, const Eigen::VectorXd& qdot,
+                                    const OrientationRepresentation& rep, const Eigen::VectorXd* reference, TaskCoordinates& tc) {
+    product(basic, point, qdot, rep, reference, tc);
+    if (!tc.E) return;
+    const int k = rotationBlock(point.task);
+    (*tc.E)(k, k + 1) += 0.05;
+    reassembleFromE(basic, qdot, tc);
+  };
+  return impl;
+}
+
+/// Edot dropped (taken as zero): Jdot qdot = E J_o_dot qdot and mu(x) = E^+T mu_o.
+PaperImplementation orientationEdotDropped() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.task_coordinates;
+  impl.task_coordinates = [product](const OperationalSpaceModel& basic, const OperationalPoint& point, const Eigen::VectorXd& qdot,
+                                    const OrientationRepresentation& rep, const Eigen::VectorXd* reference, TaskCoordinates& tc) {
+    product(basic, point, qdot, rep, reference, tc);
+    if (!tc.E_dot) return;
+    tc.E_dot->setZero();
+    reassembleFromE(basic, qdot, tc);
+  };
+  return impl;
+}
+
+// ---- the judged check itself -----------------------------------------------------------------
+
+TEST(ClaimCheck, HoldsOnlyWithinItsToleranceAndWhenSomethingWasJudged) {
+  ClaimCheck k{"k", "a check"};
+  EXPECT_FALSE(k.pass()) << "nothing judged is not a pass";
+  k.record(1e-3, 1e-2, "a");
+  EXPECT_TRUE(k.pass());
+  EXPECT_DOUBLE_EQ(k.worst_ratio, 0.1);
+  k.record(2e-2, 1e-2, "b");
+  EXPECT_FALSE(k.pass());
+  EXPECT_EQ(k.worst_at, "b");
+  ClaimCheck nan{"nan", ""};
+  nan.record(std::numeric_limits<double>::quiet_NaN(), 1.0, "x");
+  EXPECT_FALSE(nan.pass()) << "a NaN residual must fail";
+  ClaimCheck zero_tol{"zero", ""};
+  zero_tol.record(0.0, 0.0, "x");
+  EXPECT_FALSE(zero_tol.pass()) << "a zero tolerance is not a tolerance";
+}
+
+// ---- identities (eqs. 17-26, eq. 22) ---------------------------------------------------------
+
+TEST(PaperClaims, IdentitiesHoldWithTheLibrary) {
+  const ClaimResult r = identitiesClaim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence;
+  expectEveryCheckJudged(r);
+  // The tolerance is not so loose that anything passes: the worst sample uses a small part of it.
+  EXPECT_LT(r.check("eq22_forward_dynamics")->worst_ratio, 0.1) << r.evidence;
+}
+
+TEST(PaperClaimMutations, IdentitiesFailWhenJbarIsThePseudoInverse) {
+  const ClaimResult r = identitiesClaim(jbarIsPseudoInverse(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  const auto failed = failedSet(r);
+  EXPECT_TRUE(failed.count("J_Ainv_NT_zero")) << r.evidence;
+  EXPECT_TRUE(failed.count("eq22_forward_dynamics")) << r.evidence;
+  // J J+ = I and (N^T)^2 = N^T hold for J+ too: they alone could not tell.
+  EXPECT_FALSE(failed.count("J_Jbar_is_I")) << r.evidence;
+  EXPECT_FALSE(failed.count("NT_idempotent")) << r.evidence;
+}
+
+TEST(PaperClaimMutations, IdentitiesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
+  const ClaimResult r = identitiesClaim(linkMassOff5PercentInOneRoute(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  // Every identity holds for a consistent but wrong A: only eq. 22 against Simbody sees it.
+  EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
+}
+
+TEST(PaperClaimMutations, IdentitiesFailWhenMuDropsTheCoriolisForces) {
+  const ClaimResult r = identitiesClaim(muWithoutCoriolis(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
+}
+
+// ---- Theorem 1 (eqs. 19-21) ------------------------------------------------------------------
+
+TEST(PaperClaims, Theorem1HoldsWithTheLibrary) {
+  const ClaimResult r = theorem1Claim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence;
+  expectEveryCheckJudged(r);
+}
+
+TEST(PaperClaimMutations, Theorem1FailsWhenJbarIsThePseudoInverse) {
+  const ClaimResult r = theorem1Claim(jbarIsPseudoInverse(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  const auto failed = failedSet(r);
+  EXPECT_TRUE(failed.count("eq20_null_space")) << r.evidence;
+  EXPECT_TRUE(failed.count("minimum_energy")) << r.evidence;
+  EXPECT_FALSE(failed.count("generalized_inverse")) << r.evidence;
+}
+
+// ---- representation invariance (eqs. 3, 4, 7) ------------------------------------------------
+
+TEST(PaperClaims, InvarianceHoldsWithTheLibrary) {
+  const ClaimResult r = invarianceClaim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence << "\n" << r.details;
+  expectEveryCheckJudged(r);
+}
+
+TEST(PaperClaimMutations, InvarianceFailsWhenEHasOneWrongEntry) {
+  const ClaimResult r = invarianceClaim(orientationEWithOneWrongEntry(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  // The section 3.2 comparisons alone hold for any invertible E; the new checks do not.
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"E_finite_differences", "eq3_forward_dynamics"})) << r.evidence;
+}
+
+TEST(PaperClaimMutations, InvarianceFailsWhenEdotIsDropped) {
+  const ClaimResult r = invarianceClaim(orientationEdotDropped(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"Edot_finite_differences", "eq3_forward_dynamics"})) << r.evidence;
+}
+
+}  // namespace
+}  // namespace opspace::studies::paper
