@@ -178,7 +178,7 @@ int runPaper(const PaperArgs& a) {
     claims.push_back(c);
   };
   const bool full = a.full;
-  const std::string S2 = full ? "100000" : "2000", S3 = full ? "500" : "50";
+  const std::string S3 = full ? "500" : "50";
 
   paper::ClaimOptions claim_options;
   claim_options.samples = full ? 200 : 20;
@@ -216,33 +216,32 @@ int runPaper(const PaperArgs& a) {
         });
   timed("invariance", "3.2", "Lambda, mu and p in orientation coordinates (eqs. 3, 4, 7): E and Edot against finite differences, eq. 3 in x against Simbody (PUMA 560 and Panda, five representations)",
         [&](Claim& c) { adopt(c, paper::invarianceClaim(product, claim_options)); });
-  timed("theorem2", "6", "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone",
+  timed("theorem2", "6", "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone (the mini built as its own system)",
         [&](Claim& c) {
-          c.command = "opspace theorem2 --samples " + S2 + " --out DIR; opspace study run theorem2_margins";
-          const int rc = p.sub("theorem2", "theorem2 --samples " + S2 + " --out " + shellQuoted(p.path("theorem2").string()));
+          adopt(c, paper::theorem2Claim(product, claim_options));
           const fs::path s = p.study("theorem2_margins", full ? 0 : 4000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           const std::vector<double> holds = t.values("holds"), worst = t.values("worst_margin");
           const long held = static_cast<long>(std::count(holds.begin(), holds.end(), 1.0));
-          c.pass = rc == 0 && held == static_cast<long>(holds.size());
-          c.evidence = "theorem2 exit " + std::to_string(rc) + " over the 4 shipped systems (" + S2 + " samples each); spatial 3R on PUMA: holds at " +
-                       std::to_string(held) + " of " + std::to_string(holds.size()) + " Halton samples, smallest margin " +
-                       fixed(*std::min_element(worst.begin(), worst.end())) + ", median " + fixed(median(worst));
-          c.details = p.table("theorem2");
+          c.pass = c.pass && held == static_cast<long>(holds.size());
+          c.evidence += "; spatial 3R on PUMA study (block route): holds at " + std::to_string(held) + " of " +
+                        std::to_string(holds.size()) + " Halton samples, smallest margin " +
+                        fixed(*std::min_element(worst.begin(), worst.end())) + ", median " + fixed(median(worst));
+          c.command += "; opspace study run theorem2_margins";
           c.figures.push_back(p.rel(s / "theorem2_margins.png"));
         });
-  timed("mass_ratio", "6", "Theorem 2 holds at every mini/macro mass ratio (mini masses x0.01 .. x100)",
+  timed("mass_ratio", "6", "Theorem 2 holds at every mini/macro mass ratio (mini masses x0.01 .. x100, in the system and in the mini alone)",
         [&](Claim& c) {
-          c.command = "opspace study run theorem2_mass_ratio";
+          adopt(c, paper::massRatioClaim(product, claim_options));
           const fs::path s = p.study("theorem2_mass_ratio", full ? 0 : 500);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           const std::vector<double> holds = t.values("holds"), scale = t.values("param_mini_mass_scale"), worst = t.values("worst_margin");
           const long held = static_cast<long>(std::count(holds.begin(), holds.end(), 1.0));
           std::vector<double> at_small, at_large;
           for (size_t i = 0; i < scale.size(); ++i) (scale[i] <= 0.011 ? at_small : scale[i] >= 99 ? at_large : at_small).push_back(worst[i]);
-          c.pass = held == static_cast<long>(holds.size());
-          c.evidence = "holds at " + std::to_string(held) + " of " + std::to_string(holds.size()) + " samples; median worst margin " +
-                       fixed(median(at_small)) + " at x0.01 against " + fixed(median(at_large)) + " at x100";
+          c.pass = c.pass && held == static_cast<long>(holds.size());
+          c.evidence += "; study (block route): holds at " + std::to_string(held) + " of " + std::to_string(holds.size()) +
+                        " samples; median worst margin " + fixed(median(at_small)) + " at x0.01 against " + fixed(median(at_large)) + " at x100";
           c.figures.push_back(p.rel(s / "theorem2_mass_ratio.png"));
         });
   timed("theorem3", "7", "Theorem 3 (eqs. 33-36): the augmented object's Lambda, mu and p are the sums of the parts, against Simbody's constrained dynamics",

@@ -17,6 +17,7 @@
 
 #include <opspace/compute.hpp>
 #include <opspace/data.hpp>
+#include <opspace/model/inertial_edit.hpp>
 #include <opspace/studies/paper/claims.hpp>
 
 namespace opspace::studies::paper {
@@ -149,6 +150,49 @@ PaperImplementation orientationEdotDropped() {
   return impl;
 }
 
+/// A composition error: the mini's link masses and inertias 50 % high inside the composed
+/// macro/mini system (the mini alone keeps its own URDF).
+PaperImplementation miniMassesHighInTheComposedSystem() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    const InertialEdit edit = scaleLinks(model.robot(), MacroMiniSystem::kMiniPrefix, 1.5);
+    if (edit.link_scales.empty()) return product(model, q, qdot);  // not a composed system
+    return product(model.withInertialEdit(edit), q, qdot);
+  };
+  return impl;
+}
+
+/// The mini alone taken from the combined system's blocks, J_m A_mm^-1 J_m^T (the evaluation
+/// before issue #19), on top of the composition error above.
+PaperImplementation miniAloneFromTheBlocksOfAWrongComposition() {
+  PaperImplementation impl = miniMassesHighInTheComposedSystem();
+  const auto combined = impl.operational_space;
+  impl.mini_alone = [combined](const MacroMiniModel& mm, const Eigen::VectorXd& q, double scale) {
+    std::shared_ptr<const RobotModel> robot = mm.model;
+    if (scale != 1.0) robot = std::make_shared<const RobotModel>(mm.model->withInertialEdit(scaleLinks(*mm.model, MacroMiniSystem::kMiniPrefix, scale)));
+    const OperationalSpaceModel whole = combined(Model(robot, {mm.shipped.operationalPoint()}), q, Eigen::VectorXd::Zero(mm.model->nv()));
+    const std::vector<int>& mini = mm.partition.mini;
+    Eigen::MatrixXd J_m(whole.task.J.rows(), static_cast<Eigen::Index>(mini.size())), A_mm(mini.size(), mini.size());
+    for (size_t j = 0; j < mini.size(); ++j) {
+      J_m.col(static_cast<Eigen::Index>(j)) = whole.task.J.col(mini[j]);
+      for (size_t i = 0; i < mini.size(); ++i) A_mm(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = whole.joint.A(mini[i], mini[j]);
+    }
+    OperationalSpaceModel alone;
+    alone.Lambda_inv = J_m * A_mm.llt().solve(J_m.transpose());
+    return alone;
+  };
+  return impl;
+}
+
+/// The mass-ratio sweep scales the mini in the composed system but not the mini alone.
+PaperImplementation miniAloneIgnoresTheMassScale() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.mini_alone;
+  impl.mini_alone = [product](const MacroMiniModel& mm, const Eigen::VectorXd& q, double) { return product(mm, q, 1.0); };
+  return impl;
+}
+
 // ---- the judged check itself -----------------------------------------------------------------
 
 TEST(ClaimCheck, HoldsOnlyWithinItsToleranceAndWhenSomethingWasJudged) {
@@ -238,6 +282,51 @@ TEST(PaperClaimMutations, InvarianceFailsWhenEdotIsDropped) {
   const ClaimResult r = invarianceClaim(orientationEdotDropped(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"Edot_finite_differences", "eq3_forward_dynamics"})) << r.evidence;
+}
+
+// ---- Theorem 2 (eq. 29) and the mass ratio ---------------------------------------------------
+
+TEST(PaperClaims, Theorem2HoldsWithTheMiniAsItsOwnSystem) {
+  const ClaimResult r = theorem2Claim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence << "\n" << r.details;
+  expectEveryCheckJudged(r);
+  EXPECT_GT(r.check("equality_case")->evaluated, 0) << "xy_on_xy is the equality case";
+}
+
+TEST(PaperClaimMutations, Theorem2FailsWhenTheComposedSystemCarriesAHeavierMini) {
+  const ClaimResult r = theorem2Claim(miniMassesHighInTheComposedSystem(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  const auto failed = failedSet(r);
+  EXPECT_TRUE(failed.count("mini_alone_matches_blocks")) << r.evidence;
+  EXPECT_TRUE(failed.count("eq29_eigenvalues")) << r.evidence;  // xy_on_xy: Lambda = 1.5 Lambda_mini
+  EXPECT_TRUE(failed.count("equality_case")) << r.evidence;
+}
+
+TEST(PaperClaimMutations, Theorem2FromTheCombinedBlocksCannotSeeAWrongComposition) {
+  // Why the mini alone is its own system: from the blocks of the same (wrong) model, eq. 29 and
+  // the Loewner order hold for any positive-definite A, and this evaluation passes.
+  const ClaimResult r = theorem2Claim(miniAloneFromTheBlocksOfAWrongComposition(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence;
+}
+
+TEST(PaperClaims, MassRatioHoldsWithTheLibrary) {
+  const ClaimResult r = massRatioClaim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence << "\n" << r.details;
+  expectEveryCheckJudged(r);
+}
+
+TEST(PaperClaimMutations, MassRatioFailsWhenTheMiniAloneIgnoresTheScale) {
+  const ClaimResult r = massRatioClaim(miniAloneIgnoresTheMassScale(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  const auto failed = failedSet(r);
+  EXPECT_TRUE(failed.count("mini_alone_matches_blocks")) << r.evidence;
+  EXPECT_TRUE(failed.count("eq29_eigenvalues")) << r.evidence;  // x100 in the system, x1 alone
+}
+
+TEST(PaperClaimMutations, MassRatioFailsWhenTheComposedSystemCarriesAHeavierMini) {
+  const ClaimResult r = massRatioClaim(miniMassesHighInTheComposedSystem(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_TRUE(failedSet(r).count("mini_alone_matches_blocks")) << r.evidence;
 }
 
 }  // namespace

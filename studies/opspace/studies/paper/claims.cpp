@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
 #include <opspace/compute.hpp>
@@ -48,7 +49,29 @@ PaperImplementation PaperImplementation::product() {
                              const OrientationRepresentation& rep, const Eigen::VectorXd* reference, TaskCoordinates& out) {
     computeTaskCoordinates(basic, point, qdot, rep, out, reference);
   };
+  impl.mini_alone = [](const MacroMiniModel& mm, const Eigen::VectorXd& q, double mini_mass_scale) {
+    opspace::MiniAlone alone = miniAloneAt(mm, q);
+    auto robot = std::make_shared<const RobotModel>(
+        mini_mass_scale == 1.0 ? std::move(alone.model) : alone.model.withInertialEdit(scaleLinks(alone.model, "", mini_mass_scale)));
+    const Model model(robot, {mm.shipped.miniPoint()});
+    Data data(model);
+    compute(model, data, alone.q, Eigen::VectorXd::Zero(model.nv()));
+    return data.result(0);
+  };
   return impl;
+}
+
+InertialEdit scaleLinks(const RobotModel& model, const std::string& prefix, double scale) {
+  InertialEdit edit;
+  for (const std::string& link : model.linkNames())
+    if (model.linkFrame(link).body != 0 && link.rfind(prefix, 0) == 0)  // links fixed to the base carry no dynamics
+      edit.link_scales.emplace_back(link, scale);
+  return edit;
+}
+
+const std::vector<double>& massRatioScales() {
+  static const std::vector<double> scales = {0.01, 0.1, 1.0, 10.0, 100.0};
+  return scales;
 }
 
 std::vector<ClaimSample> claimSamples(const RobotModel& model, const Eigen::VectorXd* nominal, int random, unsigned seed) {

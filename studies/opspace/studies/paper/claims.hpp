@@ -29,6 +29,17 @@
 //                      representation's definition (OrientationRepresentation::fromRotation)
 //                      and the positions come from Simbody's frame kinematics, not from J.
 //                      Plus the section 3.2 comparisons of analysis/representation_invariance.
+//   theorem2Claim    (§6, eq. 29) on every shipped macro/mini system, the mini alone built as
+//                    its own system from its own URDF (PaperImplementation::mini_alone), at the
+//                    nominal, random, limit and near-zero configurations:
+//                      eq. 29, lambda_k(Lambda) <= lambda_k(Lambda_mini) for every k, and the
+//                      Loewner order Lambda^-1 - Lambda_mini^-1 >= 0, both against
+//                      64 n eps cond(A) max eig(Lambda^-1); the mini alone against the blocks
+//                      J_m A_mm^-1 J_m^T of the combined system (the composition is the
+//                      mini's own description); and the equality case, Lambda = Lambda_mini
+//                      wherever the free-mini macro Jacobian Jt_M vanishes (xy_on_xy).
+//   massRatioClaim   the same checks with the mini's masses scaled by 0.01 .. 100 in both the
+//                    combined system and the mini alone.
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -44,6 +55,7 @@
 #include <opspace/dynamics/task_coordinates.hpp>
 #include <opspace/model.hpp>
 #include <opspace/model/robot_model.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
 
 namespace opspace::studies::paper {
 
@@ -88,8 +100,15 @@ struct PaperImplementation {
   using TaskCoordinatesRoute = std::function<void(const OperationalSpaceModel& basic, const OperationalPoint& point,
                                                   const Eigen::VectorXd& qdot, const OrientationRepresentation& rep,
                                                   const Eigen::VectorXd* reference, TaskCoordinates& out)>;
+  /// The mini of a macro/mini system alone, as its own system: its operational-space model at
+  /// the mini's coordinates of the combined q (product: the mini's own URDF with its base welded
+  /// at the mount frame's pose at q, miniAloneAt, every moving link's mass and inertia times
+  /// mini_mass_scale).
+  using MiniAloneRoute =
+      std::function<OperationalSpaceModel(const MacroMiniModel& mm, const Eigen::VectorXd& q, double mini_mass_scale)>;
   OperationalSpace operational_space;
   TaskCoordinatesRoute task_coordinates;
+  MiniAloneRoute mini_alone;
   static PaperImplementation product();
 };
 
@@ -102,6 +121,14 @@ struct ClaimOptions {
 ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult theorem2Claim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult massRatioClaim(const PaperImplementation& impl, const ClaimOptions& options);
+
+/// The mass factors of the mass-ratio claim: every mini link's mass and inertia times these.
+const std::vector<double>& massRatioScales();
+/// The InertialEdit that multiplies every moving link of `model` whose name starts with
+/// `prefix` ("mini/" in a composed system, "" for the mini alone) by `scale`.
+InertialEdit scaleLinks(const RobotModel& model, const std::string& prefix, double scale);
 
 /// The configurations a claim visits on `model`: its nominal one (if given), `random` seeded
 /// uniform ones inside the limits, every joint at its lower and at its upper limit, and q = 0
