@@ -178,7 +178,6 @@ int runPaper(const PaperArgs& a) {
     claims.push_back(c);
   };
   const bool full = a.full;
-  const std::string S3 = full ? "500" : "50";
 
   paper::ClaimOptions claim_options;
   claim_options.samples = full ? 200 : 20;
@@ -246,19 +245,17 @@ int runPaper(const PaperArgs& a) {
         });
   timed("theorem3", "7", "Theorem 3 (eqs. 33-36): the augmented object's Lambda, mu and p are the sums of the parts, against Simbody's constrained dynamics",
         [&](Claim& c) {
-          c.command = "opspace theorem3 --samples " + S3 + " --out DIR; opspace study run theorem3_grasp_width";
-          const int rc = p.sub("theorem3", "theorem3 --samples " + S3 + " --out " + shellQuoted(p.path("theorem3").string()));
+          adopt(c, paper::theorem3Claim(product, claim_options));
           const fs::path s = p.study("theorem3_grasp_width", full ? 0 : 60);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           const std::vector<double> holds = t.values("holds"), reached = t.values("reached");
           const long held = static_cast<long>(std::count(holds.begin(), holds.end(), 1.0));
           const long got = static_cast<long>(std::count(reached.begin(), reached.end(), 1.0));
-          c.pass = rc == 0 && held == got && got > 0;
-          c.evidence = "exit " + std::to_string(rc) + "; " + p.resultLine("theorem3") + " (" + S3 + " object poses per system); " +
-                       "over the grasp width x0.8 .. x1.2: holds at " + std::to_string(held) + " of " + std::to_string(got) +
-                       " reached poses (" + std::to_string(static_cast<long>(reached.size()) - got) + " unreachable)";
+          c.pass = c.pass && held == got && got > 0;
+          c.evidence += "; over the grasp width x0.8 .. x1.2 (study): holds at " + std::to_string(held) + " of " + std::to_string(got) +
+                        " reached poses (" + std::to_string(static_cast<long>(reached.size()) - got) + " unreachable)";
+          c.command += "; opspace study run theorem3_grasp_width";
           c.figures.push_back(p.rel(s / "theorem3_grasp_width.png"));
-          c.details = p.table("theorem3");
         });
   timed("ellipses", "4", "Inertia ellipses and ellipsoid cross-sections over the workspace: Lambda positive definite at every grid point (planar 2R, PUMA 560)",
         [&](Claim& c) {

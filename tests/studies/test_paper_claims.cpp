@@ -193,6 +193,43 @@ PaperImplementation miniAloneIgnoresTheMassScale() {
   return impl;
 }
 
+/// The object's own terms formed at its centre instead of at the operational point P.
+PaperImplementation objectTermsAtItsCentreNotAtThePoint() {
+  PaperImplementation impl = PaperImplementation::product();
+  impl.object_terms = [](const HeldObject& object, const Eigen::Matrix3d& R, const Eigen::Vector3d& w, const Eigen::Vector3d& g,
+                         const TaskSelection& task) {
+    HeldObject at_centre = object;
+    at_centre.point = Eigen::Vector3d::Zero();
+    return rigidObjectTerms(at_centre, R, w, g, task);
+  };
+  return impl;
+}
+
+/// Each arm's Lambda_i, mu_i, p_i at its tip frame instead of at the object's point (the grasp
+/// offset forgotten).
+PaperImplementation armTermsAtTheirTipsNotAtThePoint() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    OperationalPoint tip = model.point(0);
+    tip.p_L = Eigen::Vector3d::Zero();
+    return product(model.withPoints({tip}), q, qdot);
+  };
+  return impl;
+}
+
+/// The object's gravity term left out (p_L = 0).
+PaperImplementation objectWithoutGravity() {
+  PaperImplementation impl = PaperImplementation::product();
+  impl.object_terms = [](const HeldObject& object, const Eigen::Matrix3d& R, const Eigen::Vector3d& w, const Eigen::Vector3d& g,
+                         const TaskSelection& task) {
+    OperationalTerms t = rigidObjectTerms(object, R, w, g, task);
+    t.p.setZero();
+    return t;
+  };
+  return impl;
+}
+
 // ---- the judged check itself -----------------------------------------------------------------
 
 TEST(ClaimCheck, HoldsOnlyWithinItsToleranceAndWhenSomethingWasJudged) {
@@ -327,6 +364,37 @@ TEST(PaperClaimMutations, MassRatioFailsWhenTheComposedSystemCarriesAHeavierMini
   const ClaimResult r = massRatioClaim(miniMassesHighInTheComposedSystem(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_TRUE(failedSet(r).count("mini_alone_matches_blocks")) << r.evidence;
+}
+
+// ---- Theorem 3 (eqs. 33-36) ------------------------------------------------------------------
+
+TEST(PaperClaims, Theorem3HoldsWithTheLibrary) {
+  const ClaimResult r = theorem3Claim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence << "\n" << r.details;
+  expectEveryCheckJudged(r);
+}
+
+TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectTermsAreAtItsCentre) {
+  const ClaimResult r = theorem3Claim(objectTermsAtItsCentreNotAtThePoint(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  const auto failed = failedSet(r);
+  EXPECT_TRUE(failed.count("lambda_sum")) << r.evidence;
+  EXPECT_NE(r.check("lambda_sum")->worst_at.find("three_planar_3r"), std::string::npos)
+      << "the only shipped object whose point is off its centre: " << r.evidence;
+}
+
+TEST(PaperClaimMutations, Theorem3FailsWhenTheArmTermsAreAtTheirTips) {
+  const ClaimResult r = theorem3Claim(armTermsAtTheirTipsNotAtThePoint(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  const auto failed = failedSet(r);
+  EXPECT_TRUE(failed.count("lambda_sum")) << r.evidence;
+  EXPECT_TRUE(failed.count("p_sum")) << r.evidence;
+}
+
+TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectHasNoGravity) {
+  const ClaimResult r = theorem3Claim(objectWithoutGravity(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), std::set<std::string>{"p_sum"}) << r.evidence;
 }
 
 }  // namespace

@@ -63,7 +63,8 @@ OperationalPoint AugmentedObjectAnalysis::objectPoint() const {
   return p;
 }
 
-AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot_in) const {
+AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot_in,
+                                                  const AdditiveRoute& route) const {
   const RobotModel& mg = *impl_->with_gravity;
   const RobotModel& m0 = *impl_->without_gravity;
   if (q.size() != mg.nq() || qdot_in.size() != mg.nv()) throw BadInput("augmented object: q / qdot sizes");
@@ -78,6 +79,7 @@ AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, cons
   m0.system().projectU(s0, 1e-13);
   m0.system().realize(s0, SimTK::Stage::Velocity);
   const Eigen::VectorXd qdot = m0.qdot(s0);
+  r.qdot = qdot;
   r.constraint_error = s0.getQErr().size() ? s0.getQErr().normInf() : 0.0;
 
   // --- the constrained route -------------------------------------------------------------
@@ -116,7 +118,9 @@ AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, cons
   TaskKinematics to;
   computeTaskKinematics(mg, sg, origin, to);
   const HeldObject& o = impl_->spec.object;
-  const OperationalTerms obj = rigidObjectTerms(o, to.R_BL, (to.J_o * qdot).tail<3>(), mg.options().gravity, impl_->task);
+  const Eigen::Vector3d w = (to.J_o * qdot).tail<3>();
+  const OperationalTerms obj = route.object_terms ? route.object_terms(o, to.R_BL, w, mg.options().gravity, impl_->task)
+                                                  : rigidObjectTerms(o, to.R_BL, w, mg.options().gravity, impl_->task);
   r.object = {obj.Lambda, obj.mu, obj.p};
   r.additive = r.object;
   for (size_t k = 0; k < impl_->arms.size(); ++k) {
@@ -134,8 +138,11 @@ AugmentedObjectReport AugmentedObjectAnalysis::at(const Eigen::VectorXd& q, cons
     pk.p_L = mount.R_grasp.transpose() * (o.point - mount.p_grasp);  // P in the tip frame
     pk.task = impl_->task;
     OperationalSpaceModel osm;
-    computeOperationalSpaceModel(arm, sa, pk, OperationalSpaceOptions{}, osm);
-    if (osm.singular) {
+    if (route.arm_model)
+      osm = route.arm_model(arm, pk, qk, vk);
+    else
+      computeOperationalSpaceModel(arm, sa, pk, OperationalSpaceOptions{}, osm);
+    if (osm.singular || !osm.Lambda || !osm.mu || !osm.p) {
       r.singular_arm = true;
       OperationalSpaceOptions damp;
       damp.inverse = RegularizedInverse::truncate();

@@ -58,6 +58,7 @@ PaperImplementation PaperImplementation::product() {
     compute(model, data, alone.q, Eigen::VectorXd::Zero(model.nv()));
     return data.result(0);
   };
+  impl.object_terms = rigidObjectTerms;
   return impl;
 }
 

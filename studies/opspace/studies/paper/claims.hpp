@@ -40,6 +40,13 @@
 //                      wherever the free-mini macro Jacobian Jt_M vanishes (xy_on_xy).
 //   massRatioClaim   the same checks with the mini's masses scaled by 0.01 .. 100 in both the
 //                    combined system and the mini alone.
+//   theorem3Claim    (§7, eqs. 33-36) on every shipped multi-arm closed chain, at the nominal
+//                    object pose and seeded poses around it with random velocities: the
+//                    additive model Lambda_L + sum Lambda_i (and mu, p), each arm's terms from
+//                    PaperImplementation::operational_space on the arm alone at the object's
+//                    point and the object's from PaperImplementation::object_terms, against
+//                    Simbody's constrained dynamics of the closed chain
+//                    (analysis/augmented_object), within 1e-11 max(1, cond(Lambda_+)).
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -49,6 +56,7 @@
 #include <utility>
 #include <vector>
 
+#include <opspace/dynamics/augmented_object_model.hpp>
 #include <opspace/dynamics/operational_point.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
 #include <opspace/dynamics/orientation_representation.hpp>
@@ -106,9 +114,14 @@ struct PaperImplementation {
   /// mini_mass_scale).
   using MiniAloneRoute =
       std::function<OperationalSpaceModel(const MacroMiniModel& mm, const Eigen::VectorXd& q, double mini_mass_scale)>;
+  /// A held object's own terms Lambda_L, mu_L, p_L at its operational point (product:
+  /// rigidObjectTerms, the closed form of a uniform box).
+  using ObjectTerms = std::function<OperationalTerms(const HeldObject& object, const Eigen::Matrix3d& R, const Eigen::Vector3d& w,
+                                                     const Eigen::Vector3d& gravity, const TaskSelection& task)>;
   OperationalSpace operational_space;
   TaskCoordinatesRoute task_coordinates;
   MiniAloneRoute mini_alone;
+  ObjectTerms object_terms;
   static PaperImplementation product();
 };
 
@@ -123,6 +136,7 @@ ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& o
 ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult theorem2Claim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult massRatioClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& options);
 
 /// The mass factors of the mass-ratio claim: every mini link's mass and inertia times these.
 const std::vector<double>& massRatioScales();
