@@ -28,7 +28,7 @@ add_library(opspace_studies opspace/studies/run_folder.cpp opspace/studies/study
   opspace/studies/csv_table.cpp opspace/studies/scenario.cpp opspace/studies/scenario_simulation.cpp
   opspace/studies/paper/claims.cpp opspace/studies/paper/identities_claim.cpp opspace/studies/paper/theorem1_claim.cpp
   opspace/studies/paper/invariance_claim.cpp opspace/studies/paper/theorem2_claim.cpp
-  opspace/studies/paper/theorem3_claim.cpp)
+  opspace/studies/paper/theorem3_claim.cpp opspace/studies/paper/ellipses_claim.cpp)
 add_library(opspace::studies ALIAS opspace_studies)
 set_target_properties(opspace_studies PROPERTIES EXPORT_NAME studies POSITION_INDEPENDENT_CODE ON)
 target_include_directories(opspace_studies PUBLIC
@@ -37,7 +37,8 @@ target_compile_definitions(opspace_studies PRIVATE OPSPACE_VERSION="${PROJECT_VE
   OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
 find_package(Threads REQUIRED)
 target_link_libraries(opspace_studies PUBLIC opspace_analysis opspace_systems Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB
+  urdfdom::urdfdom_model)
 opspace_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/opspace)
 install(TARGETS opspace_studies EXPORT opspaceTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 

@@ -182,6 +182,7 @@ int runPaper(const PaperArgs& a) {
   paper::ClaimOptions claim_options;
   claim_options.samples = full ? 200 : 20;
   claim_options.threads = a.threads;
+  claim_options.grid = full ? 15 : 8;
   const paper::PaperImplementation product = paper::PaperImplementation::product();
   // A claim evaluated by the library (studies/opspace/studies/paper), the same function the
   // mutation tests run with wrong implementations.
@@ -257,21 +258,13 @@ int runPaper(const PaperArgs& a) {
           c.command += "; opspace study run theorem3_grasp_width";
           c.figures.push_back(p.rel(s / "theorem3_grasp_width.png"));
         });
-  timed("ellipses", "4", "Inertia ellipses and ellipsoid cross-sections over the workspace: Lambda positive definite at every grid point (planar 2R, PUMA 560)",
+  timed("ellipses", "4", "Inertia ellipses and ellipsoids over the workspace (planar 2R, PUMA 560): the principal masses are the kinetic energy of the principal motions, and the planar 2R's Lambda is its closed form",
         [&](Claim& c) {
-          c.command = "opspace study run planar_2r_ellipses; opspace study run puma_ellipses";
-          long bad = 0, total = 0;
+          adopt(c, paper::ellipsesClaim(product, claim_options));
           for (const char* name : {"planar_2r_ellipses", "puma_ellipses"}) {
             const fs::path s = p.study(name, 0);
-            const CsvTable t = readCsvTable((s / "samples.csv").string());
-            for (const auto& col : t.header)
-              if (col.size() > 5 && col.substr(col.size() - 5) == "_mass")
-                for (double m : t.values(col)) bad += !(m > 0 && std::isfinite(m));
-            total += static_cast<long>(t.rows.size());
             c.figures.push_back(p.rel(s / (std::string(name) + ".png")));
           }
-          c.pass = bad == 0;
-          c.evidence = std::to_string(total) + " grid points, " + std::to_string(bad) + " non-positive or infinite axis masses";
         });
   timed("anisotropy", "5.3", "Near a singularity the effective mass along the singular direction grows without bound (PUMA 560, random joint space)",
         [&](Claim& c) {

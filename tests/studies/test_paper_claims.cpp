@@ -230,6 +230,35 @@ PaperImplementation objectWithoutGravity() {
   return impl;
 }
 
+/// The ellipsoid's masses taken as the eigenvalues of (Lambda^-1)_vv instead of their inverses.
+PaperImplementation ellipsoidMassesNotInverted() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.inertia_ellipsoid;
+  impl.inertia_ellipsoid = [product](const OperationalSpaceModel& osm, const TaskSelection& task) {
+    InertiaEllipsoid e = product(osm, task);
+    e.mass = e.mass.cwiseInverse();
+    return e;
+  };
+  return impl;
+}
+
+/// The ellipsoid's directions permuted (axis k given the direction of axis k + 1).
+PaperImplementation ellipsoidDirectionsShuffled() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.inertia_ellipsoid;
+  impl.inertia_ellipsoid = [product](const OperationalSpaceModel& osm, const TaskSelection& task) {
+    InertiaEllipsoid e = product(osm, task);
+    const Eigen::Index d = e.mass.size();
+    Eigen::MatrixXd t = e.task_directions, b = e.directions;
+    for (Eigen::Index k = 0; k < d; ++k) {
+      e.task_directions.col(k) = t.col((k + 1) % d);
+      e.directions.col(k) = b.col((k + 1) % d);
+    }
+    return e;
+  };
+  return impl;
+}
+
 // ---- the judged check itself -----------------------------------------------------------------
 
 TEST(ClaimCheck, HoldsOnlyWithinItsToleranceAndWhenSomethingWasJudged) {
@@ -395,6 +424,41 @@ TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectHasNoGravity) {
   const ClaimResult r = theorem3Claim(objectWithoutGravity(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), std::set<std::string>{"p_sum"}) << r.evidence;
+}
+
+// ---- inertia ellipses (section 4) ------------------------------------------------------------
+
+TEST(PaperClaims, EllipsesHoldWithTheLibrary) {
+  ClaimOptions o = fewSamples();
+  o.grid = 4;
+  const ClaimResult r = ellipsesClaim(PaperImplementation::product(), o);
+  EXPECT_TRUE(r.pass) << r.evidence << "\n" << r.details;
+  expectEveryCheckJudged(r);
+}
+
+TEST(PaperClaimMutations, EllipsesFailWhenTheMassesAreNotInverted) {
+  ClaimOptions o = fewSamples();
+  o.grid = 4;
+  const ClaimResult r = ellipsesClaim(ellipsoidMassesNotInverted(), o);
+  EXPECT_FALSE(r.pass);
+  // The motion F = m_k u_k then has the wrong energy and the wrong speed; Lambda itself is right.
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"kinetic_energy", "principal_velocity"})) << r.evidence;
+}
+
+TEST(PaperClaimMutations, EllipsesFailWhenTheDirectionsAreShuffled) {
+  ClaimOptions o = fewSamples();
+  o.grid = 4;
+  const ClaimResult r = ellipsesClaim(ellipsoidDirectionsShuffled(), o);
+  EXPECT_FALSE(r.pass);
+  EXPECT_TRUE(failedSet(r).count("principal_velocity")) << r.evidence;
+}
+
+TEST(PaperClaimMutations, EllipsesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
+  ClaimOptions o = fewSamples();
+  o.grid = 4;
+  const ClaimResult r = ellipsesClaim(linkMassOff5PercentInOneRoute(), o);
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"closed_form_2r", "kinetic_energy"})) << r.evidence;
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include <opspace/analysis/sweep_quantities.hpp>
+#include <opspace/analysis/inertia_ellipsoid.hpp>
 #include <opspace/errors.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -15,17 +16,6 @@ namespace opspace {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// The task rows that are force rows (v rows, 0..2), as task indices, and their base axes.
-std::vector<int> forceRows(const TaskSelection& task, std::vector<int>* axes = nullptr) {
-  std::vector<int> rows;
-  for (int r = 0; r < task.size(); ++r)
-    if (task.rows[static_cast<size_t>(r)] < 3) {
-      rows.push_back(r);
-      if (axes) axes->push_back(task.rows[static_cast<size_t>(r)]);
-    }
-  return rows;
-}
 
 // The task-row embedding of a base-frame direction (zero on the rotation rows); throws if part
 // of it lies outside the task's force rows.
@@ -88,27 +78,12 @@ std::vector<SweepQuantity> makeRegistry() {
                  return cols;
                },
                [](const SweepContext& c, std::vector<double>& out) {
-                 std::vector<int> axes;
-                 const std::vector<int> rows = forceRows(c.point.task, &axes);
-                 const Eigen::Index d = static_cast<Eigen::Index>(rows.size());
-                 Eigen::MatrixXd P(d, d);
-                 for (Eigen::Index i = 0; i < d; ++i)
-                   for (Eigen::Index j = 0; j < d; ++j) P(i, j) = c.osm->Lambda_inv(rows[static_cast<size_t>(i)], rows[static_cast<size_t>(j)]);
-                 const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (P + P.transpose()));
-                 const double tol = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 0.0);
-                 for (Eigen::Index k = 0; k < d; ++k) {  // ascending mu: the largest mass first
-                   const double mu = eig.eigenvalues()(k);
-                   Eigen::VectorXd v = eig.eigenvectors().col(k);
-                   Eigen::Index big = 0;
-                   v.cwiseAbs().maxCoeff(&big);
-                   if (v(big) < 0) v = -v;  // a deterministic sign
-                   Eigen::Vector3d dir = Eigen::Vector3d::Zero();
-                   for (Eigen::Index i = 0; i < d; ++i) dir(axes[static_cast<size_t>(i)]) = v(i);
-                   out.push_back(mu > tol ? 1.0 / mu : kInf);
-                   for (int i = 0; i < 3; ++i) out.push_back(dir(i));
+                 const InertiaEllipsoid e = translationalInertiaEllipsoid(*c.osm, c.point.task);
+                 for (Eigen::Index k = 0; k < e.mass.size(); ++k) {
+                   out.push_back(e.mass(k));
+                   for (int i = 0; i < 3; ++i) out.push_back(e.directions(i, k));
                  }
-                 const double lo = eig.eigenvalues()(0), hi = eig.eigenvalues()(d - 1);
-                 out.push_back(lo > tol ? hi / lo : kInf);
+                 out.push_back(e.anisotropy);
                }});
   q.push_back({"singularity_measures", "sigma_min / sigma_max of J, the Jacobian measure, the analytic factors", SweepSystem::Model,
                [](const SweepContext& c) {

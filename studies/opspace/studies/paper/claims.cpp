@@ -59,6 +59,7 @@ PaperImplementation PaperImplementation::product() {
     return data.result(0);
   };
   impl.object_terms = rigidObjectTerms;
+  impl.inertia_ellipsoid = translationalInertiaEllipsoid;
   return impl;
 }
 

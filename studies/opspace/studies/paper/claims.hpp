@@ -47,6 +47,15 @@
 //                    point and the object's from PaperImplementation::object_terms, against
 //                    Simbody's constrained dynamics of the closed chain
 //                    (analysis/augmented_object), within 1e-11 max(1, cond(Lambda_+)).
+//   ellipsesClaim    (§4) the translational inertia ellipsoids over the grids of the figures
+//                    (planar 2R over q1, q2; PUMA 560 wrist point over q2, q3), each principal
+//                    axis (m_k, u_k) from PaperImplementation::inertia_ellipsoid:
+//                      the planar 2R's Lambda against its closed form (A and J of a 2R written
+//                      out, the parameters read from its URDF); twice the kinetic energy Simbody
+//                      computes for the joint motion qdot = A^-1 J^T F_k, F_k = m_k u_k (the
+//                      smallest-energy motion whose translational velocity is u_k) against m_k;
+//                      and that motion's velocity from Simbody's kinematics against u_k; all
+//                      against 64 n eps cond(A) cond(Lambda^-1).
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -56,6 +65,7 @@
 #include <utility>
 #include <vector>
 
+#include <opspace/analysis/inertia_ellipsoid.hpp>
 #include <opspace/dynamics/augmented_object_model.hpp>
 #include <opspace/dynamics/operational_point.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
@@ -118,10 +128,14 @@ struct PaperImplementation {
   /// rigidObjectTerms, the closed form of a uniform box).
   using ObjectTerms = std::function<OperationalTerms(const HeldObject& object, const Eigen::Matrix3d& R, const Eigen::Vector3d& w,
                                                      const Eigen::Vector3d& gravity, const TaskSelection& task)>;
+  /// The translational inertia ellipsoid of an operational-space model (product:
+  /// translationalInertiaEllipsoid, analysis/inertia_ellipsoid).
+  using Ellipsoid = std::function<InertiaEllipsoid(const OperationalSpaceModel& osm, const TaskSelection& task)>;
   OperationalSpace operational_space;
   TaskCoordinatesRoute task_coordinates;
   MiniAloneRoute mini_alone;
   ObjectTerms object_terms;
+  Ellipsoid inertia_ellipsoid;
   static PaperImplementation product();
 };
 
@@ -129,6 +143,7 @@ struct ClaimOptions {
   int samples = 20;             ///< seeded random configurations per robot (besides the fixed ones)
   unsigned seed = 20261217u;
   int threads = 0;              ///< for the claims that run a study (0: all cores)
+  int grid = 8;                 ///< points per axis of the ellipse grids
 };
 
 ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions& options);
@@ -137,6 +152,7 @@ ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions&
 ClaimResult theorem2Claim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult massRatioClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& options);
 
 /// The mass factors of the mass-ratio claim: every mini link's mass and inertia times these.
 const std::vector<double>& massRatioScales();
