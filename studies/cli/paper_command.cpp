@@ -266,21 +266,10 @@ int runPaper(const PaperArgs& a) {
             c.figures.push_back(p.rel(s / (std::string(name) + ".png")));
           }
         });
-  timed("anisotropy", "5.3", "Near a singularity the effective mass along the singular direction grows without bound (PUMA 560, random joint space)",
+  timed("anisotropy", "5.3", "Near a singularity the effective mass along the singular direction grows like 1/sigma_min^2, while the mass orthogonal to it stays bounded (planar 2R, PUMA 560 elbow)",
         [&](Claim& c) {
-          c.command = "opspace study run puma_anisotropy";
+          adopt(c, paper::anisotropyClaim(product, claim_options));
           const fs::path s = p.study("puma_anisotropy", full ? 0 : 5000);
-          const CsvTable t = readCsvTable((s / "samples.csv").string());
-          std::vector<std::pair<double, double>> v;
-          for (size_t i = 0; i < t.rows.size(); ++i) v.emplace_back(t.at(i, "sigma_ratio_J"), t.at(i, "mass_anisotropy"));
-          std::sort(v.begin(), v.end());
-          const size_t d = v.size() / 10;
-          std::vector<double> low, high;
-          for (size_t i = 0; i < d; ++i) low.push_back(v[i].second), high.push_back(v[v.size() - 1 - i].second);
-          const double ratio = median(low) / median(high);
-          c.pass = ratio > 100;
-          c.evidence = "median anisotropy m_max/m_min " + fixed(median(low)) + " in the decile nearest to singularity against " +
-                       fixed(median(high)) + " in the farthest (" + fixed(ratio) + "x)";
           c.figures.push_back(p.rel(s / "puma_anisotropy.png"));
         });
   timed("panda_lambda", "3", "The Panda's 6-D Lambda is positive definite over its joint space (eigenvalue study)",

@@ -259,6 +259,37 @@ PaperImplementation ellipsoidDirectionsShuffled() {
   return impl;
 }
 
+/// A regularized model: Lambda^-1 = J A^-1 J^T + rho^2 I with rho^2 = 1e-6 max |Lambda^-1| (what
+/// an implementation that damps everywhere would report).
+PaperImplementation lambdaInverseDampedEverywhere() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    OperationalSpaceModel osm = product(model, q, qdot);
+    const double rho2 = 1e-6 * osm.Lambda_inv.cwiseAbs().maxCoeff();
+    osm.Lambda_inv += rho2 * Eigen::MatrixXd::Identity(osm.Lambda_inv.rows(), osm.Lambda_inv.cols());
+    return osm;
+  };
+  return impl;
+}
+
+/// The orthogonal inertia over all of J's left singular vectors (leftCols(m) for leftCols(m - 1)):
+/// the singular direction is not removed. (Taking the block U_perp^T Lambda U_perp of Lambda
+/// instead of inverting the block of Lambda^-1 is not a mutation this claim can see: Lambda^-1's
+/// null vector tends to u, and that block stays bounded too.)
+PaperImplementation orthogonalMassKeepsTheSingularDirection() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.singular_inertia;
+  impl.singular_inertia = [product](const OperationalSpaceModel& osm) {
+    SingularInertia si = product(osm);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(osm.task.J, Eigen::ComputeFullU);
+    const Eigen::MatrixXd Lperp = (svd.matrixU().transpose() * osm.Lambda_inv * svd.matrixU()).inverse();
+    si.lambda_perp_eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (Lperp + Lperp.transpose())).eigenvalues();
+    return si;
+  };
+  return impl;
+}
+
 // ---- the judged check itself -----------------------------------------------------------------
 
 TEST(ClaimCheck, HoldsOnlyWithinItsToleranceAndWhenSomethingWasJudged) {
@@ -459,6 +490,29 @@ TEST(PaperClaimMutations, EllipsesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
   const ClaimResult r = ellipsesClaim(linkMassOff5PercentInOneRoute(), o);
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"closed_form_2r", "kinetic_energy"})) << r.evidence;
+}
+
+// ---- anisotropy near a singularity (section 5.3) ----------------------------------------------
+
+TEST(PaperClaims, AnisotropyHoldsWithTheLibrary) {
+  const ClaimResult r = anisotropyClaim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence << "\n" << r.details;
+  expectEveryCheckJudged(r);
+  // Both paths approach their singularity over three decades of sigma_min.
+  EXPECT_NE(r.details.find("planar_2r"), std::string::npos);
+  EXPECT_NE(r.details.find("puma560"), std::string::npos);
+}
+
+TEST(PaperClaimMutations, AnisotropyFailsWhenLambdaInverseIsDampedEverywhere) {
+  const ClaimResult r = anisotropyClaim(lambdaInverseDampedEverywhere(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), std::set<std::string>{"singular_mass_slope"}) << r.evidence << "\n" << r.details;
+}
+
+TEST(PaperClaimMutations, AnisotropyFailsWhenTheOrthogonalMassKeepsTheSingularDirection) {
+  const ClaimResult r = anisotropyClaim(orthogonalMassKeepsTheSingularDirection(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), std::set<std::string>{"orthogonal_mass_bounded"}) << r.evidence << "\n" << r.details;
 }
 
 }  // namespace

@@ -60,6 +60,7 @@ PaperImplementation PaperImplementation::product() {
   };
   impl.object_terms = rigidObjectTerms;
   impl.inertia_ellipsoid = translationalInertiaEllipsoid;
+  impl.singular_inertia = [](const OperationalSpaceModel& osm) { return singularInertia(osm); };
   return impl;
 }
 

@@ -56,6 +56,13 @@
 //                      smallest-energy motion whose translational velocity is u_k) against m_k;
 //                      and that motion's velocity from Simbody's kinematics against u_k; all
 //                      against 64 n eps cond(A) cond(Lambda^-1).
+//   anisotropyClaim  (§5.3) on the planar 2R (q2 -> 0) and the PUMA 560's elbow (q3 -> q3*,
+//                    found by minimizing sigma_min(J)), along 13 distances 1e-5 .. 1e-2 rad:
+//                      the effective mass along the singular direction, 1 / (u^T Lambda^-1 u),
+//                      against sigma_min(J): a least-squares log-log slope of -2 within 0.05;
+//                      and the task inertia orthogonal to it, (U_perp^T Lambda^-1 U_perp)^-1,
+//                      bounded: each of its eigenvalues varies by less than 50 % along the path
+//                      (while the singular mass grows by six decades).
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -66,6 +73,7 @@
 #include <vector>
 
 #include <opspace/analysis/inertia_ellipsoid.hpp>
+#include <opspace/analysis/singularity_analysis.hpp>
 #include <opspace/dynamics/augmented_object_model.hpp>
 #include <opspace/dynamics/operational_point.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
@@ -131,11 +139,15 @@ struct PaperImplementation {
   /// The translational inertia ellipsoid of an operational-space model (product:
   /// translationalInertiaEllipsoid, analysis/inertia_ellipsoid).
   using Ellipsoid = std::function<InertiaEllipsoid(const OperationalSpaceModel& osm, const TaskSelection& task)>;
+  /// The effective mass along the singular direction of J and the task inertia orthogonal to
+  /// it (product: singularInertia, analysis/singularity_analysis).
+  using SingularInertiaRoute = std::function<SingularInertia(const OperationalSpaceModel& osm)>;
   OperationalSpace operational_space;
   TaskCoordinatesRoute task_coordinates;
   MiniAloneRoute mini_alone;
   ObjectTerms object_terms;
   Ellipsoid inertia_ellipsoid;
+  SingularInertiaRoute singular_inertia;
   static PaperImplementation product();
 };
 
@@ -153,6 +165,7 @@ ClaimResult theorem2Claim(const PaperImplementation& impl, const ClaimOptions& o
 ClaimResult massRatioClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult anisotropyClaim(const PaperImplementation& impl, const ClaimOptions& options);
 
 /// The mass factors of the mass-ratio claim: every mini link's mass and inertia times these.
 const std::vector<double>& massRatioScales();
