@@ -272,23 +272,18 @@ int runPaper(const PaperArgs& a) {
           const fs::path s = p.study("puma_anisotropy", full ? 0 : 5000);
           c.figures.push_back(p.rel(s / "puma_anisotropy.png"));
         });
-  timed("panda_lambda", "3", "The Panda's 6-D Lambda is positive definite over its joint space (eigenvalue study)",
+  timed("panda_lambda", "3, 5.1", "The Panda's 6-D Lambda is the kinetic-energy metric of its task: 1/2 xdot^T Lambda xdot is the smallest kinetic energy of a joint motion with task velocity xdot, reached by qdot = Jbar xdot (Simbody's kinetic energy)",
         [&](Claim& c) {
-          c.command = "opspace study run panda_lambda_eigenvalues";
+          adopt(c, paper::pandaLambdaClaim(product, claim_options));
           const fs::path s = p.study("panda_lambda_eigenvalues", full ? 0 : 5000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
           long bad = 0;
-          double lo = std::numeric_limits<double>::infinity(), hi = 0;
           for (const auto& col : t.header)
             if (col.rfind("lambda_", 0) == 0)
-              for (double l : t.values(col)) {
-                bad += !(l > 0 && std::isfinite(l));
-                lo = std::min(lo, l);
-                hi = std::max(hi, l);
-              }
-          c.pass = bad == 0;
-          c.evidence = std::to_string(t.rows.size()) + " configurations; eigenvalues from " + fixed(lo) + " to " + fixed(hi) + "; " +
-                       std::to_string(bad) + " not positive and finite";
+              for (double l : t.values(col)) bad += !(l > 0 && std::isfinite(l));
+          c.pass = c.pass && bad == 0;
+          c.evidence += "; eigenvalue study: " + std::to_string(t.rows.size()) + " configurations, " + std::to_string(bad) +
+                        " eigenvalues not positive and finite";
           c.figures.push_back(p.rel(s / "panda_lambda_eigenvalues.png"));
         });
   // Control scenarios on the simulated systems (CVODE).

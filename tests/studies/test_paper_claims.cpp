@@ -515,5 +515,26 @@ TEST(PaperClaimMutations, AnisotropyFailsWhenTheOrthogonalMassKeepsTheSingularDi
   EXPECT_EQ(failedSet(r), std::set<std::string>{"orthogonal_mass_bounded"}) << r.evidence << "\n" << r.details;
 }
 
+// ---- the Panda's Lambda as the task's kinetic-energy metric -----------------------------------
+
+TEST(PaperClaims, PandaLambdaHoldsWithTheLibrary) {
+  const ClaimResult r = pandaLambdaClaim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence << "\n" << r.details;
+  expectEveryCheckJudged(r);
+}
+
+TEST(PaperClaimMutations, PandaLambdaFailsWhenJbarIsThePseudoInverse) {
+  const ClaimResult r = pandaLambdaClaim(jbarIsPseudoInverse(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  // J+ xdot has the right velocity but more energy than the minimum, and null-space motions lower it.
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"energy_metric", "minimum_energy"})) << r.evidence;
+}
+
+TEST(PaperClaimMutations, PandaLambdaFailsWhenOneLinkMassIsOff5PercentInOneRoute) {
+  const ClaimResult r = pandaLambdaClaim(linkMassOff5PercentInOneRoute(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_TRUE(failedSet(r).count("energy_metric")) << r.evidence;
+}
+
 }  // namespace
 }  // namespace opspace::studies::paper

@@ -63,6 +63,14 @@
 //                      and the task inertia orthogonal to it, (U_perp^T Lambda^-1 U_perp)^-1,
 //                      bounded: each of its eigenvalues varies by less than 50 % along the path
 //                      (while the singular mass grows by six decades).
+//   pandaLambdaClaim (§3, §5.1) the Panda's 6-D Lambda as the kinetic-energy metric of its task, at
+//                    the nominal, random, limit and near-zero configurations with a random task
+//                    velocity xdot:
+//                      1/2 xdot^T Lambda xdot against Simbody's kinetic energy of qdot = Jbar xdot;
+//                      that motion's velocity from Simbody's kinematics against xdot; and its
+//                      minimality: Simbody's kinetic energy of qdot + (I - Jbar J) z for random z
+//                      (relative sizes 1e-4 .. 1) never below it; all against
+//                      64 n eps cond(A) cond(Lambda^-1).
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -166,6 +174,7 @@ ClaimResult massRatioClaim(const PaperImplementation& impl, const ClaimOptions& 
 ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult anisotropyClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult pandaLambdaClaim(const PaperImplementation& impl, const ClaimOptions& options);
 
 /// The mass factors of the mass-ratio claim: every mini link's mass and inertia times these.
 const std::vector<double>& massRatioScales();
