@@ -433,6 +433,19 @@ quantities = ["theorem3_margin"]
   const CliResult b = run(bad);
   EXPECT_EQ(b.code, 2);
   EXPECT_NE(b.err.find("unknown coordinate 'object_z' (coordinates: object_x, object_y, object_yaw)"), std::string::npos) << b.err;
+  // A grasp width the arms cannot reach (found by fuzz_study_spec: it was exit 1 with a raw
+  // std::runtime_error) is bad input named at its [[parameter]] line (15), whichever value of the list it is, and
+  // nothing is written.
+  for (const char* values : {"[51.0, 1.0]", "[1.0, 51.0]"}) {
+    const fs::path far = write(std::regex_replace(text, std::regex("values = \\[0.8, 1.2\\]"), std::string("values = ") + values), "far.toml");
+    const CliResult f = study("run " + shellQuote(far.string()) + " --quiet --no-plots --out-root " + shellQuote((dir_ / "far").string()));
+    EXPECT_EQ(f.code, 2) << values << ": " << f.err;
+    EXPECT_TRUE(std::regex_search(f.err, std::regex(":15: \\[\\[parameter\\]\\] grasp_width = 51: the nominal pose cannot be assembled: "
+                                                   "two_planar_3r: the grasp of arm1 is unreachable")))
+        << values << ": " << f.err;
+    EXPECT_NE(f.err.find(far.string() + ":"), std::string::npos) << values << ": " << f.err;
+    EXPECT_FALSE(fs::exists(dir_ / "far")) << values << ": a refused spec wrote output";
+  }
 }
 
 // Theorem 1 as a study quantity on the redundant Panda: Jbar's eq. 20 residual is round-off,

@@ -4,7 +4,9 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <optional>
+#include <set>
 
 #include <opspace/analysis/augmented_object.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
@@ -19,6 +21,29 @@
 #include <opspace/studies/usage_error.hpp>
 
 namespace opspace::studies {
+namespace {
+
+/// A shipped multi-arm system with every grasp moved away from the object's operational point
+/// by the factor `grasp_width` (the grasp_width parameter).
+ShippedMultiArm withGraspWidth(const std::string& system, double grasp_width) {
+  ShippedMultiArm shipped = findShippedMultiArm(system);
+  for (auto& arm : shipped.spec.arms) arm.p_grasp = shipped.spec.object.point + grasp_width * (arm.p_grasp - shipped.spec.object.point);
+  return shipped;
+}
+
+/// "spec.toml:20: [[parameter]] grasp_width = 51: the nominal pose cannot be assembled: ...": a
+/// grasp width the arms cannot reach is bad input, named where the spec gives it.
+[[noreturn]] void unreachableGraspWidth(const StudySpec& spec, double grasp_width, const std::string& why) {
+  int line = 0;
+  for (const auto& a : spec.parameters)
+    if (a.name == "grasp_width") line = a.line;
+  char value[32];
+  std::snprintf(value, sizeof value, "%.17g", grasp_width);
+  throw UsageError(spec.path + (line > 0 ? ":" + std::to_string(line) : "") + ": [[parameter]] grasp_width = " + value +
+                   ": the nominal pose cannot be assembled: " + why);
+}
+
+}  // namespace
 
 struct StudyEvaluator::Point {
   std::shared_ptr<const RobotModel> model;         ///< arm, macro-mini
@@ -109,9 +134,7 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
   }
   // multi-arm: grasp_width and object_mass_scale change the composed system itself.
   auto pt = std::make_unique<Point>();
-  // grasp_width moves every grasp away from the object's operational point by that factor.
-  ShippedMultiArm shipped = findShippedMultiArm(spec_.robot);
-  for (auto& arm : shipped.spec.arms) arm.p_grasp = shipped.spec.object.point + grasp_width * (arm.p_grasp - shipped.spec.object.point);
+  ShippedMultiArm shipped = withGraspWidth(spec_.robot, grasp_width);
   shipped.spec.object.mass *= object_mass_scale;
   pt->analysis = std::make_unique<AugmentedObjectAnalysis>(shipped.spec, shipped.task, shipped.gravity);
   const RobotModel& model = pt->analysis->model();
@@ -119,8 +142,7 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
   try {
     q_nominal = assembleMultiArm(model, pt->analysis->system(), shipped.spec, shipped.R_WO, shipped.p_WO);
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error("study: parameter point " + std::to_string(p) + " (grasp_width " + std::to_string(grasp_width) +
-                             "): the nominal pose cannot be assembled: " + e.what());
+    unreachableGraspWidth(spec_, grasp_width, e.what());
   }
   for (size_t k = 0; k < shipped.spec.arms.size(); ++k) {  // later samples start from the nominal assembly
     const std::vector<int> idx = armCoordinates(model, pt->analysis->system(), k);
@@ -180,6 +202,23 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
   for (const auto& a : spec_.parameters) parameter_points_ *= static_cast<long>(a.values.size());
   Point& p0 = point(0);
   const bool multi = spec_.system_type == "multi-arm";
+  if (multi) {
+    // Every grasp width is checked here, before anything runs: a width the arms cannot reach
+    // is bad input (each distinct value costs one assembly of the closed chain).
+    std::set<double> widths;
+    for (const auto& a : spec_.parameters)
+      if (a.name == "grasp_width") widths.insert(a.values.begin(), a.values.end());
+    for (double w : widths) {
+      const ShippedMultiArm shipped = withGraspWidth(spec_.robot, w);
+      const MultiArmSystem sys = composeMultiArm(shipped.spec);
+      const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, shipped.spec.name, sys.options);
+      try {
+        assembleMultiArm(model, sys, shipped.spec, shipped.R_WO, shipped.p_WO);
+      } catch (const std::runtime_error& e) {
+        unreachableGraspWidth(spec_, w, e.what());
+      }
+    }
+  }
   std::vector<double> range_lo, range_hi, fixed_default;
   if (multi) {
     // The object pose offsets from the nominal pose (planar systems: in their plane).
