@@ -181,7 +181,6 @@ int runPaper(const PaperArgs& a) {
 
   paper::ClaimOptions claim_options;
   claim_options.samples = full ? 200 : 20;
-  claim_options.threads = a.threads;
   claim_options.grid = full ? 15 : 8;
   const paper::PaperImplementation product = paper::PaperImplementation::product();
   // A claim evaluated by the library (studies/opspace/studies/paper), the same function the

@@ -68,11 +68,11 @@ PaperImplementation linkMassOff5PercentInOneRoute() {
   const auto product = impl.operational_space;
   struct Cache {
     std::mutex lock;
-    std::map<std::string, std::shared_ptr<const Model>> edited;  // by URDF source
+    std::map<std::string, std::shared_ptr<const RobotModel>> edited;  // by URDF source
   };
   auto cache = std::make_shared<Cache>();
   impl.operational_space = [product, cache](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
-    std::shared_ptr<const Model> wrong;
+    std::shared_ptr<const RobotModel> robot;
     {
       std::lock_guard<std::mutex> guard(cache->lock);
       auto& slot = cache->edited[model.robot().source()];
@@ -83,11 +83,12 @@ PaperImplementation linkMassOff5PercentInOneRoute() {
           if (j.nu > 0 && ++moving == 2) link = j.child_link;
         InertialEdit edit;
         edit.link_scales = {{link, 1.05}};
-        slot = std::make_shared<const Model>(model.withInertialEdit(edit));
+        slot = std::make_shared<const RobotModel>(model.robot().withInertialEdit(edit));
       }
-      wrong = slot;
+      robot = slot;
     }
-    return product(*wrong, q, qdot);
+    const Model wrong(robot, model.points());  // the caller's points and task, the edited masses
+    return product(wrong, q, qdot);
   };
   return impl;
 }
@@ -100,6 +101,33 @@ PaperImplementation muWithoutCoriolis() {
     OperationalSpaceModel osm = product(model, q, qdot);
     if (osm.Lambda) osm.mu = -*osm.Lambda * osm.task.Jdot_qdot;
     return osm;
+  };
+  return impl;
+}
+
+/// Jdot qdot dropped everywhere it is used, consistently: task.Jdot_qdot = 0 and mu = Jbar^T b.
+PaperImplementation jdotQdotDropped() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    OperationalSpaceModel osm = product(model, q, qdot);
+    osm.task.Jdot_qdot.setZero();
+    osm.task.Jdot_qdot_o.setZero();
+    if (osm.Jbar) osm.mu = osm.Jbar->transpose() * osm.joint.b;
+    return osm;
+  };
+  return impl;
+}
+
+/// The model of a point 5 cm off the one asked for (along the link's z axis): J, Jdot qdot,
+/// Lambda, mu and p all consistent, for the wrong point.
+PaperImplementation pointFiveCentimetresOff() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    OperationalPoint off = model.point(0);
+    off.p_L += Eigen::Vector3d(0, 0, 0.05);
+    return product(model.withPoints({off}), q, qdot);
   };
   return impl;
 }
@@ -322,12 +350,8 @@ TEST(PaperClaims, IdentitiesHoldWithTheLibrary) {
 TEST(PaperClaimMutations, IdentitiesFailWhenJbarIsThePseudoInverse) {
   const ClaimResult r = identitiesClaim(jbarIsPseudoInverse(), fewSamples());
   EXPECT_FALSE(r.pass);
-  const auto failed = failedSet(r);
-  EXPECT_TRUE(failed.count("J_Ainv_NT_zero")) << r.evidence;
-  EXPECT_TRUE(failed.count("eq22_forward_dynamics")) << r.evidence;
   // J J+ = I and (N^T)^2 = N^T hold for J+ too: they alone could not tell.
-  EXPECT_FALSE(failed.count("J_Jbar_is_I")) << r.evidence;
-  EXPECT_FALSE(failed.count("NT_idempotent")) << r.evidence;
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"J_Ainv_NT_zero", "eq22_forward_dynamics"})) << r.evidence;
 }
 
 TEST(PaperClaimMutations, IdentitiesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
@@ -339,6 +363,20 @@ TEST(PaperClaimMutations, IdentitiesFailWhenOneLinkMassIsOff5PercentInOneRoute) 
 
 TEST(PaperClaimMutations, IdentitiesFailWhenMuDropsTheCoriolisForces) {
   const ClaimResult r = identitiesClaim(muWithoutCoriolis(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
+}
+
+TEST(PaperClaimMutations, IdentitiesFailWhenJdotQdotIsDroppedConsistently) {
+  // Before eq. 22 measured the point's acceleration in Simbody, xddot = J qddot + Jdot qdot took
+  // Jdot qdot from the route under test and this mutation passed every check.
+  const ClaimResult r = identitiesClaim(jdotQdotDropped(), fewSamples());
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
+}
+
+TEST(PaperClaimMutations, IdentitiesFailWhenThePointIsFiveCentimetresOff) {
+  const ClaimResult r = identitiesClaim(pointFiveCentimetresOff(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
 }
@@ -355,9 +393,7 @@ TEST(PaperClaimMutations, Theorem1FailsWhenJbarIsThePseudoInverse) {
   const ClaimResult r = theorem1Claim(jbarIsPseudoInverse(), fewSamples());
   EXPECT_FALSE(r.pass);
   const auto failed = failedSet(r);
-  EXPECT_TRUE(failed.count("eq20_null_space")) << r.evidence;
-  EXPECT_TRUE(failed.count("minimum_energy")) << r.evidence;
-  EXPECT_FALSE(failed.count("generalized_inverse")) << r.evidence;
+  EXPECT_EQ(failed, (std::set<std::string>{"eq20_null_space", "minimum_energy", "unique_inverse"})) << r.evidence;
 }
 
 // ---- representation invariance (eqs. 3, 4, 7) ------------------------------------------------
@@ -371,7 +407,8 @@ TEST(PaperClaims, InvarianceHoldsWithTheLibrary) {
 TEST(PaperClaimMutations, InvarianceFailsWhenEHasOneWrongEntry) {
   const ClaimResult r = invarianceClaim(orientationEWithOneWrongEntry(), fewSamples());
   EXPECT_FALSE(r.pass);
-  // The section 3.2 comparisons alone hold for any invertible E; the new checks do not.
+  // The section 3.2 comparisons run the library's own routes (no hook: they cannot see a mutation);
+  // the checks that take E from the route under test catch it.
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"E_finite_differences", "eq3_forward_dynamics"})) << r.evidence;
 }
 
@@ -393,10 +430,9 @@ TEST(PaperClaims, Theorem2HoldsWithTheMiniAsItsOwnSystem) {
 TEST(PaperClaimMutations, Theorem2FailsWhenTheComposedSystemCarriesAHeavierMini) {
   const ClaimResult r = theorem2Claim(miniMassesHighInTheComposedSystem(), fewSamples());
   EXPECT_FALSE(r.pass);
-  const auto failed = failedSet(r);
-  EXPECT_TRUE(failed.count("mini_alone_matches_blocks")) << r.evidence;
-  EXPECT_TRUE(failed.count("eq29_eigenvalues")) << r.evidence;  // xy_on_xy: Lambda = 1.5 Lambda_mini
-  EXPECT_TRUE(failed.count("equality_case")) << r.evidence;
+  // xy_on_xy: Lambda = 1.5 Lambda_mini, so even eq. 29 fails there.
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"eq29_eigenvalues", "loewner_order", "mini_alone_matches_blocks", "equality_case"}))
+      << r.evidence;
 }
 
 TEST(PaperClaimMutations, Theorem2FromTheCombinedBlocksCannotSeeAWrongComposition) {
@@ -415,15 +451,16 @@ TEST(PaperClaims, MassRatioHoldsWithTheLibrary) {
 TEST(PaperClaimMutations, MassRatioFailsWhenTheMiniAloneIgnoresTheScale) {
   const ClaimResult r = massRatioClaim(miniAloneIgnoresTheMassScale(), fewSamples());
   EXPECT_FALSE(r.pass);
-  const auto failed = failedSet(r);
-  EXPECT_TRUE(failed.count("mini_alone_matches_blocks")) << r.evidence;
-  EXPECT_TRUE(failed.count("eq29_eigenvalues")) << r.evidence;  // x100 in the system, x1 alone
+  // x100 in the system, x1 alone.
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"eq29_eigenvalues", "loewner_order", "mini_alone_matches_blocks", "equality_case"}))
+      << r.evidence;
 }
 
 TEST(PaperClaimMutations, MassRatioFailsWhenTheComposedSystemCarriesAHeavierMini) {
   const ClaimResult r = massRatioClaim(miniMassesHighInTheComposedSystem(), fewSamples());
   EXPECT_FALSE(r.pass);
-  EXPECT_TRUE(failedSet(r).count("mini_alone_matches_blocks")) << r.evidence;
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"eq29_eigenvalues", "loewner_order", "mini_alone_matches_blocks", "equality_case"}))
+      << r.evidence;
 }
 
 // ---- Theorem 3 (eqs. 33-36) ------------------------------------------------------------------
@@ -437,8 +474,7 @@ TEST(PaperClaims, Theorem3HoldsWithTheLibrary) {
 TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectTermsAreAtItsCentre) {
   const ClaimResult r = theorem3Claim(objectTermsAtItsCentreNotAtThePoint(), fewSamples());
   EXPECT_FALSE(r.pass);
-  const auto failed = failedSet(r);
-  EXPECT_TRUE(failed.count("lambda_sum")) << r.evidence;
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"lambda_sum", "mu_sum", "p_sum"})) << r.evidence;
   EXPECT_NE(r.check("lambda_sum")->worst_at.find("three_planar_3r"), std::string::npos)
       << "the only shipped object whose point is off its centre: " << r.evidence;
 }
@@ -446,9 +482,7 @@ TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectTermsAreAtItsCentre) {
 TEST(PaperClaimMutations, Theorem3FailsWhenTheArmTermsAreAtTheirTips) {
   const ClaimResult r = theorem3Claim(armTermsAtTheirTipsNotAtThePoint(), fewSamples());
   EXPECT_FALSE(r.pass);
-  const auto failed = failedSet(r);
-  EXPECT_TRUE(failed.count("lambda_sum")) << r.evidence;
-  EXPECT_TRUE(failed.count("p_sum")) << r.evidence;
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"lambda_sum", "mu_sum", "p_sum"})) << r.evidence;
 }
 
 TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectHasNoGravity) {
@@ -481,7 +515,7 @@ TEST(PaperClaimMutations, EllipsesFailWhenTheDirectionsAreShuffled) {
   o.grid = 4;
   const ClaimResult r = ellipsesClaim(ellipsoidDirectionsShuffled(), o);
   EXPECT_FALSE(r.pass);
-  EXPECT_TRUE(failedSet(r).count("principal_velocity")) << r.evidence;
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"kinetic_energy", "principal_velocity"})) << r.evidence;
 }
 
 TEST(PaperClaimMutations, EllipsesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
@@ -533,7 +567,7 @@ TEST(PaperClaimMutations, PandaLambdaFailsWhenJbarIsThePseudoInverse) {
 TEST(PaperClaimMutations, PandaLambdaFailsWhenOneLinkMassIsOff5PercentInOneRoute) {
   const ClaimResult r = pandaLambdaClaim(linkMassOff5PercentInOneRoute(), fewSamples());
   EXPECT_FALSE(r.pass);
-  EXPECT_TRUE(failedSet(r).count("energy_metric")) << r.evidence;
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"energy_metric", "minimum_energy"})) << r.evidence;
 }
 
 }  // namespace

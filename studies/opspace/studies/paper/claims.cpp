@@ -2,6 +2,7 @@
 
 #include <opspace/studies/paper/claims.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -14,7 +15,8 @@ namespace opspace::studies::paper {
 
 void ClaimCheck::record(double residual, double tolerance, const std::string& at) {
   ++evaluated;
-  const bool finite = std::isfinite(residual) && std::isfinite(tolerance) && tolerance > 0;
+  // A residual is a size: a negative one is a sign error somewhere, never a pass.
+  const bool finite = std::isfinite(residual) && residual >= 0 && std::isfinite(tolerance) && tolerance > 0;
   const double ratio = finite ? residual / tolerance : std::numeric_limits<double>::infinity();
   if (!(ratio <= 1.0)) ++failed;
   if (evaluated == 1 || !(ratio <= worst_ratio)) {

@@ -11,13 +11,15 @@
 //   identitiesClaim  (§3-5, eqs. 17-26) on every shipped robot, at its nominal configuration,
 //                    seeded random ones, every joint at its lower and at its upper limit and
 //                    near q = 0 (the stretched posture of most arms):
-//                      J Jbar = I, N^T N^T = N^T, J A^-1 N^T = 0, Lambda = Lambda^T, each
-//                      against 64 n eps cond(Lambda^-1) (relative), and eq. 22,
-//                      Lambda xddot + mu + p = F, with xddot = J qddot + Jdot qdot and qddot
-//                      from Simbody's own forward dynamics under Gamma = J^T F (an independent
-//                      O(n) route), against 64 n eps cond(A) cond(Lambda^-1).
+//                      J Jbar = I, N^T N^T = N^T, J A^-1 N^T = 0, each against
+//                      64 n eps cond(Lambda^-1) (relative); Lambda (J A^-1 J^T) = I with A^-1 by
+//                      LU; and eq. 22, Lambda xddot + mu + p = F under Gamma = J^T F, with xddot
+//                      the point's acceleration as Simbody computes it (its body's station and
+//                      angular accelerations: neither J nor Jdot qdot of the route under test),
+//                      against 64 n eps cond(A) cond(Lambda^-1).
 //   theorem1Claim    (§5.1, eqs. 19-21) on every shipped robot (analysis/dynamic_consistency):
-//                      J Jbar = I and eq. 20 for Jbar, uniqueness among the generalized inverses,
+//                      J Jbar = I and eq. 20 for Jbar, Jbar against the unique dynamically
+//                      consistent inverse formed independently (A^-1 J^T (J A^-1 J^T)^-1 by LU),
 //                      minimum kinetic energy against the KKT system.
 //   invarianceClaim  (§3.2, eqs. 3, 4, 7) on the PUMA 560 and the Panda, for each of the five
 //                    orientation representations:
@@ -28,7 +30,8 @@
 //                      from Simbody's forward dynamics under Gamma = J^T F; x(R) is the
 //                      representation's definition (OrientationRepresentation::fromRotation)
 //                      and the positions come from Simbody's frame kinematics, not from J.
-//                      Plus the section 3.2 comparisons of analysis/representation_invariance.
+//                      Plus the section 3.2 comparisons of analysis/representation_invariance,
+//                      which run the library's own routes (no hook reaches them).
 //   theorem2Claim    (§6, eq. 29) on every shipped macro/mini system, the mini alone built as
 //                    its own system from its own URDF (PaperImplementation::mini_alone), at the
 //                    nominal, random, limit and near-zero configurations:
@@ -105,7 +108,8 @@ struct ClaimCheck {
   double worst_residual = 0, tolerance_at_worst = 0;
   std::string worst_at;    ///< "panda, sample 3 (random)"
   bool pass() const { return evaluated > 0 && failed == 0; }
-  /// Records one sample; a non-finite residual or tolerance fails.
+  /// Records one sample; a negative or non-finite residual, or a tolerance that is not finite and
+  /// positive, fails.
   void record(double residual, double tolerance, const std::string& at);
 };
 
@@ -162,7 +166,6 @@ struct PaperImplementation {
 struct ClaimOptions {
   int samples = 20;             ///< seeded random configurations per robot (besides the fixed ones)
   unsigned seed = 20261217u;
-  int threads = 0;              ///< for the claims that run a study (0: all cores)
   int grid = 8;                 ///< points per axis of the ellipse grids
 };
 

@@ -132,7 +132,7 @@ ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& o
         const Eigen::VectorXd evA = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly).eigenvalues();
         const double tol = 64.0 * n * kEps * (evA(n - 1) / evA(0)) * osm.cond_Lambda_inv;
         if (closed_form) {
-          const Eigen::Vector2d q2(q(0), q(1));
+          const Eigen::Vector2d q2(q(swept[0]), q(swept[1]));  // joint1, joint2
           const Eigen::Matrix2d Jc = two_r.J(q2);
           const Eigen::Matrix2d Lc = (Jc * two_r.A(q2).inverse() * Jc.transpose()).inverse();
           const double residual = osm.Lambda ? (*osm.Lambda - Lc).cwiseAbs().maxCoeff() / Lc.cwiseAbs().maxCoeff()

@@ -37,10 +37,11 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
       {"J_Jbar_is_I", "max |J Jbar - I| against 64 n eps cond(Lambda^-1)"},
       {"NT_idempotent", "max |N^T N^T - N^T| / max(1, max |N^T|^2) against 64 n eps cond(Lambda^-1)"},
       {"J_Ainv_NT_zero", "||J A^-1 N^T||_2 / ||J A^-1||_2 (A^-1 by LU) against 64 n eps cond(Lambda^-1)"},
-      {"Lambda_symmetric", "max |Lambda - Lambda^T| / max |Lambda| against 64 n eps cond(Lambda^-1)"},
+      {"Lambda_inverts_JAinvJT", "max |Lambda (J A^-1 J^T) - I|, A^-1 by LU, against 64 n eps cond(A) cond(Lambda^-1)"},
       {"eq22_forward_dynamics",
-       "max |Lambda xddot + mu + p - F| / max(|F|, |Lambda xddot|, |mu|, |p|), xddot = J qddot + Jdot qdot with "
-       "qddot from Simbody under Gamma = J^T F, against 64 n eps cond(A) cond(Lambda^-1)"},
+       "max |Lambda xddot + mu + p - F| / max(|F|, |Lambda xddot|, |mu|, |p|), xddot the point's acceleration as "
+       "Simbody computes it (station and angular accelerations of its body) under Gamma = J^T F, against "
+       "64 n eps cond(A) cond(Lambda^-1)"},
   };
   ClaimCheck &jjbar = c.checks[0], &idem = c.checks[1], &eq20 = c.checks[2], &sym = c.checks[3], &eq22 = c.checks[4];
   std::ostringstream table;
@@ -57,6 +58,7 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
     point.p_L = robot.point;
     point.task = TaskSelection::parse(robot.task);
     const Model api = Model::referencing(model, {point});
+    const LinkFrame frame = model.linkFrame(point.link);
     std::vector<ClaimCheck> mine = c.checks;  // this robot's worst, for the table
     for (auto& k : mine) k = ClaimCheck{k.name, k.what};
     long singular = 0;
@@ -85,20 +87,32 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
       both(1, maxAbs(NT * NT - NT) / std::max(1.0, maxAbs(NT) * maxAbs(NT)), tol);
       const Eigen::MatrixXd JAinv = A.partialPivLu().solve(J.transpose()).transpose();
       both(2, sigmaMax(JAinv * NT) / sigmaMax(JAinv), tol);
-      both(3, maxAbs(L - L.transpose()) / std::max(maxAbs(L), std::numeric_limits<double>::min()), tol);
+      const Eigen::VectorXd lambda_A = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly).eigenvalues();
+      const double cond_A = lambda_A(n - 1) / lambda_A(0);
+      const double tol22 = 64.0 * n * kEps * cond_A * osm.cond_Lambda_inv;
+      both(3, maxAbs(L * (JAinv * J.transpose()) - Eigen::MatrixXd::Identity(m, m)), tol22);
       // eq. 22 against Simbody's own forward dynamics (its O(n) articulated-body route).
       Eigen::VectorXd F(m);
       for (int i = 0; i < m; ++i) F(i) = normal(rng) * std::max(1.0, osm.p->cwiseAbs().maxCoeff());
       model.setState(state, s.q, s.qdot);
       model.setJointForces(state, J.transpose() * F);
       model.system().realize(state, SimTK::Stage::Acceleration);
-      const Eigen::VectorXd xddot = J * model.qddot(state) + osm.task.Jdot_qdot;
+      // The point's acceleration from Simbody's own kinematics (not J qddot + Jdot qdot, which
+      // would take J and Jdot qdot from the route under test): rows [a; alpha] in the task frame.
+      const SimTK::MobilizedBody& body = model.matter().getMobilizedBody(SimTK::MobilizedBodyIndex(frame.body));
+      const Eigen::Vector3d station = frame.p_BL + frame.R_BL * point.p_L;
+      const SimTK::Vec3 a = body.findStationAccelerationInGround(state, SimTK::Vec3(station(0), station(1), station(2)));
+      const SimTK::Vec3 alpha = body.getBodyAngularAcceleration(state);
+      Eigen::Matrix<double, 6, 1> a6;
+      a6 << a[0], a[1], a[2], alpha[0], alpha[1], alpha[2];
+      a6.head<3>() = point.R_BT.transpose() * a6.head<3>();
+      a6.tail<3>() = point.R_BT.transpose() * a6.tail<3>();
+      Eigen::VectorXd xddot(m);
+      for (int i = 0; i < m; ++i) xddot(i) = a6(point.task.rows[static_cast<size_t>(i)]);
       const Eigen::VectorXd Lx = L * xddot;
       const double scale = std::max({F.cwiseAbs().maxCoeff(), Lx.cwiseAbs().maxCoeff(), osm.mu->cwiseAbs().maxCoeff(),
                                      osm.p->cwiseAbs().maxCoeff()});
-      const Eigen::VectorXd lambda_A = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly).eigenvalues();
-      const double cond_A = lambda_A(n - 1) / lambda_A(0);
-      both(4, (Lx + *osm.mu + *osm.p - F).cwiseAbs().maxCoeff() / scale, 64.0 * n * kEps * cond_A * osm.cond_Lambda_inv);
+      both(4, (Lx + *osm.mu + *osm.p - F).cwiseAbs().maxCoeff() / scale, tol22);
     }
     table << std::left << std::setw(14) << robot.name << std::right << std::setw(8) << samples.size() << std::setw(9) << singular;
     for (const auto& k : mine) table << std::setw(22) << detail::ratioText(k);

@@ -20,8 +20,9 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 /// Samples whose orientation block is this close to a representation singularity are counted,
-/// not judged (finite differences of x(R) lose their meaning there).
-constexpr double kMinMargin = 1e-2;
+/// not judged: the finite-difference tolerances grow like 1 / margin^2 and 1 / margin^3 and would
+/// reach 1e-4 and 1e-3 here (at 1e-2 the Edot one would be 1, and a dropped Edot could pass).
+constexpr double kMinMargin = 0.1;
 
 double maxAbs(const Eigen::MatrixXd& m) { return m.size() ? m.cwiseAbs().maxCoeff() : 0.0; }
 
@@ -77,7 +78,8 @@ ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions&
        "the difference's estimated error / that scale + 64 n eps cond(A) cond(Lambda^-1)"},
       {"section_3_2_comparisons",
        "eq. 7 against (J A^-1 J^T)^-1, E^T Lambda E = Lambda_o, kinetic energy, mu and p against the direct route, eq. 8 "
-       "(analysis/representation_invariance), residual / tolerance against 1"},
+       "(analysis/representation_invariance on the library's own routes: no PaperImplementation hook reaches it), "
+       "residual / tolerance against 1"},
   };
   ClaimCheck &e_fd = c.checks[0], &edot_fd = c.checks[1], &eq3 = c.checks[2];
   const std::vector<Arm> arms = {{"puma560", "link6", Eigen::Vector3d::Zero()},

@@ -1,5 +1,7 @@
 // Claim "theorem1" (§5.1, eqs. 19-21): see claims.hpp.
 
+#include <Eigen/LU>
+
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -23,9 +25,9 @@ ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& o
       {"minimum_energy",
        "|Jbar dx - dq*| / |dq*|, dq* the minimum of 1/2 dq^T A dq subject to J dq = dx (KKT, full-pivot LU), against "
        "64 n eps cond(Lambda^-1) cond(A)"},
-      {"uniqueness",
-       "for J# = Jbar + (I - Jbar J) Y at distances 1e-6 .. 1: the bound sigma_min(Lambda^-1) / ||J A^-1|| * distance / 2 "
-       "over the eq. 20 residual of J# (every other generalized inverse leaks)"},
+      {"unique_inverse",
+       "max |Jbar - A^-1 J^T (J A^-1 J^T)^-1| / max |A^-1 J^T (J A^-1 J^T)^-1|, the unique dynamically consistent "
+       "inverse formed independently (LU), against 64 n eps cond(A) cond(Lambda^-1)"},
   };
   std::ostringstream table;
   table << std::left << std::setw(14) << "robot" << std::right << std::setw(6) << "n x m" << std::setw(8) << "samples"
@@ -66,9 +68,12 @@ ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& o
       both(0, r.generalized_inverse, r.tolerance);
       both(1, r.eq20, r.tolerance);
       both(2, r.minimum_energy, r.energy_tolerance);
-      // A ratio <= 1 holds: the bound below the residual that every other inverse must show.
-      for (const auto& u : r.uniqueness)
-        both(3, 0.5 * r.uniqueness_slope * u.distance, std::max(u.eq20_residual, std::numeric_limits<double>::min()));
+      // (checkDynamicConsistency's sampled uniqueness is built around this Jbar, so it would hold
+      // for a wrong one: the claim compares Jbar with the unique inverse formed on its own.)
+      const auto lu = osm.joint.A.partialPivLu();
+      const Eigen::MatrixXd AinvJt = lu.solve(osm.task.J.transpose());
+      const Eigen::MatrixXd reference = AinvJt * (osm.task.J * AinvJt).partialPivLu().inverse();
+      both(3, (*osm.Jbar - reference).cwiseAbs().maxCoeff() / reference.cwiseAbs().maxCoeff(), r.energy_tolerance);
       if (r.n > r.m) pinv_leak = std::min(pinv_leak, r.eq20_pseudo_inverse);
     }
     table << std::left << std::setw(14) << robot.name << std::right << std::setw(6)
@@ -79,8 +84,6 @@ ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& o
     leak << std::setprecision(3) << pinv_leak;
     table << std::setw(14) << (std::isfinite(pinv_leak) ? leak.str() : std::string("(n = m)")) << "\n";
   }
-  // With n = m the generalized inverse is unique (J^-1): no uniqueness sample, which is not a failure
-  // as long as some robot is redundant (the Panda is).
   c.pass = true;
   for (const auto& k : c.checks) c.pass = c.pass && k.pass();
   c.details = table.str();

@@ -153,7 +153,7 @@ ClaimResult theorem2Claim(const PaperImplementation& impl, const ClaimOptions& o
   c.section = "6";
   c.statement = "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone (the mini built as its own system)";
   c.command = "opspace paper (claim theorem2); opspace theorem2 --samples N";
-  c.evidence = "4 shipped systems: " + c.evidence;
+  c.evidence = std::to_string(loadShippedMacroMini().size()) + " shipped systems: " + c.evidence;
   return c;
 }
 
