@@ -119,8 +119,7 @@ ClaimResult anisotropyClaim(const PaperImplementation& impl, const ClaimOptions&
                   s_lo, s_hi, m_lo, m_hi, slope, change);
     table << buf;
   }
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = detail::worstSummary(c);
   return c;

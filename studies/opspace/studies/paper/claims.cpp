@@ -33,6 +33,20 @@ const ClaimCheck* ClaimResult::check(const std::string& name) const {
   return nullptr;
 }
 
+bool ClaimResult::allChecksPass() const {
+  for (const auto& c : checks)
+    if (!c.pass()) return false;
+  return true;
+}
+
+OperationalPoint shippedPoint(const ShippedRobot& robot) {
+  OperationalPoint point;
+  point.link = robot.tip;
+  point.p_L = robot.point;
+  point.task = TaskSelection::parse(robot.task);
+  return point;
+}
+
 std::string ClaimResult::failedChecks() const {
   std::string out;
   for (const auto& c : checks)

@@ -93,6 +93,7 @@
 #include <opspace/model.hpp>
 #include <opspace/model/robot_model.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::studies::paper {
 
@@ -122,6 +123,8 @@ struct ClaimResult {
   std::vector<ClaimCheck> checks;
   std::vector<std::string> figures;  ///< relative to the paper folder
   const ClaimCheck* check(const std::string& name) const;  ///< nullptr if absent
+  /// True when every check holds (the verdict of every claim).
+  bool allChecksPass() const;
   /// The names of the checks that failed, "a, b".
   std::string failedChecks() const;
 };
@@ -192,6 +195,9 @@ struct ClaimSample {
   Eigen::VectorXd q, qdot;
   std::string label;  ///< "nominal", "random 3", "lower limits", "upper limits", "near zero"
 };
+/// A shipped robot's operational point as its registry gives it (tip, point, task).
+OperationalPoint shippedPoint(const ShippedRobot& robot);
+
 std::vector<ClaimSample> claimSamples(const RobotModel& model, const Eigen::VectorXd* nominal, int random, unsigned seed);
 
 }  // namespace opspace::studies::paper

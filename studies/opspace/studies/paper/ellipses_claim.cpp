@@ -166,8 +166,7 @@ ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& o
     for (const auto& k : mine) table << std::setw(20) << detail::ratioText(k);
     table << "\n";
   }
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = std::to_string(total) + " grid points; " + detail::worstSummary(c);
   return c;

@@ -53,10 +53,7 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
   std::normal_distribution<double> normal(0.0, 1.0);
   for (const auto& robot : loadShippedRobots()) {
     const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
-    OperationalPoint point;
-    point.link = robot.tip;
-    point.p_L = robot.point;
-    point.task = TaskSelection::parse(robot.task);
+    const OperationalPoint point = shippedPoint(robot);
     const Model api = Model::referencing(model, {point});
     const LinkFrame frame = model.linkFrame(point.link);
     std::vector<ClaimCheck> mine = c.checks;  // this robot's worst, for the table
@@ -118,8 +115,7 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
     for (const auto& k : mine) table << std::setw(22) << detail::ratioText(k);
     table << "\n";
   }
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = std::to_string(total) + " configurations of " + std::to_string(loadShippedRobots().size()) +
                " robots (nominal, " + std::to_string(options.samples) + " random, both limits, near zero each); " +

@@ -199,8 +199,7 @@ ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions&
       table << "\n";
     }
   }
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = std::to_string(total) + " (configuration, representation) pairs; " + detail::worstSummary(c);
   return c;

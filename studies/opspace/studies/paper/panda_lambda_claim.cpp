@@ -92,8 +92,7 @@ ClaimResult pandaLambdaClaim(const PaperImplementation& impl, const ClaimOptions
   table << "\n" << std::setw(8) << samples.size() << std::setw(10) << singular << std::setw(26) << range;
   for (const auto& k : c.checks) table << std::setw(18) << detail::ratioText(k);
   table << "\n(worst residual / tolerance)\n";
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = std::to_string(samples.size()) + " configurations, eigenvalues of Lambda " + range + "; " + detail::worstSummary(c);
   return c;

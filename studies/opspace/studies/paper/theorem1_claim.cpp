@@ -37,10 +37,7 @@ ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& o
   long total = 0;
   for (const auto& robot : loadShippedRobots()) {
     const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
-    OperationalPoint point;
-    point.link = robot.tip;
-    point.p_L = robot.point;
-    point.task = TaskSelection::parse(robot.task);
+    const OperationalPoint point = shippedPoint(robot);
     const Model api = Model::referencing(model, {point});
     std::vector<ClaimCheck> mine;
     for (const auto& k : c.checks) mine.push_back(ClaimCheck{k.name, k.what});
@@ -84,8 +81,7 @@ ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& o
     leak << std::setprecision(3) << pinv_leak;
     table << std::setw(14) << (std::isfinite(pinv_leak) ? leak.str() : std::string("(n = m)")) << "\n";
   }
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = std::to_string(total) + " configurations of the shipped robots; " + detail::worstSummary(c);
   return c;

@@ -138,8 +138,7 @@ ClaimResult theorem2Like(const PaperImplementation& impl, const ClaimOptions& op
       tableRow(table, scales.size() > 1 ? std::string(name) : shipped.name, total - before, mini_singular, mine, worst);
     }
   }
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = std::to_string(total) + " configurations; " + detail::worstSummary(c);
   return c;

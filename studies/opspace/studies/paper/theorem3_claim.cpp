@@ -96,8 +96,7 @@ ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& o
     for (const auto& k : mine) table << std::setw(14) << detail::ratioText(k);
     table << "\n";
   }
-  c.pass = true;
-  for (const auto& k : c.checks) c.pass = c.pass && k.pass();
+  c.pass = c.allChecksPass();
   c.details = table.str();
   c.evidence = std::to_string(total) + " object poses of the shipped closed chains; " + detail::worstSummary(c);
   return c;
