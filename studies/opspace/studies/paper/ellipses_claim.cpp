@@ -14,12 +14,12 @@
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/studies/paper/claims.hpp>
 #include <opspace/studies/paper/detail/claim_format.hpp>
+#include <opspace/studies/paper/detail/claim_tolerance.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::studies::paper {
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 /// A planar 2R arm written out (links along their x axes, joints about z): the parameters read
 /// from its URDF, A(q) and the tip Jacobian J(q) (rows vx, vy) in closed form.
@@ -127,10 +127,8 @@ ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& o
         };
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.nv());
         const OperationalSpaceModel osm = impl.operational_space(api, q, zero);
-        const int n = model.nv();
         const Eigen::MatrixXd& A = osm.joint.A;
-        const Eigen::VectorXd evA = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly).eigenvalues();
-        const double tol = 64.0 * n * kEps * (evA(n - 1) / evA(0)) * osm.cond_Lambda_inv;
+        const double tol = detail::dynamicsTolerance(osm);
         if (closed_form) {
           const Eigen::Vector2d q2(q(swept[0]), q(swept[1]));  // joint1, joint2
           const Eigen::Matrix2d Jc = two_r.J(q2);

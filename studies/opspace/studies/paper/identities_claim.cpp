@@ -13,6 +13,7 @@
 
 #include <opspace/studies/paper/claims.hpp>
 #include <opspace/studies/paper/detail/claim_format.hpp>
+#include <opspace/studies/paper/detail/claim_tolerance.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::studies::paper {
@@ -20,7 +21,7 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-double maxAbs(const Eigen::MatrixXd& m) { return m.size() ? m.cwiseAbs().maxCoeff() : 0.0; }
+using detail::maxAbs;
 double sigmaMax(const Eigen::MatrixXd& m) { return Eigen::JacobiSVD<Eigen::MatrixXd>(m).singularValues()(0); }
 
 }  // namespace
@@ -84,9 +85,7 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
       both(1, maxAbs(NT * NT - NT) / std::max(1.0, maxAbs(NT) * maxAbs(NT)), tol);
       const Eigen::MatrixXd JAinv = A.partialPivLu().solve(J.transpose()).transpose();
       both(2, sigmaMax(JAinv * NT) / sigmaMax(JAinv), tol);
-      const Eigen::VectorXd lambda_A = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly).eigenvalues();
-      const double cond_A = lambda_A(n - 1) / lambda_A(0);
-      const double tol22 = 64.0 * n * kEps * cond_A * osm.cond_Lambda_inv;
+      const double tol22 = detail::dynamicsTolerance(osm);
       both(3, maxAbs(L * (JAinv * J.transpose()) - Eigen::MatrixXd::Identity(m, m)), tol22);
       // eq. 22 against Simbody's own forward dynamics (its O(n) articulated-body route).
       Eigen::VectorXd F(m);

@@ -13,6 +13,7 @@
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/studies/paper/claims.hpp>
 #include <opspace/studies/paper/detail/claim_format.hpp>
+#include <opspace/studies/paper/detail/claim_tolerance.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::studies::paper {
@@ -24,7 +25,7 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 /// reach 1e-4 and 1e-3 here (at 1e-2 the Edot one would be 1, and a dropped Edot could pass).
 constexpr double kMinMargin = 0.1;
 
-double maxAbs(const Eigen::MatrixXd& m) { return m.size() ? m.cwiseAbs().maxCoeff() : 0.0; }
+using detail::maxAbs;
 
 /// x at q from Simbody's frame kinematics and the representation's definition x(R): the
 /// linear rows from the point's position in the task frame, the orientation block from
@@ -156,7 +157,7 @@ ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions&
           ++eq3.skipped;
           ++mine[2].skipped;
         } else {
-          const int m = point.task.size(), n = model.nv();
+          const int m = point.task.size();
           Eigen::VectorXd Fo(m);
           for (int i = 0; i < m; ++i) Fo(i) = normal(rng);
           // A force in the tangent space of x (all of it for the minimal sets): F = E^+T F_o.
@@ -181,10 +182,7 @@ ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions&
           const Eigen::VectorXd Lx = *tc.Lambda * xddot;
           const double scale = std::max({F.cwiseAbs().maxCoeff(), Lx.cwiseAbs().maxCoeff(), tc.mu->cwiseAbs().maxCoeff(),
                                          tc.p->cwiseAbs().maxCoeff()});
-          const Eigen::VectorXd lambda_A =
-              Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(basic.joint.A, Eigen::EigenvaluesOnly).eigenvalues();
-          const double tol = 10.0 * maxAbs(*tc.Lambda) * fd_error / scale +
-                             64.0 * n * kEps * (lambda_A(n - 1) / lambda_A(0)) * basic.cond_Lambda_inv;
+          const double tol = 10.0 * maxAbs(*tc.Lambda) * fd_error / scale + detail::dynamicsTolerance(basic);
           both(2, (Lx + *tc.mu + *tc.p - F).cwiseAbs().maxCoeff() / scale, tol, at);
         }
       }

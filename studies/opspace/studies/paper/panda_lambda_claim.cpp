@@ -12,6 +12,7 @@
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/studies/paper/claims.hpp>
 #include <opspace/studies/paper/detail/claim_format.hpp>
+#include <opspace/studies/paper/detail/claim_tolerance.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::studies::paper {
@@ -62,8 +63,7 @@ ClaimResult pandaLambdaClaim(const PaperImplementation& impl, const ClaimOptions
     const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(L, Eigen::EigenvaluesOnly).eigenvalues();
     lam_lo = std::min(lam_lo, ev(0));
     lam_hi = std::max(lam_hi, ev(ev.size() - 1));
-    const Eigen::VectorXd evA = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(osm.joint.A, Eigen::EigenvaluesOnly).eigenvalues();
-    const double tol = 64.0 * n * std::numeric_limits<double>::epsilon() * (evA(n - 1) / evA(0)) * osm.cond_Lambda_inv;
+    const double tol = detail::dynamicsTolerance(osm);
     Eigen::VectorXd xdot(point.task.size());
     for (Eigen::Index i = 0; i < xdot.size(); ++i) xdot(i) = normal(rng);
     const Eigen::VectorXd qdot = *osm.Jbar * xdot;
