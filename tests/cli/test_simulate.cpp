@@ -291,6 +291,12 @@ INSTANTIATE_TEST_SUITE_P(
                     "[controller] k_dextrous: must be >= 0"},
         BadScenario{"MacroMiniQ0WrongLength", "planar_macro_mini_circle.toml", {{"q0", "[0, 0]"}},
                     "[robot] q0: has 2 values"},
+        BadScenario{"UnknownCoordination", "planar_macro_mini_circle.toml", {{"coordination", "\"sideways\""}},
+                    "[controller] coordination: expected \"potential\" or \"decoupled\", got \"sideways\""},
+        BadScenario{"DextrousTargetWrongLength", "planar_macro_mini_circle.toml", {{"target", "[0.0, 1.0]"}},
+                    "[controller] dextrous coordination: target has 2 values for 3 mini coordinates"},
+        BadScenario{"NegativeRamp", "planar_macro_mini_circle.toml", {{"ramp", "-1.0"}},
+                    "[controller.trajectory] ramp: must be >= 0"},
         BadScenario{"UnknownMultiArm", "dual_planar_carry.toml", {{"system", "\"four_arms\""}},
                     "[robot] system: 'four_arms' is not a shipped multi-arm system"},
         BadScenario{"AugmentedOnAnArm", "puma_track_circle.toml", {{"type(?= = \"operational)", "\"augmented-object\""}},
@@ -365,7 +371,8 @@ TEST_F(Simulate, MacroMiniScenarioRunsWithAndWithoutCoordination) {
     ASSERT_GT(c.rows.size(), 50u);
     EXPECT_NE(std::find(c.header.begin(), c.header.end(), "ctrl_mini_deviation"), c.header.end());
     const std::string manifest = readText(dir_ / "run" / "manifest.json");
-    EXPECT_NE(manifest.find(std::string("\"k_dextrous\": ") + (*k ? "0.0" : "20.0")), std::string::npos) << manifest;
+    EXPECT_NE(manifest.find(std::string("\"k_dextrous\": ") + (*k ? "0.0" : "12.5")), std::string::npos) << manifest;
+    EXPECT_NE(manifest.find("\"coordination\": \"decoupled\""), std::string::npos) << manifest;
     EXPECT_NE(manifest.find("\"mini_coordinates\""), std::string::npos);
   }
   const CliResult bad = simulate(sc, "--k-dextrous -2");

@@ -6,6 +6,7 @@
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -200,6 +201,44 @@ TEST(OperationalSpaceController, BadGainsAndSettingsAreRejected) {
   EXPECT_THROW(circleTrajectory(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(), 0.1, 1.0,
                                 Eigen::Matrix3d::Identity(), 0.0),
                std::invalid_argument);
+  EXPECT_THROW(circleTrajectory(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), 0.1, 1.0,
+                                Eigen::Matrix3d::Identity(), 0.0, -1.0),
+               std::invalid_argument);
+}
+
+// The ramped circle (circleTrajectory's `ramp`): its velocity and acceleration are the central
+// differences of its position and velocity (linear and angular: the rotation's increments as
+// rotation vectors), it starts at rest with zero acceleration, and after the ramp it is the
+// unramped circle delayed by ramp / 2.
+TEST(CircleTrajectory, RampedCircleStartsAtRestAndItsDerivativesAreExact) {
+  const Eigen::Vector3d c(0.2, -0.1, 0.4), axis = Eigen::Vector3d(0.3, 0.1, 1.0).normalized();
+  const Eigen::Matrix3d R0 = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const double T = 2.0, ramp = 0.8, r = 0.3, amp = 0.4;
+  const TaskTrajectory ramped = circleTrajectory(c, axis, Eigen::Vector3d::UnitX(), r, T, R0, amp, ramp);
+  const TaskTrajectory plain = circleTrajectory(c, axis, Eigen::Vector3d::UnitX(), r, T, R0, amp);
+  const TaskReference at0 = ramped(0.0);
+  EXPECT_LT(at0.velocity.norm(), 1e-15);
+  EXPECT_LT(at0.acceleration.norm(), 1e-15);
+  EXPECT_LT((at0.position - plain(0.0).position).norm(), 1e-15);
+  const double h = 1e-5;
+  for (double t : {0.05, 0.2, 0.4, 0.79, 0.8, 0.81, 1.3, 3.7}) {
+    const TaskReference a = ramped(t), p = ramped(t + h), m = ramped(t - h);
+    Eigen::Matrix<double, 6, 1> v_fd, a_fd;
+    v_fd.head<3>() = (p.position - m.position) / (2 * h);
+    const Eigen::AngleAxisd turn(p.rotation * m.rotation.transpose());
+    v_fd.tail<3>() = turn.angle() * turn.axis() / (2 * h);
+    a_fd = (p.velocity - m.velocity) / (2 * h);
+    EXPECT_LT((v_fd - a.velocity).norm(), 1e-8 * (1 + a.velocity.norm())) << "t = " << t;
+    // the acceleration jumps nowhere (the minimum-jerk rate has a continuous derivative)
+    EXPECT_LT((a_fd - a.acceleration).norm(), 1e-6 * (1 + a.acceleration.norm())) << "t = " << t;
+  }
+  for (double t : {ramp, 1.5, 4.2}) {
+    const TaskReference a = ramped(t), b = plain(t - ramp / 2);
+    EXPECT_LT((a.position - b.position).norm(), 1e-12) << t;
+    EXPECT_LT((a.velocity - b.velocity).norm(), 1e-12) << t;
+    EXPECT_LT((a.acceleration - b.acceleration).norm(), 1e-12) << t;
+    EXPECT_LT((a.rotation - b.rotation).norm(), 1e-12) << t;
+  }
 }
 
 TEST(JointLimitPotential, GradientPushesAwayFromTheNearerLimit) {

@@ -56,6 +56,7 @@ void parseCircle(const detail::TomlReader& r, const toml::table& t, const std::s
   c.radius = r.nonNegative(t, ts, "radius", c.radius);
   c.period = r.positive(t, ts, "period", c.period);
   c.amplitude = r.number(t, ts, "amplitude").value_or(c.amplitude);
+  c.ramp = r.nonNegative(t, ts, "ramp", c.ramp);
 }
 
 template <class F>
@@ -85,7 +86,7 @@ Eigen::Vector3d CircleSpec::startUnit() const {
 TaskTrajectory CircleSpec::from(const Eigen::Vector3d& start, const Eigen::Matrix3d& R0,
                                 const std::optional<Eigen::Vector3d>& center) const {
   const Eigen::Vector3d u = startUnit();
-  return circleTrajectory(center.value_or(start - radius * u), axis.normalized(), u, radius, period, R0, amplitude);
+  return circleTrajectory(center.value_or(start - radius * u), axis.normalized(), u, radius, period, R0, amplitude, ramp);
 }
 
 Scenario loadScenario(const std::string& path) {
@@ -191,7 +192,7 @@ Scenario loadScenario(const std::string& path) {
                            "kd_posture", "posture", "servo_rate", "line"});
     } else if (sc.controller == "dextrous") {
       if (!sc.macro_mini) r.fail(c->get("type"), sec + " type", "\"dextrous\" needs [robot] type = \"macro-mini\"");
-      r.onlyKeys(*c, sec, {"type", "kp", "kv", "k_dextrous", "k_limit", "limit_margin", "kd_null", "servo_rate", "trajectory"});
+      r.onlyKeys(*c, sec, {"type", "kp", "kv", "k_dextrous", "k_limit", "limit_margin", "kd_null", "target", "coordination", "servo_rate", "trajectory"});
     } else if (sc.controller == "augmented-object") {
       if (!sc.multi_arm) r.fail(c->get("type"), sec + " type", "\"augmented-object\" needs [robot] type = \"multi-arm\"");
       r.onlyKeys(*c, sec, {"type", "kp", "kv", "kd_null", "split", "squeeze", "tension_ki", "estimate_mass_scale", "servo_rate", "trajectory"});
@@ -269,7 +270,7 @@ Scenario loadScenario(const std::string& path) {
       sc.lines["controller.posture"] = r.line(c->get("posture"));
       if (const toml::table* t = r.table(*c, "trajectory", false)) {
         const std::string ts = "[controller.trajectory]";
-        r.onlyKeys(*t, ts, {"type", "position", "rpy", "center", "axis", "start_direction", "radius", "period", "amplitude"});
+        r.onlyKeys(*t, ts, {"type", "position", "rpy", "center", "axis", "start_direction", "radius", "period", "amplitude", "ramp"});
         o.trajectory = r.string(*t, ts, "type").value_or("hold");
         if (o.trajectory != "hold" && o.trajectory != "circle")
           r.fail(t->get("type"), ts + " type", "expected \"hold\" or \"circle\", got \"" + o.trajectory + "\"");
@@ -360,7 +361,7 @@ Scenario loadScenario(const std::string& path) {
       a.estimate_mass_scale = r.positive(*c, sec, "estimate_mass_scale", 1.0);
       if (const toml::table* t = r.table(*c, "trajectory", false)) {
         const std::string ts = "[controller.trajectory]";
-        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period", "amplitude"});
+        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period", "amplitude", "ramp"});
         const std::string trajectory_type = r.string(*t, ts, "type").value_or("circle");
         if (trajectory_type != "circle")
           r.fail(t->get("type"), ts + " type", "expected \"circle\", got \"" + trajectory_type + "\"");
@@ -377,9 +378,15 @@ Scenario loadScenario(const std::string& path) {
       g.k_limit = r.nonNegative(*c, sec, "k_limit", g.k_limit);
       g.limit_margin = r.positive(*c, sec, "limit_margin", g.limit_margin);
       g.kd_null = r.nonNegative(*c, sec, "kd_null", g.kd_null);
+      if (const auto target = r.numbers(*c, sec, "target")) g.target.assign(target->data(), target->data() + target->size());
+      if (const auto mode = r.string(*c, sec, "coordination")) {
+        if (*mode == "potential") g.coordination = DextrousCoordination::Potential;
+        else if (*mode == "decoupled") g.coordination = DextrousCoordination::Decoupled;
+        else r.fail(c->get("coordination"), sec + " coordination", "expected \"potential\" or \"decoupled\", got \"" + *mode + "\"");
+      }
       if (const toml::table* t = r.table(*c, "trajectory", false)) {
         const std::string ts = "[controller.trajectory]";
-        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period"});
+        r.onlyKeys(*t, ts, {"type", "axis", "start_direction", "radius", "period", "ramp"});
         const std::string trajectory_type = r.string(*t, ts, "type").value_or("circle");
         if (trajectory_type != "circle")
           r.fail(t->get("type"), ts + " type", "expected \"circle\", got \"" + trajectory_type + "\"");

@@ -27,10 +27,11 @@ namespace opspace::studies {
 
 /// [controller.trajectory] type = "circle": a circle of radius r about `axis`, period T, starting
 /// along start_direction from the circle's centre; the orientation rocks by `amplitude` about
-/// the axis (circleTrajectory).
+/// the axis (circleTrajectory). `ramp` (s, >= 0): the circle starts at rest and reaches its
+/// speed over the first `ramp` seconds (minimum-jerk rate profile); 0: a velocity step at t = 0.
 struct CircleSpec {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ(), start_direction = Eigen::Vector3d::UnitX();
-  double radius = 0.05, period = 2.0, amplitude = 0.0;
+  double radius = 0.05, period = 2.0, amplitude = 0.0, ramp = 0.0;
   /// The unit start direction, made orthogonal to the axis.
   Eigen::Vector3d startUnit() const;
   /// The circle whose first point is `start` (or whose centre is `center`), orientation R0.

@@ -497,6 +497,8 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
     manifest["controller"]["k_dextrous"] = g.k_dextrous;
     manifest["controller"]["k_limit"] = g.k_limit;
     manifest["controller"]["kd_null"] = g.kd_null;
+    manifest["controller"]["coordination"] = g.coordination == DextrousCoordination::Decoupled ? "decoupled" : "potential";
+    manifest["controller"]["target"] = g.target.empty() ? nlohmann::json("mid-range") : nlohmann::json(g.target);
     manifest["system"]["macro_mini"] = *sc.macro_mini;
     const CoordinatePartition part = partitionCoordinates(*model);
     manifest["system"]["macro_coordinates"] = part.macro;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <opspace/control/task_hierarchy.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
 #include <opspace/dynamics/orientation_representation.hpp>
 
@@ -18,6 +19,8 @@ void DextrousGains::validate() const {
                                   std::to_string(v));
   if (!std::isfinite(limit_margin) || !(limit_margin > 0))
     throw BadInput("dextrous coordination: limit_margin must be finite and > 0");
+  for (double v : target)
+    if (!std::isfinite(v)) throw BadInput("dextrous coordination: target must be finite");
 }
 
 DextrousCoordinationController::DextrousCoordinationController(OperationalPoint point, TaskTrajectory trajectory,
@@ -26,18 +29,33 @@ DextrousCoordinationController::DextrousCoordinationController(OperationalPoint 
   gains_.validate();
   if (!trajectory_) throw BadInput("dextrous coordination: no trajectory");
   if (mini_.empty()) throw BadInput("dextrous coordination: no mini coordinates");
+  if (!gains_.target.empty() && gains_.target.size() != mini_.size())
+    throw BadInput("dextrous coordination: target has " + std::to_string(gains_.target.size()) + " values for " +
+                   std::to_string(mini_.size()) + " mini coordinates");
   if (!point_.R_BT.isIdentity(0.0)) throw BadInput("dextrous coordination: the task frame must be the base frame");
 }
 
-Eigen::VectorXd DextrousCoordinationController::dextrousTorque(const RobotModel& model, const Eigen::VectorXd& q) const {
+Eigen::VectorXd DextrousCoordinationController::posture(const RobotModel& model) const {
   const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(q.size());
-  for (int i : mini_) {
-    if (i < 0 || i >= q.size()) throw BadInput("dextrous coordination: mini coordinate index out of range");
+  Eigen::VectorXd q_star = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mini_.size()));
+  for (size_t a = 0; a < mini_.size(); ++a) {
+    const int i = mini_[a];
+    if (i < 0 || i >= lo.size()) throw BadInput("dextrous coordination: mini coordinate index out of range");
     if (!std::isfinite(lo(i)) || !std::isfinite(hi(i)))
       throw BadInput("dextrous coordination: mini joint '" + model.coordinateNames()[static_cast<size_t>(i)] +
-                                  "' has no finite limits (eq. 30 needs its mid-range)");
-    tau(i) = -2.0 * gains_.k_dextrous * (q(i) - 0.5 * (lo(i) + hi(i)));
+                     "' has no finite limits (eq. 30 needs its range)");
+    q_star(static_cast<Eigen::Index>(a)) = gains_.target.empty() ? 0.5 * (lo(i) + hi(i)) : gains_.target[a];
+  }
+  return q_star;
+}
+
+Eigen::VectorXd DextrousCoordinationController::dextrousTorque(const RobotModel& model, const Eigen::VectorXd& q) const {
+  const Eigen::VectorXd q_star = posture(model);
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(q.size());
+  for (size_t a = 0; a < mini_.size(); ++a) {
+    const int i = mini_[a];
+    if (i >= q.size()) throw BadInput("dextrous coordination: mini coordinate index out of range");
+    tau(i) = -2.0 * gains_.k_dextrous * (q(i) - q_star(static_cast<Eigen::Index>(a)));
   }
   return tau;
 }
@@ -75,18 +93,44 @@ void DextrousCoordinationController::servo(const ControllerContext& ctx, Eigen::
   const Eigen::VectorXd dextrous = dextrousTorque(ctx.model, ctx.q);
   const Eigen::VectorXd gamma0 = dextrous + jointLimitTorque(ctx.model, ctx.q, gains_.k_limit, gains_.limit_margin) -
                                  osm.joint.A * (gains_.kd_null * ctx.qdot);
-  null_torque_ = *osm.N_T * (osm.joint.g + gamma0);
-  tau = osm.task.J.transpose() * F + null_torque_;
+  const Eigen::VectorXd task_torque = osm.task.J.transpose() * F;
+  // Without coordination (k_d = 0, k_limit = 0) both modes are the plain redundant controller
+  // with the damped self-motion.
+  const bool coordinated = gains_.k_dextrous > 0 || gains_.k_limit > 0;
+  if (gains_.coordination == DextrousCoordination::Potential || !coordinated) {
+    null_torque_ = *osm.N_T * (osm.joint.g + gamma0);
+  } else {
+    // Levels 2 and 3 below the task (task_hierarchy.hpp); level 1 is the task as above.
+    const Eigen::Index n = ctx.q.size(), k = static_cast<Eigen::Index>(mini_.size());
+    const Eigen::VectorXd limits = jointLimitTorque(ctx.model, ctx.q, gains_.k_limit, gains_.limit_margin);
+    const Eigen::VectorXd q_star = posture(ctx.model);
+    HierarchyLevel task{"task", osm.task.J, osm.task.Jdot_qdot, F_star, RegularizedInverse::truncate()};
+    HierarchyLevel mini{"mini posture", Eigen::MatrixXd::Zero(k, n), Eigen::VectorXd::Zero(k), Eigen::VectorXd(k),
+                        RegularizedInverse::truncate()};
+    for (Eigen::Index a = 0; a < k; ++a) {
+      const int i = mini_[static_cast<size_t>(a)];
+      mini.J(a, i) = 1.0;
+      mini.xddot_star(a) = -2.0 * gains_.k_dextrous * (ctx.q(i) - q_star(a)) - gains_.kd_null * ctx.qdot(i) + limits(i);
+    }
+    HierarchyLevel damping{"self-motion damping", Eigen::MatrixXd::Identity(n, n), Eigen::VectorXd::Zero(n),
+                           limits - gains_.kd_null * ctx.qdot, RegularizedInverse::truncate()};
+    const HierarchyResult h = composeHierarchy(osm.joint, {task, mini, damping});
+    // The levels below the task act through N^T alone (each J_{i|p}^T = N^T J_{i|p}^T; the
+    // projection also keeps any difference between the two task-level routes out of the task).
+    null_torque_ = *osm.N_T * (h.tau - task_torque);
+  }
+  tau = task_torque + null_torque_;
 
   // Diagnostics.
   e_norm_ = e.norm();
-  const Eigen::VectorXd lo = ctx.model.lowerLimits(), hi = ctx.model.upperLimits();
+  const Eigen::VectorXd lo = ctx.model.lowerLimits(), hi = ctx.model.upperLimits(), q_star = posture(ctx.model);
   deviation_ = 0;
   V_ = 0;
-  for (int i : mini_) {
-    const double mid = 0.5 * (lo(i) + hi(i)), half = 0.5 * (hi(i) - lo(i));
-    deviation_ = std::max(deviation_, std::abs(ctx.q(i) - mid) / half);
-    V_ += (ctx.q(i) - mid) * (ctx.q(i) - mid);
+  for (size_t a = 0; a < mini_.size(); ++a) {
+    const int i = mini_[a];
+    const double d = ctx.q(i) - q_star(static_cast<Eigen::Index>(a)), half = 0.5 * (hi(i) - lo(i));
+    deviation_ = std::max(deviation_, std::abs(d) / half);
+    V_ += d * d;
   }
   nd_norm_ = (*osm.N_T * dextrous).norm();
   m_combined_ = m_mini_ = 0;

@@ -15,8 +15,9 @@ namespace opspace {
 
 TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vector3d& axis_in,
                                 const Eigen::Vector3d& start_direction, double radius, double period,
-                                const Eigen::Matrix3d& R0, double amplitude) {
+                                const Eigen::Matrix3d& R0, double amplitude, double ramp) {
   if (!(period > 0) || !(radius >= 0)) throw BadInput("circle trajectory: period > 0 and radius >= 0 needed");
+  if (!(ramp >= 0) || !std::isfinite(ramp)) throw BadInput("circle trajectory: ramp must be finite and >= 0");
   const Eigen::Vector3d axis = axis_in.normalized();
   Eigen::Vector3d u = start_direction - start_direction.dot(axis) * axis;
   if (u.norm() < 1e-9) throw BadInput("circle trajectory: the start direction is along the axis");
@@ -24,14 +25,29 @@ TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vect
   const Eigen::Vector3d w = axis.cross(u);
   const double rate = 2.0 * M_PI / period;
   return [=](double t) {
-    const double phi = rate * t, c = std::cos(phi), s = std::sin(phi);
+    // The phase and its first two derivatives (the minimum-jerk rate ramp, then constant rate).
+    double phi = rate * t, phi_d = rate, phi_dd = 0.0;
+    if (ramp > 0) {
+      if (t <= 0) {
+        phi = phi_d = 0.0;
+      } else if (t < ramp) {
+        const double s = t / ramp;
+        phi = rate * ramp * s * s * s * s * (2.5 - 3.0 * s + s * s);       // rate * integral of sigma
+        phi_d = rate * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);        // rate * sigma
+        phi_dd = rate / ramp * 30.0 * s * s * (1.0 - 2.0 * s + s * s);     // rate * sigma' / ramp
+      } else {
+        phi = rate * (t - 0.5 * ramp);
+      }
+    }
+    const double c = std::cos(phi), s = std::sin(phi);
+    const Eigen::Vector3d radial = c * u + s * w, tangent = -s * u + c * w;
     TaskReference ref;
-    ref.position = center + radius * (c * u + s * w);
-    ref.velocity.head<3>() = radius * rate * (-s * u + c * w);
-    ref.acceleration.head<3>() = -radius * rate * rate * (c * u + s * w);
+    ref.position = center + radius * radial;
+    ref.velocity.head<3>() = radius * phi_d * tangent;
+    ref.acceleration.head<3>() = radius * (phi_dd * tangent - phi_d * phi_d * radial);
     ref.rotation = Eigen::AngleAxisd(amplitude * s, axis).toRotationMatrix() * R0;
-    ref.velocity.tail<3>() = axis * amplitude * c * rate;
-    ref.acceleration.tail<3>() = -axis * amplitude * s * rate * rate;
+    ref.velocity.tail<3>() = axis * amplitude * c * phi_d;
+    ref.acceleration.tail<3>() = axis * amplitude * (c * phi_dd - s * phi_d * phi_d);
     return ref;
   };
 }

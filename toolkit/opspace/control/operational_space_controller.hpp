@@ -40,9 +40,15 @@ using TaskTrajectory = std::function<TaskReference(double t)>;
 /// A circle of radius r about `center` in the plane normal to `axis`, period T, starting at
 /// center + r * start_direction; the orientation rotates about `axis` by amplitude * sin(2 pi t / T)
 /// from R0. Exact velocities and accelerations.
+///
+/// With `ramp` > 0 the circle starts at rest: the phase rate rises from 0 to 2 pi / T over the
+/// first `ramp` seconds with the minimum-jerk profile sigma(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5
+/// (tau = t / ramp), so the reference's velocity and acceleration are continuous and zero at
+/// t = 0; after the ramp the phase lags the unramped circle's by pi ramp / T. ramp = 0 starts at
+/// full speed (a velocity step at t = 0). Before t = 0 the start pose is held.
 TaskTrajectory circleTrajectory(const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
                                 const Eigen::Vector3d& start_direction, double radius, double period,
-                                const Eigen::Matrix3d& R0, double orientation_amplitude);
+                                const Eigen::Matrix3d& R0, double orientation_amplitude, double ramp = 0.0);
 /// -grad of the joint-limit potential (see OperationalSpaceGains::k_limit), size nv; zero for
 /// joints without finite limits and for models whose q and speeds differ (floating joints).
 Eigen::VectorXd jointLimitTorque(const RobotModel& model, const Eigen::VectorXd& q, double k_limit, double margin);
