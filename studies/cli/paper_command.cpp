@@ -285,66 +285,18 @@ int runPaper(const PaperArgs& a) {
                         " eigenvalues not positive and finite";
           c.figures.push_back(p.rel(s / "panda_lambda_eigenvalues.png"));
         });
-  // Control scenarios on the simulated systems (CVODE).
-  auto scenario = [&](const std::string& file, const std::string& name, const std::string& extra) {
-    const fs::path out = p.path("scenarios/" + name);
-    const int rc = p.sub("scenario_" + name, "simulate " + shellQuoted((dataDirectory() / "studies" / "scenarios" / (file + ".toml")).string()) +
-                                                 " --quiet --out " + shellQuoted(out.string()) + " " + extra);
-    if (rc != 0) throw std::runtime_error("simulate " + name + " exited " + std::to_string(rc) + " (logs/scenario_" + name + ".log)");
-    return readCsvTable((out / "trajectory.csv").string());
-  };
+  // Control claims: runs of the shipped scenarios (CVODE), written to scenarios/<run>/.
+  paper::ClaimOptions control_options = claim_options;
+  control_options.full = full;
+  control_options.scenario_folder = p.path("scenarios");
   timed("tracking", "4", "Unified motion control (eq. 15): the PUMA tracks a 6-D circle",
-        [&](Claim& c) {
-          c.command = "opspace simulate studies/scenarios/puma_track_circle.toml";
-          const CsvTable t = scenario("puma_track_circle", "puma_track_circle", "");
-          double worst = 0;
-          for (size_t i = 0; i < t.rows.size(); ++i)
-            if (t.at(i, "t") >= 2.0)
-              worst = std::max(worst, std::hypot(t.at(i, "ctrl_e_x"), t.at(i, "ctrl_e_y"), t.at(i, "ctrl_e_z")));
-          c.pass = worst < 1e-4;
-          c.evidence = "largest position error after 2 s " + fixed(worst) + " m (bound 1e-4)";
-        });
+        [&](Claim& c) { adopt(c, paper::trackingClaim(product, control_options)); });
   timed("singularity", "5.3", "The singularity-consistent controller carries the PUMA through its elbow singularity",
-        [&](Claim& c) {
-          c.command = "opspace simulate studies/scenarios/puma_elbow_stretch.toml";
-          const CsvTable t = scenario("puma_elbow_stretch", "puma_elbow_stretch", "");
-          double step = 0, perp = 0;
-          for (size_t i = 0; i < t.rows.size(); ++i) {
-            step = std::max(step, t.at(i, "ctrl_peak_torque_step"));
-            perp = std::max(perp, t.at(i, "ctrl_e_perpendicular"));
-          }
-          const double s0 = t.at(0, "ctrl_s"), s1 = t.at(t.rows.size() - 1, "ctrl_s");
-          c.pass = s0 * s1 < 0 && step <= 1.0 && perp < 1e-3;
-          c.evidence = "elbow factor " + fixed(s0) + " -> " + fixed(s1) + " (crossed), largest torque step per tick " + fixed(step) +
-                       " N m, error orthogonal to the singular direction " + fixed(perp) + " m";
-        });
-  timed("dextrous", "6.1", "Dextrous dynamic coordination (eqs. 30-32) keeps the mini near mid-range without disturbing the task",
-        [&](Claim& c) {
-          const std::string dur = full ? "" : "--duration 4";
-          c.command = "opspace simulate studies/scenarios/planar_macro_mini_circle.toml [--k-dextrous 0]";
-          const CsvTable with = scenario("planar_macro_mini_circle", "planar_macro_mini_circle", dur);
-          const CsvTable without = scenario("planar_macro_mini_circle", "planar_macro_mini_circle_uncoordinated", dur + " --k-dextrous 0");
-          auto mean = [](const std::vector<double>& v) { double s = 0; for (double x : v) s += x; return s / static_cast<double>(v.size()); };
-          const double dw = mean(with.values("ctrl_mini_deviation")), dn = mean(without.values("ctrl_mini_deviation"));
-          double ew = 0;
-          for (size_t i = 0; i < with.rows.size(); ++i)
-            if (with.at(i, "t") >= 1.0) ew = std::max(ew, with.at(i, "ctrl_e_norm"));
-          c.pass = dw < 0.5 * dn && ew < 5e-3;
-          c.evidence = "mean mini deviation " + fixed(dw) + " with coordination against " + fixed(dn) + " without; task error after 1 s " + fixed(ew) + " m";
-        });
+        [&](Claim& c) { adopt(c, paper::singularityClaim(product, control_options)); });
+  timed("dextrous", "6.1", "Dextrous dynamic coordination (eqs. 30-32) keeps the mini near its dextrous posture without disturbing the task",
+        [&](Claim& c) { adopt(c, paper::dextrousClaim(product, control_options)); });
   timed("augmented", "7", "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held",
-        [&](Claim& c) {
-          c.command = "opspace simulate studies/scenarios/dual_planar_carry.toml";
-          const CsvTable t = scenario("dual_planar_carry", "dual_planar_carry", full ? "" : "--duration 1.5");
-          double e = 0, weld = 0, tension = 0;
-          for (size_t i = 0; i < t.rows.size(); ++i) {
-            weld = std::max(weld, t.at(i, "position_constraint_error"));
-            if (t.at(i, "t") >= 1.0) e = std::max(e, t.at(i, "ctrl_e_norm"));
-            if (t.at(i, "t") >= 0.5) tension = std::max(tension, std::abs(t.at(i, "ctrl_tension_measured") - t.at(i, "ctrl_tension_command")));
-          }
-          c.pass = e < 1e-4 && weld < 1e-8 && tension < 0.01;
-          c.evidence = "tracking error after 1 s " + fixed(e) + ", weld error " + fixed(weld) + ", tension error " + fixed(tension) + " N";
-        });
+        [&](Claim& c) { adopt(c, paper::augmentedClaim(product, control_options)); });
   nlohmann::json manifest;
   manifest["job"] = "paper";
   manifest["mode"] = full ? "full" : "default";

@@ -19,6 +19,7 @@
 #include <opspace/data.hpp>
 #include <opspace/model/inertial_edit.hpp>
 #include <opspace/studies/paper/claims.hpp>
+#include "mutation_registry.hpp"
 
 namespace opspace::studies::paper {
 namespace {
@@ -347,27 +348,27 @@ TEST(PaperClaims, IdentitiesHoldWithTheLibrary) {
   EXPECT_LT(r.check("eq22_forward_dynamics")->worst_ratio, 0.1) << r.evidence;
 }
 
-TEST(PaperClaimMutations, IdentitiesFailWhenJbarIsThePseudoInverse) {
+CLAIM_MUTATION_TEST("identities", IdentitiesFailWhenJbarIsThePseudoInverse) {
   const ClaimResult r = identitiesClaim(jbarIsPseudoInverse(), fewSamples());
   EXPECT_FALSE(r.pass);
   // J J+ = I and (N^T)^2 = N^T hold for J+ too: they alone could not tell.
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"J_Ainv_NT_zero", "eq22_forward_dynamics"})) << r.evidence;
 }
 
-TEST(PaperClaimMutations, IdentitiesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
+CLAIM_MUTATION_TEST("identities", IdentitiesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
   const ClaimResult r = identitiesClaim(linkMassOff5PercentInOneRoute(), fewSamples());
   EXPECT_FALSE(r.pass);
   // Every identity holds for a consistent but wrong A: only eq. 22 against Simbody sees it.
   EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
 }
 
-TEST(PaperClaimMutations, IdentitiesFailWhenMuDropsTheCoriolisForces) {
+CLAIM_MUTATION_TEST("identities", IdentitiesFailWhenMuDropsTheCoriolisForces) {
   const ClaimResult r = identitiesClaim(muWithoutCoriolis(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
 }
 
-TEST(PaperClaimMutations, IdentitiesFailWhenJdotQdotIsDroppedConsistently) {
+CLAIM_MUTATION_TEST("identities", IdentitiesFailWhenJdotQdotIsDroppedConsistently) {
   // Before eq. 22 measured the point's acceleration in Simbody, xddot = J qddot + Jdot qdot took
   // Jdot qdot from the route under test and this mutation passed every check.
   const ClaimResult r = identitiesClaim(jdotQdotDropped(), fewSamples());
@@ -375,7 +376,7 @@ TEST(PaperClaimMutations, IdentitiesFailWhenJdotQdotIsDroppedConsistently) {
   EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
 }
 
-TEST(PaperClaimMutations, IdentitiesFailWhenThePointIsFiveCentimetresOff) {
+CLAIM_MUTATION_TEST("identities", IdentitiesFailWhenThePointIsFiveCentimetresOff) {
   const ClaimResult r = identitiesClaim(pointFiveCentimetresOff(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), std::set<std::string>{"eq22_forward_dynamics"}) << r.evidence;
@@ -389,7 +390,7 @@ TEST(PaperClaims, Theorem1HoldsWithTheLibrary) {
   expectEveryCheckJudged(r);
 }
 
-TEST(PaperClaimMutations, Theorem1FailsWhenJbarIsThePseudoInverse) {
+CLAIM_MUTATION_TEST("theorem1", Theorem1FailsWhenJbarIsThePseudoInverse) {
   const ClaimResult r = theorem1Claim(jbarIsPseudoInverse(), fewSamples());
   EXPECT_FALSE(r.pass);
   const auto failed = failedSet(r);
@@ -404,7 +405,7 @@ TEST(PaperClaims, InvarianceHoldsWithTheLibrary) {
   expectEveryCheckJudged(r);
 }
 
-TEST(PaperClaimMutations, InvarianceFailsWhenEHasOneWrongEntry) {
+CLAIM_MUTATION_TEST("invariance", InvarianceFailsWhenEHasOneWrongEntry) {
   const ClaimResult r = invarianceClaim(orientationEWithOneWrongEntry(), fewSamples());
   EXPECT_FALSE(r.pass);
   // The section 3.2 comparisons run the library's own routes (no hook: they cannot see a mutation);
@@ -412,7 +413,7 @@ TEST(PaperClaimMutations, InvarianceFailsWhenEHasOneWrongEntry) {
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"E_finite_differences", "eq3_forward_dynamics"})) << r.evidence;
 }
 
-TEST(PaperClaimMutations, InvarianceFailsWhenEdotIsDropped) {
+CLAIM_MUTATION_TEST("invariance", InvarianceFailsWhenEdotIsDropped) {
   const ClaimResult r = invarianceClaim(orientationEdotDropped(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"Edot_finite_differences", "eq3_forward_dynamics"})) << r.evidence;
@@ -427,7 +428,7 @@ TEST(PaperClaims, Theorem2HoldsWithTheMiniAsItsOwnSystem) {
   EXPECT_GT(r.check("equality_case")->evaluated, 0) << "xy_on_xy is the equality case";
 }
 
-TEST(PaperClaimMutations, Theorem2FailsWhenTheComposedSystemCarriesAHeavierMini) {
+CLAIM_MUTATION_TEST("theorem2", Theorem2FailsWhenTheComposedSystemCarriesAHeavierMini) {
   const ClaimResult r = theorem2Claim(miniMassesHighInTheComposedSystem(), fewSamples());
   EXPECT_FALSE(r.pass);
   // xy_on_xy: Lambda = 1.5 Lambda_mini, so even eq. 29 fails there.
@@ -435,7 +436,7 @@ TEST(PaperClaimMutations, Theorem2FailsWhenTheComposedSystemCarriesAHeavierMini)
       << r.evidence;
 }
 
-TEST(PaperClaimMutations, Theorem2FromTheCombinedBlocksCannotSeeAWrongComposition) {
+CLAIM_MUTATION_TEST("theorem2", Theorem2FromTheCombinedBlocksCannotSeeAWrongComposition) {
   // Why the mini alone is its own system: from the blocks of the same (wrong) model, eq. 29 and
   // the Loewner order hold for any positive-definite A, and this evaluation passes.
   const ClaimResult r = theorem2Claim(miniAloneFromTheBlocksOfAWrongComposition(), fewSamples());
@@ -448,7 +449,7 @@ TEST(PaperClaims, MassRatioHoldsWithTheLibrary) {
   expectEveryCheckJudged(r);
 }
 
-TEST(PaperClaimMutations, MassRatioFailsWhenTheMiniAloneIgnoresTheScale) {
+CLAIM_MUTATION_TEST("mass_ratio", MassRatioFailsWhenTheMiniAloneIgnoresTheScale) {
   const ClaimResult r = massRatioClaim(miniAloneIgnoresTheMassScale(), fewSamples());
   EXPECT_FALSE(r.pass);
   // x100 in the system, x1 alone.
@@ -456,7 +457,7 @@ TEST(PaperClaimMutations, MassRatioFailsWhenTheMiniAloneIgnoresTheScale) {
       << r.evidence;
 }
 
-TEST(PaperClaimMutations, MassRatioFailsWhenTheComposedSystemCarriesAHeavierMini) {
+CLAIM_MUTATION_TEST("mass_ratio", MassRatioFailsWhenTheComposedSystemCarriesAHeavierMini) {
   const ClaimResult r = massRatioClaim(miniMassesHighInTheComposedSystem(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"eq29_eigenvalues", "loewner_order", "mini_alone_matches_blocks", "equality_case"}))
@@ -471,7 +472,7 @@ TEST(PaperClaims, Theorem3HoldsWithTheLibrary) {
   expectEveryCheckJudged(r);
 }
 
-TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectTermsAreAtItsCentre) {
+CLAIM_MUTATION_TEST("theorem3", Theorem3FailsWhenTheObjectTermsAreAtItsCentre) {
   const ClaimResult r = theorem3Claim(objectTermsAtItsCentreNotAtThePoint(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"lambda_sum", "mu_sum", "p_sum"})) << r.evidence;
@@ -479,13 +480,13 @@ TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectTermsAreAtItsCentre) {
       << "the only shipped object whose point is off its centre: " << r.evidence;
 }
 
-TEST(PaperClaimMutations, Theorem3FailsWhenTheArmTermsAreAtTheirTips) {
+CLAIM_MUTATION_TEST("theorem3", Theorem3FailsWhenTheArmTermsAreAtTheirTips) {
   const ClaimResult r = theorem3Claim(armTermsAtTheirTipsNotAtThePoint(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"lambda_sum", "mu_sum", "p_sum"})) << r.evidence;
 }
 
-TEST(PaperClaimMutations, Theorem3FailsWhenTheObjectHasNoGravity) {
+CLAIM_MUTATION_TEST("theorem3", Theorem3FailsWhenTheObjectHasNoGravity) {
   const ClaimResult r = theorem3Claim(objectWithoutGravity(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), std::set<std::string>{"p_sum"}) << r.evidence;
@@ -501,7 +502,7 @@ TEST(PaperClaims, EllipsesHoldWithTheLibrary) {
   expectEveryCheckJudged(r);
 }
 
-TEST(PaperClaimMutations, EllipsesFailWhenTheMassesAreNotInverted) {
+CLAIM_MUTATION_TEST("ellipses", EllipsesFailWhenTheMassesAreNotInverted) {
   ClaimOptions o = fewSamples();
   o.grid = 4;
   const ClaimResult r = ellipsesClaim(ellipsoidMassesNotInverted(), o);
@@ -510,7 +511,7 @@ TEST(PaperClaimMutations, EllipsesFailWhenTheMassesAreNotInverted) {
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"kinetic_energy", "principal_velocity"})) << r.evidence;
 }
 
-TEST(PaperClaimMutations, EllipsesFailWhenTheDirectionsAreShuffled) {
+CLAIM_MUTATION_TEST("ellipses", EllipsesFailWhenTheDirectionsAreShuffled) {
   ClaimOptions o = fewSamples();
   o.grid = 4;
   const ClaimResult r = ellipsesClaim(ellipsoidDirectionsShuffled(), o);
@@ -518,7 +519,7 @@ TEST(PaperClaimMutations, EllipsesFailWhenTheDirectionsAreShuffled) {
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"kinetic_energy", "principal_velocity"})) << r.evidence;
 }
 
-TEST(PaperClaimMutations, EllipsesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
+CLAIM_MUTATION_TEST("ellipses", EllipsesFailWhenOneLinkMassIsOff5PercentInOneRoute) {
   ClaimOptions o = fewSamples();
   o.grid = 4;
   const ClaimResult r = ellipsesClaim(linkMassOff5PercentInOneRoute(), o);
@@ -537,13 +538,13 @@ TEST(PaperClaims, AnisotropyHoldsWithTheLibrary) {
   EXPECT_NE(r.details.find("puma560"), std::string::npos);
 }
 
-TEST(PaperClaimMutations, AnisotropyFailsWhenLambdaInverseIsDampedEverywhere) {
+CLAIM_MUTATION_TEST("anisotropy", AnisotropyFailsWhenLambdaInverseIsDampedEverywhere) {
   const ClaimResult r = anisotropyClaim(lambdaInverseDampedEverywhere(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), std::set<std::string>{"singular_mass_slope"}) << r.evidence << "\n" << r.details;
 }
 
-TEST(PaperClaimMutations, AnisotropyFailsWhenTheOrthogonalMassKeepsTheSingularDirection) {
+CLAIM_MUTATION_TEST("anisotropy", AnisotropyFailsWhenTheOrthogonalMassKeepsTheSingularDirection) {
   const ClaimResult r = anisotropyClaim(orthogonalMassKeepsTheSingularDirection(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), std::set<std::string>{"orthogonal_mass_bounded"}) << r.evidence << "\n" << r.details;
@@ -557,17 +558,32 @@ TEST(PaperClaims, PandaLambdaHoldsWithTheLibrary) {
   expectEveryCheckJudged(r);
 }
 
-TEST(PaperClaimMutations, PandaLambdaFailsWhenJbarIsThePseudoInverse) {
+CLAIM_MUTATION_TEST("panda_lambda", PandaLambdaFailsWhenJbarIsThePseudoInverse) {
   const ClaimResult r = pandaLambdaClaim(jbarIsPseudoInverse(), fewSamples());
   EXPECT_FALSE(r.pass);
   // J+ xdot has the right velocity but more energy than the minimum, and null-space motions lower it.
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"energy_metric", "minimum_energy"})) << r.evidence;
 }
 
-TEST(PaperClaimMutations, PandaLambdaFailsWhenOneLinkMassIsOff5PercentInOneRoute) {
+CLAIM_MUTATION_TEST("panda_lambda", PandaLambdaFailsWhenOneLinkMassIsOff5PercentInOneRoute) {
   const ClaimResult r = pandaLambdaClaim(linkMassOff5PercentInOneRoute(), fewSamples());
   EXPECT_FALSE(r.pass);
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"energy_metric", "minimum_energy"})) << r.evidence;
+}
+
+// ---- every claim can fail --------------------------------------------------------------------
+
+// Every claim `opspace paper` reports has at least one mutation test (here or in
+// test_paper_control_claims.cpp), and every registered mutation names a real claim.
+TEST(PaperClaims, EveryRegisteredClaimHasAMutation) {
+  std::set<std::string> ids;
+  for (const auto& c : registeredClaims()) {
+    ids.insert(c.id);
+    EXPECT_FALSE(mutationRegistry()[c.id].empty()) << "claim '" << c.id << "' has no mutation test";
+  }
+  EXPECT_EQ(ids.size(), 13u);
+  for (const auto& [claim, tests] : mutationRegistry())
+    EXPECT_TRUE(ids.count(claim)) << "mutation tests registered for an unknown claim '" << claim << "'";
 }
 
 }  // namespace

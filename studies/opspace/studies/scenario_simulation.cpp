@@ -370,6 +370,14 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
 
 ScenarioSimulation::~ScenarioSimulation() = default;
 
+void ScenarioSimulation::setController(std::shared_ptr<Controller> controller) {
+  if (ran_) throw BadInput(sc_.path + ": setController after run()");
+  if (!controller) throw BadInput(sc_.path + ": setController needs a controller");
+  controller->setRates(1.0 / sc_.servo_rate, sc_.parameter_rate > 0 ? 1.0 / sc_.parameter_rate : 0.0);
+  controller_ = std::move(controller);
+  sim_->setController(controller_);
+}
+
 void ScenarioSimulation::checkRunBounds(const ScenarioRunOptions& o) const {
   const Scenario& sc = sc_;
   using detail::boundFigure;

@@ -91,6 +91,11 @@ class ScenarioSimulation {
   const std::shared_ptr<Controller>& controller() const { return controller_; }
   /// The simulation, for a caller that records or steers it itself instead of run().
   Simulation& simulation() { return *sim_; }
+  /// Replaces the controller before run(), e.g. with one that wraps controller() (the paper
+  /// claims' mutation tests build wrong implementations this way). It ticks at the scenario's
+  /// servo and parameter rates; a grasp-wrench sensor keeps reading for the original
+  /// augmented-object controller. Throws BadInput after run() or for a null controller.
+  void setController(std::shared_ptr<Controller> controller);
 
   /// Runs the scenario once and writes trajectory.csv and manifest.json to a new run folder
   /// (staged, then renamed: a failed run leaves no folder except when the integrator fails

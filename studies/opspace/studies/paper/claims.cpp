@@ -77,7 +77,19 @@ PaperImplementation PaperImplementation::product() {
   impl.object_terms = rigidObjectTerms;
   impl.inertia_ellipsoid = translationalInertiaEllipsoid;
   impl.singular_inertia = [](const OperationalSpaceModel& osm) { return singularInertia(osm); };
+  impl.controller = [](const std::string& /*run*/, ScenarioSimulation& sim) { return sim.controller(); };
   return impl;
+}
+
+const std::vector<RegisteredClaim>& registeredClaims() {
+  static const std::vector<RegisteredClaim> claims = {
+      {"identities", identitiesClaim},   {"theorem1", theorem1Claim},       {"invariance", invarianceClaim},
+      {"theorem2", theorem2Claim},       {"mass_ratio", massRatioClaim},    {"theorem3", theorem3Claim},
+      {"ellipses", ellipsesClaim},       {"anisotropy", anisotropyClaim},   {"panda_lambda", pandaLambdaClaim},
+      {"tracking", trackingClaim},       {"singularity", singularityClaim}, {"dextrous", dextrousClaim},
+      {"augmented", augmentedClaim},
+  };
+  return claims;
 }
 
 InertialEdit scaleLinks(const RobotModel& model, const std::string& prefix, double scale) {

@@ -74,6 +74,28 @@
 //                      minimality: Simbody's kinetic energy of qdot + (I - Jbar J) z for random z
 //                      (relative sizes 1e-4 .. 1) never below it; all against
 //                      64 n eps cond(A) cond(Lambda^-1).
+//   trackingClaim    (§4, eq. 15) studies/scenarios/puma_track_circle.toml: the PUMA 560 tracks a
+//                    6-D circle under the unified motion controller (CVODE, the product's own
+//                    closed loop through PaperImplementation::controller):
+//                      the run completes; the position error after 2 s within 1e-4 m.
+//   singularityClaim (§5.3) studies/scenarios/puma_elbow_stretch.toml: the singularity-
+//                    consistent controller carries the PUMA through its elbow singularity:
+//                      the run completes; the elbow factor s changes sign; the torque step per
+//                      servo tick within 1 N m; the error orthogonal to the singular direction
+//                      within 1e-3 m.
+//   dextrousClaim    (§6.1, eqs. 30-32) studies/scenarios/planar_macro_mini_circle.toml, run with
+//                    its coordination and without it (k_dextrous = k_limit = 0, the plain
+//                    redundant controller), judged over the whole run:
+//                      both runs complete; the task error with coordination within
+//                      2 e_without(t) + 1e-4 m at every sample (the coordination does not
+//                      disturb the task); the mean mini deviation from q* with coordination
+//                      below half of it without; the deviation at the end within 0.05 of the
+//                      half-range; the mini's joints inside their limits throughout.
+//   augmentedClaim   (§7, eq. 38) studies/scenarios/dual_planar_carry.toml: two arms carry the
+//                    object on the real closed chain:
+//                      the run completes; the object's tracking error after 1 s within 1e-4;
+//                      the welds' position error within 1e-8; the tension error after 0.5 s
+//                      within 0.01 N.
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -94,6 +116,11 @@
 #include <opspace/model/robot_model.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/systems/shipped_robots.hpp>
+#include <opspace/control/controller.hpp>
+#include <opspace/studies/scenario_simulation.hpp>
+
+#include <filesystem>
+#include <memory>
 
 namespace opspace::studies::paper {
 
@@ -157,12 +184,17 @@ struct PaperImplementation {
   /// The effective mass along the singular direction of J and the task inertia orthogonal to
   /// it (product: singularInertia, analysis/singularity_analysis).
   using SingularInertiaRoute = std::function<SingularInertia(const OperationalSpaceModel& osm)>;
+  /// The controller of a control claim's scenario run (`run` names it: "tracking",
+  /// "singularity", "dextrous", "dextrous_uncoordinated", "augmented"). Product: the scenario's
+  /// own controller, sim.controller(). A test returns a wrong one, e.g. one wrapping it.
+  using ControllerRoute = std::function<std::shared_ptr<Controller>(const std::string& run, ScenarioSimulation& sim)>;
   OperationalSpace operational_space;
   TaskCoordinatesRoute task_coordinates;
   MiniAloneRoute mini_alone;
   ObjectTerms object_terms;
   Ellipsoid inertia_ellipsoid;
   SingularInertiaRoute singular_inertia;
+  ControllerRoute controller;
   static PaperImplementation product();
 };
 
@@ -170,6 +202,10 @@ struct ClaimOptions {
   int samples = 20;             ///< seeded random configurations per robot (besides the fixed ones)
   unsigned seed = 20261217u;
   int grid = 8;                 ///< points per axis of the ellipse grids
+  bool full = false;            ///< control claims: the scenarios' own durations (else shortened)
+  /// Control claims: the folder their runs are written to (one subfolder per run, which must
+  /// not exist); empty: a temporary folder, removed after the claim has read it.
+  std::filesystem::path scenario_folder;
 };
 
 ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions& options);
@@ -181,6 +217,18 @@ ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& o
 ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult anisotropyClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult pandaLambdaClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult trackingClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& options);
+
+/// Every claim `opspace paper` reports, in its order: the id and the function. The mutation
+/// tests check that each has at least one named wrong implementation that fails it.
+struct RegisteredClaim {
+  std::string id;
+  std::function<ClaimResult(const PaperImplementation&, const ClaimOptions&)> evaluate;
+};
+const std::vector<RegisteredClaim>& registeredClaims();
 
 /// The mass factors of the mass-ratio claim: every mini link's mass and inertia times these.
 const std::vector<double>& massRatioScales();

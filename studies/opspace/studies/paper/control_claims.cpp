@@ -1,0 +1,238 @@
+// Claims "tracking" (§4), "singularity" (§5.3), "dextrous" (§6.1) and "augmented" (§7): the
+// control claims, each a run of a shipped scenario judged from its trajectory.csv. See claims.hpp.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <sstream>
+
+#include <opspace/io/data_directory.hpp>
+#include <opspace/studies/csv_table.hpp>
+#include <opspace/studies/paper/claims.hpp>
+#include <opspace/studies/paper/detail/claim_format.hpp>
+
+namespace opspace::studies::paper {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Where a claim's runs go: options.scenario_folder, or a temporary folder removed at the end.
+class RunPlace {
+ public:
+  explicit RunPlace(const fs::path& given) : root_(given) {
+    if (root_.empty()) {
+      std::random_device rd;
+      root_ = fs::temp_directory_path() / ("opspace-claim-" + std::to_string(rd()) + "-" +
+                                           std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
+      temporary_ = true;
+    }
+  }
+  ~RunPlace() {
+    if (temporary_) {
+      std::error_code ec;
+      fs::remove_all(root_, ec);
+    }
+  }
+  RunPlace(const RunPlace&) = delete;
+  RunPlace& operator=(const RunPlace&) = delete;
+  fs::path operator/(const std::string& name) const { return root_ / name; }
+
+ private:
+  fs::path root_;
+  bool temporary_ = false;
+};
+
+struct ScenarioRun {
+  CsvTable t;
+  bool completed = false;
+  std::string message;
+  std::vector<double> lower, upper;  ///< the simulated model's joint limits
+};
+
+/// Runs a shipped scenario (studies/scenarios/<file>.toml) with `overrides` and the
+/// implementation's controller, into place/<run>; reads its trajectory back.
+ScenarioRun runScenario(const std::string& file, const std::string& run, const ScenarioOverrides& overrides,
+                        const PaperImplementation& impl, const RunPlace& place) {
+  Scenario sc = loadScenario((dataDirectory() / "studies" / "scenarios" / (file + ".toml")).string());
+  applyOverrides(sc, overrides);
+  ScenarioSimulation sim(sc);
+  if (impl.controller) {
+    std::shared_ptr<Controller> c = impl.controller(run, sim);
+    if (c != sim.controller()) sim.setController(std::move(c));
+  }
+  ScenarioRunOptions ro;
+  ro.out = place / run;
+  ro.quiet = true;
+  ScenarioRun r;
+  const Eigen::VectorXd lo = sim.model().lowerLimits(), hi = sim.model().upperLimits();
+  r.lower.assign(lo.data(), lo.data() + lo.size());
+  r.upper.assign(hi.data(), hi.data() + hi.size());
+  const ScenarioRunResult result = sim.run(ro);
+  r.completed = result.simulation.completed;
+  r.message = result.simulation.message;
+  r.t = readCsvTable((result.folder / "trajectory.csv").string());
+  return r;
+}
+
+std::string at(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "t = %.3f s", t);
+  return buf;
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+/// The run completed (1 sample, residual 0) or not (residual 1 against 0.5).
+void recordCompleted(ClaimCheck& k, const ScenarioRun& r, const std::string& run) {
+  k.record(r.completed ? 0.0 : 1.0, 0.5, run + (r.completed ? "" : ": " + r.message));
+}
+
+ClaimResult finish(ClaimResult c, const std::string& evidence) {
+  std::ostringstream table;
+  for (const auto& k : c.checks) table << k.name << ": " << detail::ratioText(k) << " (" << k.evaluated << " samples)\n";
+  table << "(worst residual / tolerance)\n";
+  c.pass = c.allChecksPass();
+  c.details = table.str();
+  c.evidence = evidence + "; " + detail::worstSummary(c);
+  return c;
+}
+
+}  // namespace
+
+ClaimResult trackingClaim(const PaperImplementation& impl, const ClaimOptions& options) {
+  ClaimResult c;
+  c.id = "tracking";
+  c.section = "4";
+  c.statement = "Unified motion control (eq. 15): the PUMA tracks a 6-D circle";
+  c.command = "opspace simulate studies/scenarios/puma_track_circle.toml";
+  c.checks = {{"run_completed", "the integrator reached the end of the run"},
+              {"position_error", "|x_d - x| of the point after t = 2 s against 1e-4 m"}};
+  const RunPlace place(options.scenario_folder);
+  const ScenarioRun r = runScenario("puma_track_circle", "tracking", {}, impl, place);
+  recordCompleted(c.checks[0], r, "tracking");
+  double worst = 0;
+  for (size_t i = 0; i < r.t.rows.size(); ++i)
+    if (r.t.at(i, "t") >= 2.0) {
+      const double e = std::hypot(r.t.at(i, "ctrl_e_x"), r.t.at(i, "ctrl_e_y"), r.t.at(i, "ctrl_e_z"));
+      worst = std::max(worst, e);
+      c.checks[1].record(e, 1e-4, at(r.t.at(i, "t")));
+    }
+  return finish(c, "largest position error after 2 s " + num(worst) + " m");
+}
+
+ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions& options) {
+  ClaimResult c;
+  c.id = "singularity";
+  c.section = "5.3";
+  c.statement = "The singularity-consistent controller carries the PUMA through its elbow singularity";
+  c.command = "opspace simulate studies/scenarios/puma_elbow_stretch.toml";
+  c.checks = {{"run_completed", "the integrator reached the end of the run"},
+              {"elbow_crossed", "the elbow factor s at the end has the sign opposite to its start (residual 1 if not, against 0.5)"},
+              {"torque_step", "the largest torque change between servo ticks against 1 N m"},
+              {"perpendicular_error", "the error orthogonal to the singular direction against 1e-3 m"}};
+  const RunPlace place(options.scenario_folder);
+  const ScenarioRun r = runScenario("puma_elbow_stretch", "singularity", {}, impl, place);
+  recordCompleted(c.checks[0], r, "singularity");
+  double step = 0, perp = 0, s0 = 0, s1 = 0;
+  if (!r.t.rows.empty()) {
+    s0 = r.t.at(0, "ctrl_s");
+    s1 = r.t.at(r.t.rows.size() - 1, "ctrl_s");
+    c.checks[1].record(s0 * s1 < 0 ? 0.0 : 1.0, 0.5, "s " + num(s0) + " -> " + num(s1));
+  }
+  for (size_t i = 0; i < r.t.rows.size(); ++i) {
+    const double t = r.t.at(i, "t");
+    step = std::max(step, r.t.at(i, "ctrl_peak_torque_step"));
+    perp = std::max(perp, r.t.at(i, "ctrl_e_perpendicular"));
+    c.checks[2].record(r.t.at(i, "ctrl_peak_torque_step"), 1.0, at(t));
+    c.checks[3].record(r.t.at(i, "ctrl_e_perpendicular"), 1e-3, at(t));
+  }
+  return finish(c, "elbow factor " + num(s0) + " -> " + num(s1) + ", largest torque step per tick " + num(step) +
+                       " N m, error orthogonal to the singular direction " + num(perp) + " m");
+}
+
+ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& options) {
+  ClaimResult c;
+  c.id = "dextrous";
+  c.section = "6.1";
+  c.statement = "Dextrous dynamic coordination (eqs. 30-32) keeps the mini near its dextrous posture without disturbing the task";
+  c.command = "opspace simulate studies/scenarios/planar_macro_mini_circle.toml [--k-dextrous 0 --k-limit 0]";
+  c.checks = {{"runs_completed", "both runs reached their end"},
+              {"task_undisturbed", "e_with(t) against 2 e_without(t) + 1e-4 m at every sample"},
+              {"mini_deviation_falls", "mean deviation with coordination / mean without against 0.5"},
+              {"deviation_at_end", "max |q_i - q*_i| / half-range at the end, with coordination, against 0.05"},
+              {"within_limits", "max over the mini's joints of the distance past a limit (rad), with coordination, against 1e-9"}};
+  const RunPlace place(options.scenario_folder);
+  ScenarioOverrides o, without;
+  if (!options.full) o.duration = 4.0;
+  without = o;
+  without.k_dextrous = 0.0;
+  without.k_limit = 0.0;
+  const ScenarioRun w = runScenario("planar_macro_mini_circle", "dextrous", o, impl, place);
+  const ScenarioRun n = runScenario("planar_macro_mini_circle", "dextrous_uncoordinated", without, impl, place);
+  c.checks[0].record(w.completed && n.completed ? 0.0 : 1.0, 0.5,
+                     w.completed ? (n.completed ? "both" : "without: " + n.message) : "with: " + w.message);
+  const size_t rows = std::min(w.t.rows.size(), n.t.rows.size());
+  double ew = 0, en = 0, dw = 0, dn = 0, past = 0;
+  for (size_t i = 0; i < rows; ++i) {
+    const double t = w.t.at(i, "t"), e_with = w.t.at(i, "ctrl_e_norm"), e_without = n.t.at(i, "ctrl_e_norm");
+    ew = std::max(ew, e_with);
+    en = std::max(en, e_without);
+    c.checks[1].record(e_with, 2.0 * e_without + 1e-4, at(t));
+    dw += w.t.at(i, "ctrl_mini_deviation");
+    dn += n.t.at(i, "ctrl_mini_deviation");
+  }
+  if (rows > 0 && dn > 0) c.checks[2].record(dw / dn, 0.5, "mean " + num(dw / rows) + " against " + num(dn / rows));
+  if (!w.t.rows.empty()) c.checks[3].record(w.t.at(w.t.rows.size() - 1, "ctrl_mini_deviation"), 0.05, "the end");
+  for (size_t j = 0; j < w.lower.size(); ++j) {
+    const std::string col = w.t.header.at(1 + j);  // q columns follow t, in model order
+    if (col.rfind("q_mini/", 0) != 0) continue;
+    for (size_t i = 0; i < w.t.rows.size(); ++i) {
+      const double q = w.t.at(i, col), beyond = std::max({0.0, w.lower[j] - q, q - w.upper[j]});
+      past = std::max(past, beyond);
+      c.checks[4].record(beyond, 1e-9, col + " at " + at(w.t.at(i, "t")));
+    }
+  }
+  return finish(c, "mean mini deviation " + num(rows ? dw / rows : 0) + " with coordination against " + num(rows ? dn / rows : 0) +
+                       " without; largest task error " + num(ew) + " m with, " + num(en) + " m without; furthest past a mini limit " +
+                       num(past) + " rad");
+}
+
+ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& options) {
+  ClaimResult c;
+  c.id = "augmented";
+  c.section = "7";
+  c.statement = "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held";
+  c.command = "opspace simulate studies/scenarios/dual_planar_carry.toml";
+  c.checks = {{"run_completed", "the integrator reached the end of the run"},
+              {"tracking_error", "|e| of the object after t = 1 s against 1e-4"},
+              {"weld_error", "the closed chain's position constraint error against 1e-8"},
+              {"tension_error", "|measured - commanded tension| after t = 0.5 s against 0.01 N"}};
+  const RunPlace place(options.scenario_folder);
+  ScenarioOverrides o;
+  if (!options.full) o.duration = 1.5;
+  const ScenarioRun r = runScenario("dual_planar_carry", "augmented", o, impl, place);
+  recordCompleted(c.checks[0], r, "augmented");
+  double e = 0, weld = 0, tension = 0;
+  for (size_t i = 0; i < r.t.rows.size(); ++i) {
+    const double t = r.t.at(i, "t");
+    weld = std::max(weld, r.t.at(i, "position_constraint_error"));
+    c.checks[2].record(r.t.at(i, "position_constraint_error"), 1e-8, at(t));
+    if (t >= 1.0) {
+      e = std::max(e, r.t.at(i, "ctrl_e_norm"));
+      c.checks[1].record(r.t.at(i, "ctrl_e_norm"), 1e-4, at(t));
+    }
+    if (t >= 0.5) {
+      const double d = std::abs(r.t.at(i, "ctrl_tension_measured") - r.t.at(i, "ctrl_tension_command"));
+      tension = std::max(tension, d);
+      c.checks[3].record(d, 0.01, at(t));
+    }
+  }
+  return finish(c, "tracking error after 1 s " + num(e) + ", weld error " + num(weld) + ", tension error " + num(tension) + " N");
+}
+
+}  // namespace opspace::studies::paper
