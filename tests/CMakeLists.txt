@@ -76,7 +76,7 @@ else()
   add_dependencies(test_crosscheck opspace)
 endif()
 
-opspace_test(test_sim sim/test_simulation.cpp sim/test_closed_chain.cpp sim/test_contact.cpp)
+opspace_test(test_sim sim/test_simulation.cpp sim/test_closed_chain.cpp sim/test_contact.cpp sim/test_joint_limits.cpp)
 
 opspace_test(test_simulate cli/test_simulate.cpp cli/test_output_faults.cpp)
 target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")

@@ -23,7 +23,7 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="50" velocity="5"/>
+    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="600" velocity="5"/>
   </joint>
   <link name="link2">
     <inertial>
@@ -37,7 +37,7 @@
     <child link="link2"/>
     <origin xyz="1.2 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="50" velocity="5"/>
+    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="400" velocity="5"/>
   </joint>
   <link name="link3">
     <inertial>
@@ -51,7 +51,7 @@
     <child link="link3"/>
     <origin xyz="1.0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="50" velocity="5"/>
+    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="200" velocity="5"/>
   </joint>
   <link name="tip">
   </link>

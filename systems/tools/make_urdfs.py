@@ -241,8 +241,9 @@ def panda():
     write("panda.urdf", "panda", header, body)
 
 
-def planar(n, lengths, masses, filename, robot, limits=None, out=None, note=""):
+def planar(n, lengths, masses, filename, robot, limits=None, out=None, note="", efforts=None):
     limits = limits or [math.pi] * n
+    efforts = efforts or [50] * n
     body = link("base_link")
     parent = "base_link"
     w = 0.05  # square cross-section of each link (m)
@@ -254,7 +255,7 @@ def planar(n, lengths, masses, filename, robot, limits=None, out=None, note=""):
         I = (m * (2 * w * w) / 12, m * (L * L + w * w) / 12, m * (L * L + w * w) / 12, 0, 0, 0)
         body += link(name, inertial(m, trans(L / 2, 0, 0), I))
         body += joint(f"joint{i + 1}", "revolute", parent, name, trans(x, 0, 0),
-                      (-limits[i], limits[i], 50, 5))
+                      (-limits[i], limits[i], efforts[i], 5))
         parent = name
         x = L
     body += link("tip")
@@ -318,16 +319,18 @@ def macro_mini_models():
     """The macro/mini systems of issue #7 (systems/macro_mini.toml composes them)."""
     mini = "\n  Mini-manipulator of the shipped macro/mini systems (systems/macro_mini.toml)."
     macro = "\n  Macro-manipulator of the shipped macro/mini systems (systems/macro_mini.toml)."
-    planar(3, [1.2, 1.0, 0.8], [20.0, 15.0, 10.0], "macro_planar_3r.urdf", "macro_planar_3r", note=macro)
+    # Drive efforts (N m) sized to the links: a 45 kg, 3 m macro and a 1.2 kg, 0.35 m mini.
+    planar(3, [1.2, 1.0, 0.8], [20.0, 15.0, 10.0], "macro_planar_3r.urdf", "macro_planar_3r", note=macro,
+           efforts=[600, 400, 200])
     planar(3, [0.15, 0.12, 0.08], [0.6, 0.4, 0.2], "mini_planar_3r.urdf", "mini_planar_3r",
-           limits=[1.5, 1.5, 1.5], note=mini)
+           limits=[1.5, 1.5, 1.5], note=mini, efforts=[5, 3, 2])
     prismatic_xy([40.0, 25.0], 0.3, 2.0, "macro_xy.urdf", "macro_xy", macro)
     prismatic_xy([0.8, 0.5], 0.05, 0.1, "mini_xy.urdf", "mini_xy", mini)
     spatial_3r([0.1, 0.12, 0.1], [0.4, 0.3, 0.2], 1.5, "mini_spatial_3r.urdf", "mini_spatial_3r", mini)
     # The planar macro/mini pair written as one 6R chain: the independent route of the
     # composition test (tests/model/test_macro_mini.cpp).
     planar(6, [1.2, 1.0, 0.8, 0.15, 0.12, 0.08], [20.0, 15.0, 10.0, 0.6, 0.4, 0.2], "planar_3r_on_3r.urdf",
-           "planar_3r_on_3r", limits=[math.pi] * 3 + [1.5] * 3,
+           "planar_3r_on_3r", limits=[math.pi] * 3 + [1.5] * 3, efforts=[600, 400, 200, 5, 3, 2],
            out=os.path.join(os.path.dirname(os.path.dirname(HERE)), "tests", "data"),
            note="\n  Test data: macro_planar_3r with mini_planar_3r on its tip, written as one chain.")
 

@@ -182,12 +182,18 @@ TEST_F(Simulate, PressAndSlideForceLoopIsDecoupledFromTheMotion) {
     ripple[d] = {before.first, after.first};
     mean_after[d] = {before.second, after.second};
   }
-  // Full decoupling: the force sits on its targets (10 N, then 20 N) within 2 %.
-  EXPECT_NEAR(mean_after["full"].first, 10.0, 0.2);
-  EXPECT_NEAR(mean_after["full"].second, 20.0, 0.4);
-  // And the sliding disturbs it several times less than without decoupling.
-  EXPECT_LT(ripple["full"].first, 0.3 * ripple["none"].first);
-  EXPECT_LT(ripple["full"].second, 0.3 * ripple["none"].second);
+  // With the joint stops and a posture task holding the self-motion (issue #19), the force sits
+  // on its targets (10 N, then 20 N) within 2 % with and without decoupling, and sliding moves
+  // it by less than 2 N peak to peak. (Before #19 the Panda's self-motion drifted into joint
+  // 2's unenforced limit during the slide; the 3x smaller ripple this test then showed for full
+  // decoupling came from that drift: 3.7 N against 12 N. With the drift held, the two differ by
+  // less than 0.1 N at this slow slide.)
+  for (const char* d : {"full", "none"}) {
+    EXPECT_NEAR(mean_after[d].first, 10.0, 0.2) << d;
+    EXPECT_NEAR(mean_after[d].second, 20.0, 0.4) << d;
+    EXPECT_LT(ripple[d].first, 2.0) << d;
+    EXPECT_LT(ripple[d].second, 2.0) << d;
+  }
   std::cout << "[ force ripple while sliding (N, peak to peak), 10 N / 20 N: full " << ripple["full"].first << " / "
             << ripple["full"].second << ", none " << ripple["none"].first << " / " << ripple["none"].second << " ]\n";
 }
@@ -297,6 +303,12 @@ INSTANTIATE_TEST_SUITE_P(
                     "[controller] dextrous coordination: target has 2 values for 3 mini coordinates"},
         BadScenario{"NegativeRamp", "planar_macro_mini_circle.toml", {{"ramp", "-1.0"}},
                     "[controller.trajectory] ramp: must be >= 0"},
+        BadScenario{"JointStopsNotABoolean", "planar_macro_mini_circle.toml", {{"output_rate", "200.0\njoint_stops = 3"}},
+                    "[run] joint_stops: expected true or false"},
+        BadScenario{"EffortLimitsNotABoolean", "puma_track_circle.toml", {{"duration", "4.0\neffort_limits = \"yes\""}},
+                    "[run] effort_limits: expected true or false"},
+        BadScenario{"NegativeStopFrequency", "planar_macro_mini_circle.toml", {{"output_rate", "200.0\nstop_frequency = -5.0"}},
+                    "[run] stop_frequency: must be positive"},
         BadScenario{"UnknownMultiArm", "dual_planar_carry.toml", {{"system", "\"four_arms\""}},
                     "[robot] system: 'four_arms' is not a shipped multi-arm system"},
         BadScenario{"AugmentedOnAnArm", "puma_track_circle.toml", {{"type(?= = \"operational)", "\"augmented-object\""}},
@@ -373,6 +385,9 @@ TEST_F(Simulate, MacroMiniScenarioRunsWithAndWithoutCoordination) {
     const std::string manifest = readText(dir_ / "run" / "manifest.json");
     EXPECT_NE(manifest.find(std::string("\"k_dextrous\": ") + (*k ? "0.0" : "12.5")), std::string::npos) << manifest;
     EXPECT_NE(manifest.find("\"coordination\": \"decoupled\""), std::string::npos) << manifest;
+    EXPECT_NE(manifest.find("\"joint_stops\": true"), std::string::npos) << manifest;
+    EXPECT_NE(manifest.find("\"effort_limits\": true"), std::string::npos) << manifest;
+    EXPECT_NE(manifest.find("\"saturated_ticks\""), std::string::npos) << manifest;
     EXPECT_NE(manifest.find("\"mini_coordinates\""), std::string::npos);
   }
   const CliResult bad = simulate(sc, "--k-dextrous -2");

@@ -115,8 +115,9 @@ CLAIM_MUTATION_TEST("singularity", SingularityFailsWithTheNaiveInverse) {
                                          }),
                                          ClaimOptions());
   EXPECT_FALSE(r.pass) << r.evidence;
-  // Past s = 0 the exact inverse of the vanishing direction blows up: the integrator gives up.
-  EXPECT_EQ(failedSet(r), (std::set<std::string>{"run_completed", "torque_step", "perpendicular_error"})) << r.evidence;
+  // Past s = 0 the exact inverse of the vanishing direction blows up: the drives saturate (the
+  // run completes only because they do) and the arm leaves the line.
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"torque_step", "perpendicular_error", "within_limits"})) << r.evidence;
 }
 
 // ---- dextrous coordination (§6.1, eqs. 30-32) -------------------------------------------------

@@ -482,7 +482,8 @@ Scenario loadScenario(const std::string& path) {
 
   const toml::table* run = r.table(root, "run", true);
   const std::string sec = "[run]";
-  r.onlyKeys(*run, sec, {"duration", "output_rate", "seed", "record_link", "record_point"});
+  r.onlyKeys(*run, sec, {"duration", "output_rate", "seed", "record_link", "record_point", "joint_stops", "effort_limits",
+                         "stop_frequency", "stop_dissipation"});
   if (!run->get("duration")) r.fail(run, sec + " duration", "required");
   sc.duration = r.positive(*run, sec, "duration", 1.0);
   sc.output_rate = r.positive(*run, sec, "output_rate", 100.0);
@@ -490,6 +491,11 @@ Scenario loadScenario(const std::string& path) {
   if (seed && (*seed < 0 || *seed > 4294967295.0 || *seed != std::floor(*seed)))
     r.fail(run->get("seed"), sec + " seed", "expected an integer in [0, 4294967295]");
   sc.seed = static_cast<unsigned>(seed.value_or(1));
+  sc.joint_stops = r.boolean(*run, sec, "joint_stops").value_or(true);
+  sc.effort_limits = r.boolean(*run, sec, "effort_limits").value_or(true);
+  sc.stops.frequency = r.positive(*run, sec, "stop_frequency", sc.stops.frequency);
+  sc.stops.dissipation = r.nonNegative(*run, sec, "stop_dissipation", sc.stops.dissipation);
+  sc.stops.enabled = sc.joint_stops;
   if (const auto link = r.string(*run, sec, "record_link")) {
     OperationalPoint p;
     p.link = *link;

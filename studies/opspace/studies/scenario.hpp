@@ -119,6 +119,11 @@ struct Scenario {
   double duration = 1.0, output_rate = 100.0;
   unsigned seed = 1;
   std::optional<OperationalPoint> record_point;
+  /// Honest simulation by default: the URDF's position limits act as stops (ModelOptions::
+  /// joint_stops) and its effort limits clamp the commanded torque (SimulationOptions::
+  /// effort_limits); [run] joint_stops = false / effort_limits = false turn either off.
+  bool joint_stops = true, effort_limits = true;
+  JointStops stops{true, 1000.0, 0.5};  ///< [run] stop_frequency (rad/s), stop_dissipation (s/rad)
 
   /// file:line for a key ("robot.q0"), for errors found after loading the robot.
   std::map<std::string, int> lines;

@@ -111,6 +111,7 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
   Scenario& sc = sc_;
   ModelOptions options;
   options.gravity = sc.gravity;
+  options.joint_stops = sc.stops;
   std::string urdf_xml, label = sc.robot;
   Eigen::VectorXd q0;
   if (sc.dual_arm) {
@@ -339,6 +340,7 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
   sim_options.duration = sc.duration;
   sim_options.output_period = 1.0 / sc.output_rate;
   sim_options.integrator = sc.integrator;
+  sim_options.effort_limits = sc.effort_limits;
   std::unique_ptr<Simulation> sim;
   try {
     sim = std::make_unique<Simulation>(*model, q0, qdot0, sim_options);
@@ -527,6 +529,22 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
                             {"reinitializations", result.stats.reinitializations},
                             {"servo_ticks", result.servo_ticks}, {"parameter_ticks", result.parameter_ticks},
                             {"samples", result.samples}, {"wall_seconds", result.wall_seconds}};
+  {
+    const LimitReport& L = result.limits;
+    nlohmann::json events = nlohmann::json::array();
+    for (const auto& e : L.events)
+      events.push_back({{"kind", e.kind}, {"joint", e.joint}, {"t_start", e.t_start}, {"t_end", e.t_end}, {"peak", e.peak}});
+    manifest["limits"] = {{"joint_stops", sc.joint_stops},
+                          {"effort_limits", sc.effort_limits},
+                          {"stop_frequency", sc.stops.frequency},
+                          {"stop_dissipation", sc.stops.dissipation},
+                          {"saturated_ticks", L.saturated_ticks},
+                          {"past_limit_ticks", L.past_limit_ticks},
+                          {"peak_effort_ratio", L.peak_effort_ratio},
+                          {"peak_past_limit", L.peak_past_limit},
+                          {"events", events},
+                          {"events_dropped", L.events_dropped}};
+  }
   manifest["outputs"] = {"trajectory.csv"};
   folder.write("manifest.json", manifest.dump(2) + "\n");
   folder.commit();

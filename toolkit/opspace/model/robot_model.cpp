@@ -113,6 +113,49 @@ struct MassSum {
   }
 };
 
+/// The joint stops of ModelOptions::joint_stops: one entry per limited coordinate, filled once
+/// the system's indices are known (after realizeTopology, before any force is asked for).
+struct StopTable {
+  struct Entry {
+    int q_sim, u_sim;
+    double lower, upper, k, c;
+  };
+  std::vector<Entry> entries;
+};
+
+class JointStopElement final : public SimTK::Force::Custom::Implementation {
+ public:
+  explicit JointStopElement(std::shared_ptr<const StopTable> table) : table_(std::move(table)) {}
+  void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>&, SimTK::Vector_<SimTK::Vec3>&,
+                 SimTK::Vector& mobility_forces) const override {
+    const SimTK::Vector& q = state.getQ();
+    const SimTK::Vector& u = state.getU();
+    for (const auto& e : table_->entries) {
+      const double x = q[e.q_sim], v = u[e.u_sim];
+      if (x < e.lower) {
+        const double d = e.lower - x;
+        mobility_forces[e.u_sim] += std::max(0.0, e.k * d * (1.0 - e.c * v));
+      } else if (x > e.upper) {
+        const double d = x - e.upper;
+        mobility_forces[e.u_sim] -= std::max(0.0, e.k * d * (1.0 + e.c * v));
+      }
+    }
+  }
+  SimTK::Real calcPotentialEnergy(const SimTK::State& state) const override {
+    double energy = 0;
+    for (const auto& e : table_->entries) {
+      const double x = state.getQ()[e.q_sim];
+      const double d = x < e.lower ? e.lower - x : x > e.upper ? x - e.upper : 0.0;
+      energy += 0.5 * e.k * d * d;
+    }
+    return energy;
+  }
+  bool dependsOnlyOnPositions() const override { return false; }
+
+ private:
+  std::shared_ptr<const StopTable> table_;
+};
+
 }  // namespace
 
 struct RobotModel::Impl {
@@ -435,6 +478,14 @@ RobotModel RobotModel::build(std::shared_ptr<const detail::ParsedUrdf> parsed, c
   }
   M.loop_welds = static_cast<int>(options.loop_welds.size());
   for (const auto& extend : options.extensions) extend(ModelBuild{M.matter, M.forces, link_frame});
+  std::shared_ptr<StopTable> stops;
+  if (options.joint_stops.enabled) {
+    const JointStops& js = options.joint_stops;
+    if (!(js.frequency > 0) || !std::isfinite(js.frequency) || !(js.dissipation >= 0) || !std::isfinite(js.dissipation))
+      throw BadInput(source + ": joint stops: frequency must be finite and > 0, dissipation finite and >= 0");
+    stops = std::make_shared<StopTable>();
+    SimTK::Force::Custom(M.forces, new JointStopElement(stops));
+  }
 
   M.system.realizeTopology();
   M.default_state = M.system.getDefaultState();
@@ -501,6 +552,19 @@ RobotModel RobotModel::build(std::shared_ptr<const detail::ParsedUrdf> parsed, c
   M.S = Eigen::MatrixXd::Zero(M.system.getMatterSubsystem().getNumMobilities(), M.nv);
   for (int k = 0; k < M.nv; ++k) M.S(M.u_sim[k], k) = 1.0;
   for (const auto& mm : M.mimics) M.S(mm.u_sim, mm.u_ref) = mm.k;
+  if (stops) {  // the stops' stiffness from each joint's own inertia at q = 0
+    SimTK::State s0 = M.default_state;
+    M.system.realize(s0, SimTK::Stage::Position);
+    SimTK::Matrix Msim;
+    M.matter.calcM(s0, Msim);
+    const double w2 = options.joint_stops.frequency * options.joint_stops.frequency;
+    for (const auto& info : M.joints) {
+      if (info.mimic_of || info.nq != 1 || info.nu != 1) continue;
+      if (!std::isfinite(info.lower) && !std::isfinite(info.upper)) continue;
+      const int qs = M.q_sim[static_cast<size_t>(info.q_index)], us = M.u_sim[static_cast<size_t>(info.u_index)];
+      stops->entries.push_back({qs, us, info.lower, info.upper, w2 * Msim(us, us), options.joint_stops.dissipation});
+    }
+  }
   return RobotModel(std::move(impl));
 }
 

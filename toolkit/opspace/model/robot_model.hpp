@@ -64,8 +64,22 @@ struct ModelBuild {
   std::function<LinkFrame(const std::string&)> link;  ///< throws std::invalid_argument
 };
 
+/// Joint position limits as compliant stops in the simulated (forward) dynamics. For each
+/// independent revolute or prismatic coordinate with finite limits, past a limit by d > 0:
+///   tau = -sign * k d (1 + c ddot),  clamped to push the joint back only (Hunt-Crossley),
+/// with ddot the rate of penetration and k = frequency^2 * A_jj(q = 0) (the joint's own
+/// inertia at the zero configuration, so a stop rings at about `frequency` whatever the link).
+/// The operational-space model (A, b, g, J and what is formed from them) never sees the stops:
+/// they are a force element of the simulated system, like contact.
+struct JointStops {
+  bool enabled = false;
+  double frequency = 1000.0;  ///< rad/s
+  double dissipation = 0.5;   ///< c, s per rad (or s/m)
+};
+
 struct ModelOptions {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< in the base (root link) frame, m/s^2
+  JointStops joint_stops;                    ///< off: limits are not enforced by the dynamics
   FixedJointPolicy fixed_joints = FixedJointPolicy::Merge;
   std::vector<LoopWeld> loop_welds;          ///< closed chains
   /// Extra force elements (e.g. toolkit/sim/contact), added before realizeTopology().

@@ -67,6 +67,63 @@ SimulationResult Simulation::run() {
   long k_servo = 0, k_param = 0, k_out = 0;
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(model_.nv()), wrench;
 
+  // The joints' limits, per independent coordinate (1-dof joints only), and the open intervals.
+  struct Watched {
+    std::string name;
+    int q = -1, u = -1;
+    double effort = 0, lower = 0, upper = 0;
+    int open_effort = -1, open_limit = -1;  // index into result.limits.events
+  };
+  std::vector<Watched> watched;
+  for (const auto& j : model_.joints()) {
+    if (j.mimic_of || j.nq != 1 || j.nu != 1) continue;
+    const bool has_effort = std::isfinite(j.effort) && j.effort > 0;
+    if (!has_effort && !std::isfinite(j.lower) && !std::isfinite(j.upper)) continue;
+    watched.push_back({model_.coordinateNames()[static_cast<size_t>(j.q_index)], j.q_index, j.u_index,
+                       has_effort ? j.effort : 0.0, j.lower, j.upper});
+  }
+  LimitReport& limits = result.limits;
+  auto open = [&](int& slot, const char* kind, const std::string& joint, double t, double peak) {
+    if (slot >= 0) {
+      limits.events[static_cast<size_t>(slot)].t_end = t;
+      limits.events[static_cast<size_t>(slot)].peak = std::max(limits.events[static_cast<size_t>(slot)].peak, peak);
+      return;
+    }
+    if (limits.events.size() >= 1000) {
+      ++limits.events_dropped;
+      return;
+    }
+    slot = static_cast<int>(limits.events.size());
+    limits.events.push_back({kind, joint, t, t, peak});
+  };
+  // At a servo tick: clamp the commanded torques (when asked) and note what went past a limit.
+  auto watch = [&](double t, const Eigen::VectorXd& q) {
+    bool saturated = false, past = false;
+    for (auto& w : watched) {
+      if (w.effort > 0) {
+        const double ratio = std::abs(tau(w.u)) / w.effort;
+        limits.peak_effort_ratio = std::max(limits.peak_effort_ratio, ratio);
+        if (ratio > 1.0) {
+          saturated = true;
+          open(w.open_effort, "effort", w.name, t, ratio);
+          if (options_.effort_limits) tau(w.u) = std::copysign(w.effort, tau(w.u));
+        } else {
+          w.open_effort = -1;
+        }
+      }
+      const double beyond = std::max({0.0, w.lower - q(w.q), q(w.q) - w.upper});
+      limits.peak_past_limit = std::max(limits.peak_past_limit, beyond);
+      if (beyond > 0) {
+        past = true;
+        open(w.open_limit, "limit", w.name, t, beyond);
+      } else {
+        w.open_limit = -1;
+      }
+    }
+    limits.saturated_ticks += saturated;
+    limits.past_limit_ticks += past;
+  };
+
   auto tick = [&](SimTK::State& st, bool parameters, bool servo) {
     system.realize(st, SimTK::Stage::Acceleration);
     // The controller sees what a robot gives: t, q, qdot and the sensors' reading.
@@ -93,6 +150,7 @@ SimulationResult Simulation::run() {
         throw ControllerError("controller '" + controller_->name() + "' returned " +
                                  (tau.allFinite() ? "a wrong-size" : "a non-finite") + " torque at t = " +
                                  std::to_string(st.getTime()));
+      watch(st.getTime(), ctx.q);
       model_.setJointForces(st, tau);
       ++result.servo_ticks;
     }

@@ -29,6 +29,30 @@ struct SimulationOptions {
   /// Assemble the initial state (Simbody's Assembler) when its position or velocity
   /// constraint error exceeds this, e.g. for closed chains started from a rough guess.
   double assembly_accuracy = 1e-12;
+  /// Clamp each joint's commanded torque to +-its URDF effort limit (joints with a finite,
+  /// positive effort) before it is applied, as a real drive does; SimulationResult::limits
+  /// records when. Off: the commanded torque is applied as it is (and still recorded there).
+  bool effort_limits = false;
+};
+
+/// One interval during which a joint's torque was clamped ("effort") or its coordinate was past
+/// a position limit ("limit"), as seen at the servo ticks.
+struct LimitEvent {
+  std::string kind;    ///< "effort" | "limit"
+  std::string joint;   ///< the coordinate's name
+  double t_start = 0, t_end = 0;
+  double peak = 0;     ///< effort: max |commanded| / limit; limit: max distance past it (rad or m)
+};
+
+/// What the run asked of the joints beyond their limits (SimulationOptions::effort_limits,
+/// ModelOptions::joint_stops).
+struct LimitReport {
+  long saturated_ticks = 0;     ///< servo ticks with some commanded torque beyond its effort
+  long past_limit_ticks = 0;    ///< servo ticks with some coordinate past a position limit
+  double peak_effort_ratio = 0; ///< max |commanded torque| / effort over ticks and joints
+  double peak_past_limit = 0;   ///< max distance past a position limit at a tick
+  std::vector<LimitEvent> events;  ///< in start order; at most 1000 kept
+  long events_dropped = 0;
 };
 
 /// What a recorder sees at an output time.
@@ -46,6 +70,7 @@ struct SimulationResult {
   IntegratorStats stats;
   long servo_ticks = 0, parameter_ticks = 0, samples = 0;
   double wall_seconds = 0;
+  LimitReport limits;
 };
 
 /// A controller returned a non-finite or wrong-size torque, or threw opspace::Singular. Thrown

@@ -78,6 +78,10 @@
 //                    6-D circle under the unified motion controller (CVODE, the product's own
 //                    closed loop through PaperImplementation::controller):
 //                      the run completes; the position error after 2 s within 1e-4 m.
+//                    Every control claim also checks within_limits: its run (joint stops and
+//                    effort saturation on, as in every shipped scenario) clamped no torque and
+//                    put no joint past a position limit at any servo tick; the evidence says
+//                    where it did.
 //   singularityClaim (§5.3) studies/scenarios/puma_elbow_stretch.toml: the singularity-
 //                    consistent controller carries the PUMA through its elbow singularity:
 //                      the run completes; the elbow factor s changes sign; the torque step per
@@ -90,7 +94,8 @@
 //                      2 e_without(t) + 1e-4 m at every sample (the coordination does not
 //                      disturb the task); the mean mini deviation from q* with coordination
 //                      below half of it without; the deviation at the end within 0.05 of the
-//                      half-range; the mini's joints inside their limits throughout.
+//                      half-range; the coordinated run within its limits (the uncoordinated
+//                      run's clamped torques and stops are reported, not judged).
 //   augmentedClaim   (§7, eq. 38) studies/scenarios/dual_planar_carry.toml: two arms carry the
 //                    object on the real closed chain:
 //                      the run completes; the object's tracking error after 1 s within 1e-4;

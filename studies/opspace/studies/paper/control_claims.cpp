@@ -47,7 +47,7 @@ struct ScenarioRun {
   CsvTable t;
   bool completed = false;
   std::string message;
-  std::vector<double> lower, upper;  ///< the simulated model's joint limits
+  LimitReport limits;                ///< clamped torques and coordinates past a limit (servo ticks)
 };
 
 /// Runs a shipped scenario (studies/scenarios/<file>.toml) with `overrides` and the
@@ -65,11 +65,9 @@ ScenarioRun runScenario(const std::string& file, const std::string& run, const S
   ro.out = place / run;
   ro.quiet = true;
   ScenarioRun r;
-  const Eigen::VectorXd lo = sim.model().lowerLimits(), hi = sim.model().upperLimits();
-  r.lower.assign(lo.data(), lo.data() + lo.size());
-  r.upper.assign(hi.data(), hi.data() + hi.size());
   const ScenarioRunResult result = sim.run(ro);
   r.completed = result.simulation.completed;
+  r.limits = result.simulation.limits;
   r.message = result.simulation.message;
   r.t = readCsvTable((result.folder / "trajectory.csv").string());
   return r;
@@ -92,6 +90,29 @@ void recordCompleted(ClaimCheck& k, const ScenarioRun& r, const std::string& run
   k.record(r.completed ? 0.0 : 1.0, 0.5, run + (r.completed ? "" : ": " + r.message));
 }
 
+/// "no torque clamped, no joint past a limit" or "torque clamped at 12 ticks (peak 1.3x effort,
+/// mini/joint1), past a limit at 3 ticks (peak 0.004)".
+std::string limitsText(const LimitReport& L) {
+  std::string joints_e, joints_l;
+  for (const auto& e : L.events) {
+    std::string& list = e.kind == "effort" ? joints_e : joints_l;
+    if (list.find(e.joint) == std::string::npos) list += (list.empty() ? "" : ", ") + e.joint;
+  }
+  const std::string effort = L.saturated_ticks == 0 ? "no torque clamped"
+                                                    : "torque clamped at " + std::to_string(L.saturated_ticks) + " ticks (peak " +
+                                                          num(L.peak_effort_ratio) + "x effort; " + joints_e + ")";
+  const std::string limit = L.past_limit_ticks == 0 ? "no joint past a limit"
+                                                    : "past a position limit at " + std::to_string(L.past_limit_ticks) + " ticks (peak " +
+                                                          num(L.peak_past_limit) + "; " + joints_l + ")";
+  return effort + ", " + limit;
+}
+
+/// The run stayed inside its drives' efforts and its joints' ranges (stops and saturation are on
+/// in every shipped scenario): one sample, residual = saturated + past-limit ticks, against 0.5.
+void recordWithinLimits(ClaimCheck& k, const ScenarioRun& r, const std::string& run) {
+  k.record(static_cast<double>(r.limits.saturated_ticks + r.limits.past_limit_ticks), 0.5, run + ": " + limitsText(r.limits));
+}
+
 ClaimResult finish(ClaimResult c, const std::string& evidence) {
   std::ostringstream table;
   for (const auto& k : c.checks) table << k.name << ": " << detail::ratioText(k) << " (" << k.evaluated << " samples)\n";
@@ -111,18 +132,20 @@ ClaimResult trackingClaim(const PaperImplementation& impl, const ClaimOptions& o
   c.statement = "Unified motion control (eq. 15): the PUMA tracks a 6-D circle";
   c.command = "opspace simulate studies/scenarios/puma_track_circle.toml";
   c.checks = {{"run_completed", "the integrator reached the end of the run"},
+              {"within_limits", "no commanded torque beyond its effort limit and no joint past a position limit, at any tick"},
               {"position_error", "|x_d - x| of the point after t = 2 s against 1e-4 m"}};
   const RunPlace place(options.scenario_folder);
   const ScenarioRun r = runScenario("puma_track_circle", "tracking", {}, impl, place);
   recordCompleted(c.checks[0], r, "tracking");
+  recordWithinLimits(c.checks[1], r, "tracking");
   double worst = 0;
   for (size_t i = 0; i < r.t.rows.size(); ++i)
     if (r.t.at(i, "t") >= 2.0) {
       const double e = std::hypot(r.t.at(i, "ctrl_e_x"), r.t.at(i, "ctrl_e_y"), r.t.at(i, "ctrl_e_z"));
       worst = std::max(worst, e);
-      c.checks[1].record(e, 1e-4, at(r.t.at(i, "t")));
+      c.checks[2].record(e, 1e-4, at(r.t.at(i, "t")));
     }
-  return finish(c, "largest position error after 2 s " + num(worst) + " m");
+  return finish(c, "largest position error after 2 s " + num(worst) + " m; " + limitsText(r.limits));
 }
 
 ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions& options) {
@@ -134,10 +157,12 @@ ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions
   c.checks = {{"run_completed", "the integrator reached the end of the run"},
               {"elbow_crossed", "the elbow factor s at the end has the sign opposite to its start (residual 1 if not, against 0.5)"},
               {"torque_step", "the largest torque change between servo ticks against 1 N m"},
-              {"perpendicular_error", "the error orthogonal to the singular direction against 1e-3 m"}};
+              {"perpendicular_error", "the error orthogonal to the singular direction against 1e-3 m"},
+              {"within_limits", "no commanded torque beyond its effort limit and no joint past a position limit, at any tick"}};
   const RunPlace place(options.scenario_folder);
   const ScenarioRun r = runScenario("puma_elbow_stretch", "singularity", {}, impl, place);
   recordCompleted(c.checks[0], r, "singularity");
+  recordWithinLimits(c.checks[4], r, "singularity");
   double step = 0, perp = 0, s0 = 0, s1 = 0;
   if (!r.t.rows.empty()) {
     s0 = r.t.at(0, "ctrl_s");
@@ -152,7 +177,7 @@ ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions
     c.checks[3].record(r.t.at(i, "ctrl_e_perpendicular"), 1e-3, at(t));
   }
   return finish(c, "elbow factor " + num(s0) + " -> " + num(s1) + ", largest torque step per tick " + num(step) +
-                       " N m, error orthogonal to the singular direction " + num(perp) + " m");
+                       " N m, error orthogonal to the singular direction " + num(perp) + " m; " + limitsText(r.limits));
 }
 
 ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& options) {
@@ -165,7 +190,8 @@ ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& o
               {"task_undisturbed", "e_with(t) against 2 e_without(t) + 1e-4 m at every sample"},
               {"mini_deviation_falls", "mean deviation with coordination / mean without against 0.5"},
               {"deviation_at_end", "max |q_i - q*_i| / half-range at the end, with coordination, against 0.05"},
-              {"within_limits", "max over the mini's joints of the distance past a limit (rad), with coordination, against 1e-9"}};
+              {"within_limits", "with coordination: no commanded torque beyond its effort limit and no joint past a position limit, at "
+                                "any tick (the uncoordinated run's events are reported, not judged)"}};
   const RunPlace place(options.scenario_folder);
   ScenarioOverrides o, without;
   if (!options.full) o.duration = 4.0;
@@ -177,7 +203,7 @@ ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& o
   c.checks[0].record(w.completed && n.completed ? 0.0 : 1.0, 0.5,
                      w.completed ? (n.completed ? "both" : "without: " + n.message) : "with: " + w.message);
   const size_t rows = std::min(w.t.rows.size(), n.t.rows.size());
-  double ew = 0, en = 0, dw = 0, dn = 0, past = 0;
+  double ew = 0, en = 0, dw = 0, dn = 0;
   for (size_t i = 0; i < rows; ++i) {
     const double t = w.t.at(i, "t"), e_with = w.t.at(i, "ctrl_e_norm"), e_without = n.t.at(i, "ctrl_e_norm");
     ew = std::max(ew, e_with);
@@ -188,18 +214,10 @@ ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& o
   }
   if (rows > 0 && dn > 0) c.checks[2].record(dw / dn, 0.5, "mean " + num(dw / rows) + " against " + num(dn / rows));
   if (!w.t.rows.empty()) c.checks[3].record(w.t.at(w.t.rows.size() - 1, "ctrl_mini_deviation"), 0.05, "the end");
-  for (size_t j = 0; j < w.lower.size(); ++j) {
-    const std::string col = w.t.header.at(1 + j);  // q columns follow t, in model order
-    if (col.rfind("q_mini/", 0) != 0) continue;
-    for (size_t i = 0; i < w.t.rows.size(); ++i) {
-      const double q = w.t.at(i, col), beyond = std::max({0.0, w.lower[j] - q, q - w.upper[j]});
-      past = std::max(past, beyond);
-      c.checks[4].record(beyond, 1e-9, col + " at " + at(w.t.at(i, "t")));
-    }
-  }
+  recordWithinLimits(c.checks[4], w, "with coordination");
   return finish(c, "mean mini deviation " + num(rows ? dw / rows : 0) + " with coordination against " + num(rows ? dn / rows : 0) +
-                       " without; largest task error " + num(ew) + " m with, " + num(en) + " m without; furthest past a mini limit " +
-                       num(past) + " rad");
+                       " without; largest task error " + num(ew) + " m with, " + num(en) + " m without; with: " + limitsText(w.limits) +
+                       "; without: " + limitsText(n.limits));
 }
 
 ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& options) {
@@ -211,12 +229,14 @@ ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& 
   c.checks = {{"run_completed", "the integrator reached the end of the run"},
               {"tracking_error", "|e| of the object after t = 1 s against 1e-4"},
               {"weld_error", "the closed chain's position constraint error against 1e-8"},
-              {"tension_error", "|measured - commanded tension| after t = 0.5 s against 0.01 N"}};
+              {"tension_error", "|measured - commanded tension| after t = 0.5 s against 0.01 N"},
+              {"within_limits", "no commanded torque beyond its effort limit and no joint past a position limit, at any tick"}};
   const RunPlace place(options.scenario_folder);
   ScenarioOverrides o;
   if (!options.full) o.duration = 1.5;
   const ScenarioRun r = runScenario("dual_planar_carry", "augmented", o, impl, place);
   recordCompleted(c.checks[0], r, "augmented");
+  recordWithinLimits(c.checks[4], r, "augmented");
   double e = 0, weld = 0, tension = 0;
   for (size_t i = 0; i < r.t.rows.size(); ++i) {
     const double t = r.t.at(i, "t");
@@ -232,7 +252,8 @@ ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& 
       c.checks[3].record(d, 0.01, at(t));
     }
   }
-  return finish(c, "tracking error after 1 s " + num(e) + ", weld error " + num(weld) + ", tension error " + num(tension) + " N");
+  return finish(c, "tracking error after 1 s " + num(e) + ", weld error " + num(weld) + ", tension error " + num(tension) + " N; " +
+                       limitsText(r.limits));
 }
 
 }  // namespace opspace::studies::paper
