@@ -2,6 +2,9 @@
 // systems and writes notebooks-data/paper/<run-id>/ (complete or not at all):
 //   report.md        a pass/fail table with one row per claim, the evidence, the command that
 //                    reproduces it, and the figures inline
+//   report.html      the same as one self-contained page (figures embedded), with each
+//                    claim's judged checks
+//   tables.tex       the claim table and the checks table for a paper (booktabs, longtable)
 //   claims.json      the same, machine-readable
 //   manifest.json    settings, provenance, host, times
 //   <step>/          each step's own outputs (CSV, manifests, figures); logs/ its console
@@ -15,6 +18,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <iterator>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -51,6 +56,7 @@ struct Claim {
   std::string evidence, command;
   std::string details;               ///< the console tables of the step (report code block)
   std::vector<std::string> figures;  ///< relative to the paper folder
+  std::vector<paper::ClaimCheck> checks;  ///< the judged checks (tables.tex)
   double seconds = 0;
 };
 
@@ -73,6 +79,12 @@ class Paper {
     const std::string log = (dir_ / "logs" / (name + ".log")).string();
     const std::string cmd = shellQuoted(self_) + " " + args + " > " + shellQuoted(log) + " 2>&1";
     const int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+  }
+  /// Runs a shell command with its console in logs/<name>.log; returns the exit code.
+  int system(const std::string& name, const std::string& command) {
+    const std::string log = (dir_ / "logs" / (name + ".log")).string();
+    const int rc = std::system((command + " > " + shellQuoted(log) + " 2>&1").c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
   }
   /// The step's verdict line ("result: ..."), or its last line.
@@ -150,6 +162,149 @@ std::string reportMarkdown(const std::vector<Claim>& claims, const nlohmann::jso
   return md.str();
 }
 
+std::string htmlEscape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    for (int k = 3; k >= 0; --k) out += table[(v >> (6 * k)) & 63];
+  }
+  if (i < bytes.size()) {
+    const bool two = i + 1 < bytes.size();
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (two ? static_cast<unsigned char>(bytes[i + 1]) << 8 : 0u);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += two ? table[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+/// report.html: the report as one self-contained page (figures embedded as data URIs, no
+/// external file, script or font), so that it opens offline and can be mailed as it is.
+std::string reportHtml(const std::vector<Claim>& claims, const nlohmann::json& manifest, const fs::path& folder) {
+  std::ostringstream h;
+  const long passed = std::count_if(claims.begin(), claims.end(), [](const Claim& c) { return c.pass; });
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>opspace: the paper's claims, reproduced</title>\n"
+    << "<style>\nbody{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em;line-height:1.4}\n"
+    << "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:0.3em 0.5em;vertical-align:top}\n"
+    << "th{background:#eee}.pass{color:#060;font-weight:bold}.fail{color:#b00;font-weight:bold}\n"
+    << "pre{background:#f6f6f6;padding:0.5em;overflow-x:auto;font-size:85%}img{max-width:100%}code{background:#f2f2f2}\n</style>\n</head>\n<body>\n"
+    << "<h1>opspace: the paper's claims, reproduced</h1>\n"
+    << "<p>O. Khatib, <em>The Operational Space Framework</em>, JSME Int. J. C 36(3), 1993. Section numbers refer to it.</p>\n<ul>\n"
+    << "<li>opspace " << htmlEscape(manifest["provenance"]["opspace_version"].get<std::string>()) << ", git "
+    << htmlEscape(manifest["provenance"]["git"].get<std::string>()) << "; host " << htmlEscape(manifest["host"].get<std::string>()) << "</li>\n"
+    << "<li>started " << htmlEscape(manifest["started_utc"].get<std::string>()) << ", finished "
+    << htmlEscape(manifest["finished_utc"].get<std::string>()) << "; mode " << htmlEscape(manifest["mode"].get<std::string>()) << "</li>\n"
+    << "<li><strong>" << passed << " of " << claims.size() << " claims hold.</strong></li>\n</ul>\n"
+    << "<table>\n<tr><th>#</th><th>claim</th><th>section</th><th>verdict</th><th>evidence</th><th>time (s)</th></tr>\n";
+  for (size_t i = 0; i < claims.size(); ++i) {
+    const Claim& c = claims[i];
+    h << "<tr><td>" << i + 1 << "</td><td><a href=\"#" << htmlEscape(c.id) << "\">" << htmlEscape(c.statement) << "</a></td><td>"
+      << htmlEscape(c.section) << "</td><td class=\"" << (c.pass ? "pass\">PASS" : "fail\">FAIL") << "</td><td>" << htmlEscape(c.evidence)
+      << "</td><td>" << fixed(c.seconds, 2) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  for (size_t i = 0; i < claims.size(); ++i) {
+    const Claim& c = claims[i];
+    h << "<h2 id=\"" << htmlEscape(c.id) << "\">" << i + 1 << ". " << htmlEscape(c.statement) << "</h2>\n<p>Section " << htmlEscape(c.section)
+      << ". Verdict: <span class=\"" << (c.pass ? "pass\">PASS" : "fail\">FAIL") << "</span>. " << htmlEscape(c.evidence) << "</p>\n"
+      << "<p>Reproduce: <code>" << htmlEscape(c.command) << "</code></p>\n";
+    if (!c.checks.empty()) {
+      h << "<table>\n<tr><th>check</th><th>what is compared</th><th>samples</th><th>failed</th><th>worst residual / tolerance</th><th>where</th></tr>\n";
+      for (const auto& k : c.checks)
+        h << "<tr><td><code>" << htmlEscape(k.name) << "</code></td><td>" << htmlEscape(k.what) << "</td><td>" << k.evaluated << "</td><td>"
+          << k.failed << "</td><td class=\"" << (k.pass() ? "pass" : "fail") << "\">" << fixed(k.worst_ratio) << "</td><td>"
+          << htmlEscape(k.worst_at) << "</td></tr>\n";
+      h << "</table>\n";
+    }
+    if (!c.details.empty()) h << "<pre>" << htmlEscape(c.details) << "</pre>\n";
+    for (const auto& f : c.figures) {
+      std::ifstream in(folder / f, std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (bytes.empty()) {
+        h << "<p>(figure " << htmlEscape(f) << " missing)</p>\n";
+        continue;
+      }
+      h << "<figure><img alt=\"" << htmlEscape(c.id) << "\" src=\"data:image/png;base64," << base64(bytes) << "\"><figcaption>" << htmlEscape(f)
+        << "</figcaption></figure>\n";
+    }
+  }
+  h << "</body>\n</html>\n";
+  return h.str();
+}
+
+std::string texEscape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    switch (ch) {
+      case '\\': out += "\\textbackslash{}"; break;
+      case '{': out += "\\{"; break;
+      case '}': out += "\\}"; break;
+      case '$': out += "\\$"; break;
+      case '&': out += "\\&"; break;
+      case '#': out += "\\#"; break;
+      case '^': out += "\\textasciicircum{}"; break;
+      case '_': out += "\\_"; break;
+      case '%': out += "\\%"; break;
+      case '~': out += "\\textasciitilde{}"; break;
+      case '<': out += "\\textless{}"; break;
+      case '>': out += "\\textgreater{}"; break;
+      case '|': out += "\\textbar{}"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+/// tables.tex: the claim table and the judged checks, for \input into a paper (needs the
+/// booktabs and longtable packages).
+std::string tablesTex(const std::vector<Claim>& claims, const nlohmann::json& manifest) {
+  std::ostringstream t;
+  t << "% opspace paper: the claim table and the judged checks (" << manifest["mode"].get<std::string>() << " run, opspace "
+    << manifest["provenance"]["opspace_version"].get<std::string>() << ", git " << manifest["provenance"]["git"].get<std::string>() << ", "
+    << manifest["finished_utc"].get<std::string>() << ").\n"
+    << "% \\input{tables.tex} in a document with \\usepackage{booktabs,longtable}.\n"
+    << "\\begin{table}[htbp]\n\\centering\\small\n"
+    << "\\caption{The claims of Khatib's operational space framework reproduced by opspace.}\n\\label{tab:opspace-claims}\n"
+    << "\\begin{tabular}{r p{0.58\\linewidth} l l r}\n\\toprule\n\\# & Claim & Sec. & Verdict & Time (s) \\\\\n\\midrule\n";
+  for (size_t i = 0; i < claims.size(); ++i) {
+    const Claim& c = claims[i];
+    t << i + 1 << " & " << texEscape(c.statement) << " & " << texEscape(c.section) << " & " << (c.pass ? "holds" : "\\textbf{fails}") << " & "
+      << fixed(c.seconds, 2) << " \\\\\n";
+  }
+  t << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n"
+    << "\\begin{longtable}{l l r r r}\n\\caption{The judged checks: the worst residual over the samples as a fraction of its "
+       "tolerance (a check holds at 1 or below).}\\label{tab:opspace-checks}\\\\\n"
+    << "\\toprule\nClaim & Check & Samples & Failed & Worst / tol. \\\\\n\\midrule\n\\endfirsthead\n"
+    << "\\toprule\nClaim & Check & Samples & Failed & Worst / tol. \\\\\n\\midrule\n\\endhead\n\\bottomrule\n\\endfoot\n";
+  for (const Claim& c : claims)
+    for (const auto& k : c.checks) {
+      char ratio[32];
+      std::snprintf(ratio, sizeof ratio, "%.2g", k.worst_ratio);
+      t << texEscape(c.id) << " & " << texEscape(k.name) << " & " << k.evaluated << " & " << k.failed << " & " << ratio << " \\\\\n";
+    }
+  t << "\\end{longtable}\n";
+  return t.str();
+}
+
 int runPaper(const PaperArgs& a) {
   if (a.threads < 0) throw UsageError("--threads must be >= 0");
   const std::string run_id = a.run_id.empty() ? utcStamp() + (a.full ? "-full" : "") : a.run_id;
@@ -191,6 +346,7 @@ int runPaper(const PaperArgs& a) {
     c.command = r.command;
     c.details = r.details;
     c.figures = r.figures;
+    c.checks = r.checks;
   };
   timed("identities", "3-5", "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26) and eq. 22 against Simbody's forward dynamics",
         [&](Claim& c) { adopt(c, paper::identitiesClaim(product, claim_options)); });
@@ -297,6 +453,43 @@ int runPaper(const PaperArgs& a) {
         [&](Claim& c) { adopt(c, paper::dextrousClaim(product, control_options)); });
   timed("augmented", "7", "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held",
         [&](Claim& c) { adopt(c, paper::augmentedClaim(product, control_options)); });
+  // Every claim's judged samples (checks.csv: claim, check, residual / tolerance) and their
+  // figure, checks/<claim>.png: how close to its tolerance each check came, sample by sample.
+  {
+    std::ostringstream csv;
+    csv << "claim,check,ratio\n";
+    csv.precision(6);
+    for (const Claim& c : claims)
+      for (const auto& k : c.checks)
+        for (double r : k.ratios) csv << c.id << "," << k.name << "," << (std::isfinite(r) ? r : std::numeric_limits<double>::infinity()) << "\n";
+    folder.write("checks.csv", csv.str());
+    p.progress("figures of the judged checks");
+    const int rc = p.system("plot_claim_checks", "/usr/bin/python3 " + shellQuoted((dataDirectory() / "studies" / "plots" / "plot_claim_checks.py").string()) +
+                                                     " " + shellQuoted(folder.staging().string()));
+    for (Claim& c : claims) {
+      const fs::path png = folder.staging() / "checks" / (c.id + ".png");
+      if (c.checks.empty()) continue;
+      if (rc == 0 && fs::exists(png))
+        c.figures.insert(c.figures.begin(), p.rel(png));
+      else
+        c.evidence += " (its checks figure could not be drawn: logs/plot_claim_checks.log)";
+    }
+  }
+  // The control claims' figures: error against time with the bounds, torques against their limits.
+  {
+    p.progress("figures of the control claims");
+    const fs::path scenarios = p.path("scenarios");
+    const int rc = p.system("plot_claim_runs", "/usr/bin/python3 " + shellQuoted((dataDirectory() / "studies" / "plots" / "plot_claim_runs.py").string()) +
+                                                   " " + shellQuoted(scenarios.string()));
+    for (Claim& c : claims) {
+      if (c.id != "tracking" && c.id != "singularity" && c.id != "dextrous" && c.id != "augmented") continue;
+      const fs::path png = scenarios / (c.id + ".png");
+      if (rc == 0 && fs::exists(png))
+        c.figures.push_back(p.rel(png));
+      else
+        c.evidence += " (its figure could not be drawn: logs/plot_claim_runs.log)";
+    }
+  }
   nlohmann::json manifest;
   manifest["job"] = "paper";
   manifest["mode"] = full ? "full" : "default";
@@ -309,13 +502,21 @@ int runPaper(const PaperArgs& a) {
   manifest["finished_utc"] = utcStamp();
   manifest["threads"] = a.threads;
   nlohmann::json cj = nlohmann::json::array();
-  for (const auto& c : claims)
+  for (const auto& c : claims) {
+    nlohmann::json checks = nlohmann::json::array();
+    for (const auto& k : c.checks)
+      checks.push_back({{"name", k.name}, {"what", k.what}, {"pass", k.pass()}, {"evaluated", k.evaluated}, {"failed", k.failed},
+                        {"skipped", k.skipped}, {"worst_ratio", std::isfinite(k.worst_ratio) ? nlohmann::json(k.worst_ratio) : nlohmann::json("inf")},
+                        {"worst_at", k.worst_at}});
     cj.push_back({{"id", c.id}, {"section", c.section}, {"statement", c.statement}, {"pass", c.pass}, {"evidence", c.evidence},
-                  {"command", c.command}, {"figures", c.figures}, {"seconds", c.seconds}});
+                  {"command", c.command}, {"figures", c.figures}, {"checks", checks}, {"seconds", c.seconds}});
+  }
   manifest["claims"] = cj;
   folder.write("claims.json", cj.dump(2) + "\n");
   folder.write("manifest.json", manifest.dump(2) + "\n");
   folder.write("report.md", reportMarkdown(claims, manifest));
+  folder.write("report.html", reportHtml(claims, manifest, folder.staging()));
+  folder.write("tables.tex", tablesTex(claims, manifest));
   folder.commit();
   const long passed = std::count_if(claims.begin(), claims.end(), [](const Claim& c) { return c.pass; });
   std::cout << "paper: " << passed << " of " << claims.size() << " claims hold; report: " << (folder.final() / "report.md").string() << "\n";

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -638,6 +639,57 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
     }
   }
   EXPECT_NE(report.find("13 of 13 claims hold"), std::string::npos);
+  // Every claim has a figure, its judged checks, and checks.csv holds every judged sample.
+  long figures = 0, checks = 0, samples = 0;
+  for (const auto& c : claims) {
+    EXPECT_FALSE(c["figures"].empty()) << c["id"] << " has no figure";
+    EXPECT_FALSE(c["checks"].empty()) << c["id"] << " has no judged check";
+    figures += static_cast<long>(c["figures"].size());
+    checks += static_cast<long>(c["checks"].size());
+    for (const auto& k : c["checks"]) samples += k["evaluated"].get<long>();
+  }
+  const std::string checks_csv = readText(folder / "checks.csv");
+  EXPECT_EQ(static_cast<long>(std::count(checks_csv.begin(), checks_csv.end(), '\n')), samples + 1);
+  // report.html: self-contained (every figure embedded, nothing fetched), one section per claim.
+  const std::string html = readText(folder / "report.html");
+  EXPECT_NE(html.find("13 of 13 claims hold"), std::string::npos);
+  auto count = [](const std::string& text, const std::string& what) {
+    long n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(html, "<h2 id="), 13);
+  EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), figures);
+  EXPECT_EQ(count(html, "src=\"http"), 0);
+  EXPECT_EQ(count(html, "<script"), 0);
+  EXPECT_EQ(count(html, "<link"), 0);
+  {  // the first embedded image decodes to the bytes of its PNG file
+    const std::string first = claims[0]["figures"][0].get<std::string>();
+    const size_t at = html.find("base64,") + 7, end = html.find('"', at);
+    const std::string b64 = html.substr(at, end - at);
+    const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string bytes;
+    unsigned buffer = 0;
+    int bits = 0;
+    for (char ch : b64) {
+      if (ch == '=') break;
+      buffer = (buffer << 6) | static_cast<unsigned>(alphabet.find(ch));
+      bits += 6;
+      if (bits >= 8) {
+        bits -= 8;
+        bytes += static_cast<char>((buffer >> bits) & 0xFF);
+      }
+    }
+    EXPECT_EQ(bytes, readText(folder / first)) << first;
+  }
+  // tables.tex: the claim table (13 rows) and one row per judged check.
+  const std::string tex = readText(folder / "tables.tex");
+  EXPECT_EQ(count(tex, "\\begin{tabular}"), 1);
+  EXPECT_EQ(count(tex, "\\end{tabular}"), 1);
+  EXPECT_EQ(count(tex, "\\begin{longtable}"), 1);
+  EXPECT_EQ(count(tex, "\\end{longtable}"), 1);
+  EXPECT_EQ(count(tex, " & holds & "), 13);
+  EXPECT_EQ(count(tex, " \\\\\n"), 13 + checks + 3) << "13 claim rows, one per check, and the three header rows";
   for (const auto& e : fs::directory_iterator(dir_ / "nb" / "paper"))  // no staging folder left behind
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   const CliResult again = runCli(OPSPACE_CLI, "paper --quiet --run-id p --out-root " + shellQuote((dir_ / "nb").string()));

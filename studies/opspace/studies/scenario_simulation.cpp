@@ -534,7 +534,18 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
     nlohmann::json events = nlohmann::json::array();
     for (const auto& e : L.events)
       events.push_back({{"kind", e.kind}, {"joint", e.joint}, {"t_start", e.t_start}, {"t_end", e.t_end}, {"peak", e.peak}});
+    nlohmann::json efforts = nlohmann::json::object(), ranges = nlohmann::json::object();
+    for (const auto& j : model->joints()) {
+      if (j.mimic_of || j.nq != 1 || j.nu != 1) continue;
+      const std::string name = model->coordinateNames()[static_cast<size_t>(j.q_index)];
+      if (std::isfinite(j.effort) && j.effort > 0) efforts[name] = j.effort;
+      if (std::isfinite(j.lower) || std::isfinite(j.upper))
+        ranges[name] = {std::isfinite(j.lower) ? nlohmann::json(j.lower) : nlohmann::json(nullptr),
+                        std::isfinite(j.upper) ? nlohmann::json(j.upper) : nlohmann::json(nullptr)};
+    }
     manifest["limits"] = {{"joint_stops", sc.joint_stops},
+                          {"efforts", efforts},
+                          {"ranges", ranges},
                           {"effort_limits", sc.effort_limits},
                           {"stop_frequency", sc.stops.frequency},
                           {"stop_dissipation", sc.stops.dissipation},

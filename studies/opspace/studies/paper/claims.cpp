@@ -19,6 +19,7 @@ void ClaimCheck::record(double residual, double tolerance, const std::string& at
   const bool finite = std::isfinite(residual) && residual >= 0 && std::isfinite(tolerance) && tolerance > 0;
   const double ratio = finite ? residual / tolerance : std::numeric_limits<double>::infinity();
   if (!(ratio <= 1.0)) ++failed;
+  ratios.push_back(ratio);
   if (evaluated == 1 || !(ratio <= worst_ratio)) {
     worst_ratio = ratio;
     worst_residual = residual;

@@ -140,6 +140,7 @@ struct ClaimCheck {
   double worst_ratio = 0;  ///< max residual / tolerance (+inf for a non-finite residual)
   double worst_residual = 0, tolerance_at_worst = 0;
   std::string worst_at;    ///< "panda, sample 3 (random)"
+  std::vector<double> ratios;  ///< every judged sample's residual / tolerance, in order (the figures)
   bool pass() const { return evaluated > 0 && failed == 0; }
   /// Records one sample; a negative or non-finite residual, or a tolerance that is not finite and
   /// positive, fails.
