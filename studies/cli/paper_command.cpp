@@ -453,6 +453,11 @@ int runPaper(const PaperArgs& a) {
         [&](Claim& c) { adopt(c, paper::dextrousClaim(product, control_options)); });
   timed("augmented", "7", "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held",
         [&](Claim& c) { adopt(c, paper::augmentedClaim(product, control_options)); });
+  timed("leakage", "5.1",
+        "Null-space torques leave the task alone only through the dynamically consistent inverse: N^T = I - J^T Jbar^T leaks "
+        "nothing into the task acceleration (Simbody's forward dynamics), while the projectors of J+ and of damped least "
+        "squares leak (Panda, planar 3R on 3R)",
+        [&](Claim& c) { adopt(c, paper::leakageClaim(product, claim_options)); });
   // Every claim's judged samples (checks.csv: claim, check, residual / tolerance) and their
   // figure, checks/<claim>.png: how close to its tolerance each check came, sample by sample.
   {

@@ -181,12 +181,20 @@ TEST_F(OutputFaults, StagingsOfDeadRunsAreRemoved) {
 TEST_F(OutputFaults, KilledSimulationsLeaveNothingHalfWrittenAndARerunGivesIdenticalBytes) {
   const fs::path sc = scenario(0.4, "pd.toml");
   const fs::path reference = dir_ / "reference";
-  const auto started = std::chrono::steady_clock::now();
   const CliResult ref = runCli(OPSPACE_CLI, "simulate " + shellQuote(sc.string()) + " --quiet --out " + shellQuote(reference.string()));
   ASSERT_EQ(ref.code, 0) << ref.err;
-  const double run_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   const std::string expected = readText(reference / "trajectory.csv");
   ASSERT_FALSE(expected.empty());
+  // The kill points are spread over a warm run's time: the first run also pays for loading the
+  // executable and the data, and timing that one put most kill points after the end of the
+  // trials' (warm) runs on a loaded machine (CI, 2026-12-22: 2 of 6 killed).
+  const fs::path warm = dir_ / "warm";
+  const auto started = std::chrono::steady_clock::now();
+  const CliResult again = runCli(OPSPACE_CLI, "simulate " + shellQuote(sc.string()) + " --quiet --out " + shellQuote(warm.string()));
+  const double run_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(readText(warm / "trajectory.csv"), expected);
+  fs::remove_all(warm);
   std::mt19937 rng(22);
   int killed = 0;
   for (int trial = 0; trial < 6; ++trial) {

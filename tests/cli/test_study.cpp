@@ -626,7 +626,7 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
   const nlohmann::json claims = nlohmann::json::parse(readText(folder / "claims.json"));
   const std::string report = readText(folder / "report.md");
   const std::vector<std::string> expected = {"identities", "theorem1", "invariance", "theorem2", "mass_ratio", "theorem3", "ellipses",
-                                             "anisotropy", "panda_lambda", "tracking", "singularity", "dextrous", "augmented"};
+                                             "anisotropy", "panda_lambda", "tracking", "singularity", "dextrous", "augmented", "leakage"};
   ASSERT_EQ(claims.size(), expected.size());
   for (size_t i = 0; i < expected.size(); ++i) {
     const auto& c = claims[i];
@@ -638,7 +638,7 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
       EXPECT_NE(report.find("](" + f.get<std::string>() + ")"), std::string::npos) << f;
     }
   }
-  EXPECT_NE(report.find("13 of 13 claims hold"), std::string::npos);
+  EXPECT_NE(report.find("14 of 14 claims hold"), std::string::npos);
   // Every claim has a figure, its judged checks, and checks.csv holds every judged sample.
   long figures = 0, checks = 0, samples = 0;
   for (const auto& c : claims) {
@@ -652,13 +652,13 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
   EXPECT_EQ(static_cast<long>(std::count(checks_csv.begin(), checks_csv.end(), '\n')), samples + 1);
   // report.html: self-contained (every figure embedded, nothing fetched), one section per claim.
   const std::string html = readText(folder / "report.html");
-  EXPECT_NE(html.find("13 of 13 claims hold"), std::string::npos);
+  EXPECT_NE(html.find("14 of 14 claims hold"), std::string::npos);
   auto count = [](const std::string& text, const std::string& what) {
     long n = 0;
     for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
     return n;
   };
-  EXPECT_EQ(count(html, "<h2 id="), 13);
+  EXPECT_EQ(count(html, "<h2 id="), 14);
   EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), figures);
   EXPECT_EQ(count(html, "src=\"http"), 0);
   EXPECT_EQ(count(html, "<script"), 0);
@@ -688,8 +688,8 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
   EXPECT_EQ(count(tex, "\\end{tabular}"), 1);
   EXPECT_EQ(count(tex, "\\begin{longtable}"), 1);
   EXPECT_EQ(count(tex, "\\end{longtable}"), 1);
-  EXPECT_EQ(count(tex, " & holds & "), 13);
-  EXPECT_EQ(count(tex, " \\\\\n"), 13 + checks + 3) << "13 claim rows, one per check, and the three header rows";
+  EXPECT_EQ(count(tex, " & holds & "), 14);
+  EXPECT_EQ(count(tex, " \\\\\n"), 14 + checks + 3) << "14 claim rows, one per check, and the three header rows";
   for (const auto& e : fs::directory_iterator(dir_ / "nb" / "paper"))  // no staging folder left behind
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   const CliResult again = runCli(OPSPACE_CLI, "paper --quiet --run-id p --out-root " + shellQuote((dir_ / "nb").string()));

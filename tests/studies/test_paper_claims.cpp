@@ -30,17 +30,6 @@ ClaimOptions fewSamples() {
   return o;
 }
 
-std::set<std::string> failedSet(const ClaimResult& r) {
-  std::set<std::string> out;
-  for (const auto& k : r.checks)
-    if (!k.pass()) out.insert(k.name);
-  return out;
-}
-
-void expectEveryCheckJudged(const ClaimResult& r) {
-  for (const auto& k : r.checks) EXPECT_GT(k.evaluated, 0) << r.id << ": " << k.name << " judged nothing";
-}
-
 // ---- the mutations ---------------------------------------------------------------------------
 
 /// Jbar replaced by the kinematic pseudo-inverse J+ = J^T (J J^T)^-1 everywhere it is used: N^T,
@@ -571,6 +560,38 @@ CLAIM_MUTATION_TEST("panda_lambda", PandaLambdaFailsWhenOneLinkMassIsOff5Percent
   EXPECT_EQ(failedSet(r), (std::set<std::string>{"energy_metric", "minimum_energy"})) << r.evidence;
 }
 
+// ---- null-space leakage (§5.1, eqs. 24-26) --------------------------------------------------
+
+TEST(PaperClaims, LeakageHoldsWithTheLibrary) {
+  const ClaimResult r = leakageClaim(PaperImplementation::product(), fewSamples());
+  EXPECT_TRUE(r.pass) << r.evidence;
+  expectEveryCheckJudged(r);
+  EXPECT_LT(r.check("jbar_no_leak")->worst_ratio, 0.1) << r.evidence;
+}
+
+CLAIM_MUTATION_TEST("leakage", LeakageFailsWhenJbarIsThePseudoInverse) {
+  const ClaimResult r = leakageClaim(jbarIsPseudoInverse(), fewSamples());
+  // The route's N^T is then the kinematic projector: it leaks like the comparison.
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"jbar_no_leak"})) << r.evidence;
+}
+
+/// N where N^T belongs (the projector transposed): I - Jbar J instead of I - J^T Jbar^T.
+PaperImplementation nullSpaceProjectorTransposed() {
+  PaperImplementation impl = PaperImplementation::product();
+  const auto product = impl.operational_space;
+  impl.operational_space = [product](const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+    OperationalSpaceModel osm = product(model, q, qdot);
+    if (osm.N_T) osm.N_T = Eigen::MatrixXd(osm.N_T->transpose());
+    return osm;
+  };
+  return impl;
+}
+
+CLAIM_MUTATION_TEST("leakage", LeakageFailsWhenTheProjectorIsTransposed) {
+  const ClaimResult r = leakageClaim(nullSpaceProjectorTransposed(), fewSamples());
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"jbar_no_leak"})) << r.evidence;
+}
+
 // ---- every claim can fail --------------------------------------------------------------------
 
 // Every claim `opspace paper` reports has at least one mutation test (here or in
@@ -581,7 +602,7 @@ TEST(PaperClaims, EveryRegisteredClaimHasAMutation) {
     ids.insert(c.id);
     EXPECT_FALSE(mutationRegistry()[c.id].empty()) << "claim '" << c.id << "' has no mutation test";
   }
-  EXPECT_EQ(ids.size(), 13u);
+  EXPECT_EQ(ids.size(), 14u);
   for (const auto& [claim, tests] : mutationRegistry())
     EXPECT_TRUE(ids.count(claim)) << "mutation tests registered for an unknown claim '" << claim << "'";
 }

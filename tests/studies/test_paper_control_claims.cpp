@@ -20,17 +20,6 @@
 namespace opspace::studies::paper {
 namespace {
 
-std::set<std::string> failedSet(const ClaimResult& r) {
-  std::set<std::string> out;
-  for (const auto& k : r.checks)
-    if (!k.pass()) out.insert(k.name);
-  return out;
-}
-
-void expectEveryCheckJudged(const ClaimResult& r) {
-  for (const auto& k : r.checks) EXPECT_GT(k.evaluated, 0) << r.id << ": " << k.name << " judged nothing";
-}
-
 /// A controller that runs another and then changes its torque (the mutation), forwarding the
 /// name, the rates' layers and the diagnostics. `keep` holds whatever the inner one needs alive.
 class Altered final : public Controller {

@@ -101,6 +101,16 @@
 //                      the run completes; the object's tracking error after 1 s within 1e-4;
 //                      the welds' position error within 1e-8; the tension error after 0.5 s
 //                      within 0.01 N.
+//   leakageClaim     (§5.1, eqs. 24-26) on the Panda (7 joints, 6-D task) and the planar 3R on
+//                    3R (6 joints, planar task), at the nominal, random, limit and near-zero
+//                    configurations, at rest with gravity held (Gamma = g + N^T Gamma_0, Gamma_0
+//                    random), the task's acceleration from Simbody's forward dynamics (the
+//                    point's station and angular accelerations), as a fraction of what
+//                    Gamma_0 would do unprojected, |J A^-1 Gamma_0|:
+//                      with the route's N^T, within 64 n eps cond(A) cond(Lambda^-1) (1 + |g| /
+//                      |Gamma_0|); with the kinematic projector of J+ and with that of damped
+//                      least squares (rho = 0.01 sigma_max(J)), at least 1e-3 at every sample:
+//                      the measurement can see a leak, and these inverses have one.
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -227,6 +237,7 @@ ClaimResult trackingClaim(const PaperImplementation& impl, const ClaimOptions& o
 ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult leakageClaim(const PaperImplementation& impl, const ClaimOptions& options);
 
 /// Every claim `opspace paper` reports, in its order: the id and the function. The mutation
 /// tests check that each has at least one named wrong implementation that fails it.

@@ -14,6 +14,7 @@
 #include <opspace/studies/paper/claims.hpp>
 #include <opspace/studies/paper/detail/claim_format.hpp>
 #include <opspace/studies/paper/detail/claim_tolerance.hpp>
+#include <opspace/studies/paper/detail/point_acceleration.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::studies::paper {
@@ -56,7 +57,6 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
     const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
     const OperationalPoint point = shippedPoint(robot);
     const Model api = Model::referencing(model, {point});
-    const LinkFrame frame = model.linkFrame(point.link);
     std::vector<ClaimCheck> mine = c.checks;  // this robot's worst, for the table
     for (auto& k : mine) k = ClaimCheck{k.name, k.what};
     long singular = 0;
@@ -95,16 +95,7 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
       model.system().realize(state, SimTK::Stage::Acceleration);
       // The point's acceleration from Simbody's own kinematics (not J qddot + Jdot qdot, which
       // would take J and Jdot qdot from the route under test): rows [a; alpha] in the task frame.
-      const SimTK::MobilizedBody& body = model.matter().getMobilizedBody(SimTK::MobilizedBodyIndex(frame.body));
-      const Eigen::Vector3d station = frame.p_BL + frame.R_BL * point.p_L;
-      const SimTK::Vec3 a = body.findStationAccelerationInGround(state, SimTK::Vec3(station(0), station(1), station(2)));
-      const SimTK::Vec3 alpha = body.getBodyAngularAcceleration(state);
-      Eigen::Matrix<double, 6, 1> a6;
-      a6 << a[0], a[1], a[2], alpha[0], alpha[1], alpha[2];
-      a6.head<3>() = point.R_BT.transpose() * a6.head<3>();
-      a6.tail<3>() = point.R_BT.transpose() * a6.tail<3>();
-      Eigen::VectorXd xddot(m);
-      for (int i = 0; i < m; ++i) xddot(i) = a6(point.task.rows[static_cast<size_t>(i)]);
+      const Eigen::VectorXd xddot = detail::pointAcceleration(model, state, point);
       const Eigen::VectorXd Lx = L * xddot;
       const double scale = std::max({F.cwiseAbs().maxCoeff(), Lx.cwiseAbs().maxCoeff(), osm.mu->cwiseAbs().maxCoeff(),
                                      osm.p->cwiseAbs().maxCoeff()});
