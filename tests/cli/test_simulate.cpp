@@ -309,6 +309,8 @@ INSTANTIATE_TEST_SUITE_P(
                     "[run] effort_limits: expected true or false"},
         BadScenario{"NegativeStopFrequency", "planar_macro_mini_circle.toml", {{"output_rate", "200.0\nstop_frequency = -5.0"}},
                     "[run] stop_frequency: must be positive"},
+        BadScenario{"HugeStopFrequency", "planar_macro_mini_circle.toml", {{"output_rate", "200.0\nstop_frequency = 1e300"}},
+                    "[run] stop_frequency: must be <= 1e6 rad/s"},
         BadScenario{"UnknownMultiArm", "dual_planar_carry.toml", {{"system", "\"four_arms\""}},
                     "[robot] system: 'four_arms' is not a shipped multi-arm system"},
         BadScenario{"AugmentedOnAnArm", "puma_track_circle.toml", {{"type(?= = \"operational)", "\"augmented-object\""}},

@@ -494,6 +494,8 @@ Scenario loadScenario(const std::string& path) {
   sc.joint_stops = r.boolean(*run, sec, "joint_stops").value_or(true);
   sc.effort_limits = r.boolean(*run, sec, "effort_limits").value_or(true);
   sc.stops.frequency = r.positive(*run, sec, "stop_frequency", sc.stops.frequency);
+  if (sc.stops.frequency > 1e6)  // stiffer stops only make the integrator crawl (and k overflow)
+    r.fail(run->get("stop_frequency"), sec + " stop_frequency", "must be <= 1e6 rad/s, got " + std::to_string(sc.stops.frequency));
   sc.stops.dissipation = r.nonNegative(*run, sec, "stop_dissipation", sc.stops.dissipation);
   sc.stops.enabled = sc.joint_stops;
   if (const auto link = r.string(*run, sec, "record_link")) {
