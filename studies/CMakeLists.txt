@@ -30,7 +30,8 @@ add_library(opspace_studies opspace/studies/run_folder.cpp opspace/studies/study
   opspace/studies/paper/invariance_claim.cpp opspace/studies/paper/theorem2_claim.cpp
   opspace/studies/paper/theorem3_claim.cpp opspace/studies/paper/ellipses_claim.cpp
   opspace/studies/paper/anisotropy_claim.cpp opspace/studies/paper/panda_lambda_claim.cpp
-  opspace/studies/paper/control_claims.cpp opspace/studies/paper/leakage_claim.cpp)
+  opspace/studies/paper/control_claims.cpp opspace/studies/paper/leakage_claim.cpp
+  opspace/studies/paper/figure_data.cpp)
 add_library(opspace::studies ALIAS opspace_studies)
 set_target_properties(opspace_studies PROPERTIES EXPORT_NAME studies POSITION_INDEPENDENT_CODE ON)
 target_include_directories(opspace_studies PUBLIC

@@ -84,7 +84,8 @@ add_dependencies(test_simulate opspace)
 
 opspace_test(test_study cli/test_study.cpp)
 # The paper's claims and their mutations (issue #19).
-opspace_test(test_paper_claims studies/test_paper_claims.cpp studies/test_paper_control_claims.cpp)
+opspace_test(test_paper_claims studies/test_paper_claims.cpp studies/test_paper_control_claims.cpp
+  studies/test_paper_figures.cpp)
 target_compile_definitions(test_study PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>")
 if(TARGET opspace-mpi)  # the MPI path with 2 ranks (Debian OpenMPI)
   target_compile_definitions(test_study PRIVATE OPSPACE_MPI_DRIVER="$<TARGET_FILE:opspace-mpi>"

@@ -35,6 +35,7 @@
 #include "inspect_command.hpp"
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/studies/paper/claims.hpp>
+#include <opspace/studies/paper/figure_data.hpp>
 #include <opspace/studies/study_runner.hpp>
 #include <opspace/studies/study_spec.hpp>
 #include <opspace/studies/usage_error.hpp>
@@ -313,13 +314,13 @@ int runPaper(const PaperArgs& a) {
   Paper p(folder.staging(), a);
   const std::string started = utcStamp();
   std::vector<Claim> claims;
-  auto timed = [&](const std::string& id, const std::string& section, const std::string& statement,
-                   const std::function<void(Claim&)>& body) {
+  // A claim: its id, section and statement come from the library's ClaimResult (adopt); the
+  // body may add a study's evidence and figures.
+  auto timed = [&](const std::string& id, const std::function<void(Claim&)>& body) {
     Claim c;
     c.id = id;
-    c.section = section;
-    c.statement = statement;
-    p.progress(c.statement);
+    c.statement = "(the claim stopped with an error before it was evaluated)";
+    p.progress("claim " + id);
     const auto t0 = std::chrono::steady_clock::now();
     try {
       body(c);
@@ -341,6 +342,9 @@ int runPaper(const PaperArgs& a) {
   // A claim evaluated by the library (studies/opspace/studies/paper), the same function the
   // mutation tests run with wrong implementations.
   auto adopt = [](Claim& c, const paper::ClaimResult& r) {
+    c.id = r.id;
+    c.section = r.section;
+    c.statement = r.statement;
     c.pass = r.pass;
     c.evidence = r.evidence;
     c.command = r.command;
@@ -348,10 +352,8 @@ int runPaper(const PaperArgs& a) {
     c.figures = r.figures;
     c.checks = r.checks;
   };
-  timed("identities", "3-5", "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26) and eq. 22 against Simbody's forward dynamics",
-        [&](Claim& c) { adopt(c, paper::identitiesClaim(product, claim_options)); });
-  timed("theorem1", "5.1", "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one",
-        [&](Claim& c) {
+  timed("identities", [&](Claim& c) { adopt(c, paper::identitiesClaim(product, claim_options)); });
+  timed("theorem1", [&](Claim& c) {
           adopt(c, paper::theorem1Claim(product, claim_options));
           const fs::path s = p.study("theorem1_panda", full ? 0 : 1000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
@@ -369,10 +371,8 @@ int runPaper(const PaperArgs& a) {
           c.command += "; opspace study run theorem1_panda";
           c.figures.push_back(p.rel(s / "theorem1_panda.png"));
         });
-  timed("invariance", "3.2", "Lambda, mu and p in orientation coordinates (eqs. 3, 4, 7): E and Edot against finite differences, eq. 3 in x against Simbody (PUMA 560 and Panda, five representations)",
-        [&](Claim& c) { adopt(c, paper::invarianceClaim(product, claim_options)); });
-  timed("theorem2", "6", "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone (the mini built as its own system)",
-        [&](Claim& c) {
+  timed("invariance", [&](Claim& c) { adopt(c, paper::invarianceClaim(product, claim_options)); });
+  timed("theorem2", [&](Claim& c) {
           adopt(c, paper::theorem2Claim(product, claim_options));
           const fs::path s = p.study("theorem2_margins", full ? 0 : 4000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
@@ -385,8 +385,7 @@ int runPaper(const PaperArgs& a) {
           c.command += "; opspace study run theorem2_margins";
           c.figures.push_back(p.rel(s / "theorem2_margins.png"));
         });
-  timed("mass_ratio", "6", "Theorem 2 holds at every mini/macro mass ratio (mini masses x0.01 .. x100, in the system and in the mini alone)",
-        [&](Claim& c) {
+  timed("mass_ratio", [&](Claim& c) {
           adopt(c, paper::massRatioClaim(product, claim_options));
           const fs::path s = p.study("theorem2_mass_ratio", full ? 0 : 500);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
@@ -399,8 +398,7 @@ int runPaper(const PaperArgs& a) {
                         " samples; median worst margin " + fixed(median(at_small)) + " at x0.01 against " + fixed(median(at_large)) + " at x100";
           c.figures.push_back(p.rel(s / "theorem2_mass_ratio.png"));
         });
-  timed("theorem3", "7", "Theorem 3 (eqs. 33-36): the augmented object's Lambda, mu and p are the sums of the parts, against Simbody's constrained dynamics",
-        [&](Claim& c) {
+  timed("theorem3", [&](Claim& c) {
           adopt(c, paper::theorem3Claim(product, claim_options));
           const fs::path s = p.study("theorem3_grasp_width", full ? 0 : 60);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
@@ -413,22 +411,19 @@ int runPaper(const PaperArgs& a) {
           c.command += "; opspace study run theorem3_grasp_width";
           c.figures.push_back(p.rel(s / "theorem3_grasp_width.png"));
         });
-  timed("ellipses", "4", "Inertia ellipses and ellipsoids over the workspace (planar 2R, PUMA 560): the principal masses are the kinetic energy of the principal motions, and the planar 2R's Lambda is its closed form",
-        [&](Claim& c) {
+  timed("ellipses", [&](Claim& c) {
           adopt(c, paper::ellipsesClaim(product, claim_options));
           for (const char* name : {"planar_2r_ellipses", "puma_ellipses"}) {
             const fs::path s = p.study(name, 0);
             c.figures.push_back(p.rel(s / (std::string(name) + ".png")));
           }
         });
-  timed("anisotropy", "5.3", "Near a singularity the effective mass along the singular direction grows like 1/sigma_min^2, while the mass orthogonal to it stays bounded (planar 2R, PUMA 560 elbow)",
-        [&](Claim& c) {
+  timed("anisotropy", [&](Claim& c) {
           adopt(c, paper::anisotropyClaim(product, claim_options));
           const fs::path s = p.study("puma_anisotropy", full ? 0 : 5000);
           c.figures.push_back(p.rel(s / "puma_anisotropy.png"));
         });
-  timed("panda_lambda", "3, 5.1", "The Panda's 6-D Lambda is the kinetic-energy metric of its task: 1/2 xdot^T Lambda xdot is the smallest kinetic energy of a joint motion with task velocity xdot, reached by qdot = Jbar xdot (Simbody's kinetic energy)",
-        [&](Claim& c) {
+  timed("panda_lambda", [&](Claim& c) {
           adopt(c, paper::pandaLambdaClaim(product, claim_options));
           const fs::path s = p.study("panda_lambda_eigenvalues", full ? 0 : 5000);
           const CsvTable t = readCsvTable((s / "samples.csv").string());
@@ -445,19 +440,13 @@ int runPaper(const PaperArgs& a) {
   paper::ClaimOptions control_options = claim_options;
   control_options.full = full;
   control_options.scenario_folder = p.path("scenarios");
-  timed("tracking", "4", "Unified motion control (eq. 15): the PUMA tracks a 6-D circle",
-        [&](Claim& c) { adopt(c, paper::trackingClaim(product, control_options)); });
-  timed("singularity", "5.3", "The singularity-consistent controller carries the PUMA through its elbow singularity",
-        [&](Claim& c) { adopt(c, paper::singularityClaim(product, control_options)); });
-  timed("dextrous", "6.1", "Dextrous dynamic coordination (eqs. 30-32) keeps the mini near its dextrous posture without disturbing the task",
-        [&](Claim& c) { adopt(c, paper::dextrousClaim(product, control_options)); });
-  timed("augmented", "7", "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held",
-        [&](Claim& c) { adopt(c, paper::augmentedClaim(product, control_options)); });
-  timed("leakage", "5.1",
-        "Null-space torques leave the task alone only through the dynamically consistent inverse: N^T = I - J^T Jbar^T leaks "
-        "nothing into the task acceleration (Simbody's forward dynamics), while the projectors of J+ and of damped least "
-        "squares leak (Panda, planar 3R on 3R)",
-        [&](Claim& c) { adopt(c, paper::leakageClaim(product, claim_options)); });
+  timed("tracking", [&](Claim& c) { adopt(c, paper::trackingClaim(product, control_options)); });
+  timed("singularity", [&](Claim& c) { adopt(c, paper::singularityClaim(product, control_options)); });
+  timed("dextrous", [&](Claim& c) { adopt(c, paper::dextrousClaim(product, control_options)); });
+  timed("augmented", [&](Claim& c) { adopt(c, paper::augmentedClaim(product, control_options)); });
+  timed("leakage", [&](Claim& c) { adopt(c, paper::leakageClaim(product, claim_options)); });
+  timed("force", [&](Claim& c) { adopt(c, paper::forceClaim(product, control_options)); });
+  timed("two_rate", [&](Claim& c) { adopt(c, paper::twoRateClaim(product, control_options)); });
   // Every claim's judged samples (checks.csv: claim, check, residual / tolerance) and their
   // figure, checks/<claim>.png: how close to its tolerance each check came, sample by sample.
   {
@@ -487,13 +476,45 @@ int runPaper(const PaperArgs& a) {
     const int rc = p.system("plot_claim_runs", "/usr/bin/python3 " + shellQuoted((dataDirectory() / "studies" / "plots" / "plot_claim_runs.py").string()) +
                                                    " " + shellQuoted(scenarios.string()));
     for (Claim& c : claims) {
-      if (c.id != "tracking" && c.id != "singularity" && c.id != "dextrous" && c.id != "augmented") continue;
+      if (c.id != "tracking" && c.id != "singularity" && c.id != "dextrous" && c.id != "augmented" && c.id != "force" &&
+          c.id != "two_rate")
+        continue;
       const fs::path png = scenarios / (c.id + ".png");
       if (rc == 0 && fs::exists(png))
         c.figures.push_back(p.rel(png));
       else
         c.evidence += " (its figure could not be drawn: logs/plot_claim_runs.log)";
     }
+  }
+  // The reviewer figures no study draws (studies/opspace/studies/paper/figure_data.hpp): the classic
+  // inertia ellipses with the arms drawn (claim ellipses) and Theorem 3's Lambda_L, Lambda_i and
+  // Lambda_+ side by side (claim theorem3); figures/<name>.json holds what each draws.
+  {
+    p.progress("the inertia-ellipse and Theorem 3 figures");
+    const fs::path figures = p.path("figures");
+    fs::create_directories(figures);
+    const std::vector<std::pair<std::string, std::string>> made = {{"ellipses", "ellipses_arms"}, {"theorem3", "theorem3_ellipses"}};
+    std::string error;
+    try {
+      folder.write("figures/ellipses_arms.json", paper::ellipseFigureJson());
+      folder.write("figures/theorem3_ellipses.json", paper::theorem3FigureJson());
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    const int rc = error.empty() ? p.system("plot_paper_figures", "/usr/bin/python3 " +
+                                                                      shellQuoted((dataDirectory() / "studies" / "plots" / "plot_paper_figures.py").string()) +
+                                                                      " " + shellQuoted(figures.string()))
+                                 : 1;
+    for (Claim& c : claims)
+      for (const auto& [id, name] : made) {
+        if (c.id != id) continue;
+        const fs::path png = figures / (name + ".png");
+        if (rc == 0 && fs::exists(png))
+          c.figures.push_back(p.rel(png));
+        else
+          c.evidence += error.empty() ? " (its " + name + " figure could not be drawn: logs/plot_paper_figures.log)"
+                                      : " (its " + name + " figure has no data: " + error + ")";
+      }
   }
   nlohmann::json manifest;
   manifest["job"] = "paper";

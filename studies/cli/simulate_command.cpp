@@ -68,6 +68,11 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
   text("--decoupling", o.decoupling,
        "Override an operational-space controller's decoupling: full (Lambda^, mu^) | none "
        "(the comparison controller: constant Lambda^, no mu^)");
+  number("--parameter-rate", o.parameter_rate,
+         "Override the controller's parameter update rate (Hz; 0: single rate, the parameters at every servo tick)");
+  text("--velocity-terms", o.velocity_terms,
+       "Override an operational-space controller's two-rate velocity terms: factored (mu = Pi [qdot qdot], Pi at the "
+       "parameter rate, qdot at the servo rate; paper section 4) | held (mu at the parameter rate)");
   number("--estimate-mass-scale", o.estimate_mass_scale,
          "Override an operational-space or augmented-object controller's model error: every mass and inertia of "
          "its estimate scaled by this");

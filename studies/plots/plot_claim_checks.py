@@ -22,6 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from figure_files import save_figure  # noqa: E402
 
 
 def fail(message):
@@ -76,12 +77,7 @@ def main():
         ax.set_xlabel(r"$\log_{10}$(residual / tolerance) per judged sample (median: black bar)")
         ax.set_title("claim '%s': how close each judged check came to its tolerance" % claim, fontsize=9)
         ax.legend(fontsize=7, loc="lower left")
-        for ext in ("png", "svg"):
-            final = os.path.join(out, claim + "." + ext)
-            tmp = os.path.join(out, "." + claim + ".tmp." + ext)
-            fig.savefig(tmp, dpi=100 if ext == "png" else None, bbox_inches="tight")
-            os.replace(tmp, final)
-        plt.close(fig)
+        save_figure(fig, out, claim, dpi=100)
 
 
 if __name__ == "__main__":

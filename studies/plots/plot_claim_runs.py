@@ -4,7 +4,8 @@
   /usr/bin/python3 studies/plots/plot_claim_runs.py <paper folder>/scenarios
 
 Reads the runs the claims wrote (trajectory.csv and manifest.json in tracking/, singularity/,
-dextrous/, dextrous_uncoordinated/, augmented/) and writes one figure per claim into that
+dextrous/, dextrous_uncoordinated/, augmented/, force/, force_still/, force_undecoupled/,
+two_rate_*/) and writes one figure per claim into that
 folder, each as <claim>.png and <claim>.svg (a temporary name, then a rename):
 
   tracking     the position error against time, log scale, with the 1e-4 m bound from t = 2 s;
@@ -18,6 +19,12 @@ folder, each as <claim>.png and <claim>.svg (a temporary name, then a rename):
   augmented    the object's tracking error (1e-4 bound from t = 1 s), the tension error
                (0.01 N bound from t = 0.5 s) and the welds' position error (1e-8 bound);
                |tau_j| / effort_j
+  force        the normal force of the sweep with and without decoupling and of the still press;
+               |f_z - f_z(still)| with the 0.05 N bound and the 0.5 N the comparison must reach;
+               |tau_j| / effort_j of the sweep
+  two_rate     the position error against time at every parameter rate (1e-3 m bound at
+               100 Hz); the excess worst error against the parameter period, log-log, with a
+               slope-1 line; |tau_j| / effort_j at 100 Hz
 A run that is missing is skipped with a note on stderr. Uses Debian's python3-matplotlib (Agg).
 """
 
@@ -32,6 +39,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from figure_files import save_figure  # noqa: E402
 
 
 def fail(message):
@@ -53,12 +61,7 @@ def load(folder):
 
 
 def save(fig, folder, name):
-    for ext in ("png", "svg"):
-        final = os.path.join(folder, name + "." + ext)
-        tmp = os.path.join(folder, "." + name + ".tmp." + ext)
-        fig.savefig(tmp, dpi=110 if ext == "png" else None, bbox_inches="tight")
-        os.replace(tmp, final)
-    plt.close(fig)
+    save_figure(fig, folder, name, dpi=110)
 
 
 def positive(v, floor=1e-16):
@@ -167,6 +170,78 @@ def augmented(folder):
     save(fig, folder, "augmented")
 
 
+def force(folder):
+    sweep, m = load(os.path.join(folder, "force"))
+    still, _ = load(os.path.join(folder, "force_still"))
+    none, _ = load(os.path.join(folder, "force_undecoupled"))
+    k = min(len(sweep["t"]), len(still["t"]), len(none["t"]))
+    t = sweep["t"][:k]
+    fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.5), sharex=True)
+    axes[0].plot(t, still["fz"][:k], lw=2.2, color="0.75", label="standing still (radius 0), with decoupling")
+    axes[0].plot(t, sweep["fz"][:k], lw=1.0, label="sweeping, with decoupling")
+    axes[0].plot(t, none["fz"][:k], lw=1.0, label="sweeping, without decoupling")
+    axes[0].set_ylabel(r"normal force $f_z$ (N)")
+    axes[0].set_title("Claim 15 (eq. 16): the Panda presses the table while it sweeps an 8 cm circle in 0.8 s", fontsize=10)
+    axes[0].legend(fontsize=8)
+    axes[1].semilogy(t, positive(sweep["fz"][:k] - still["fz"][:k]), lw=1.0, label="with decoupling")
+    axes[1].semilogy(t, positive(none["fz"][:k] - still["fz"][:k]), lw=1.0, label="without decoupling")
+    bound_line(axes[1], t, t[0], 0.05, "bound 0.05 N (with decoupling)")
+    axes[1].plot([t[0], t[-1]], [0.5, 0.5], color="tab:orange", ls=":", lw=1.0, label="0.5 N: the comparison must reach it")
+    axes[1].set_ylabel(r"$|f_z - f_z^{still}|$ (N)")
+    axes[1].set_ylim(bottom=1e-6)
+    axes[1].legend(fontsize=8)
+    effort_panel(axes[2], sweep, m, "drive torques of the sweep with decoupling")
+    save(fig, folder, "force")
+
+
+def two_rate(folder):
+    runs = []
+    for name in sorted(os.listdir(folder)):
+        if name.startswith("two_rate_") and os.path.isfile(os.path.join(folder, name, "trajectory.csv")):
+            run, m = load(os.path.join(folder, name))
+            rate = m["controller"]["parameter_rate_hz"]
+            runs.append((rate if rate > 0 else math.inf, run, m))
+    runs.sort(key=lambda r: -r[0])
+    if not runs or runs[0][0] != math.inf:
+        fail(folder + ": no single-rate two-rate run")
+
+    def err(run):
+        return np.sqrt(run["ctrl_e_x"] ** 2 + run["ctrl_e_y"] ** 2 + run["ctrl_e_z"] ** 2)
+
+    fig, axes = plt.subplots(3, 1, figsize=(7.5, 9.0))
+    for rate, run, _ in runs:
+        axes[0].semilogy(run["t"], positive(err(run)), lw=1.0, label="single rate" if rate == math.inf else "%g Hz" % rate)
+    bound_line(axes[0], runs[0][1]["t"], 1.0, 1e-3, "bound 1e-3 m at 100 Hz (from t = 1 s)")
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("position error (m)")
+    axes[0].set_ylim(bottom=1e-7)
+    axes[0].set_title("Claim 16 (Fig. 4): the Panda's circle, servo 1 kHz, parameters at lower rates", fontsize=10)
+    axes[0].legend(fontsize=7, ncol=3)
+    worst0 = err(runs[0][1])[runs[0][1]["t"] >= 1.0].max()
+    periods, excess = [], []
+    for rate, run, _ in runs[1:]:
+        if rate >= 1000:
+            continue
+        periods.append(1e3 / rate)
+        excess.append(err(run)[run["t"] >= 1.0].max() - worst0)
+    periods, excess = np.array(periods), np.array(excess)
+    axes[1].loglog(periods, positive(excess), "o-", label=r"$\max|e(T_p)| - \max|e_{single}|$ after the ramp")
+    if len(periods):
+        ref = excess[np.argmin(np.abs(periods - 10.0))] * periods / 10.0
+        axes[1].loglog(periods, ref, "k:", lw=1.0, label="slope 1 (first order in $T_p$)")
+    axes[1].set_xticks(periods)
+    axes[1].set_xticklabels(["%g" % p for p in periods])
+    axes[1].minorticks_off()
+    axes[1].set_xlabel(r"parameter period $T_p$ (ms)")
+    axes[1].set_ylabel("excess error (m)")
+    axes[1].legend(fontsize=8)
+    at100 = [r for r in runs if r[0] == 100.0]
+    rate, run, m = at100[0] if at100 else runs[-1]
+    effort_panel(axes[2], run, m, "drive torques at %g Hz" % rate)
+    fig.tight_layout()
+    save(fig, folder, "two_rate")
+
+
 def main():
     if len(sys.argv) != 2:
         fail("usage: plot_claim_runs.py <paper folder>/scenarios")
@@ -175,7 +250,9 @@ def main():
         fail(folder + ": not a folder")
     for name, draw, needs in (("tracking", tracking, ["tracking"]), ("singularity", singularity, ["singularity"]),
                               ("dextrous", dextrous, ["dextrous", "dextrous_uncoordinated"]),
-                              ("augmented", augmented, ["augmented"])):
+                              ("augmented", augmented, ["augmented"]),
+                              ("force", force, ["force", "force_still", "force_undecoupled"]),
+                              ("two_rate", two_rate, ["two_rate_single"])):
         if all(os.path.isfile(os.path.join(folder, r, "trajectory.csv")) for r in needs):
             draw(folder)
         else:

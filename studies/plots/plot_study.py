@@ -30,6 +30,7 @@ import tomllib
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Ellipse
+from figure_files import save_figure  # noqa: E402
 
 
 def fail(message):
@@ -50,12 +51,7 @@ def load(folder):
 
 
 def save(fig, folder, stem):
-    for ext in ("png", "svg"):
-        final = os.path.join(folder, stem + "." + ext)
-        tmp = os.path.join(folder, "." + stem + ".tmp." + ext)
-        fig.savefig(tmp, dpi=120, format=ext)
-        os.replace(tmp, final)
-    plt.close(fig)
+    save_figure(fig, folder, stem, dpi=120, tight=False)
 
 
 def wrap(text):
@@ -150,19 +146,43 @@ def plot_anisotropy(spec, c, title):
 
 
 def plot_margins(spec, c, title):
+    """Theorem 2, eq. 29 per k (k = 1: the largest eigenvalue of Lambda, as the analysis numbers
+    them): one panel per k with the histogram of the relative margin 1 - lambda_k(Lambda_o) /
+    lambda_k(Lambda_m(o)) on a log axis (eq. 29 holds where it is >= 0; a violation would be a
+    negative margin, counted in the panel), and the worst margin per sample with the k it came from."""
     margins = numbered(c, "relative_margin_")
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
-    for name in margins:
-        ax[0].hist(c[name], bins=60, histtype="step", label=name.replace("relative_margin_", "k = "))
-    ax[0].set_xlabel("relative margin 1 - lambda_k(combined) / lambda_k(mini)")
+    m = len(margins)
+    fig, ax = plt.subplots(1, m + 1, figsize=(4.2 * (m + 1), 4.3))
+    for k, name in enumerate(margins, start=1):
+        v = c[name][np.isfinite(c[name])]
+        negative = int((v < 0).sum())
+        pos = v[v > 0]
+        lo = math.floor(math.log10(pos.min())) if len(pos) else -8
+        bins = np.logspace(lo, 0, 50)
+        ax[k - 1].hist(np.clip(pos, 10.0 ** lo, 1.0), bins=bins, color="C%d" % (k - 1))
+        ax[k - 1].set_xscale("log")
+        ax[k - 1].set_xlabel(r"$1 - \lambda_%d(\Lambda_o) / \lambda_%d(\Lambda_{m(o)})$" % (k, k))
+        ax[k - 1].set_title("k = %d%s: %d of %d samples below 0 (violations)%s" %
+                            (k, " (the largest)" if k == 1 else " (the smallest)" if k == m else "", negative, len(v),
+                             "" if (v == 0).sum() == 0 else "; %d exactly 0" % int((v == 0).sum())), fontsize=8.5)
     ax[0].set_ylabel("samples")
-    ax[0].legend(fontsize=7)
-    ax[0].set_title(wrap(title), fontsize=9)
-    ax[1].hist(c["worst_margin"], bins=60, color="tab:red")
+    worst = c["worst_margin"]
+    wk = c["worst_k"] if "worst_k" in c else np.zeros_like(worst)
+    pos = worst[worst > 0]
+    lo = math.floor(math.log10(pos.min())) if len(pos) else -8
+    bins = np.logspace(lo, 0, 50)
+    for k in range(1, m + 1):
+        sel = (wk == k) & (worst > 0)
+        ax[m].hist(np.clip(worst[sel], 10.0 ** lo, 1.0), bins=bins, histtype="step", lw=1.5, color="C%d" % (k - 1),
+                   label="worst at k = %d (%d samples)" % (k, int((wk == k).sum())))
+    ax[m].set_xscale("log")
     held = int(c["holds"].sum())
-    ax[1].set_title("worst margin per sample; eq. 29 holds in %d of %d" % (held, len(c["holds"])))
-    ax[1].set_xlabel("worst relative margin")
-    fig.tight_layout()
+    ax[m].set_title("worst margin per sample; eq. 29 holds in %d of %d" % (held, len(c["holds"])), fontsize=8.5)
+    ax[m].set_xlabel(r"$\min_k$ relative margin")
+    ax[m].legend(fontsize=7)
+    fig.suptitle(wrap(title) + r"; eq. 29: $\lambda_k(\Lambda_o) \leq \lambda_k(\Lambda_{m(o)})$, eigenvalues numbered from the largest",
+                 fontsize=9.5)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig
 
 

@@ -447,6 +447,38 @@ TEST_F(Simulate, TensionRegulationOverridesAreCheckedAndApplied) {
   EXPECT_NE(wrong.err.find("--tension-ki: the scenario's controller is not augmented-object"), std::string::npos) << wrong.err;
 }
 
+// The two-rate servo's settings: --parameter-rate and --velocity-terms reach the controller and
+// the manifest; bad values and a controller without them are bad input, with nothing written.
+TEST_F(Simulate, TwoRateSettingsReachTheManifestAndBadValuesAreRejected) {
+  const fs::path sc = variant("panda_track_circle.toml", {{"duration", "0.05"}});
+  for (const auto& [extra, rate, terms] : {std::tuple{"", "100.0", "factored"}, std::tuple{"--parameter-rate 50 --velocity-terms held", "50.0", "held"},
+                                           std::tuple{"--parameter-rate 0", "0.0", "factored"}}) {
+    fs::remove_all(dir_ / "run");
+    const CliResult r = simulate(sc, extra);
+    ASSERT_EQ(r.code, 0) << extra << r.err;
+    const nlohmann::json m = nlohmann::json::parse(readText(dir_ / "run" / "manifest.json"));
+    EXPECT_EQ(m["controller"]["parameter_rate_hz"].dump(), rate) << extra;
+    EXPECT_EQ(m["controller"]["velocity_terms"], terms) << extra;
+  }
+  for (const auto& [extra, message] : {std::pair{"--parameter-rate -1", "--parameter-rate must be finite and >= 0"},
+                                       std::pair{"--velocity-terms sometimes", "--velocity-terms: expected factored or held, got 'sometimes'"}}) {
+    fs::remove_all(dir_ / "run");
+    const CliResult bad = simulate(sc, extra);
+    EXPECT_EQ(bad.code, 2) << extra;
+    EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir_ / "run")) << extra;
+  }
+  const CliResult not_osc = simulate(variant("puma_joint_pd.toml", {{"duration", "0.01"}}), "--velocity-terms held");
+  EXPECT_EQ(not_osc.code, 2);
+  EXPECT_NE(not_osc.err.find("--velocity-terms: the scenario's controller is not operational-space"), std::string::npos) << not_osc.err;
+  const CliResult bad_key = simulate(variant("panda_track_circle.toml", {{"velocity_terms", "\"bogus\""}}, "bogus.toml"));
+  EXPECT_EQ(bad_key.code, 2);
+  EXPECT_NE(bad_key.err.find("velocity_terms"), std::string::npos) << bad_key.err;
+  EXPECT_NE(bad_key.err.find("expected \"factored\" or \"held\", got \"bogus\""), std::string::npos) << bad_key.err;
+  EXPECT_NE(bad_key.err.find("bogus.toml"), std::string::npos) << bad_key.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+}
+
 TEST_F(Simulate, MissingFileAndExistingOutputAreRejected) {
   const CliResult missing = runCli(OPSPACE_CLI, "simulate " + shellQuote((dir_ / "nope.toml").string()) + " --quiet");
   EXPECT_EQ(missing.code, 2);

@@ -626,7 +626,8 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
   const nlohmann::json claims = nlohmann::json::parse(readText(folder / "claims.json"));
   const std::string report = readText(folder / "report.md");
   const std::vector<std::string> expected = {"identities", "theorem1", "invariance", "theorem2", "mass_ratio", "theorem3", "ellipses",
-                                             "anisotropy", "panda_lambda", "tracking", "singularity", "dextrous", "augmented", "leakage"};
+                                             "anisotropy", "panda_lambda", "tracking", "singularity", "dextrous", "augmented", "leakage",
+                                             "force", "two_rate"};
   ASSERT_EQ(claims.size(), expected.size());
   for (size_t i = 0; i < expected.size(); ++i) {
     const auto& c = claims[i];
@@ -638,11 +639,21 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
       EXPECT_NE(report.find("](" + f.get<std::string>() + ")"), std::string::npos) << f;
     }
   }
-  EXPECT_NE(report.find("14 of 14 claims hold"), std::string::npos);
+  EXPECT_NE(report.find("16 of 16 claims hold"), std::string::npos);
   // Every claim has a figure, its judged checks, and checks.csv holds every judged sample.
   long figures = 0, checks = 0, samples = 0;
   for (const auto& c : claims) {
     EXPECT_FALSE(c["figures"].empty()) << c["id"] << " has no figure";
+    const std::string id = c["id"];
+    if (id == "tracking" || id == "singularity" || id == "dextrous" || id == "augmented" || id == "force" || id == "two_rate") {
+      EXPECT_GE(c["figures"].size(), 2u) << id << ": its checks figure and the figure of its runs";
+    }
+    // The reviewer figures drawn from figures/<name>.json (paper/figure_data.hpp).
+    for (const auto& [claim, figure] : {std::pair{"ellipses", "figures/ellipses_arms.png"}, std::pair{"theorem3", "figures/theorem3_ellipses.png"}})
+      if (id == claim) {
+        EXPECT_NE(std::find(c["figures"].begin(), c["figures"].end(), figure), c["figures"].end()) << id;
+        EXPECT_TRUE(fs::exists(folder / (std::string(figure).substr(0, std::string(figure).size() - 4) + ".json"))) << figure;
+      }
     EXPECT_FALSE(c["checks"].empty()) << c["id"] << " has no judged check";
     figures += static_cast<long>(c["figures"].size());
     checks += static_cast<long>(c["checks"].size());
@@ -652,13 +663,13 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
   EXPECT_EQ(static_cast<long>(std::count(checks_csv.begin(), checks_csv.end(), '\n')), samples + 1);
   // report.html: self-contained (every figure embedded, nothing fetched), one section per claim.
   const std::string html = readText(folder / "report.html");
-  EXPECT_NE(html.find("14 of 14 claims hold"), std::string::npos);
+  EXPECT_NE(html.find("16 of 16 claims hold"), std::string::npos);
   auto count = [](const std::string& text, const std::string& what) {
     long n = 0;
     for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
     return n;
   };
-  EXPECT_EQ(count(html, "<h2 id="), 14);
+  EXPECT_EQ(count(html, "<h2 id="), 16);
   EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), figures);
   EXPECT_EQ(count(html, "src=\"http"), 0);
   EXPECT_EQ(count(html, "<script"), 0);
@@ -682,14 +693,14 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
     }
     EXPECT_EQ(bytes, readText(folder / first)) << first;
   }
-  // tables.tex: the claim table (13 rows) and one row per judged check.
+  // tables.tex: the claim table (one row per claim) and one row per judged check.
   const std::string tex = readText(folder / "tables.tex");
   EXPECT_EQ(count(tex, "\\begin{tabular}"), 1);
   EXPECT_EQ(count(tex, "\\end{tabular}"), 1);
   EXPECT_EQ(count(tex, "\\begin{longtable}"), 1);
   EXPECT_EQ(count(tex, "\\end{longtable}"), 1);
-  EXPECT_EQ(count(tex, " & holds & "), 14);
-  EXPECT_EQ(count(tex, " \\\\\n"), 14 + checks + 3) << "14 claim rows, one per check, and the three header rows";
+  EXPECT_EQ(count(tex, " & holds & "), 16);
+  EXPECT_EQ(count(tex, " \\\\\n"), 16 + checks + 3) << "16 claim rows, one per check, and the three header rows";
   for (const auto& e : fs::directory_iterator(dir_ / "nb" / "paper"))  // no staging folder left behind
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   const CliResult again = runCli(OPSPACE_CLI, "paper --quiet --run-id p --out-root " + shellQuote((dir_ / "nb").string()));

@@ -361,8 +361,49 @@ TEST(OperationalSpaceController, ResetForgetsEarlierTicksAndALateEstimateIsUsed)
   auto early = make();
   early->setEstimateModel(estimate);
   early->servo(at0, reference);
-  EXPECT_TRUE(matricesNear(after, reference, 0.0));
+  // The two-rate servo's mu comes from the velocity coefficients Pi (polarization): equal to the
+  // single-rate tick's mu up to rounding.
+  EXPECT_TRUE(matricesNear(after, reference, 1e-12));
   EXPECT_FALSE(matricesNear(after, before, 1e-3));
+}
+
+// Paper §4 (Fig. 4): the slow layer stores the configuration-only coefficients; the servo applies
+// them to the velocity it measures. A servo tick at the slow layer's q but another qdot must then
+// give the torque a single-rate tick computes at that (q, qdot) from mu evaluated directly, while
+// holding mu from the slow tick (velocity_terms = held) gives another torque.
+TEST(TwoRateServo, FactoredVelocityTermsAreMuAtTheServoTicksVelocity) {
+  for (const std::string name : {"puma560", "panda"}) {
+    SCOPED_TRACE(name);
+    const auto robot = shipped(name);
+    const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+    const int n = model.nv();
+    const OperationalPoint point = pointOn(robot.tip, Eigen::Vector3d(0, 0, 0.1));
+    const Eigen::VectorXd q = robot.nominal_q + Eigen::VectorXd::LinSpaced(n, 0.05, 0.3);
+    const Eigen::VectorXd qd_slow = Eigen::VectorXd::LinSpaced(n, -0.4, 0.5), qd_fast = Eigen::VectorXd::LinSpaced(n, 1.2, -0.9);
+    SimTK::State s = stateAt(model, q);
+    TaskKinematics tk;
+    computeTaskKinematics(model, s, point, tk);
+    const TaskTrajectory hold = holdTrajectory(tk.p_BP + Eigen::Vector3d(0.01, -0.02, 0.01), tk.R_BL);
+    auto make = [&](double parameter_period, bool factored) {
+      OperationalSpaceGains gains;
+      gains.factor_velocity_terms = factored;
+      auto c = std::make_shared<OperationalSpaceController>(point, hold, gains);
+      c->setRates(1e-3, parameter_period);
+      return c;
+    };
+    const ControllerContext slow{model, 0.0, q, qd_slow, Eigen::VectorXd()}, fast{model, 0.0, q, qd_fast, Eigen::VectorXd()};
+    Eigen::VectorXd factored, held, single, unused;
+    auto two_rate = make(1e-2, true), two_rate_held = make(1e-2, false);
+    for (auto* c : {&two_rate, &two_rate_held}) {
+      (*c)->updateParameters(slow);
+      (*c)->servo(slow, unused);
+    }
+    two_rate->servo(fast, factored);
+    two_rate_held->servo(fast, held);
+    make(0.0, true)->servo(fast, single);
+    EXPECT_TRUE(matricesNear(factored, single, 1e-10));
+    EXPECT_FALSE(matricesNear(held, single, 1e-4)) << "mu held from the slow tick: the test cannot see mu";
+  }
 }
 
 }  // namespace

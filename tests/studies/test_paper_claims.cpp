@@ -602,7 +602,7 @@ TEST(PaperClaims, EveryRegisteredClaimHasAMutation) {
     ids.insert(c.id);
     EXPECT_FALSE(mutationRegistry()[c.id].empty()) << "claim '" << c.id << "' has no mutation test";
   }
-  EXPECT_EQ(ids.size(), 14u);
+  EXPECT_EQ(ids.size(), 16u);
   for (const auto& [claim, tests] : mutationRegistry())
     EXPECT_TRUE(ids.count(claim)) << "mutation tests registered for an unknown claim '" << claim << "'";
 }

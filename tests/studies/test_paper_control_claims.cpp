@@ -1,4 +1,4 @@
-// The control claims of the paper (tracking, singularity, dextrous, augmented: studies/opspace/
+// The control claims of the paper (tracking, singularity, dextrous, augmented, force, two_rate: studies/opspace/
 // studies/paper/control_claims.cpp) hold with the product's controllers and FAIL with named
 // wrong ones, built here from the public API and handed to the same claim functions through
 // PaperImplementation::controller. Each test names the checks that must catch the mutation.
@@ -12,6 +12,7 @@
 #include <set>
 #include <string>
 
+#include <opspace/compute.hpp>
 #include <opspace/control/augmented_object_controller.hpp>
 #include <opspace/dynamics/joint_space_dynamics.hpp>
 #include <opspace/studies/paper/claims.hpp>
@@ -173,6 +174,117 @@ CLAIM_MUTATION_TEST("augmented", AugmentedFailsWhenTheObjectMassIsHalvedInTheCon
                                        ClaimOptions());
   // 2e-2 against 1e-4 (the tension error lands near its bound too, so it is not asserted).
   EXPECT_TRUE(failedSet(r).count("tracking_error")) << r.evidence;
+}
+
+// ---- force control with and without decoupling (§4, eq. 16) -----------------------------------
+
+TEST(PaperClaims, ForceHoldsWithTheLibrary) {
+  const ClaimResult r = forceClaim(PaperImplementation::product(), ClaimOptions());
+  EXPECT_TRUE(r.pass) << r.evidence;
+  expectEveryCheckJudged(r);
+}
+
+/// The sweep's controller without dynamic decoupling (the comparison controller: constant
+/// Lambda^, no mu^) in place of the decoupled one.
+CLAIM_MUTATION_TEST("force", ForceFailsWithoutDecoupling) {
+  const ClaimResult r = forceClaim(withController("force", [](ScenarioSimulation& sim) {
+                                     ScenarioOverrides o;
+                                     o.decoupling = "none";
+                                     return controllerWith(sim, o);
+                                   }),
+                                   ClaimOptions());
+  EXPECT_EQ(failedSet(r), (std::set<std::string>{"force_independent_of_motion", "motion_tracked"})) << r.evidence;
+}
+
+/// The centrifugal and Coriolis forces mu dropped from the decoupled controller (Lambda^ and p^
+/// kept): its torque minus J^T mu(q, qdot) of the tool point.
+CLAIM_MUTATION_TEST("force", ForceFailsWhenMuIsDropped) {
+  const ClaimResult r = forceClaim(
+      withController("force",
+                     [](ScenarioSimulation& sim) {
+                       OperationalPoint point;
+                       point.link = sim.scenario().osc->tip;
+                       point.p_L = sim.scenario().osc->point;
+                       auto model = std::make_shared<Model>(Model::referencing(sim.model(), {point}));
+                       auto data = std::make_shared<Data>(*model);
+                       return std::make_shared<Altered>(
+                           sim.controller(),
+                           [model, data](const ControllerContext& ctx, Eigen::VectorXd& tau) {
+                             compute(*model, *data, ctx.q, ctx.qdot);
+                             const OperationalSpaceModel& osm = data->result(0);
+                             tau -= osm.task.J.transpose() * *osm.mu;
+                           },
+                           std::make_shared<std::pair<std::shared_ptr<Model>, std::shared_ptr<Data>>>(model, data));
+                     }),
+      ClaimOptions());
+  EXPECT_TRUE(failedSet(r).count("force_independent_of_motion")) << r.evidence;
+}
+
+// ---- the two-rate servo (§4, Fig. 4) ----------------------------------------------------------
+
+TEST(PaperClaims, TwoRateHoldsWithTheLibrary) {
+  const ClaimResult r = twoRateClaim(PaperImplementation::product(), ClaimOptions());
+  EXPECT_TRUE(r.pass) << r.evidence;
+  expectEveryCheckJudged(r);
+}
+
+/// A controller whose slow layer the simulation drives, changed by `late`: given each parameter
+/// tick's context, it passes on another one (or none, to skip the update).
+class SlowLayerAltered final : public Controller {
+ public:
+  /// Returns false to skip the update; may change q and qdot.
+  using Change = std::function<bool(Eigen::VectorXd& q, Eigen::VectorXd& qdot)>;
+  SlowLayerAltered(std::shared_ptr<Controller> inner, Change change) : inner_(std::move(inner)), change_(std::move(change)) {}
+  std::string name() const override { return inner_->name(); }
+  void updateParameters(const ControllerContext& ctx) override {
+    ControllerContext altered{ctx.model, ctx.t, ctx.q, ctx.qdot, ctx.wrench};
+    if (change_(altered.q, altered.qdot)) inner_->updateParameters(altered);
+  }
+  void servo(const ControllerContext& ctx, Eigen::VectorXd& tau) override { inner_->servo(ctx, tau); }
+  void reset() override { inner_->reset(); }
+  std::vector<std::string> diagnosticNames() const override { return inner_->diagnosticNames(); }
+  Eigen::VectorXd diagnostics() const override { return inner_->diagnostics(); }
+
+ private:
+  std::shared_ptr<Controller> inner_;
+  Change change_;
+};
+
+/// Every two-rate run's slow layer altered by a fresh `make()` (the single-rate run has no slow
+/// layer the simulation drives).
+PaperImplementation withSlowLayer(std::function<SlowLayerAltered::Change()> make) {
+  PaperImplementation impl = PaperImplementation::product();
+  impl.controller = [make](const std::string& name, ScenarioSimulation& sim) -> std::shared_ptr<Controller> {
+    if (name.rfind("two_rate_", 0) != 0 || name == "two_rate_single") return sim.controller();
+    return std::make_shared<SlowLayerAltered>(sim.controller(), make());
+  };
+  return impl;
+}
+
+/// The slow layer one parameter period late: each update uses the state of the previous one.
+CLAIM_MUTATION_TEST("two_rate", TwoRateFailsWhenTheSlowLayerIsOnePeriodLate) {
+  const ClaimResult r = twoRateClaim(withSlowLayer([] {
+                                       auto previous = std::make_shared<std::pair<Eigen::VectorXd, Eigen::VectorXd>>();
+                                       return [previous](Eigen::VectorXd& q, Eigen::VectorXd& qdot) {
+                                         if (previous->first.size() == 0) *previous = {q, qdot};
+                                         std::swap(previous->first, q);
+                                         std::swap(previous->second, qdot);
+                                         return true;
+                                       };
+                                     }),
+                                     ClaimOptions());
+  // At 1 kHz the late update is 1 ms stale: 5e4 times the tolerance. The staleness doubles at
+  // every rate, so the fitted slope lands near its bound (1.27 against 1.25): not asserted.
+  EXPECT_TRUE(failedSet(r).count("equal_rates_are_single_rate")) << r.evidence;
+  EXPECT_FALSE(failedSet(r).count("runs_completed")) << r.evidence;
+}
+
+/// No slow layer at all: the parameters of the first tick held for the whole run.
+CLAIM_MUTATION_TEST("two_rate", TwoRateFailsWhenTheParametersAreNeverUpdated) {
+  const ClaimResult r =
+      twoRateClaim(withSlowLayer([] { return [](Eigen::VectorXd&, Eigen::VectorXd&) { return false; }; }), ClaimOptions());
+  EXPECT_TRUE(failedSet(r).count("equal_rates_are_single_rate")) << r.evidence;
+  EXPECT_TRUE(failedSet(r).count("staleness_first_order")) << r.evidence;
 }
 
 }  // namespace

@@ -183,7 +183,7 @@ Scenario loadScenario(const std::string& path) {
     } else if (sc.controller == "operational-space") {
       r.onlyKeys(*c, sec, {"type", "tip", "point", "kp", "kv", "kf", "ki", "kvf", "integral_limit", "kp_posture",
                            "kd_posture", "force_axes", "force_frame_rpy", "desired_force", "null_space", "posture",
-                           "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale", "decoupling", "k_limit", "limit_margin",
+                           "servo_rate", "parameter_rate", "trajectory", "estimate_mass_scale", "decoupling", "velocity_terms", "k_limit", "limit_margin",
                            "desired_force_step", "force_step_time",
                            "estimate_payload_link", "estimate_payload_mass", "estimate_payload_point"});
     } else if (sc.controller == "singularity") {
@@ -247,6 +247,10 @@ Scenario loadScenario(const std::string& path) {
       if (decoupling != "full" && decoupling != "none")
         r.fail(c->get("decoupling"), sec + " decoupling", "expected \"full\" or \"none\", got \"" + decoupling + "\"");
       g.decoupled = decoupling == "full";
+      const std::string velocity_terms = r.string(*c, sec, "velocity_terms").value_or("factored");
+      if (velocity_terms != "factored" && velocity_terms != "held")
+        r.fail(c->get("velocity_terms"), sec + " velocity_terms", "expected \"factored\" or \"held\", got \"" + velocity_terms + "\"");
+      g.factor_velocity_terms = velocity_terms == "factored";
       if (const auto ns = r.string(*c, sec, "null_space")) {
         try {
           o.null_space = NullSpaceInverse::parse(*ns);

@@ -80,6 +80,17 @@ void applyOverrides(Scenario& sc, const ScenarioOverrides& a) {
       throw UsageError("--decoupling: expected full or none, got '" + *a.decoupling + "'");
     sc.osc->gains.decoupled = *a.decoupling == "full";
   }
+  if (a.velocity_terms) {
+    if (!sc.osc) throw UsageError("--velocity-terms: the scenario's controller is not operational-space");
+    if (*a.velocity_terms != "factored" && *a.velocity_terms != "held")
+      throw UsageError("--velocity-terms: expected factored or held, got '" + *a.velocity_terms + "'");
+    sc.osc->gains.factor_velocity_terms = *a.velocity_terms == "factored";
+  }
+  if (a.parameter_rate) {
+    if (!(*a.parameter_rate >= 0) || !std::isfinite(*a.parameter_rate))
+      throw UsageError("--parameter-rate must be finite and >= 0 (0: single rate), got " + std::to_string(*a.parameter_rate));
+    sc.parameter_rate = *a.parameter_rate;
+  }
   for (const auto& [flag, given, field] : {std::tuple{"--k-dextrous", a.k_dextrous, &DextrousGains::k_dextrous},
                                            std::tuple{"--k-limit", a.k_limit, &DextrousGains::k_limit}}) {
     if (!given) continue;
@@ -476,6 +487,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   if (sc.osc) {
     manifest["controller"]["null_space"] = sc.osc->null_space.describe();
     manifest["controller"]["decoupling"] = sc.osc->gains.decoupled ? "full" : "none";
+    manifest["controller"]["velocity_terms"] = sc.osc->gains.factor_velocity_terms ? "factored" : "held";
     manifest["controller"]["estimate_mass_scale"] = sc.osc->estimate.scale;
     const auto& payloads = sc.osc->estimate.point_masses;
     manifest["controller"]["estimate_payload"] = {{"link", payloads.empty() ? std::string() : payloads[0].link},

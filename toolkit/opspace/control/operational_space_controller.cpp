@@ -136,6 +136,29 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
   // The estimate model at the measured q, qdot (same coordinates), else the simulated robot at
   // its own state.
   const Model& model = model_source_.bind(estimate_model_ ? *estimate_model_ : ctx.model, point_);
+  factored_ = parameterPeriod() > 0 && gains_.decoupled && gains_.factor_velocity_terms;
+  if (factored_) {
+    // mu(q, qdot) is a quadratic form in qdot: Pi_ii = mu(e_i), Pi_ij = mu(e_i + e_j) - Pi_ii - Pi_jj
+    // (column j (j + 1) / 2 + i for i <= j), each at this q.
+    const Eigen::Index n = ctx.qdot.size();
+    Pi_.setZero(6, n * (n + 1) / 2);
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+    auto mu_at = [&]() -> Eigen::Matrix<double, 6, 1> {
+      compute(model, model_source_.data(), ctx.q, e, options);
+      return *model_source_.data().result(0).mu;
+    };
+    for (Eigen::Index i = 0; i < n; ++i) {
+      e(i) = 1;
+      Pi_.col(i * (i + 1) / 2 + i) = mu_at();
+      e(i) = 0;
+    }
+    for (Eigen::Index j = 1; j < n; ++j)
+      for (Eigen::Index i = 0; i < j; ++i) {
+        e(i) = 1, e(j) = 1;
+        Pi_.col(j * (j + 1) / 2 + i) = mu_at() - Pi_.col(i * (i + 1) / 2 + i) - Pi_.col(j * (j + 1) / 2 + j);
+        e(i) = 0, e(j) = 0;
+      }
+  }
   compute(model, model_source_.data(), ctx.q, ctx.qdot, options);
   const OperationalSpaceModel& osm = model_source_.data().result(0);
   if (gains_.decoupled || !frozen_) estimate_.Lambda = *osm.Lambda;
@@ -150,6 +173,12 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
 void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::VectorXd& tau) {
   const bool single_rate = !have_parameters_ || parameterPeriod() == 0.0;
   if (single_rate) updateParameters(ctx);
+  if (factored_ && !single_rate) {  // the paper's two-rate split: mu from the held Pi and this qdot
+    Eigen::VectorXd qq(Pi_.cols());
+    for (Eigen::Index j = 0, k = 0; j < ctx.qdot.size(); ++j)
+      for (Eigen::Index i = 0; i <= j; ++i) qq(k++) = ctx.qdot(i) * ctx.qdot(j);
+    estimate_.mu = Pi_ * qq;
+  }
   if (!q_posture_) q_posture_ = ctx.q, posture_from_first_tick_ = true;
   // The task kinematics of the measured robot (not of the estimate) at the measured q, qdot.
   // The slow layer has just computed them for this robot at this q, qdot when it ran in this tick
@@ -193,6 +222,7 @@ void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::Vect
 
 void OperationalSpaceController::reset() {
   frozen_ = false;
+  factored_ = false;
   have_parameters_ = false;
   if (posture_from_first_tick_) q_posture_.reset(), posture_from_first_tick_ = false;
   integral_.setZero();

@@ -77,6 +77,12 @@ struct OperationalSpaceGains {
   /// false: the comparison controller without dynamic decoupling (a hybrid position/force
   /// controller "without dynamics"): Lambda^ frozen at its first value, mu^ = 0, only p^ kept.
   bool decoupled = true;
+  /// Two-rate operation (a parameter period > 0; paper §4, Fig. 4): how the servo gets mu.
+  /// true (the paper's factoring): the slow layer stores the configuration-only coefficients Pi
+  /// of mu = Pi [qdot_i qdot_j] (i <= j) at its q, found by polarization of the quadratic form
+  /// mu(q, qdot), and every servo tick applies them to the measured qdot; false: mu held from the
+  /// slow layer's tick, like Lambda and p. Single-rate operation evaluates mu at every tick.
+  bool factor_velocity_terms = true;
   /// Throws std::invalid_argument for a negative or non-finite gain.
   void validate() const;
 };
@@ -96,7 +102,7 @@ class OperationalSpaceController final : public Controller {
   void setForceProfile(std::function<Eigen::Matrix<double, 6, 1>(double)> profile) { force_profile_ = std::move(profile); }
 
   /// Forgets the earlier ticks: the frozen Lambda (gains.decoupled = false), the cached
-  /// parameters, the posture taken at the first tick (not one set by setPosture), the force
+  /// parameters (with the velocity coefficients Pi), the posture taken at the first tick (not one set by setPosture), the force
   /// integral and its clock, the diagnostics.
   void reset() override;
 
@@ -137,6 +143,8 @@ class OperationalSpaceController final : public Controller {
   bool have_parameters_ = false;
   TaskDynamicsEstimate estimate_;
   Eigen::MatrixXd N_T_;
+  Eigen::MatrixXd Pi_;          ///< mu = Pi_ [qdot_i qdot_j] at the slow layer's q (two-rate, factored)
+  bool factored_ = false;       ///< the last parameter update stored Pi_
   Eigen::Matrix<double, 6, 1> integral_ = Eigen::Matrix<double, 6, 1>::Zero();
   double last_t_ = 0;
   Eigen::Matrix<double, 6, 1> error_ = Eigen::Matrix<double, 6, 1>::Zero();

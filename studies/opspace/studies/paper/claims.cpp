@@ -88,7 +88,8 @@ const std::vector<RegisteredClaim>& registeredClaims() {
       {"theorem2", theorem2Claim},       {"mass_ratio", massRatioClaim},    {"theorem3", theorem3Claim},
       {"ellipses", ellipsesClaim},       {"anisotropy", anisotropyClaim},   {"panda_lambda", pandaLambdaClaim},
       {"tracking", trackingClaim},       {"singularity", singularityClaim}, {"dextrous", dextrousClaim},
-      {"augmented", augmentedClaim},     {"leakage", leakageClaim},
+      {"augmented", augmentedClaim},     {"leakage", leakageClaim},         {"force", forceClaim},
+      {"two_rate", twoRateClaim},
   };
   return claims;
 }

@@ -111,6 +111,26 @@
 //                      |Gamma_0|); with the kinematic projector of J+ and with that of damped
 //                      least squares (rho = 0.01 sigma_max(J)), at least 1e-3 at every sample:
 //                      the measurement can see a leak, and these inverses have one.
+//   forceClaim       (§4, eq. 16) studies/scenarios/panda_press_sweep.toml: the Panda presses a
+//                    frictionless compliant table (10 N, a step to 20 N at 1.5 s) while it
+//                    sweeps an 8 cm circle in 0.8 s (about 0.6 m/s); run three times: the sweep,
+//                    the same press standing still (radius 0), and the sweep with the
+//                    comparison controller (no dynamic decoupling: constant Lambda^, no mu^):
+//                      all complete; with decoupling, the normal force of the sweep within
+//                      0.05 N of the still press's at every sample (the force loop does not
+//                      see the motion); the motion error after the ramp within 2e-3 m; without
+//                      decoupling the sweep's force deviates by at least 0.5 N (the motion is
+//                      fast enough for decoupling to matter); the sweep within its limits.
+//   twoRateClaim     (§4, Fig. 4) studies/scenarios/panda_track_circle.toml: the Panda tracks a
+//                    6-D circle under a 1 kHz servo, the dynamic parameters at single rate, at
+//                    1 kHz through the two-rate path, and at 200, 100, 50 and 20 Hz (the servo
+//                    applies the held configuration-only coefficients to the measured qdot):
+//                      all complete; at 1 kHz the two-rate path is the single-rate controller
+//                      (errors within 1e-9 m); at 100 Hz the error after the ramp within
+//                      1e-3 m; the excess of the worst error over single rate grows first-order
+//                      in the parameter period (log-log slope within 1 +- 0.25: the staleness is
+//                      that of the configuration, paced by its rate of change); every run
+//                      within its limits.
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -201,7 +221,8 @@ struct PaperImplementation {
   /// it (product: singularInertia, analysis/singularity_analysis).
   using SingularInertiaRoute = std::function<SingularInertia(const OperationalSpaceModel& osm)>;
   /// The controller of a control claim's scenario run (`run` names it: "tracking",
-  /// "singularity", "dextrous", "dextrous_uncoordinated", "augmented"). Product: the scenario's
+  /// "singularity", "dextrous", "dextrous_uncoordinated", "augmented", "force", "force_still",
+  /// "force_undecoupled", "two_rate_single", "two_rate_1000", "two_rate_<Hz>"). Product: the scenario's
   /// own controller, sim.controller(). A test returns a wrong one, e.g. one wrapping it.
   using ControllerRoute = std::function<std::shared_ptr<Controller>(const std::string& run, ScenarioSimulation& sim)>;
   OperationalSpace operational_space;
@@ -238,6 +259,10 @@ ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions
 ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult leakageClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult forceClaim(const PaperImplementation& impl, const ClaimOptions& options);
+ClaimResult twoRateClaim(const PaperImplementation& impl, const ClaimOptions& options);
+/// The parameter rates (Hz) of the two-rate claim's fit, besides single rate and 1 kHz.
+const std::vector<double>& twoRateParameterRates();
 
 /// Every claim `opspace paper` reports, in its order: the id and the function. The mutation
 /// tests check that each has at least one named wrong implementation that fails it.

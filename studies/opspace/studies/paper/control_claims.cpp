@@ -1,7 +1,10 @@
-// Claims "tracking" (§4), "singularity" (§5.3), "dextrous" (§6.1) and "augmented" (§7): the
-// control claims, each a run of a shipped scenario judged from its trajectory.csv. See claims.hpp.
+// Claims "tracking", "force" and "two_rate" (§4), "singularity" (§5.3), "dextrous" (§6.1) and
+// "augmented" (§7): the control claims, each judged from the trajectory.csv of runs of a shipped
+// scenario. See claims.hpp.
 
+#include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -50,12 +53,15 @@ struct ScenarioRun {
   LimitReport limits;                ///< clamped torques and coordinates past a limit (servo ticks)
 };
 
-/// Runs a shipped scenario (studies/scenarios/<file>.toml) with `overrides` and the
-/// implementation's controller, into place/<run>; reads its trajectory back.
+/// Runs a shipped scenario (studies/scenarios/<file>.toml) with `overrides` (and `edit`, for
+/// what no override reaches) and the implementation's controller, into place/<run>; reads its
+/// trajectory back.
 ScenarioRun runScenario(const std::string& file, const std::string& run, const ScenarioOverrides& overrides,
-                        const PaperImplementation& impl, const RunPlace& place) {
+                        const PaperImplementation& impl, const RunPlace& place,
+                        const std::function<void(Scenario&)>& edit = nullptr) {
   Scenario sc = loadScenario((dataDirectory() / "studies" / "scenarios" / (file + ".toml")).string());
   applyOverrides(sc, overrides);
+  if (edit) edit(sc);
   ScenarioSimulation sim(sc);
   if (impl.controller) {
     std::shared_ptr<Controller> c = impl.controller(run, sim);
@@ -107,6 +113,9 @@ std::string limitsText(const LimitReport& L) {
   return effort + ", " + limit;
 }
 
+constexpr const char* kWithinLimits =
+    "no commanded torque beyond its effort limit and no joint past a position limit, at any tick";
+
 /// The run stayed inside its drives' efforts and its joints' ranges (stops and saturation are on
 /// in every shipped scenario): one sample, residual = saturated + past-limit ticks, against 0.5.
 void recordWithinLimits(ClaimCheck& k, const ScenarioRun& r, const std::string& run) {
@@ -132,7 +141,7 @@ ClaimResult trackingClaim(const PaperImplementation& impl, const ClaimOptions& o
   c.statement = "Unified motion control (eq. 15): the PUMA tracks a 6-D circle";
   c.command = "opspace simulate studies/scenarios/puma_track_circle.toml";
   c.checks = {{"run_completed", "the integrator reached the end of the run"},
-              {"within_limits", "no commanded torque beyond its effort limit and no joint past a position limit, at any tick"},
+              {"within_limits", kWithinLimits},
               {"position_error", "|x_d - x| of the point after t = 2 s against 1e-4 m"}};
   const RunPlace place(options.scenario_folder);
   const ScenarioRun r = runScenario("puma_track_circle", "tracking", {}, impl, place);
@@ -158,7 +167,7 @@ ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions
               {"elbow_crossed", "the elbow factor s at the end has the sign opposite to its start (residual 1 if not, against 0.5)"},
               {"torque_step", "the largest torque change between servo ticks against 1 N m"},
               {"perpendicular_error", "the error orthogonal to the singular direction against 1e-3 m"},
-              {"within_limits", "no commanded torque beyond its effort limit and no joint past a position limit, at any tick"}};
+              {"within_limits", kWithinLimits}};
   const RunPlace place(options.scenario_folder);
   const ScenarioRun r = runScenario("puma_elbow_stretch", "singularity", {}, impl, place);
   recordCompleted(c.checks[0], r, "singularity");
@@ -190,8 +199,7 @@ ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& o
               {"task_undisturbed", "e_with(t) against 2 e_without(t) + 1e-4 m at every sample"},
               {"mini_deviation_falls", "mean deviation with coordination / mean without against 0.5"},
               {"deviation_at_end", "max |q_i - q*_i| / half-range at the end, with coordination, against 0.05"},
-              {"within_limits", "with coordination: no commanded torque beyond its effort limit and no joint past a position limit, at "
-                                "any tick (the uncoordinated run's events are reported, not judged)"}};
+              {"within_limits", std::string("with coordination: ") + kWithinLimits + " (the uncoordinated run's events are reported, not judged)"}};
   const RunPlace place(options.scenario_folder);
   ScenarioOverrides o, without;
   if (!options.full) o.duration = 4.0;
@@ -230,7 +238,7 @@ ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& 
               {"tracking_error", "|e| of the object after t = 1 s against 1e-4"},
               {"weld_error", "the closed chain's position constraint error against 1e-8"},
               {"tension_error", "|measured - commanded tension| after t = 0.5 s against 0.01 N"},
-              {"within_limits", "no commanded torque beyond its effort limit and no joint past a position limit, at any tick"}};
+              {"within_limits", kWithinLimits}};
   const RunPlace place(options.scenario_folder);
   ScenarioOverrides o;
   if (!options.full) o.duration = 1.5;
@@ -254,6 +262,135 @@ ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& 
   }
   return finish(c, "tracking error after 1 s " + num(e) + ", weld error " + num(weld) + ", tension error " + num(tension) + " N; " +
                        limitsText(r.limits));
+}
+
+ClaimResult forceClaim(const PaperImplementation& impl, const ClaimOptions& options) {
+  ClaimResult c;
+  c.id = "force";
+  c.section = "4";
+  c.statement = "Unified motion and force control (eq. 16): with dynamic decoupling the force loop does not see the motion";
+  c.command = "opspace simulate studies/scenarios/panda_press_sweep.toml [--decoupling none]";
+  c.checks = {{"runs_completed", "the sweep with decoupling, the same press standing still (radius 0), and the sweep without decoupling reached their end"},
+              {"force_independent_of_motion", "|f_z(sweep) - f_z(still)|, both with decoupling, at every sample against 0.05 N"},
+              {"motion_tracked", "|e| of the point in the motion directions after the ramp (t >= 0.5 s), with decoupling, against 2e-3 m"},
+              {"decoupling_matters", "0.5 N / max |f_z(sweep without decoupling) - f_z(still)| against 1: the sweep is fast enough that "
+                                     "the comparison controller's force deviates by at least 0.5 N"},
+              {"within_limits", std::string("the sweep with decoupling: ") + kWithinLimits}};
+  const RunPlace place(options.scenario_folder);
+  ScenarioOverrides o, none;
+  if (!options.full) o.duration = 2.0;  // the force step at 1.5 s included
+  none = o;
+  none.decoupling = "none";
+  const std::string file = "panda_press_sweep";
+  const ScenarioRun sweep = runScenario(file, "force", o, impl, place);
+  const ScenarioRun still = runScenario(file, "force_still", o, impl, place, [](Scenario& sc) { sc.osc->circle.radius = 0.0; });
+  const ScenarioRun undecoupled = runScenario(file, "force_undecoupled", none, impl, place);
+  const bool completed = sweep.completed && still.completed && undecoupled.completed;
+  c.checks[0].record(completed ? 0.0 : 1.0, 0.5,
+                     !sweep.completed ? "sweep: " + sweep.message
+                     : !still.completed ? "still: " + still.message
+                     : !undecoupled.completed ? "without decoupling: " + undecoupled.message : "all three");
+  const size_t rows = std::min({sweep.t.rows.size(), still.t.rows.size(), undecoupled.t.rows.size()});
+  double with = 0, without = 0, motion = 0;
+  for (size_t i = 0; i < rows; ++i) {
+    const double t = sweep.t.at(i, "t"), reference = still.t.at(i, "fz");
+    const double d = std::abs(sweep.t.at(i, "fz") - reference);
+    with = std::max(with, d);
+    without = std::max(without, std::abs(undecoupled.t.at(i, "fz") - reference));
+    c.checks[1].record(d, 0.05, at(t));
+    if (t >= 0.5) {
+      const double e = std::hypot(sweep.t.at(i, "ctrl_e_x"), sweep.t.at(i, "ctrl_e_y"));
+      motion = std::max(motion, e);
+      c.checks[2].record(e, 2e-3, at(t));
+    }
+  }
+  if (rows > 0) c.checks[3].record(without > 0 ? 0.5 / without : std::numeric_limits<double>::infinity(), 1.0, "the whole sweep");
+  recordWithinLimits(c.checks[4], sweep, "force");
+  return finish(c, "normal force of the sweep against standing still: " + num(with) + " N with decoupling, " + num(without) +
+                       " N without; motion error " + num(motion) + " m; " + limitsText(sweep.limits));
+}
+
+const std::vector<double>& twoRateParameterRates() {
+  static const std::vector<double> rates = {200.0, 100.0, 50.0, 20.0};
+  return rates;
+}
+
+ClaimResult twoRateClaim(const PaperImplementation& impl, const ClaimOptions& options) {
+  ClaimResult c;
+  c.id = "two_rate";
+  c.section = "4";
+  c.statement = "The two-rate servo (Fig. 4): dynamic parameters paced by the rate of configuration changes, not the servo's";
+  c.command = "opspace simulate studies/scenarios/panda_track_circle.toml --parameter-rate R (R = 0, 1000, 200, 100, 50, 20)";
+  c.checks = {{"runs_completed", "every run reached its end"},
+              {"equal_rates_are_single_rate", "|e(parameters at 1 kHz, two-rate path) - e(single rate)| at every sample against 1e-9 m"},
+              {"tracking_at_100_hz", "|e| of the point after the ramp (t >= 1 s), parameters at 100 Hz, against 1e-3 m"},
+              {"staleness_first_order", "|s - 1| against 0.25, s the log-log slope of the excess error max|e(T_p)| - max|e(single)| "
+                                        "against the parameter period T_p = 5, 10, 20, 50 ms"},
+              {"within_limits", std::string("every run: ") + kWithinLimits}};
+  const RunPlace place(options.scenario_folder);
+  ScenarioOverrides o;
+  if (!options.full) o.duration = 2.0;
+  const std::string file = "panda_track_circle";
+  auto run = [&](const std::string& name, double rate) {
+    ScenarioOverrides r = o;
+    r.parameter_rate = rate;
+    return runScenario(file, name, r, impl, place);
+  };
+  auto error = [](const ScenarioRun& r, size_t i) { return std::hypot(r.t.at(i, "ctrl_e_x"), r.t.at(i, "ctrl_e_y"), r.t.at(i, "ctrl_e_z")); };
+  auto worstAfterRamp = [&](const ScenarioRun& r) {
+    double w = 0;
+    for (size_t i = 0; i < r.t.rows.size(); ++i)
+      if (r.t.at(i, "t") >= 1.0) w = std::max(w, error(r, i));
+    return w;
+  };
+  std::vector<std::pair<std::string, ScenarioRun>> runs;
+  runs.emplace_back("single rate", run("two_rate_single", 0.0));
+  runs.emplace_back("1000 Hz", run("two_rate_1000", 1000.0));
+  for (const double rate : twoRateParameterRates()) runs.emplace_back(num(rate) + " Hz", run("two_rate_" + num(rate), rate));
+  std::string failed;
+  LimitReport all;
+  for (const auto& [label, r] : runs) {
+    if (!r.completed) failed += (failed.empty() ? "" : "; ") + label + ": " + r.message;
+    all.saturated_ticks += r.limits.saturated_ticks;
+    all.past_limit_ticks += r.limits.past_limit_ticks;
+    all.peak_effort_ratio = std::max(all.peak_effort_ratio, r.limits.peak_effort_ratio);
+    all.peak_past_limit = std::max(all.peak_past_limit, r.limits.peak_past_limit);
+    all.events.insert(all.events.end(), r.limits.events.begin(), r.limits.events.end());
+  }
+  c.checks[0].record(failed.empty() ? 0.0 : 1.0, 0.5, failed.empty() ? "all " + std::to_string(runs.size()) : failed);
+  const ScenarioRun& single = runs[0].second;
+  const ScenarioRun& equal = runs[1].second;
+  for (size_t i = 0; i < std::min(single.t.rows.size(), equal.t.rows.size()); ++i) {
+    const double d = std::hypot(single.t.at(i, "ctrl_e_x") - equal.t.at(i, "ctrl_e_x"), single.t.at(i, "ctrl_e_y") - equal.t.at(i, "ctrl_e_y"),
+                                single.t.at(i, "ctrl_e_z") - equal.t.at(i, "ctrl_e_z"));
+    c.checks[1].record(d, 1e-9, at(single.t.at(i, "t")));
+  }
+  const ScenarioRun& at100 = runs[3].second;
+  for (size_t i = 0; i < at100.t.rows.size(); ++i)
+    if (at100.t.at(i, "t") >= 1.0) c.checks[2].record(error(at100, i), 1e-3, at(at100.t.at(i, "t")));
+  // The excess error against the period, fitted in log-log (least squares).
+  const double e0 = worstAfterRamp(single);
+  std::string table = "single rate " + num(e0) + " m";
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int points = 0;
+  bool positive = true;
+  for (size_t k = 0; k < twoRateParameterRates().size(); ++k) {
+    const double T = 1.0 / twoRateParameterRates()[k], e = worstAfterRamp(runs[2 + k].second), excess = e - e0;
+    table += ", " + num(twoRateParameterRates()[k]) + " Hz " + num(e) + " m";
+    if (!(excess > 0)) {
+      positive = false;
+      continue;
+    }
+    const double x = std::log(T), y = std::log(excess);
+    sx += x, sy += y, sxx += x * x, sxy += x * y, ++points;
+  }
+  double slope = std::numeric_limits<double>::quiet_NaN();
+  if (positive && points >= 2) slope = (points * sxy - sx * sy) / (points * sxx - sx * sx);
+  c.checks[3].record(std::isfinite(slope) ? std::abs(slope - 1.0) : std::numeric_limits<double>::infinity(), 0.25,
+                     "slope " + num(slope) + (positive ? "" : " (an excess error was not positive)"));
+  for (const auto& [label, r] : runs) recordWithinLimits(c.checks[4], r, label);
+  return finish(c, "worst position error after the ramp: " + table + "; excess error against the parameter period: log-log slope " + num(slope) +
+                       "; " + limitsText(all));
 }
 
 }  // namespace opspace::studies::paper
