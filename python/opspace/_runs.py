@@ -145,7 +145,8 @@ def simulate(scenario: Union[str, os.PathLike, dict], out: Optional[str] = None,
     scenario: a scenario file (studies/scenarios/*.toml) or the same thing as a dict of tables
     (URDF paths in it are best absolute, or shipped names). out: keep the run folder there
     (default: a temporary folder, removed). overrides: integrator, duration, estimate_mass_scale,
-    tension_ki, split, decoupling, k_dextrous, k_limit, strategy, null_space (the command's options).
+    tension_ki, split, decoupling, velocity_terms, parameter_rate, k_dextrous, k_limit, strategy,
+    null_space (the command's options).
     max_servo_ticks, max_output_rows and max_output_bytes raise the work bounds (defaults 1e8
     ticks, 1e7 rows, 4e9 bytes), as the command's flags of those names do.
     """

@@ -291,12 +291,14 @@ void bindSimulation(py::module_& m) {
             else if (key == "tension_ki") o.tension_ki = castArg<double>(v, "tension_ki");
             else if (key == "split") o.split = castArg<std::string>(v, "split");
             else if (key == "decoupling") o.decoupling = castArg<std::string>(v, "decoupling");
+            else if (key == "velocity_terms") o.velocity_terms = castArg<std::string>(v, "velocity_terms");
+            else if (key == "parameter_rate") o.parameter_rate = castArg<double>(v, "parameter_rate");
             else if (key == "k_dextrous") o.k_dextrous = castArg<double>(v, "k_dextrous");
             else if (key == "k_limit") o.k_limit = castArg<double>(v, "k_limit");
             else if (key == "strategy") o.strategy = castArg<std::string>(v, "strategy");
             else if (key == "null_space") o.null_space = castArg<std::string>(v, "null_space");
             else throw BadInput("simulate: unknown override '" + key + "' (integrator, duration, estimate_mass_scale, tension_ki, "
-                                "split, decoupling, k_dextrous, k_limit, strategy, null_space)");
+                                "split, decoupling, velocity_terms, parameter_rate, k_dextrous, k_limit, strategy, null_space)");
           }
           studies::applyOverrides(sc, o);
           studies::ScenarioRunOptions ro;  // None: the library's bound, as the CLI's default

@@ -134,6 +134,22 @@ def test_a_scenario_file_as_the_command_line_runs_it(tmp_path):
         opspace.simulate(str(tmp_path / "nowhere.toml"))
 
 
+def test_the_two_rate_settings_are_overrides_as_on_the_command_line(tmp_path):
+    scenarios = os.path.join(os.path.dirname(__file__), "..", "..", "studies", "scenarios")
+    path = os.path.join(scenarios, "panda_track_circle.toml")
+    run = opspace.simulate(path, duration=0.05, parameter_rate=50.0, velocity_terms="held", as_frame=False)
+    run_cli("simulate", path, "--duration", "0.05", "--parameter-rate", "50", "--velocity-terms", "held", "--out",
+            tmp_path / "cli", "--quiet")
+    header, values = read_csv(tmp_path / "cli" / "trajectory.csv")
+    np.testing.assert_array_equal(run.data["q_panda_joint2"], values[:, header.index("q_panda_joint2")])
+    assert run.manifest["controller"]["parameter_rate_hz"] == 50.0
+    assert run.manifest["controller"]["velocity_terms"] == "held"
+    with pytest.raises(opspace.BadInput, match="--velocity-terms: expected factored or held"):
+        opspace.simulate(path, duration=0.05, velocity_terms="sometimes")
+    with pytest.raises(opspace.BadInput, match="--parameter-rate must be finite and >= 0"):
+        opspace.simulate(path, duration=0.05, parameter_rate=-1.0)
+
+
 def test_a_cpp_controller_for_another_robot_is_refused():
     panda, puma = opspace.Model.shipped("panda"), opspace.Model.shipped("puma560")
     pd = opspace.JointPdController(panda, Q_D, KP, KD)

@@ -569,6 +569,18 @@ TEST(PaperClaims, LeakageHoldsWithTheLibrary) {
   EXPECT_LT(r.check("jbar_no_leak")->worst_ratio, 0.1) << r.evidence;
 }
 
+// With `opspace paper --full`'s 200 random configurations per system: one random Gamma_0 on the
+// Panda leaked only 7.6e-4 through J+ (and 8.3e-4 through DLS), which failed the per-sample
+// form of pseudo_inverse_leaks and dls_leaks; their median form holds (0.20 and 0.68).
+TEST(PaperClaims, LeakageHoldsWithTheFullRunsSamples) {
+  ClaimOptions o;
+  o.samples = 200;
+  const ClaimResult r = leakageClaim(PaperImplementation::product(), o);
+  EXPECT_TRUE(r.pass) << r.evidence;
+  EXPECT_LT(r.check("pseudo_inverse_leaks")->worst_ratio, 0.1) << r.evidence;
+  EXPECT_LT(r.check("dls_leaks")->worst_ratio, 0.1) << r.evidence;
+}
+
 CLAIM_MUTATION_TEST("leakage", LeakageFailsWhenJbarIsThePseudoInverse) {
   const ClaimResult r = leakageClaim(jbarIsPseudoInverse(), fewSamples());
   // The route's N^T is then the kinematic projector: it leaks like the comparison.

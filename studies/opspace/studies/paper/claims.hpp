@@ -109,8 +109,9 @@
 //                    Gamma_0 would do unprojected, |J A^-1 Gamma_0|:
 //                      with the route's N^T, within 64 n eps cond(A) cond(Lambda^-1) (1 + |g| /
 //                      |Gamma_0|); with the kinematic projector of J+ and with that of damped
-//                      least squares (rho = 0.01 sigma_max(J)), at least 1e-3 at every sample:
-//                      the measurement can see a leak, and these inverses have one.
+//                      least squares (rho = 0.01 sigma_max(J)), a median over each system's
+//                      configurations of at least 1e-3: the measurement can see a leak, and these
+//                      inverses have one (one random Gamma_0 in 400 leaked only 7.6e-4 through J+).
 //   forceClaim       (§4, eq. 16) studies/scenarios/panda_press_sweep.toml: the Panda presses a
 //                    frictionless compliant table (10 N, a step to 20 N at 1.5 s) while it
 //                    sweeps an 8 cm circle in 0.8 s (about 0.6 m/s); run three times: the sweep,

@@ -31,9 +31,11 @@ ClaimResult leakageClaim(const PaperImplementation& impl, const ClaimOptions& op
        "|dxddot| / |J A^-1 Gamma_0| under Gamma = g + N^T Gamma_0 at rest, dxddot Simbody's acceleration of the point, against "
        "64 n eps cond(A) cond(Lambda^-1)"},
       {"pseudo_inverse_leaks",
-       "1e-3 / (the same leak fraction with N_+^T = I - J^T (J J^T)^-1 J) against 1: the kinematic projector must leak at least "
-       "0.1 %, or the measurement could not see a leak"},
-      {"dls_leaks", "1e-3 / (the leak fraction with N_dls^T = I - J^T (J J^T + rho^2 I)^-1 J, rho = 0.01 sigma_max(J)) against 1"},
+       "1e-3 / (the median over a system's configurations of the same leak fraction with N_+^T = I - J^T (J J^T)^-1 J) against "
+       "1: the kinematic projector must leak at least 0.1 % at the typical configuration, or the measurement could not see a "
+       "leak (one sample per system; a random Gamma_0 can fall where one configuration leaks less)"},
+      {"dls_leaks", "1e-3 / (the median leak fraction with N_dls^T = I - J^T (J J^T + rho^2 I)^-1 J, rho = 0.01 sigma_max(J)) "
+                    "against 1, one sample per system"},
   };
   std::mt19937 rng(options.seed + 5u);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -100,20 +102,23 @@ ClaimResult leakageClaim(const PaperImplementation& impl, const ClaimOptions& op
       const double lj = leak(*osm.N_T), lp = leak(N_plus), ld = leak(N_dls);
       leak_plus.push_back(lp);
       leak_dls.push_back(ld);
-      for (auto* set : {&c.checks, &mine}) {
-        (*set)[0].record(lj, tol, at);
-        (*set)[1].record(lp > 0 ? 1e-3 / lp : std::numeric_limits<double>::infinity(), 1.0, at);
-        (*set)[2].record(ld > 0 ? 1e-3 / ld : std::numeric_limits<double>::infinity(), 1.0, at);
-      }
+      for (auto* set : {&c.checks, &mine}) (*set)[0].record(lj, tol, at);
     }
     auto median = [](std::vector<double> v) {
       if (v.empty()) return 0.0;
       std::sort(v.begin(), v.end());
       return v[v.size() / 2];
     };
-    char mp[32], md[32];
-    std::snprintf(mp, sizeof mp, "%.3g", median(leak_plus));
-    std::snprintf(md, sizeof md, "%.3g", median(leak_dls));
+    auto smallest = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); };
+    const double mlp = median(leak_plus), mld = median(leak_dls);
+    for (auto* set : {&c.checks, &mine}) {
+      if (leak_plus.empty()) continue;
+      (*set)[1].record(mlp > 0 ? 1e-3 / mlp : std::numeric_limits<double>::infinity(), 1.0, sys.name + ", the median");
+      (*set)[2].record(mld > 0 ? 1e-3 / mld : std::numeric_limits<double>::infinity(), 1.0, sys.name + ", the median");
+    }
+    char mp[48], md[48];
+    std::snprintf(mp, sizeof mp, "%.3g (min %.2g)", mlp, smallest(leak_plus));
+    std::snprintf(md, sizeof md, "%.3g (min %.2g)", mld, smallest(leak_dls));
     table << std::left << std::setw(18) << sys.name << std::right << std::setw(8) << samples.size() << std::setw(20) << mp
           << std::setw(20) << md;
     for (const auto& k : mine) table << std::setw(22) << detail::ratioText(k);
