@@ -72,17 +72,17 @@ def plot_eigenvalues(spec, c, ax_title):
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
     for name in lam:
         v = c[name][np.isfinite(c[name])]
-        ax[0].hist(np.log10(v), bins=60, histtype="step", label=name)
-    ax[0].set_xlabel("log10 eigenvalue of Lambda (kg, kg m^2)")
+        ax[0].hist(np.log10(v), bins=60, histtype="step", label=r"$\lambda_{%s}$" % name.replace("lambda_", ""))
+    ax[0].set_xlabel(r"$\log_{10}$ eigenvalue of $\Lambda$ (kg along translations, kg m$^2$ along rotations)")
     ax[0].set_ylabel("samples")
     ax[0].legend(fontsize=7)
     ax[0].set_title(wrap(ax_title), fontsize=9)
     if "cond_lambda" in c and "sigma_min_J" in c:
         ok = np.isfinite(c["cond_lambda"])
         ax[1].loglog(c["sigma_min_J"][ok], c["cond_lambda"][ok], ".", ms=1.5, alpha=0.5)
-        ax[1].set_xlabel("sigma_min(J)")
-        ax[1].set_ylabel("cond(Lambda)")
-        ax[1].set_title("conditioning against the distance to singularity")
+        ax[1].set_xlabel(r"$\sigma_{\min}(J)$")
+        ax[1].set_ylabel(r"cond($\Lambda$)")
+        ax[1].set_title("conditioning against the distance to singularity", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -125,7 +125,7 @@ def plot_ellipses(spec, c, title):
                              color="tab:red" if clipped else "tab:blue", ls="--" if clipped else "-"))
     colour = c.get("sigma_ratio_J", c.get("cond_lambda"))
     sc = ax.scatter(horiz, vert, c=np.log10(np.maximum(colour, 1e-16)), s=6, cmap="viridis", zorder=3)
-    fig.colorbar(sc, ax=ax, label="log10 sigma_min/sigma_max of J" if "sigma_ratio_J" in c else "log10 cond(Lambda)")
+    fig.colorbar(sc, ax=ax, label=r"$\log_{10}\,\sigma_{\min}/\sigma_{\max}$ of $J$" if "sigma_ratio_J" in c else r"$\log_{10}$ cond($\Lambda$)")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)" if planar else "z (m)")
@@ -137,9 +137,16 @@ def plot_ellipses(spec, c, title):
 def plot_anisotropy(spec, c, title):
     ok = np.isfinite(c["mass_anisotropy"])
     fig, ax = plt.subplots(figsize=(7, 5))
-    ax.loglog(c["sigma_ratio_J"][ok], c["mass_anisotropy"][ok], ".", ms=1.5, alpha=0.5)
-    ax.set_xlabel("sigma_min / sigma_max of J (distance to singularity)")
-    ax.set_ylabel("effective-mass anisotropy m_max / m_min")
+    ax.loglog(c["sigma_ratio_J"][ok], c["mass_anisotropy"][ok], ".", ms=1.5, alpha=0.5, label="samples")
+    # The anisotropy claim's law: the singular mass grows like sigma_min^-2 (a slope of -2 here),
+    # drawn through the samples' median near sigma ratio 1e-2.
+    near = ok & (np.abs(np.log10(np.maximum(c["sigma_ratio_J"], 1e-300)) + 2) < 0.25)
+    if near.any():
+        x = np.logspace(math.log10(c["sigma_ratio_J"][ok].min()), math.log10(c["sigma_ratio_J"][ok].max()), 20)
+        ax.loglog(x, np.median(c["mass_anisotropy"][near]) * (x / 1e-2) ** -2.0, "k--", lw=1.0, label="slope $-2$")
+        ax.legend(fontsize=8)
+    ax.set_xlabel(r"$\sigma_{\min}/\sigma_{\max}$ of $J$ (distance to singularity)")
+    ax.set_ylabel(r"effective-mass anisotropy $m_{\max}/m_{\min}$")
     ax.set_title(wrap(title), fontsize=9)
     fig.tight_layout()
     return fig
@@ -211,8 +218,8 @@ def plot_theorem1(spec, c, title):
     for col, label in (("eq20_jbar", "Jbar (dynamically consistent)"), ("eq20_pseudo_inverse", "J+ (pseudo-inverse)"),
                        ("eq20_damped", "damped least squares")):
         ax.loglog(c["cond_lambda"][ok], np.maximum(c[col][ok], 1e-17), ".", ms=2, label=label)
-    ax.set_xlabel("cond(Lambda)")
-    ax.set_ylabel("eq. 20 residual ||J A^-1 (I - J^T J#^T)|| / ||J A^-1||")
+    ax.set_xlabel(r"cond($\Lambda$)")
+    ax.set_ylabel(r"eq. 20 residual $\|J A^{-1}(I - J^T J^{\sharp T})\| \,/\, \|J A^{-1}\|$")
     ax.set_title(wrap(title) + "\nTheorem 1 holds at %d of %d samples" % (int(c["passed"].sum()), int(ok.sum())), fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -228,15 +235,18 @@ def plot_theorem3(spec, c, title):
         label = "all" if w is None else "grasp width x%g" % w
         worst = np.maximum(np.maximum(c["lambda_error"][sel], c["mu_error"][sel]), c["p_error"][sel])
         ax[0].loglog(c["cond_lambda_plus"][sel], np.maximum(worst, 1e-17), ".", ms=3, label=label)
-    ax[0].set_xlabel("cond(Lambda_+)")
-    ax[0].set_ylabel("largest relative difference (Lambda, mu, p)")
+    if "tolerance" in c and ok.any():  # the tolerance each sample was judged against
+        order = np.argsort(c["cond_lambda_plus"][ok])
+        ax[0].loglog(c["cond_lambda_plus"][ok][order], c["tolerance"][ok][order], "r--", lw=1.0, label="tolerance")
+    ax[0].set_xlabel(r"cond($\Lambda_\oplus$)")
+    ax[0].set_ylabel(r"largest relative difference ($\Lambda$, $\mu$, $p$)")
     ax[0].legend(fontsize=7)
     ax[0].set_title(wrap(title), fontsize=9)
     if widths[0] is not None:
         med = [np.median(c["cond_lambda_plus"][ok & (c["param_grasp_width"] == w)]) for w in widths]
         ax[1].plot(widths, med, "o-")
         ax[1].set_xlabel("grasp width (x the shipped grasp distance)")
-        ax[1].set_ylabel("median cond(Lambda_+)")
+        ax[1].set_ylabel(r"median cond($\Lambda_\oplus$)")
     held = int(c["holds"].sum())
     ax[1].set_title("Theorem 3 holds at %d of %d reached poses (%d unreachable)" % (held, int(ok.sum()), int((~ok).sum())),
                     fontsize=9)
