@@ -218,6 +218,9 @@ def plot_theorem1(spec, c, title):
     for col, label in (("eq20_jbar", "Jbar (dynamically consistent)"), ("eq20_pseudo_inverse", "J+ (pseudo-inverse)"),
                        ("eq20_damped", "damped least squares")):
         ax.loglog(c["cond_lambda"][ok], np.maximum(c[col][ok], 1e-17), ".", ms=2, label=label)
+    if "tolerance" in c and ok.any():  # the tolerance Jbar's residual is judged against ("passed")
+        order = np.argsort(c["cond_lambda"][ok])
+        ax.loglog(c["cond_lambda"][ok][order], c["tolerance"][ok][order], "r--", lw=1.0, label="tolerance (Jbar)")
     ax.set_xlabel(r"cond($\Lambda$)")
     ax.set_ylabel(r"eq. 20 residual $\|J A^{-1}(I - J^T J^{\sharp T})\| \,/\, \|J A^{-1}\|$")
     ax.set_title(wrap(title) + "\nTheorem 1 holds at %d of %d samples" % (int(c["passed"].sum()), int(ok.sum())), fontsize=9)
