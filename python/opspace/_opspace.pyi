@@ -479,7 +479,7 @@ class OperationalSpaceController(Controller):
     """The paper's unified controller holding a pose (sections 4-5)."""
     def __init__(self, point: OperationalPoint, position: ArrayLike, rotation: Optional[ArrayLike] = None, *,
                  kp: float = 400.0, kv: float = 40.0, kp_posture: float = 0.0, kd_posture: float = 0.0,
-                 null_space: str = "dynamically-consistent", decoupled: bool = True) -> None: ...
+                 null_space: str = "dynamically-consistent", decoupled: bool = True, velocity_terms: str = "factored") -> None: ...
 
 class Trajectory:
     """A simulated trajectory: t (N,), q (N, nq), qdot, tau (N, nv), wrench."""

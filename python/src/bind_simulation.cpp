@@ -155,13 +155,17 @@ void bindSimulation(py::module_& m) {
       m, "OperationalSpaceController",
       "The paper's unified controller (sections 4-5): Gamma = J^T (Lambda F* + mu + p) + N^T Gamma_0.")
       .def(py::init([](const OperationalPoint& point, const py::handle& position, const py::handle& R, double kp, double kv,
-                       double kp_posture, double kd_posture, const std::string& null_space, bool decoupled) {
+                       double kp_posture, double kd_posture, const std::string& null_space, bool decoupled,
+                       const std::string& velocity_terms) {
              OperationalSpaceGains g;
              g.kp = kp;
              g.kv = kv;
              g.kp_posture = kp_posture;
              g.kd_posture = kd_posture;
              g.decoupled = decoupled;
+             if (velocity_terms != "factored" && velocity_terms != "held")
+               throw BadInput("OperationalSpaceController: velocity_terms must be 'factored' or 'held', got '" + velocity_terms + "'");
+             g.factor_velocity_terms = velocity_terms == "factored";
              g.validate();
              const Eigen::Matrix3d Rm = R.is_none() ? Eigen::Matrix3d::Identity() : rotationArg(R, "rotation");
              PyOsc c;
@@ -172,8 +176,10 @@ void bindSimulation(py::module_& m) {
            }),
            py::arg("point"), py::arg("position"), py::arg("rotation") = py::none(), py::kw_only(), py::arg("kp") = 400.0,
            py::arg("kv") = 40.0, py::arg("kp_posture") = 0.0, py::arg("kd_posture") = 0.0,
-           py::arg("null_space") = "dynamically-consistent", py::arg("decoupled") = true,
-           "Holds the point at `position` with `rotation` (base frame; the point's own task rows).");
+           py::arg("null_space") = "dynamically-consistent", py::arg("decoupled") = true, py::arg("velocity_terms") = "factored",
+           "Holds the point at `position` with `rotation` (base frame; the point's own task rows). velocity_terms: with a\n"
+           "parameter rate, 'factored' (mu = Pi [qdot qdot], Pi at the parameter rate, qdot at the servo rate; paper\n"
+           "section 4) or 'held' (mu at the parameter rate).");
 
   py::class_<PyTrajectory>(m, "Trajectory", "A simulated trajectory: t (N,), q (N, nq), qdot, tau (N, nv), wrench.")
       .def_property_readonly("t", [](const PyTrajectory& tr) { return toNumpy(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(tr.t.data(), static_cast<Eigen::Index>(tr.t.size())))); })

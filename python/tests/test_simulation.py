@@ -150,6 +150,25 @@ def test_the_two_rate_settings_are_overrides_as_on_the_command_line(tmp_path):
         opspace.simulate(path, duration=0.05, parameter_rate=-1.0)
 
 
+def test_the_cpp_operational_space_controller_takes_its_velocity_terms():
+    model = opspace.Model.shipped("panda")
+    q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    r = model.compute(q0)
+    point = model.points[0]
+    runs = {}
+    for terms in ("factored", "held"):
+        sim = opspace.Simulation(model, q0, qdot0=np.full(7, 0.8), duration=0.3, servo_rate=1000, parameter_rate=20)
+        sim.set_controller(opspace.OperationalSpaceController(point, r.position, r.R_BL, kp_posture=10, kd_posture=5,
+                                                              velocity_terms=terms))
+        tr = sim.run()
+        assert tr.completed, tr.message
+        runs[terms] = tr.q
+    # Between the 20 Hz updates the factored mu follows qdot, the held one does not: different runs.
+    assert np.abs(runs["factored"] - runs["held"]).max() > 1e-7
+    with pytest.raises(opspace.BadInput, match="velocity_terms must be 'factored' or 'held', got 'both'"):
+        opspace.OperationalSpaceController(point, r.position, r.R_BL, velocity_terms="both")
+
+
 def test_a_cpp_controller_for_another_robot_is_refused():
     panda, puma = opspace.Model.shipped("panda"), opspace.Model.shipped("puma560")
     pd = opspace.JointPdController(panda, Q_D, KP, KD)

@@ -97,12 +97,17 @@ void BM_FastServoLayer(benchmark::State& st, const std::string& robot) {
   }
 }
 
-// The controller class itself (toolkit/control/operational_space_controller): the servo step
-// with cached dynamics (the slow layer ran once) and the full step (slow + fast layer), with a
-// posture task in the null space, for the 7-DOF arm.
-// The controller's step: the servo with cached parameters, or the full step (parameters and
-// servo) with the slow layer on the kernel (the default) or on the Simbody route.
-void BM_ControllerStep(benchmark::State& st, bool full, opspace::ModelRoute route) {
+// The controller class itself (toolkit/control/operational_space_controller), for the 7-DOF arm
+// with a posture task in the null space:
+//   servo_cached    the two-rate servo tick between parameter updates (parameters at 100 Hz): mu
+//                   from the held velocity coefficients Pi and the tick's qdot;
+//   full_<route>    a single-rate tick (parameters at every servo tick), the slow layer on the
+//                   kernel (the default) or on the Simbody route;
+//   slow_<route>    the two-rate slow layer alone: Lambda, p, N^T and the coefficients Pi of
+//                   mu = Pi [qdot qdot] (the kernel's velocity passes, or n(n+1)/2 evaluations of mu
+//                   by polarization on the Simbody route). It runs at the parameter rate.
+enum class ControllerBench { ServoCached, Full, Slow };
+void BM_ControllerStep(benchmark::State& st, ControllerBench what, opspace::ModelRoute route) {
   Fixture f("panda");
   opspace::OperationalSpaceGains gains;
   gains.kp_posture = 10;
@@ -110,7 +115,7 @@ void BM_ControllerStep(benchmark::State& st, bool full, opspace::ModelRoute rout
   opspace::OperationalSpaceModel osm;
   opspace::computeOperationalSpaceModel(f.model, f.state, f.point, {}, osm);
   opspace::OperationalSpaceController ctrl(f.point, opspace::holdTrajectory(osm.task.p_BP, osm.task.R_BL), gains);
-  ctrl.setRates(1e-3, 1e-2);
+  ctrl.setRates(1e-3, what == ControllerBench::Full ? 0.0 : 1e-2);
   ctrl.setModelRoute(route);
   Eigen::VectorXd tau;
   opspace::ControllerContext ctx{f.model, 0.0, f.q, f.qdot, Eigen::VectorXd()};
@@ -118,15 +123,21 @@ void BM_ControllerStep(benchmark::State& st, bool full, opspace::ModelRoute rout
   for (auto _ : st) {
     touchQ(f, st);
     f.model.system().realize(f.state, SimTK::Stage::Velocity);
-    if (full) ctrl.updateParameters(ctx);
-    ctrl.servo(ctx, tau);
-    benchmark::DoNotOptimize(tau);
+    if (what == ControllerBench::Slow) {
+      ctrl.updateParameters(ctx);
+      benchmark::ClobberMemory();
+    } else {
+      ctrl.servo(ctx, tau);  // single rate: the servo runs the slow layer itself
+      benchmark::DoNotOptimize(tau);
+    }
   }
 }
 
-BENCHMARK_CAPTURE(BM_ControllerStep, panda_servo_cached, false, opspace::ModelRoute::Kernel);
-BENCHMARK_CAPTURE(BM_ControllerStep, panda_full_kernel, true, opspace::ModelRoute::Kernel);
-BENCHMARK_CAPTURE(BM_ControllerStep, panda_full_simbody, true, opspace::ModelRoute::Simbody);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_servo_cached, ControllerBench::ServoCached, opspace::ModelRoute::Kernel);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_full_kernel, ControllerBench::Full, opspace::ModelRoute::Kernel);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_full_simbody, ControllerBench::Full, opspace::ModelRoute::Simbody);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_slow_kernel, ControllerBench::Slow, opspace::ModelRoute::Kernel);
+BENCHMARK_CAPTURE(BM_ControllerStep, panda_slow_simbody, ControllerBench::Slow, opspace::ModelRoute::Simbody);
 BENCHMARK_CAPTURE(BM_RealizeVelocity, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_FastServoLayer, panda, std::string("panda"));
 BENCHMARK_CAPTURE(BM_ForwardDynamics, panda, std::string("panda"));

@@ -314,13 +314,15 @@ int runPaper(const PaperArgs& a) {
   Paper p(folder.staging(), a);
   const std::string started = utcStamp();
   std::vector<Claim> claims;
-  // A claim: its id, section and statement come from the library's ClaimResult (adopt); the
-  // body may add a study's evidence and figures.
+  // A claim: its id, section and statement come from the library's registry (paper::registeredClaim,
+  // the same the ClaimResult carries); the body may add a study's evidence and figures.
   auto timed = [&](const std::string& id, const std::function<void(Claim&)>& body) {
+    const paper::RegisteredClaim& r = paper::registeredClaim(id);
     Claim c;
-    c.id = id;
-    c.statement = "(the claim stopped with an error before it was evaluated)";
-    p.progress("claim " + id);
+    c.id = r.id;
+    c.section = r.section;
+    c.statement = r.statement;
+    p.progress(c.statement);
     const auto t0 = std::chrono::steady_clock::now();
     try {
       body(c);
@@ -342,9 +344,6 @@ int runPaper(const PaperArgs& a) {
   // A claim evaluated by the library (studies/opspace/studies/paper), the same function the
   // mutation tests run with wrong implementations.
   auto adopt = [](Claim& c, const paper::ClaimResult& r) {
-    c.id = r.id;
-    c.section = r.section;
-    c.statement = r.statement;
     c.pass = r.pass;
     c.evidence = r.evidence;
     c.command = r.command;

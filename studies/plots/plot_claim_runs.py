@@ -5,7 +5,7 @@
 
 Reads the runs the claims wrote (trajectory.csv and manifest.json in tracking/, singularity/,
 dextrous/, dextrous_uncoordinated/, augmented/, force/, force_still/, force_undecoupled/,
-two_rate_*/) and writes one figure per claim into that
+force_still_undecoupled/, two_rate_*/) and writes one figure per claim into that
 folder, each as <claim>.png and <claim>.svg (a temporary name, then a rename):
 
   tracking     the position error against time, log scale, with the 1e-4 m bound from t = 2 s;
@@ -174,7 +174,8 @@ def force(folder):
     sweep, m = load(os.path.join(folder, "force"))
     still, _ = load(os.path.join(folder, "force_still"))
     none, _ = load(os.path.join(folder, "force_undecoupled"))
-    k = min(len(sweep["t"]), len(still["t"]), len(none["t"]))
+    still_none, _ = load(os.path.join(folder, "force_still_undecoupled"))
+    k = min(len(sweep["t"]), len(still["t"]), len(none["t"]), len(still_none["t"]))
     t = sweep["t"][:k]
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.5), sharex=True)
     axes[0].plot(t, still["fz"][:k], lw=2.2, color="0.75", label="standing still (radius 0), with decoupling")
@@ -184,7 +185,7 @@ def force(folder):
     axes[0].set_title("Claim 15 (eq. 16): the Panda presses the table while it sweeps an 8 cm circle in 0.8 s", fontsize=10)
     axes[0].legend(fontsize=8)
     axes[1].semilogy(t, positive(sweep["fz"][:k] - still["fz"][:k]), lw=1.0, label="with decoupling")
-    axes[1].semilogy(t, positive(none["fz"][:k] - still["fz"][:k]), lw=1.0, label="without decoupling")
+    axes[1].semilogy(t, positive(none["fz"][:k] - still_none["fz"][:k]), lw=1.0, label="without decoupling (against its own still press)")
     bound_line(axes[1], t, t[0], 0.05, "bound 0.05 N (with decoupling)")
     axes[1].plot([t[0], t[-1]], [0.5, 0.5], color="tab:orange", ls=":", lw=1.0, label="0.5 N: the comparison must reach it")
     axes[1].set_ylabel(r"$|f_z - f_z^{still}|$ (N)")
@@ -251,7 +252,7 @@ def main():
     for name, draw, needs in (("tracking", tracking, ["tracking"]), ("singularity", singularity, ["singularity"]),
                               ("dextrous", dextrous, ["dextrous", "dextrous_uncoordinated"]),
                               ("augmented", augmented, ["augmented"]),
-                              ("force", force, ["force", "force_still", "force_undecoupled"]),
+                              ("force", force, ["force", "force_still", "force_undecoupled", "force_still_undecoupled"]),
                               ("two_rate", two_rate, ["two_rate_single"])):
         if all(os.path.isfile(os.path.join(folder, r, "trajectory.csv")) for r in needs):
             draw(folder)

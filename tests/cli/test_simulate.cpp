@@ -452,7 +452,7 @@ TEST_F(Simulate, TensionRegulationOverridesAreCheckedAndApplied) {
 TEST_F(Simulate, TwoRateSettingsReachTheManifestAndBadValuesAreRejected) {
   const fs::path sc = variant("panda_track_circle.toml", {{"duration", "0.05"}});
   for (const auto& [extra, rate, terms] : {std::tuple{"", "100.0", "factored"}, std::tuple{"--parameter-rate 50 --velocity-terms held", "50.0", "held"},
-                                           std::tuple{"--parameter-rate 0", "0.0", "factored"}}) {
+                                           std::tuple{"--parameter-rate 0", "0.0", "single rate"}}) {
     fs::remove_all(dir_ / "run");
     const CliResult r = simulate(sc, extra);
     ASSERT_EQ(r.code, 0) << extra << r.err;
@@ -471,6 +471,27 @@ TEST_F(Simulate, TwoRateSettingsReachTheManifestAndBadValuesAreRejected) {
   const CliResult not_osc = simulate(variant("puma_joint_pd.toml", {{"duration", "0.01"}}), "--velocity-terms held");
   EXPECT_EQ(not_osc.code, 2);
   EXPECT_NE(not_osc.err.find("--velocity-terms: the scenario's controller is not operational-space"), std::string::npos) << not_osc.err;
+  const CliResult no_layer = simulate(variant("planar_macro_mini_circle.toml", {{"duration", "0.01"}}), "--parameter-rate 100");
+  EXPECT_EQ(no_layer.code, 2);
+  EXPECT_NE(no_layer.err.find("--parameter-rate: the scenario's controller (dextrous) has no parameter layer"), std::string::npos)
+      << no_layer.err;
+  EXPECT_FALSE(fs::exists(dir_ / "run"));
+  // Held and factored velocity terms are different controllers: at 20 Hz over 1 s of the circle
+  // their trajectories part (the factored mu follows qdot between updates).
+  const fs::path longer = variant("panda_track_circle.toml", {{"duration", "1.0"}}, "longer.toml");
+  std::vector<double> joint2[2];
+  for (int held = 0; held < 2; ++held) {
+    fs::remove_all(dir_ / "run");
+    const CliResult r = simulate(longer, std::string("--parameter-rate 20 --velocity-terms ") + (held ? "held" : "factored"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Csv c = readCsv(dir_ / "run" / "trajectory.csv");
+    for (size_t i = 0; i < c.rows.size(); ++i) joint2[held].push_back(c.at(i, "q_panda_joint2"));
+  }
+  ASSERT_EQ(joint2[0].size(), joint2[1].size());
+  double apart = 0;
+  for (size_t i = 0; i < joint2[0].size(); ++i) apart = std::max(apart, std::abs(joint2[0][i] - joint2[1][i]));
+  EXPECT_GT(apart, 1e-7) << "held and factored mu gave the same run";
+  fs::remove_all(dir_ / "run");
   const CliResult bad_key = simulate(variant("panda_track_circle.toml", {{"velocity_terms", "\"bogus\""}}, "bogus.toml"));
   EXPECT_EQ(bad_key.code, 2);
   EXPECT_NE(bad_key.err.find("velocity_terms"), std::string::npos) << bad_key.err;

@@ -384,25 +384,32 @@ TEST(TwoRateServo, FactoredVelocityTermsAreMuAtTheServoTicksVelocity) {
     TaskKinematics tk;
     computeTaskKinematics(model, s, point, tk);
     const TaskTrajectory hold = holdTrajectory(tk.p_BP + Eigen::Vector3d(0.01, -0.02, 0.01), tk.R_BL);
-    auto make = [&](double parameter_period, bool factored) {
-      OperationalSpaceGains gains;
-      gains.factor_velocity_terms = factored;
-      auto c = std::make_shared<OperationalSpaceController>(point, hold, gains);
-      c->setRates(1e-3, parameter_period);
-      return c;
-    };
-    const ControllerContext slow{model, 0.0, q, qd_slow, Eigen::VectorXd()}, fast{model, 0.0, q, qd_fast, Eigen::VectorXd()};
-    Eigen::VectorXd factored, held, single, unused;
-    auto two_rate = make(1e-2, true), two_rate_held = make(1e-2, false);
-    for (auto* c : {&two_rate, &two_rate_held}) {
-      (*c)->updateParameters(slow);
-      (*c)->servo(slow, unused);
+    // The kernel route finds Pi by the kernel's velocity passes, the Simbody route by polarizing
+    // the model's mu: both must give the single-rate torque.
+    for (const ModelRoute route : {ModelRoute::Kernel, ModelRoute::Simbody}) {
+      SCOPED_TRACE(toString(route));
+      auto make = [&](double parameter_period, bool factored) {
+        OperationalSpaceGains gains;
+        gains.factor_velocity_terms = factored;
+        auto c = std::make_shared<OperationalSpaceController>(point, hold, gains);
+        c->setRates(1e-3, parameter_period);
+        c->setModelRoute(route);
+        return c;
+      };
+      const ControllerContext slow{model, 0.0, q, qd_slow, Eigen::VectorXd()}, fast{model, 0.0, q, qd_fast, Eigen::VectorXd()};
+      Eigen::VectorXd factored, held, single, unused;
+      auto two_rate = make(1e-2, true), two_rate_held = make(1e-2, false);
+      for (auto* c : {&two_rate, &two_rate_held}) {
+        (*c)->updateParameters(slow);
+        (*c)->servo(slow, unused);
+      }
+      EXPECT_EQ(two_rate->modelRouteInUse(), toString(route));
+      two_rate->servo(fast, factored);
+      two_rate_held->servo(fast, held);
+      make(0.0, true)->servo(fast, single);
+      EXPECT_TRUE(matricesNear(factored, single, 1e-10));
+      EXPECT_FALSE(matricesNear(held, single, 1e-4)) << "mu held from the slow tick: the test cannot see mu";
     }
-    two_rate->servo(fast, factored);
-    two_rate_held->servo(fast, held);
-    make(0.0, true)->servo(fast, single);
-    EXPECT_TRUE(matricesNear(factored, single, 1e-10));
-    EXPECT_FALSE(matricesNear(held, single, 1e-4)) << "mu held from the slow tick: the test cannot see mu";
   }
 }
 

@@ -571,7 +571,8 @@ TEST(PaperClaims, LeakageHoldsWithTheLibrary) {
 
 // With `opspace paper --full`'s 200 random configurations per system: one random Gamma_0 on the
 // Panda leaked only 7.6e-4 through J+ (and 8.3e-4 through DLS), which failed the per-sample
-// form of pseudo_inverse_leaks and dls_leaks; their median form holds (0.20 and 0.68).
+// form of pseudo_inverse_leaks and dls_leaks; their median form holds (in that run: J+ 0.22 on the
+// Panda and 0.87 on the planar 3R on 3R, DLS 0.26 and 0.87).
 TEST(PaperClaims, LeakageHoldsWithTheFullRunsSamples) {
   ClaimOptions o;
   o.samples = 200;

@@ -1,7 +1,9 @@
 // The data of the paper report's reviewer figures (studies/opspace/studies/paper/figure_data.hpp)
-// against routes of their own: the inertias against (J A^-1 J^T)^-1 formed here from Simbody's
-// mass matrix and frame Jacobian, the drawn arm against the operational point, Theorem 3's parts
-// against the closed form of the box and the sum against the closed chain.
+// against routes of their own where there is one: the inertias against (J A^-1 J^T)^-1 formed
+// here from Simbody's mass matrix and frame Jacobian, the drawn arm against the operational point,
+// and Lambda_L against the closed form of the box. The sum of the parts is compared with the
+// closed chain's Lambda_+, the analysis's second route (Simbody's constrained dynamics), as the
+// figure draws them.
 
 #include <gtest/gtest.h>
 

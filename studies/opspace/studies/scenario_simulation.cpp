@@ -87,6 +87,10 @@ void applyOverrides(Scenario& sc, const ScenarioOverrides& a) {
     sc.osc->gains.factor_velocity_terms = *a.velocity_terms == "factored";
   }
   if (a.parameter_rate) {
+    // The controllers with a slow layer, as the scenario file's parameter_rate key allows it.
+    if (!sc.osc && sc.controller != "joint-pd")
+      throw UsageError("--parameter-rate: the scenario's controller (" + sc.controller +
+                       ") has no parameter layer (operational-space and joint-pd have)");
     if (!(*a.parameter_rate >= 0) || !std::isfinite(*a.parameter_rate))
       throw UsageError("--parameter-rate must be finite and >= 0 (0: single rate), got " + std::to_string(*a.parameter_rate));
     sc.parameter_rate = *a.parameter_rate;
@@ -487,7 +491,8 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   if (sc.osc) {
     manifest["controller"]["null_space"] = sc.osc->null_space.describe();
     manifest["controller"]["decoupling"] = sc.osc->gains.decoupled ? "full" : "none";
-    manifest["controller"]["velocity_terms"] = sc.osc->gains.factor_velocity_terms ? "factored" : "held";
+    manifest["controller"]["velocity_terms"] =
+        sc.parameter_rate <= 0 ? "single rate" : sc.osc->gains.factor_velocity_terms ? "factored" : "held";
     manifest["controller"]["estimate_mass_scale"] = sc.osc->estimate.scale;
     const auto& payloads = sc.osc->estimate.point_masses;
     manifest["controller"]["estimate_payload"] = {{"link", payloads.empty() ? std::string() : payloads[0].link},

@@ -44,7 +44,7 @@ struct ScenarioOverrides {
   std::optional<std::string> split;        ///< augmented-object: minimum-effort | equal
   std::optional<std::string> decoupling;   ///< operational-space: full | none
   std::optional<std::string> velocity_terms;  ///< operational-space, two-rate: factored | held
-  std::optional<double> parameter_rate;    ///< Hz, >= 0 (0: single rate); not above the servo rate
+  std::optional<double> parameter_rate;    ///< operational-space, joint-pd: Hz, >= 0 (0: single rate)
   std::optional<double> k_dextrous, k_limit;  ///< dextrous, >= 0
   std::optional<std::string> strategy;     ///< singularity: consistent | naive | dls | truncation
   std::optional<std::string> null_space;   ///< operational-space (NullSpaceInverse::parse)

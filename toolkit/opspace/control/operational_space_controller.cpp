@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include <opspace/dynamics/orientation_representation.hpp>
+#include <opspace/dynamics/operational_space_kernel.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
 
 namespace opspace {
@@ -137,28 +138,7 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
   // its own state.
   const Model& model = model_source_.bind(estimate_model_ ? *estimate_model_ : ctx.model, point_);
   factored_ = parameterPeriod() > 0 && gains_.decoupled && gains_.factor_velocity_terms;
-  if (factored_) {
-    // mu(q, qdot) is a quadratic form in qdot: Pi_ii = mu(e_i), Pi_ij = mu(e_i + e_j) - Pi_ii - Pi_jj
-    // (column j (j + 1) / 2 + i for i <= j), each at this q.
-    const Eigen::Index n = ctx.qdot.size();
-    Pi_.setZero(6, n * (n + 1) / 2);
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
-    auto mu_at = [&]() -> Eigen::Matrix<double, 6, 1> {
-      compute(model, model_source_.data(), ctx.q, e, options);
-      return *model_source_.data().result(0).mu;
-    };
-    for (Eigen::Index i = 0; i < n; ++i) {
-      e(i) = 1;
-      Pi_.col(i * (i + 1) / 2 + i) = mu_at();
-      e(i) = 0;
-    }
-    for (Eigen::Index j = 1; j < n; ++j)
-      for (Eigen::Index i = 0; i < j; ++i) {
-        e(i) = 1, e(j) = 1;
-        Pi_.col(j * (j + 1) / 2 + i) = mu_at() - Pi_.col(i * (i + 1) / 2 + i) - Pi_.col(j * (j + 1) / 2 + j);
-        e(i) = 0, e(j) = 0;
-      }
-  }
+  if (factored_) factorVelocityTerms(model, ctx.q, options);
   compute(model, model_source_.data(), ctx.q, ctx.qdot, options);
   const OperationalSpaceModel& osm = model_source_.data().result(0);
   if (gains_.decoupled || !frozen_) estimate_.Lambda = *osm.Lambda;
@@ -170,14 +150,69 @@ void OperationalSpaceController::updateParameters(const ControllerContext& ctx) 
   have_parameters_ = true;
 }
 
+struct OperationalSpaceController::KernelCoefficients {
+  std::unique_ptr<KernelWorkspace<kKernelSmallDof>> ws_small;
+  std::unique_ptr<ServoCoefficients<kKernelSmallDof>> c_small;
+  std::unique_ptr<KernelWorkspace<kKernelLargeDof>> ws_large;
+  std::unique_ptr<ServoCoefficients<kKernelLargeDof>> c_large;
+  const OperationalSpaceKernel* prepared = nullptr;  ///< the kernel the workspace was prepared for
+};
+
+void OperationalSpaceController::factorVelocityTerms(const Model& model, const Eigen::VectorXd& q, const OperationalSpaceOptions& options) {
+  const Eigen::Index n = model.nv();
+  if (model.route() == ModelRoute::Kernel && model.kernel(0).taskSize() == 6) {
+    // The kernel's slow layer: the same Pi from velocity passes at one pose, no allocation after
+    // the first call. Where it finds the point singular it leaves Pi empty: polarize instead (the
+    // controller's regularised model gives mu there).
+    const OperationalSpaceKernel& kernel = model.kernel(0);
+    if (!kernel_coefficients_) kernel_coefficients_ = std::make_shared<KernelCoefficients>();
+    KernelCoefficients& k = *kernel_coefficients_;
+    auto run = [&](auto& ws, auto& c) {
+      if (k.prepared != &kernel) kernel.prepare(*ws, options.relative_tolerance), k.prepared = &kernel;
+      kernel.updateCoefficients(q, *ws, *c);
+      if (c->singular) return false;
+      Pi_ = c->Pi;
+      return true;
+    };
+    bool done = false;
+    if (kernel.dof() <= kKernelSmallDof) {
+      if (!k.ws_small) k.ws_small = std::make_unique<KernelWorkspace<kKernelSmallDof>>(), k.c_small = std::make_unique<ServoCoefficients<kKernelSmallDof>>(), k.prepared = nullptr;
+      done = run(k.ws_small, k.c_small);
+    } else if (kernel.dof() <= kKernelLargeDof) {
+      if (!k.ws_large) k.ws_large = std::make_unique<KernelWorkspace<kKernelLargeDof>>(), k.c_large = std::make_unique<ServoCoefficients<kKernelLargeDof>>(), k.prepared = nullptr;
+      done = run(k.ws_large, k.c_large);
+    }
+    if (done) return;
+  }
+  // mu(q, qdot) is a quadratic form in qdot: Pi_ii = mu(e_i), Pi_ij = mu(e_i + e_j) - Pi_ii - Pi_jj
+  // (column j (j + 1) / 2 + i for i <= j), each at this q.
+  Pi_.setZero(6, n * (n + 1) / 2);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+  auto mu_at = [&]() -> Eigen::Matrix<double, 6, 1> {
+    compute(model, model_source_.data(), q, e, options);
+    return *model_source_.data().result(0).mu;
+  };
+  for (Eigen::Index i = 0; i < n; ++i) {
+    e(i) = 1;
+    Pi_.col(i * (i + 1) / 2 + i) = mu_at();
+    e(i) = 0;
+  }
+  for (Eigen::Index j = 1; j < n; ++j)
+    for (Eigen::Index i = 0; i < j; ++i) {
+      e(i) = 1, e(j) = 1;
+      Pi_.col(j * (j + 1) / 2 + i) = mu_at() - Pi_.col(i * (i + 1) / 2 + i) - Pi_.col(j * (j + 1) / 2 + j);
+      e(i) = 0, e(j) = 0;
+    }
+}
+
 void OperationalSpaceController::servo(const ControllerContext& ctx, Eigen::VectorXd& tau) {
   const bool single_rate = !have_parameters_ || parameterPeriod() == 0.0;
   if (single_rate) updateParameters(ctx);
   if (factored_ && !single_rate) {  // the paper's two-rate split: mu from the held Pi and this qdot
-    Eigen::VectorXd qq(Pi_.cols());
+    qq_.resize(Pi_.cols());
     for (Eigen::Index j = 0, k = 0; j < ctx.qdot.size(); ++j)
-      for (Eigen::Index i = 0; i <= j; ++i) qq(k++) = ctx.qdot(i) * ctx.qdot(j);
-    estimate_.mu = Pi_ * qq;
+      for (Eigen::Index i = 0; i <= j; ++i) qq_(k++) = ctx.qdot(i) * ctx.qdot(j);
+    estimate_.mu.noalias() = Pi_ * qq_;
   }
   if (!q_posture_) q_posture_ = ctx.q, posture_from_first_tick_ = true;
   // The task kinematics of the measured robot (not of the estimate) at the measured q, qdot.

@@ -145,6 +145,14 @@ class OperationalSpaceController final : public Controller {
   Eigen::MatrixXd N_T_;
   Eigen::MatrixXd Pi_;          ///< mu = Pi_ [qdot_i qdot_j] at the slow layer's q (two-rate, factored)
   bool factored_ = false;       ///< the last parameter update stored Pi_
+  Eigen::VectorXd qq_;          ///< the servo's velocity products, sized once
+  /// The kernel's workspace and coefficients for Pi (OperationalSpaceKernel::updateCoefficients)
+  /// when the slow layer's model is on the kernel route; made at the first two-rate update.
+  struct KernelCoefficients;
+  std::shared_ptr<KernelCoefficients> kernel_coefficients_;
+  /// Pi_ at q: by the kernel's velocity passes where the route is the kernel and q is regular, else
+  /// by polarization of `model`'s mu (n(n+1)/2 evaluations at unit velocities).
+  void factorVelocityTerms(const Model& model, const Eigen::VectorXd& q, const OperationalSpaceOptions& options);
   Eigen::Matrix<double, 6, 1> integral_ = Eigen::Matrix<double, 6, 1>::Zero();
   double last_t_ = 0;
   Eigen::Matrix<double, 6, 1> error_ = Eigen::Matrix<double, 6, 1>::Zero();

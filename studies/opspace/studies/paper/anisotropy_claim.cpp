@@ -32,12 +32,7 @@ double sigmaMin(const Eigen::MatrixXd& J) {
 }  // namespace
 
 ClaimResult anisotropyClaim(const PaperImplementation& impl, const ClaimOptions&) {
-  ClaimResult c;
-  c.id = "anisotropy";
-  c.section = "5.3";
-  c.statement =
-      "Near a singularity the effective mass along the singular direction grows like 1/sigma_min^2, while the mass "
-      "orthogonal to it stays bounded (planar 2R, PUMA 560 elbow)";
+  ClaimResult c = headedClaim("anisotropy");
   c.command = "opspace paper (claim anisotropy); opspace study run puma_anisotropy";
   c.checks = {
       {"singular_mass_slope", "|d log m_singular / d log sigma_min + 2| (least squares, sigma_min over three decades) against 0.05"},

@@ -9,6 +9,7 @@
 #include <random>
 
 #include <opspace/compute.hpp>
+#include <stdexcept>
 #include <opspace/data.hpp>
 
 namespace opspace::studies::paper {
@@ -83,15 +84,78 @@ PaperImplementation PaperImplementation::product() {
 }
 
 const std::vector<RegisteredClaim>& registeredClaims() {
+  // Each claim's id, section and statement live here only: the claim functions take them from
+  // this table (headedClaim), and `opspace paper` names a claim that raised an error with them.
   static const std::vector<RegisteredClaim> claims = {
-      {"identities", identitiesClaim},   {"theorem1", theorem1Claim},       {"invariance", invarianceClaim},
-      {"theorem2", theorem2Claim},       {"mass_ratio", massRatioClaim},    {"theorem3", theorem3Claim},
-      {"ellipses", ellipsesClaim},       {"anisotropy", anisotropyClaim},   {"panda_lambda", pandaLambdaClaim},
-      {"tracking", trackingClaim},       {"singularity", singularityClaim}, {"dextrous", dextrousClaim},
-      {"augmented", augmentedClaim},     {"leakage", leakageClaim},         {"force", forceClaim},
-      {"two_rate", twoRateClaim},
+      {"identities", "3-5",
+       "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26) and eq. 22 against Simbody's forward dynamics",
+       identitiesClaim},
+      {"theorem1", "5.1",
+       "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one",
+       theorem1Claim},
+      {"invariance", "3.2",
+       "Lambda, mu and p in orientation coordinates x (eqs. 3, 4, 7): E and Edot against finite differences of x(R), and eq. 3 in x against Simbody's forward dynamics (PUMA 560 and Panda, five representations)",
+       invarianceClaim},
+      {"theorem2", "6",
+       "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone (the mini built as its own system)",
+       theorem2Claim},
+      {"mass_ratio", "6",
+       "Theorem 2 holds at every mini/macro mass ratio (mini masses x0.01 .. x100, in the system and in the mini alone)",
+       massRatioClaim},
+      {"theorem3", "7",
+       "Theorem 3 (eqs. 33-36): the augmented object's Lambda, mu and p are the sums of the parts, against Simbody's constrained dynamics",
+       theorem3Claim},
+      {"ellipses", "4",
+       "Inertia ellipses and ellipsoids over the workspace (planar 2R, PUMA 560): the principal masses are the kinetic energy of the principal motions, and the planar 2R's Lambda is its closed form",
+       ellipsesClaim},
+      {"anisotropy", "5.3",
+       "Near a singularity the effective mass along the singular direction grows like 1/sigma_min^2, while the mass orthogonal to it stays bounded (planar 2R, PUMA 560 elbow)",
+       anisotropyClaim},
+      {"panda_lambda", "3, 5.1",
+       "The Panda's 6-D Lambda is the kinetic-energy metric of its task: 1/2 xdot^T Lambda xdot is the smallest kinetic energy of a joint motion with task velocity xdot, reached by qdot = Jbar xdot (Simbody's kinetic energy)",
+       pandaLambdaClaim},
+      {"tracking", "4",
+       "Unified motion control (eq. 15): the PUMA tracks a 6-D circle",
+       trackingClaim},
+      {"singularity", "5.3",
+       "The singularity-consistent controller carries the PUMA through its elbow singularity",
+       singularityClaim},
+      {"dextrous", "6.1",
+       "Dextrous dynamic coordination (eqs. 30-32) keeps the mini near its dextrous posture without disturbing the task",
+       dextrousClaim},
+      {"augmented", "7",
+       "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held",
+       augmentedClaim},
+      {"leakage", "5.1",
+       "Null-space torques leave the task alone only through the dynamically consistent inverse: N^T = I - J^T Jbar^T leaks nothing into the task acceleration (Simbody's forward dynamics), while the projectors of J+ and of damped least squares leak (Panda, planar 3R on 3R)",
+       leakageClaim},
+      {"force", "4",
+       "Unified motion and force control (eq. 16): with dynamic decoupling the force loop does not see the motion",
+       forceClaim},
+      {"two_rate", "4",
+       "The two-rate servo (Fig. 4): dynamic parameters paced by the rate of configuration changes, not the servo's",
+       twoRateClaim},
   };
   return claims;
+}
+
+const RegisteredClaim& registeredClaim(const std::string& id) {
+  for (const auto& c : registeredClaims())
+    if (c.id == id) return c;
+  throw std::invalid_argument("no registered paper claim '" + id + "'");
+}
+
+void headed(ClaimResult& c, const std::string& id) {
+  const RegisteredClaim& r = registeredClaim(id);
+  c.id = r.id;
+  c.section = r.section;
+  c.statement = r.statement;
+}
+
+ClaimResult headedClaim(const std::string& id) {
+  ClaimResult c;
+  headed(c, id);
+  return c;
 }
 
 InertialEdit scaleLinks(const RobotModel& model, const std::string& prefix, double scale) {

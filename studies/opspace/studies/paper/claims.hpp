@@ -114,24 +114,27 @@
 //                      inverses have one (one random Gamma_0 in 400 leaked only 7.6e-4 through J+).
 //   forceClaim       (§4, eq. 16) studies/scenarios/panda_press_sweep.toml: the Panda presses a
 //                    frictionless compliant table (10 N, a step to 20 N at 1.5 s) while it
-//                    sweeps an 8 cm circle in 0.8 s (about 0.6 m/s); run three times: the sweep,
-//                    the same press standing still (radius 0), and the sweep with the
-//                    comparison controller (no dynamic decoupling: constant Lambda^, no mu^):
+//                    sweeps an 8 cm circle in 0.8 s (about 0.6 m/s); run four times: the sweep
+//                    and the same press standing still (radius 0), each with decoupling and with
+//                    the comparison controller (no dynamic decoupling: constant Lambda^, no mu^):
 //                      all complete; with decoupling, the normal force of the sweep within
 //                      0.05 N of the still press's at every sample (the force loop does not
 //                      see the motion); the motion error after the ramp within 2e-3 m; without
-//                      decoupling the sweep's force deviates by at least 0.5 N (the motion is
-//                      fast enough for decoupling to matter); the sweep within its limits.
+//                      decoupling the sweep's force deviates from its still press's by at least
+//                      0.5 N (the motion is fast enough for decoupling to matter); the sweep
+//                      within its limits.
 //   twoRateClaim     (§4, Fig. 4) studies/scenarios/panda_track_circle.toml: the Panda tracks a
 //                    6-D circle under a 1 kHz servo, the dynamic parameters at single rate, at
 //                    1 kHz through the two-rate path, and at 200, 100, 50 and 20 Hz (the servo
 //                    applies the held configuration-only coefficients to the measured qdot):
 //                      all complete; at 1 kHz the two-rate path is the single-rate controller
-//                      (errors within 1e-9 m); at 100 Hz the error after the ramp within
-//                      1e-3 m; the excess of the worst error over single rate grows first-order
-//                      in the parameter period (log-log slope within 1 +- 0.25: the staleness is
-//                      that of the configuration, paced by its rate of change); every run
-//                      within its limits.
+//                      (errors within 1e-9 m); at 100 Hz the error from t = 1 s (the ramp ends
+//                      at 0.5 s) within 1e-3 m; the excess of the worst error over single rate
+//                      grows first-order in the parameter period (log-log slope within 1 +-
+//                      0.25: the staleness is that of the configuration, paced by its rate of
+//                      change); every run within its limits. The claim does not tell factored
+//                      from held velocity terms (at this speed they differ by 1-2 % of the
+//                      error); test_control TwoRateServo.* checks the factoring.
 // A check holds when every evaluated sample's residual is within its tolerance and at least
 // one sample was evaluated (a singular sample is counted, not judged).
 
@@ -223,7 +226,8 @@ struct PaperImplementation {
   using SingularInertiaRoute = std::function<SingularInertia(const OperationalSpaceModel& osm)>;
   /// The controller of a control claim's scenario run (`run` names it: "tracking",
   /// "singularity", "dextrous", "dextrous_uncoordinated", "augmented", "force", "force_still",
-  /// "force_undecoupled", "two_rate_single", "two_rate_1000", "two_rate_<Hz>"). Product: the scenario's
+  /// "force_undecoupled", "force_still_undecoupled", "two_rate_single", "two_rate_1000",
+  /// "two_rate_<Hz>"). Product: the scenario's
   /// own controller, sim.controller(). A test returns a wrong one, e.g. one wrapping it.
   using ControllerRoute = std::function<std::shared_ptr<Controller>(const std::string& run, ScenarioSimulation& sim)>;
   OperationalSpace operational_space;
@@ -268,10 +272,15 @@ const std::vector<double>& twoRateParameterRates();
 /// Every claim `opspace paper` reports, in its order: the id and the function. The mutation
 /// tests check that each has at least one named wrong implementation that fails it.
 struct RegisteredClaim {
-  std::string id;
+  std::string id, section, statement;  ///< the claim's heading, as its ClaimResult carries it
   std::function<ClaimResult(const PaperImplementation&, const ClaimOptions&)> evaluate;
 };
 const std::vector<RegisteredClaim>& registeredClaims();
+/// The registered claim `id`; throws std::invalid_argument for an unknown one.
+const RegisteredClaim& registeredClaim(const std::string& id);
+/// Sets c's id, section and statement from the registry (the one place they are written).
+void headed(ClaimResult& c, const std::string& id);
+ClaimResult headedClaim(const std::string& id);
 
 /// The mass factors of the mass-ratio claim: every mini link's mass and inertia times these.
 const std::vector<double>& massRatioScales();

@@ -135,10 +135,7 @@ ClaimResult finish(ClaimResult c, const std::string& evidence) {
 }  // namespace
 
 ClaimResult trackingClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "tracking";
-  c.section = "4";
-  c.statement = "Unified motion control (eq. 15): the PUMA tracks a 6-D circle";
+  ClaimResult c = headedClaim("tracking");
   c.command = "opspace simulate studies/scenarios/puma_track_circle.toml";
   c.checks = {{"run_completed", "the integrator reached the end of the run"},
               {"within_limits", kWithinLimits},
@@ -158,10 +155,7 @@ ClaimResult trackingClaim(const PaperImplementation& impl, const ClaimOptions& o
 }
 
 ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "singularity";
-  c.section = "5.3";
-  c.statement = "The singularity-consistent controller carries the PUMA through its elbow singularity";
+  ClaimResult c = headedClaim("singularity");
   c.command = "opspace simulate studies/scenarios/puma_elbow_stretch.toml";
   c.checks = {{"run_completed", "the integrator reached the end of the run"},
               {"elbow_crossed", "the elbow factor s at the end has the sign opposite to its start (residual 1 if not, against 0.5)"},
@@ -190,10 +184,7 @@ ClaimResult singularityClaim(const PaperImplementation& impl, const ClaimOptions
 }
 
 ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "dextrous";
-  c.section = "6.1";
-  c.statement = "Dextrous dynamic coordination (eqs. 30-32) keeps the mini near its dextrous posture without disturbing the task";
+  ClaimResult c = headedClaim("dextrous");
   c.command = "opspace simulate studies/scenarios/planar_macro_mini_circle.toml [--k-dextrous 0 --k-limit 0]";
   c.checks = {{"runs_completed", "both runs reached their end"},
               {"task_undisturbed", "e_with(t) against 2 e_without(t) + 1e-4 m at every sample"},
@@ -229,10 +220,7 @@ ClaimResult dextrousClaim(const PaperImplementation& impl, const ClaimOptions& o
 }
 
 ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "augmented";
-  c.section = "7";
-  c.statement = "Augmented-object control (eq. 38) on the real closed chain: unit-mass tracking, regulated squeeze, welds held";
+  ClaimResult c = headedClaim("augmented");
   c.command = "opspace simulate studies/scenarios/dual_planar_carry.toml";
   c.checks = {{"run_completed", "the integrator reached the end of the run"},
               {"tracking_error", "|e| of the object after t = 1 s against 1e-4"},
@@ -265,16 +253,13 @@ ClaimResult augmentedClaim(const PaperImplementation& impl, const ClaimOptions& 
 }
 
 ClaimResult forceClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "force";
-  c.section = "4";
-  c.statement = "Unified motion and force control (eq. 16): with dynamic decoupling the force loop does not see the motion";
+  ClaimResult c = headedClaim("force");
   c.command = "opspace simulate studies/scenarios/panda_press_sweep.toml [--decoupling none]";
-  c.checks = {{"runs_completed", "the sweep with decoupling, the same press standing still (radius 0), and the sweep without decoupling reached their end"},
+  c.checks = {{"runs_completed", "the sweep and the same press standing still (radius 0), each with and without decoupling, reached their end"},
               {"force_independent_of_motion", "|f_z(sweep) - f_z(still)|, both with decoupling, at every sample against 0.05 N"},
               {"motion_tracked", "|e| of the point in the motion directions after the ramp (t >= 0.5 s), with decoupling, against 2e-3 m"},
-              {"decoupling_matters", "0.5 N / max |f_z(sweep without decoupling) - f_z(still)| against 1: the sweep is fast enough that "
-                                     "the comparison controller's force deviates by at least 0.5 N"},
+              {"decoupling_matters", "0.5 N / max |f_z(sweep) - f_z(still)|, both without decoupling, against 1: the sweep is fast "
+                                     "enough that the motion moves the comparison controller's force by at least 0.5 N"},
               {"within_limits", std::string("the sweep with decoupling: ") + kWithinLimits}};
   const RunPlace place(options.scenario_folder);
   ScenarioOverrides o, none;
@@ -285,18 +270,20 @@ ClaimResult forceClaim(const PaperImplementation& impl, const ClaimOptions& opti
   const ScenarioRun sweep = runScenario(file, "force", o, impl, place);
   const ScenarioRun still = runScenario(file, "force_still", o, impl, place, [](Scenario& sc) { sc.osc->circle.radius = 0.0; });
   const ScenarioRun undecoupled = runScenario(file, "force_undecoupled", none, impl, place);
-  const bool completed = sweep.completed && still.completed && undecoupled.completed;
-  c.checks[0].record(completed ? 0.0 : 1.0, 0.5,
-                     !sweep.completed ? "sweep: " + sweep.message
-                     : !still.completed ? "still: " + still.message
-                     : !undecoupled.completed ? "without decoupling: " + undecoupled.message : "all three");
-  const size_t rows = std::min({sweep.t.rows.size(), still.t.rows.size(), undecoupled.t.rows.size()});
+  const ScenarioRun still_undecoupled =
+      runScenario(file, "force_still_undecoupled", none, impl, place, [](Scenario& sc) { sc.osc->circle.radius = 0.0; });
+  std::string failed;
+  for (const auto& [label, r] : {std::pair<const char*, const ScenarioRun*>{"sweep", &sweep}, {"still", &still},
+                                 {"sweep without decoupling", &undecoupled}, {"still without decoupling", &still_undecoupled}})
+    if (!r->completed) failed += (failed.empty() ? "" : "; ") + std::string(label) + ": " + r->message;
+  c.checks[0].record(failed.empty() ? 0.0 : 1.0, 0.5, failed.empty() ? "all four" : failed);
+  const size_t rows = std::min({sweep.t.rows.size(), still.t.rows.size(), undecoupled.t.rows.size(), still_undecoupled.t.rows.size()});
   double with = 0, without = 0, motion = 0;
   for (size_t i = 0; i < rows; ++i) {
     const double t = sweep.t.at(i, "t"), reference = still.t.at(i, "fz");
     const double d = std::abs(sweep.t.at(i, "fz") - reference);
     with = std::max(with, d);
-    without = std::max(without, std::abs(undecoupled.t.at(i, "fz") - reference));
+    without = std::max(without, std::abs(undecoupled.t.at(i, "fz") - still_undecoupled.t.at(i, "fz")));
     c.checks[1].record(d, 0.05, at(t));
     if (t >= 0.5) {
       const double e = std::hypot(sweep.t.at(i, "ctrl_e_x"), sweep.t.at(i, "ctrl_e_y"));
@@ -307,7 +294,7 @@ ClaimResult forceClaim(const PaperImplementation& impl, const ClaimOptions& opti
   if (rows > 0) c.checks[3].record(without > 0 ? 0.5 / without : std::numeric_limits<double>::infinity(), 1.0, "the whole sweep");
   recordWithinLimits(c.checks[4], sweep, "force");
   return finish(c, "normal force of the sweep against standing still: " + num(with) + " N with decoupling, " + num(without) +
-                       " N without; motion error " + num(motion) + " m; " + limitsText(sweep.limits));
+                       " N without (each against its own still press); motion error " + num(motion) + " m; " + limitsText(sweep.limits));
 }
 
 const std::vector<double>& twoRateParameterRates() {
@@ -316,14 +303,12 @@ const std::vector<double>& twoRateParameterRates() {
 }
 
 ClaimResult twoRateClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "two_rate";
-  c.section = "4";
-  c.statement = "The two-rate servo (Fig. 4): dynamic parameters paced by the rate of configuration changes, not the servo's";
+  ClaimResult c = headedClaim("two_rate");
   c.command = "opspace simulate studies/scenarios/panda_track_circle.toml --parameter-rate R (R = 0, 1000, 200, 100, 50, 20)";
   c.checks = {{"runs_completed", "every run reached its end"},
               {"equal_rates_are_single_rate", "|e(parameters at 1 kHz, two-rate path) - e(single rate)| at every sample against 1e-9 m"},
-              {"tracking_at_100_hz", "|e| of the point after the ramp (t >= 1 s), parameters at 100 Hz, against 1e-3 m"},
+              {"tracking_at_100_hz", "|e| of the point from t = 1 s (the ramp ends at 0.5 s; its transient is left out), parameters at "
+                                     "100 Hz, against 1e-3 m"},
               {"staleness_first_order", "|s - 1| against 0.25, s the log-log slope of the excess error max|e(T_p)| - max|e(single)| "
                                         "against the parameter period T_p = 5, 10, 20, 50 ms"},
               {"within_limits", std::string("every run: ") + kWithinLimits}};
@@ -365,9 +350,14 @@ ClaimResult twoRateClaim(const PaperImplementation& impl, const ClaimOptions& op
                                 single.t.at(i, "ctrl_e_z") - equal.t.at(i, "ctrl_e_z"));
     c.checks[1].record(d, 1e-9, at(single.t.at(i, "t")));
   }
-  const ScenarioRun& at100 = runs[3].second;
-  for (size_t i = 0; i < at100.t.rows.size(); ++i)
-    if (at100.t.at(i, "t") >= 1.0) c.checks[2].record(error(at100, i), 1e-3, at(at100.t.at(i, "t")));
+  const auto found100 = std::find_if(runs.begin(), runs.end(), [](const auto& r) { return r.first == num(100.0) + " Hz"; });
+  if (found100 == runs.end()) {
+    c.checks[2].record(1.0, 0.5, "no 100 Hz run");
+  } else {
+    const ScenarioRun& at100 = found100->second;
+    for (size_t i = 0; i < at100.t.rows.size(); ++i)
+      if (at100.t.at(i, "t") >= 1.0) c.checks[2].record(error(at100, i), 1e-3, at(at100.t.at(i, "t")));
+  }
   // The excess error against the period, fitted in log-log (least squares).
   const double e0 = worstAfterRamp(single);
   std::string table = "single rate " + num(e0) + " m";
@@ -389,7 +379,7 @@ ClaimResult twoRateClaim(const PaperImplementation& impl, const ClaimOptions& op
   c.checks[3].record(std::isfinite(slope) ? std::abs(slope - 1.0) : std::numeric_limits<double>::infinity(), 0.25,
                      "slope " + num(slope) + (positive ? "" : " (an excess error was not positive)"));
   for (const auto& [label, r] : runs) recordWithinLimits(c.checks[4], r, label);
-  return finish(c, "worst position error after the ramp: " + table + "; excess error against the parameter period: log-log slope " + num(slope) +
+  return finish(c, "worst position error from t = 1 s: " + table + "; excess error against the parameter period: log-log slope " + num(slope) +
                        "; " + limitsText(all));
 }
 

@@ -74,12 +74,7 @@ struct Grid {
 }  // namespace
 
 ClaimResult ellipsesClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "ellipses";
-  c.section = "4";
-  c.statement =
-      "Inertia ellipses and ellipsoids over the workspace (planar 2R, PUMA 560): the principal masses are the "
-      "kinetic energy of the principal motions, and the planar 2R's Lambda is its closed form";
+  ClaimResult c = headedClaim("ellipses");
   c.command = "opspace paper (claim ellipses); opspace study run planar_2r_ellipses; opspace study run puma_ellipses";
   c.checks = {
       {"closed_form_2r", "planar 2R: max |Lambda - (J A^-1 J^T)^-1 closed form| / max |Lambda| against 64 n eps cond(A) cond(Lambda^-1)"},

@@ -28,12 +28,7 @@ double sigmaMax(const Eigen::MatrixXd& m) { return Eigen::JacobiSVD<Eigen::Matri
 }  // namespace
 
 ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "identities";
-  c.section = "3-5";
-  c.statement =
-      "The operational-space model of every shipped robot satisfies its identities (eqs. 17-26) and eq. 22 against "
-      "Simbody's forward dynamics";
+  ClaimResult c = headedClaim("identities");
   c.command = "opspace paper (claim identities); opspace summary";
   c.checks = {
       {"J_Jbar_is_I", "max |J Jbar - I| against 64 n eps cond(Lambda^-1)"},

@@ -60,12 +60,7 @@ struct Arm {
 }  // namespace
 
 ClaimResult invarianceClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "invariance";
-  c.section = "3.2";
-  c.statement =
-      "Lambda, mu and p in orientation coordinates x (eqs. 3, 4, 7): E and Edot against finite differences of x(R), "
-      "and eq. 3 in x against Simbody's forward dynamics (PUMA 560 and Panda, five representations)";
+  ClaimResult c = headedClaim("invariance");
   c.command = "opspace paper (claim invariance); opspace invariance puma560 --tip link6";
   c.checks = {
       {"E_finite_differences",

@@ -18,13 +18,7 @@
 
 namespace opspace::studies::paper {
 ClaimResult leakageClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "leakage";
-  c.section = "5.1";
-  c.statement =
-      "Null-space torques leave the task alone only through the dynamically consistent inverse: N^T = I - J^T Jbar^T leaks "
-      "nothing into the task acceleration (Simbody's forward dynamics), while the projectors of J+ and of damped least "
-      "squares leak (Panda, planar 3R on 3R)";
+  ClaimResult c = headedClaim("leakage");
   c.command = "opspace paper (claim leakage)";
   c.checks = {
       {"jbar_no_leak",

@@ -18,12 +18,7 @@
 namespace opspace::studies::paper {
 
 ClaimResult pandaLambdaClaim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "panda_lambda";
-  c.section = "3, 5.1";
-  c.statement =
-      "The Panda's 6-D Lambda is the kinetic-energy metric of its task: 1/2 xdot^T Lambda xdot is the smallest kinetic "
-      "energy of a joint motion with task velocity xdot, reached by qdot = Jbar xdot (Simbody's kinetic energy)";
+  ClaimResult c = headedClaim("panda_lambda");
   c.command = "opspace paper (claim panda_lambda); opspace study run panda_lambda_eigenvalues";
   c.checks = {
       {"energy_metric", "|T(Jbar xdot) - 1/2 xdot^T Lambda xdot| / (1/2 xdot^T Lambda xdot), T Simbody's kinetic energy, against "

@@ -14,10 +14,7 @@
 namespace opspace::studies::paper {
 
 ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "theorem1";
-  c.section = "5.1";
-  c.statement = "Theorem 1: Jbar = A^-1 J^T Lambda is the dynamically consistent inverse, and the only one";
+  ClaimResult c = headedClaim("theorem1");
   c.command = "opspace paper (claim theorem1); opspace theorem1 --samples N";
   c.checks = {
       {"generalized_inverse", "max |J Jbar - I| against 64 n eps cond(Lambda^-1)"},

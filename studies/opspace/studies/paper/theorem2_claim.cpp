@@ -148,9 +148,7 @@ ClaimResult theorem2Like(const PaperImplementation& impl, const ClaimOptions& op
 
 ClaimResult theorem2Claim(const PaperImplementation& impl, const ClaimOptions& options) {
   ClaimResult c = theorem2Like(impl, options, {1.0});
-  c.id = "theorem2";
-  c.section = "6";
-  c.statement = "Theorem 2 (eq. 29): the macro/mini system's effective inertia never exceeds the mini's alone (the mini built as its own system)";
+  headed(c, "theorem2");
   c.command = "opspace paper (claim theorem2); opspace theorem2 --samples N";
   c.evidence = std::to_string(loadShippedMacroMini().size()) + " shipped systems: " + c.evidence;
   return c;
@@ -160,9 +158,7 @@ ClaimResult massRatioClaim(const PaperImplementation& impl, const ClaimOptions& 
   ClaimOptions fewer = options;
   fewer.samples = std::max(1, options.samples / 4);
   ClaimResult c = theorem2Like(impl, fewer, massRatioScales());
-  c.id = "mass_ratio";
-  c.section = "6";
-  c.statement = "Theorem 2 holds at every mini/macro mass ratio (mini masses x0.01 .. x100, in the system and in the mini alone)";
+  headed(c, "mass_ratio");
   c.command = "opspace paper (claim mass_ratio); opspace study run theorem2_mass_ratio";
   return c;
 }

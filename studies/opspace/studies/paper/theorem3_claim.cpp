@@ -16,12 +16,7 @@
 namespace opspace::studies::paper {
 
 ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& options) {
-  ClaimResult c;
-  c.id = "theorem3";
-  c.section = "7";
-  c.statement =
-      "Theorem 3 (eqs. 33-36): the augmented object's Lambda, mu and p are the sums of the parts, against Simbody's "
-      "constrained dynamics";
+  ClaimResult c = headedClaim("theorem3");
   c.command = "opspace paper (claim theorem3); opspace theorem3 --samples N";
   const std::string against = "against 1e-11 max(1, cond(Lambda_+))";
   c.checks = {
