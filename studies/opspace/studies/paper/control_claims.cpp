@@ -268,10 +268,11 @@ ClaimResult forceClaim(const PaperImplementation& impl, const ClaimOptions& opti
   none.decoupling = "none";
   const std::string file = "panda_press_sweep";
   const ScenarioRun sweep = runScenario(file, "force", o, impl, place);
-  const ScenarioRun still = runScenario(file, "force_still", o, impl, place, [](Scenario& sc) { sc.osc->circle.radius = 0.0; });
+  const auto standStill = [](Scenario& sc) { sc.osc->circle.radius = 0.0; };  // the same press, no sweep
+  const ScenarioRun still = runScenario(file, "force_still", o, impl, place, standStill);
   const ScenarioRun undecoupled = runScenario(file, "force_undecoupled", none, impl, place);
   const ScenarioRun still_undecoupled =
-      runScenario(file, "force_still_undecoupled", none, impl, place, [](Scenario& sc) { sc.osc->circle.radius = 0.0; });
+      runScenario(file, "force_still_undecoupled", none, impl, place, standStill);
   std::string failed;
   for (const auto& [label, r] : {std::pair<const char*, const ScenarioRun*>{"sweep", &sweep}, {"still", &still},
                                  {"sweep without decoupling", &undecoupled}, {"still without decoupling", &still_undecoupled}})

@@ -29,7 +29,7 @@ json rows(const Eigen::MatrixXd& M) {
   return out;
 }
 
-/// The origin of every link of `model` at q, in the base frame.
+/// The origin of `link` in the base frame at the state's q.
 Eigen::Vector3d linkOrigin(const RobotModel& model, const SimTK::State& state, const std::string& link) {
   OperationalPoint p;
   p.link = link;
