@@ -3,7 +3,7 @@
 # installed to share/opspace/systems and found through opspace::dataDirectory().
 add_library(opspace_systems opspace/systems/shipped_robots.cpp opspace/systems/shipped_singularities.cpp opspace/systems/dual_arm.cpp
   opspace/systems/macro_mini_systems.cpp opspace/systems/multi_arm_systems.cpp
-  opspace/systems/shipped_models.cpp)
+  opspace/systems/shipped_models.cpp opspace/systems/system_registry.cpp)
 add_library(opspace::systems ALIAS opspace_systems)
 set_target_properties(opspace_systems PROPERTIES EXPORT_NAME systems POSITION_INDEPENDENT_CODE ON)
 target_include_directories(opspace_systems PUBLIC

@@ -32,9 +32,9 @@ opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operation
 # Its own binary: it replaces the global operator new to count allocations.
 opspace_test(test_kernel_allocations opspace/test_kernel_allocations.cpp)
 
-opspace_test(test_cli cli/test_cli.cpp cli/test_bad_input_catalog.cpp)
+opspace_test(test_cli cli/test_cli.cpp cli/test_bad_input_catalog.cpp cli/test_user_systems.cpp)
 target_compile_definitions(test_cli PRIVATE OPSPACE_CLI="$<TARGET_FILE:opspace>"
-  OPSPACE_BAD_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs")
+  OPSPACE_BAD_INPUTS="${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs" OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_cli opspace)
 
 # P2: the static SUNDIALS libraries must come before Simbody on the link line, so that the

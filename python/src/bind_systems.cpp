@@ -13,6 +13,7 @@
 #include <opspace/model/multi_arm.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/systems/system_registry.hpp>
 
 #include "bind.hpp"
 
@@ -160,6 +161,17 @@ void bindSystems(py::module_& m) {
            "the mini's base at mount_xyz, mount_rpy; tip: the mini's link carrying the point.")
       .def_static("shipped", [](const std::string& name) { return makeMacroMini(findShippedMacroMini(name), ModelOptions{}); },
                   py::arg("name"), "A shipped macro/mini system (systems/macro_mini.toml).")
+      .def_static("from_registry", [](const std::string& name, const std::vector<std::string>& systems) {
+             return makeMacroMini(SystemRegistry::withFiles(systems).macroMini(name), ModelOptions{});
+           }, py::arg("name"), py::arg("systems"),
+           "A macro/mini system by name, shipped or in the registries `systems` (docs/systems.md).")
+      .def_static("split", [](const std::string& urdf, const std::string& mini_first_joint, const std::string& tip,
+                              const py::handle& point, const std::string& task) {
+             return makeMacroMini(macroMiniFromCombinedUrdf(urdf, mini_first_joint, tip, vector3Arg(point, "point"), task),
+                                  ModelOptions{});
+           }, py::arg("urdf"), py::kw_only(), py::arg("mini_first_joint"), py::arg("tip"),
+           py::arg("point") = py::make_tuple(0.0, 0.0, 0.0), py::arg("task") = "full",
+           "One description of the whole split at mini_first_joint: the mini is its subtree (opspace theorem2 --urdf).")
       .def_property_readonly("model", [](const PyMacroMini& mm) { return *mm.model; }, "The composed system's Model.")
       .def_property_readonly("macro", [](const PyMacroMini& mm) { return mm.mm.partition.macro; }, "The macro's indices into q.")
       .def_property_readonly("mini", [](const PyMacroMini& mm) { return mm.mm.partition.mini; }, "The mini's indices into q.")
@@ -268,6 +280,15 @@ void bindSystems(py::module_& m) {
              a.finish();
              return a;
            }, py::arg("name"), "A shipped multi-arm system (systems/multi_arm.toml).")
+      .def_static("from_registry", [](const std::string& name, const std::vector<std::string>& systems) {
+             const ShippedMultiArm s = SystemRegistry::withFiles(systems).multiArm(name);
+             PyAugmented a;
+             a.spec = s.spec;
+             a.analysis = std::make_shared<const AugmentedObjectAnalysis>(a.spec, s.task, s.gravity);
+             a.finish();
+             return a;
+           }, py::arg("name"), py::arg("systems"),
+           "A multi-arm system by name, shipped or in the registries `systems` (docs/systems.md).")
       .def_property_readonly("model", [](const PyAugmented& a) { return *a.model; },
                              "The closed chain's Model (Simbody route), its point on the object.")
       .def("arm_indices", [](const PyAugmented& a, size_t k) {

@@ -84,3 +84,27 @@ def test_theorem3_on_an_own_two_arm_system():
     np.testing.assert_allclose(rep.Lambda_object + sum(rep.Lambda_arms), rep.Lambda_additive, rtol=1e-12, atol=1e-12)
     with pytest.raises(opspace.BadInput):
         opspace.MultiArm(arms[:1])
+
+
+USER = Path(__file__).resolve().parents[2] / "tests" / "data" / "user_systems"
+
+
+def test_user_registry_and_split_file_against_the_command_line():
+    """docs/systems.md: a registry's macro/mini system, the same system as one file split at a
+    joint, and `opspace theorem2 --systems ... --json` agree."""
+    registry = [str(USER / "my_systems.toml")]
+    mm = opspace.MacroMini.from_registry("ros_arm_on_xy_base", registry)
+    split = opspace.MacroMini.split(str(USER / "xy_base_with_arm.urdf"), mini_first_joint="j1", tip="tip", task="planar")
+    q = [0.2, -0.3, 0.3, 0.6, -0.4]
+    a, b = mm.check_theorem2(q), split.check_theorem2(q)
+    np.testing.assert_allclose(a.relative_margin, b.relative_margin, rtol=1e-12, atol=1e-15)
+    ref = cli_json("theorem2", "--systems", registry[0], "ros_arm_on_xy_base", "--q=" + numbers(q))
+    np.testing.assert_allclose(a.relative_margin, ref["relative_margin"], rtol=1e-12, atol=1e-15)
+    assert a.holds and mm.macro == [0, 1] and mm.mini == [2, 3, 4]
+    pair = opspace.MultiArm.from_registry("two_ros_arms", registry)
+    rep = pair.check_theorem3(pair.assemble((0.6, 0.0, 0.0)), np.full(pair.model.nv, 0.1))
+    assert rep.lambda_error < 1e-8 and rep.mu_error < 1e-6 and rep.p_error < 1e-8
+    with pytest.raises(opspace.BadInput, match="is not a macro/mini system shipped or in"):
+        opspace.MacroMini.from_registry("nope", registry)
+    with pytest.raises(opspace.BadInput, match="no joint 'elbow'"):
+        opspace.MacroMini.split(str(USER / "xy_base_with_arm.urdf"), mini_first_joint="elbow", tip="tip")

@@ -7,6 +7,7 @@
 #include <opspace/io/number_list.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/studies/usage_error.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
 
 namespace opspace::studies::cli {
 
@@ -44,6 +45,35 @@ OperationalPoint parsePoint(const RobotModel& model, const std::string& path, co
     throw UsageError("--tip: unknown link '" + point.link + "' in " + path + " (links: " + links + ")");
   }
   return point;
+}
+
+CLI::Option* addSystemsOption(CLI::App& sub, std::vector<std::string>& files) {
+  return sub.add_option("--systems", files, "A registry of your own robots and systems (docs/systems.md); repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)  // one file per --systems: a positional after it is not a second file
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+nlohmann::json systemsFilesJson(const std::vector<std::string>& absolute_files) {
+  nlohmann::json files = nlohmann::json::array();
+  for (const auto& f : absolute_files) files.push_back({{"file", f}, {"fnv1a64", fileHash(f)}});
+  return files;
+}
+
+int coordinateIndex(const RobotModel& model, const std::string& name_or_index, const std::string& option) {
+  const auto& names = model.coordinateNames();
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name_or_index) return static_cast<int>(i);
+  std::string list;
+  for (size_t i = 0; i < names.size(); ++i) list += (i ? ", " : "") + std::to_string(i) + " " + names[i];
+  const bool digits = !name_or_index.empty() && name_or_index.size() < 10 &&
+                      name_or_index.find_first_not_of("0123456789") == std::string::npos;
+  if (digits) {
+    const int k = std::stoi(name_or_index);
+    if (k < static_cast<int>(names.size())) return k;
+    throw UsageError(option + ": index " + name_or_index + " is beyond the last coordinate (0-based: " + list + ")");
+  }
+  throw UsageError(option + ": '" + name_or_index + "' is neither a coordinate name nor a 0-based index (" + list + ")");
 }
 
 void printMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& m) {

@@ -7,6 +7,9 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include <opspace/model/robot_model.hpp>
 #include <opspace/dynamics/operational_point.hpp>
@@ -28,6 +31,16 @@ struct PointArgs {
 RobotModel loadRobot(const RobotArgs& a, std::string& path);
 /// Throws UsageError for an unknown link (listing the links) or a bad --point / --task.
 OperationalPoint parsePoint(const RobotModel& model, const std::string& path, const PointArgs& a);
+
+/// --systems FILE.toml: a registry of the user's robots and systems (docs/systems.md), one file
+/// per occurrence, repeatable.
+CLI::Option* addSystemsOption(CLI::App& sub, std::vector<std::string>& files);
+/// The JSON of the user registries for a manifest: [{"file", "fnv1a64"}...].
+nlohmann::json systemsFilesJson(const std::vector<std::string>& absolute_files);
+
+/// A coordinate chosen on the command line: its name (model.coordinateNames(), e.g.
+/// "elbow_joint") or its 0-based index. Throws UsageError naming `option` and listing the names.
+int coordinateIndex(const RobotModel& model, const std::string& name_or_index, const std::string& option);
 
 void printMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& m);
 void printVector(std::ostream& os, const std::string& name, const Eigen::VectorXd& v);

@@ -110,10 +110,23 @@ int runInspect(const InspectArgs& a) {
   if (!(a.tolerance > 0 && a.tolerance < 1)) throw UsageError("--singular-tol must be in (0, 1)");
   os_options.relative_tolerance = a.tolerance;
 
-  const Eigen::VectorXd q = parseNumberList(a.q, "--q");
-  if (q.size() != nq)
-    throw UsageError("--q has " + std::to_string(q.size()) + " values; " + robot_name + " has " + std::to_string(nq) +
+  const Eigen::VectorXd q_given = parseNumberList(a.q, "--q");
+  if (q_given.size() != nq)
+    throw UsageError("--q has " + std::to_string(q_given.size()) + " values; " + robot_name + " has " + std::to_string(nq) +
                      " coordinates");
+  // q as used: a floating joint's quaternion normalised (and echoed so); q outside the joint
+  // limits is computed, with a warning.
+  const Eigen::VectorXd q = model_loaded.normalizedQ(q_given);
+  if ((q - q_given).cwiseAbs().maxCoeff() > 1e-12)
+    std::cerr << "opspace: warning: --q: the floating joint's quaternion is not of unit norm; it is normalised, and q is "
+                 "printed as used\n";
+  {
+    const Eigen::VectorXd lo = model_loaded.lowerLimits(), hi = model_loaded.upperLimits();
+    for (Eigen::Index i = 0; i < nq; ++i)
+      if (q(i) < lo(i) - 1e-12 || q(i) > hi(i) + 1e-12)
+        std::cerr << "opspace: warning: --q: " << model_loaded.coordinateNames()[static_cast<size_t>(i)] << " = " << q(i)
+                  << " is outside its joint limits [" << lo(i) << ", " << hi(i) << "]\n";
+  }
   const Eigen::VectorXd qdot = a.qdot.empty() ? Eigen::VectorXd::Zero(nv) : parseNumberList(a.qdot, "--qdot");
   if (qdot.size() != nv)
     throw UsageError("--qdot has " + std::to_string(qdot.size()) + " values; " + robot_name + " has " + std::to_string(nv) +

@@ -32,8 +32,10 @@
 
 #include <opspace/studies/csv_table.hpp>
 #include <opspace/io/data_directory.hpp>
+#include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/systems/system_registry.hpp>
 #include <opspace/studies/paper/claims.hpp>
 #include <opspace/studies/paper/figure_data.hpp>
 #include <opspace/studies/study_runner.hpp>
@@ -47,6 +49,7 @@ namespace fs = std::filesystem;
 
 struct PaperArgs {
   std::string out, out_root = "notebooks-data", run_id;
+  std::vector<std::string> systems_files;
   bool full = false, quiet = false;
   int threads = 0;
 };
@@ -310,6 +313,7 @@ int runPaper(const PaperArgs& a) {
   if (a.threads < 0) throw UsageError("--threads must be >= 0");
   const std::string run_id = a.run_id.empty() ? utcStamp() + (a.full ? "-full" : "") : a.run_id;
   if (run_id.find('/') != std::string::npos) throw UsageError("--run-id: a folder name without '/'");
+  const std::vector<std::string> systems_files = SystemRegistry::withFiles(a.systems_files).userFiles();  // bad: exit 2, nothing written
   RunFolder folder(a.out.empty() ? fs::path(a.out_root) / "paper" / run_id : fs::path(a.out));
   Paper p(folder.staging(), a);
   const std::string started = utcStamp();
@@ -338,6 +342,7 @@ int runPaper(const PaperArgs& a) {
   const bool full = a.full;
 
   paper::ClaimOptions claim_options;
+  claim_options.systems_files = systems_files;
   claim_options.samples = full ? 200 : 20;
   claim_options.grid = full ? 15 : 8;
   const paper::PaperImplementation product = paper::PaperImplementation::product();
@@ -518,6 +523,7 @@ int runPaper(const PaperArgs& a) {
   nlohmann::json manifest;
   manifest["job"] = "paper";
   manifest["mode"] = full ? "full" : "default";
+  manifest["systems_files"] = systemsFilesJson(claim_options.systems_files);
   manifest["provenance"] = provenance();
   manifest["host"] = [] {
     char buf[256] = {0};
@@ -554,6 +560,7 @@ int runPaper(const PaperArgs& a) {
 std::function<int()> addPaperCommand(CLI::App& app) {
   auto args = std::make_shared<PaperArgs>();
   CLI::App* sub = app.add_subcommand("paper", "Reproduce the paper's claims on the shipped systems: notebooks-data/paper/<run-id>/report.md");
+  addSystemsOption(*sub, args->systems_files);
   sub->add_flag("--full", args->full, "The large sweeps and the full scenario durations");
   CLI::Option* out_root = sub->add_option("--out-root", args->out_root, "Where the paper folder goes (default notebooks-data)");
   CLI::Option* run_id = sub->add_option("--run-id", args->run_id, "The folder's name (default: UTC time)");

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include <opspace/studies/scenario_simulation.hpp>
 
@@ -17,12 +18,13 @@ namespace {
 
 struct SimulateArgs {
   std::string scenario;
+  std::vector<std::string> systems_files;
   ScenarioOverrides overrides;
   ScenarioRunOptions run;
 };
 
 int runSimulate(const SimulateArgs& a) {
-  Scenario sc = loadScenario(a.scenario);
+  Scenario sc = loadScenario(a.scenario, SystemRegistry::withFiles(a.systems_files));
   applyOverrides(sc, a.overrides);
   ScenarioSimulation simulation(std::move(sc));
   for (const auto& w : simulation.model().warnings()) std::cerr << "opspace: warning: " << w.message() << "\n";
@@ -46,6 +48,7 @@ std::function<int()> addSimulateCommand(CLI::App& app) {
   ScenarioOverrides& o = args->overrides;
   CLI::App* sub = app.add_subcommand("simulate", "Run a scenario file (robot, controller, environment, integrator)");
   sub->add_option("scenario", args->scenario, "Scenario TOML file")->required();
+  addSystemsOption(*sub, args->systems_files);
   sub->add_option("--out", args->run.out, "Run folder to create (default notebooks-data/<scenario>/<run-id>)");
   // Each override is unset unless given (ScenarioOverrides: std::optional fields).
   auto text = [&](const char* flag, std::optional<std::string>& field, const char* help) {

@@ -28,7 +28,7 @@ struct SingularitiesArgs {
   PointArgs point;
   std::string q;
   double eta = 0.05;
-  int sweep_joint = 0;  ///< 1-based; 0: no sweep
+  std::string sweep_joint;  ///< a coordinate name or a 0-based index; empty: no sweep
   double from = 0, to = 0;
   int steps = 101;
   std::string out;
@@ -56,7 +56,7 @@ int runSingularities(const SingularitiesArgs& a) {
     return data.result();
   };
   const bool analytic_task = closed && closed->appliesTo(point);
-  if (a.sweep_joint == 0) {
+  if (a.sweep_joint.empty()) {
     const OperationalSpaceModel osm = evaluate(q0);
     const JacobianSvd svd = analyzeJacobian(osm.task.J);
     const SingularInertia inertia = singularInertia(osm);
@@ -96,8 +96,8 @@ int runSingularities(const SingularitiesArgs& a) {
     }
     return 0;
   }
-  if (a.sweep_joint < 1 || a.sweep_joint > model.nq())
-    throw UsageError("--sweep-joint must be in [1, " + std::to_string(model.nq()) + "], got " + std::to_string(a.sweep_joint));
+  const int joint = coordinateIndex(model, a.sweep_joint, "--sweep-joint");
+  const std::string joint_name = model.coordinateNames()[static_cast<size_t>(joint)];
   if (a.steps < 2 || a.steps > 1000000) throw UsageError("--steps must be in [2, 1000000]");
   if (!(a.from < a.to)) throw UsageError("--from must be below --to");
   if (a.out.empty()) throw UsageError("--sweep-joint needs --out DIR");
@@ -113,11 +113,11 @@ int runSingularities(const SingularitiesArgs& a) {
     CsvWriter csv(file, columns);
     for (int k = 0; k < a.steps; ++k) {
       Eigen::VectorXd q = q0;
-      q(a.sweep_joint - 1) = a.from + (a.to - a.from) * k / (a.steps - 1);
+      q(joint) = a.from + (a.to - a.from) * k / (a.steps - 1);
       const OperationalSpaceModel osm = evaluate(q);
       const SingularInertia in = singularInertia(osm);
       const JacobianSvd svd = analyzeJacobian(osm.task.J);
-      csv.cell(q(a.sweep_joint - 1)).cell(svd.measure).cell(in.sigma_min).cell(in.rank).cell(in.m_singular);
+      csv.cell(q(joint)).cell(svd.measure).cell(in.sigma_min).cell(in.rank).cell(in.m_singular);
       for (Eigen::Index i = 0; i + 1 < m; ++i)  // empty where there is no such eigenvalue
         if (i < in.lambda_perp_eigenvalues.size()) csv.cell(in.lambda_perp_eigenvalues(i));
         else csv.empty();
@@ -131,14 +131,14 @@ int runSingularities(const SingularitiesArgs& a) {
   nlohmann::json manifest = provenance();
   manifest["study"] = "singularity_sweep";
   manifest["inputs"] = {{"urdf", path}, {"fnv1a64", fileHash(path)}, {"tip", point.link}, {"task", point.task.describe()},
-                        {"q", toJson(q0)}, {"sweep_joint", a.sweep_joint}, {"from", a.from}, {"to", a.to},
+                        {"q", toJson(q0)}, {"sweep_joint", joint_name}, {"sweep_index", joint}, {"from", a.from}, {"to", a.to},
                         {"steps", a.steps}};
   manifest["outputs"] = {"singularity_sweep.csv"};
   folder.write("manifest.json", manifest.dump(2) + "\n");
   folder.commit();
   textOut(a.json) << "wrote " << (folder.final() / "singularity_sweep.csv").string() << " and manifest.json\n";
   if (a.json)
-    printJson({{"command", "singularities"}, {"sweep_joint", a.sweep_joint}, {"from", a.from}, {"to", a.to},
+    printJson({{"command", "singularities"}, {"sweep_joint", joint_name}, {"sweep_index", joint}, {"from", a.from}, {"to", a.to},
                {"rows", a.steps}, {"folder", folder.final().string()},
                {"csv", (folder.final() / "singularity_sweep.csv").string()}});
   return 0;
@@ -155,7 +155,7 @@ std::function<int()> addSingularitiesCommand(CLI::App& app) {
   sub->add_option("--task", args->point.task, "full | position | orientation | planar | rows");
   sub->add_option("--q", args->q, "Joint coordinates")->required();
   sub->add_option("--eta", args->eta, "Neighbourhood half-width of the analytic factors (eq. 28)");
-  sub->add_option("--sweep-joint", args->sweep_joint, "Sweep this joint (1-based) from --from to --to");
+  sub->add_option("--sweep-joint", args->sweep_joint, "Sweep this coordinate (its name, or its 0-based index) from --from to --to");
   sub->add_option("--from", args->from, "Sweep start");
   sub->add_option("--to", args->to, "Sweep end");
   sub->add_option("--steps", args->steps, "Sweep points (default 101)");

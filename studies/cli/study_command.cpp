@@ -1,6 +1,6 @@
 // `opspace study`: parametric studies (issue #9; studies/engine, docs/studies.md).
 //   opspace study list                         the built-in studies (studies/specs/*.toml)
-//   opspace study run NAME|SPEC [--threads N] [--shard K/N] [--out DIR | --run-id ID] [--out-root DIR]
+//   opspace study run NAME|SPEC [--systems FILE.toml] [--threads N] [--shard K/N] [--out DIR | --run-id ID] [--out-root DIR]
 //                                             [--route kernel|simbody] [--no-plots] [--quiet]
 //   opspace study merge --out DIR SHARD_DIR...  join the shards of one study
 // Exit codes: 0 done, 1 a sample or the plot failed (finished chunks are kept), 2 bad input.
@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli_common.hpp"
 #include "inspect_command.hpp"
 #include <opspace/studies/study_evaluator.hpp>
 #include <opspace/studies/study_runner.hpp>
@@ -21,7 +22,7 @@ namespace {
 
 struct StudyArgs {
   std::string spec, shard = "1/1", run_id, out, out_root = "notebooks-data", merge_out, route = "kernel";
-  std::vector<std::string> merge_inputs;
+  std::vector<std::string> merge_inputs, systems_files;
   int threads = 0;
   long samples = 0;
   double max_samples = StudyRunOptions{}.max_samples, max_output_bytes = StudyRunOptions{}.max_output_bytes;
@@ -37,6 +38,7 @@ std::function<int()> addStudyCommand(CLI::App& app) {
   CLI::App* list = study->add_subcommand("list", "List the built-in studies");
   CLI::App* run = study->add_subcommand("run", "Run (or resume) a study into notebooks-data/<study>/<run-id>/");
   run->add_option("spec", args->spec, "A built-in study's name or a spec file")->required();
+  addSystemsOption(*run, args->systems_files);
   run->add_option("--threads", args->threads, "Worker threads (default: all cores); the results do not depend on it");
   run->add_option("--shard", args->shard, "Compute only shard K of N (K/N), into its own folder; join with `study merge`");
   run->add_option("--samples", args->samples, "Override the spec's [sweep] samples (random, halton)");
@@ -68,7 +70,7 @@ std::function<int()> addStudyCommand(CLI::App& app) {
       return 0;
     }
     if (run->parsed()) {
-      const StudySpec spec = parseStudySpec(resolveStudySpec(args->spec));
+      const StudySpec spec = parseStudySpec(resolveStudySpec(args->spec), SystemRegistry::withFiles(args->systems_files));
       StudyRunOptions o;
       o.out = args->out;
       o.out_root = args->out_root;

@@ -1,11 +1,13 @@
 // `opspace theorem1`: Theorem 1 (dynamic consistency) verified over seeded sweeps of every
-// shipped robot (analysis/dynamic_consistency). Prints a summary per robot; with --out writes
+// shipped robot, the robots of a user registry (--systems FILE.toml), or one URDF
+// (--urdf FILE --tip LINK [--point x,y,z] [--task T]); analysis/dynamic_consistency. Prints a summary per robot; with --out writes
 // theorem1.csv (one row per configuration), uniqueness.csv (residual against the distance of a
 // generalized inverse from Jbar) and manifest.json. Exit code 1 if any check fails.
 
 #include <limits>
 #include <Simbody.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -20,12 +22,16 @@
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/systems/shipped_robots.hpp>
+#include <opspace/systems/system_registry.hpp>
+#include <opspace/io/number_list.hpp>
 #include <opspace/studies/usage_error.hpp>
 
 namespace opspace::studies::cli {
 namespace {
 
 struct Theorem1Args {
+  std::vector<std::string> systems_files;
+  std::string urdf, tip, point = "0,0,0", task = "full";
   int samples = 50;
   long long seed = 20261213;
   std::string out;
@@ -35,6 +41,38 @@ struct Theorem1Args {
 int runTheorem1(const Theorem1Args& a) {
   if (a.samples < 1 || a.samples > 1000000) throw UsageError("--samples must be in [1, 1000000], got " + std::to_string(a.samples));
   if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
+  std::vector<ShippedRobot> robots;
+  if (!a.urdf.empty()) {
+    if (!a.systems_files.empty()) throw UsageError("--urdf checks one file; it takes no --systems");
+    if (a.tip.empty()) throw UsageError("--urdf needs --tip LINK (the link carrying the operational point)");
+    if (!std::filesystem::is_regular_file(a.urdf)) throw UsageError("--urdf: '" + a.urdf + "' does not exist or is not a file");
+    ShippedRobot r;
+    r.name = std::filesystem::path(a.urdf).stem().string();
+    r.urdf_path = a.urdf;
+    r.tip = a.tip;
+    const Eigen::VectorXd p = parseNumberList(a.point, "--point");
+    if (p.size() != 3) throw UsageError("--point needs 3 values, got " + std::to_string(p.size()));
+    r.point = p;
+    r.task = a.task;
+    robots.push_back(r);
+  } else {
+    if (!a.tip.empty() || a.point != "0,0,0" || a.task != "full")
+      throw UsageError("--tip, --point and --task go with --urdf FILE (a registry names its own)");
+    const SystemRegistry registry = SystemRegistry::withFiles(a.systems_files);
+    const size_t shipped = a.systems_files.empty() ? 0 : SystemRegistry::shipped().robots().size();
+    robots.assign(registry.robots().begin() + static_cast<std::ptrdiff_t>(shipped), registry.robots().end());
+    if (robots.empty()) throw UsageError("--systems: no robot entry (a table with urdf = ...) in " + a.systems_files.front());
+  }
+  // Every robot loaded (and its point checked) before anything is written.
+  std::vector<RobotModel> models;
+  for (const auto& robot : robots) {
+    models.push_back(RobotModel::fromUrdfFile(robot.urdf_path));
+    for (const auto& w : models.back().warnings()) std::cerr << "opspace: warning: " << robot.urdf_path << ": " << w.message() << "\n";
+    PointArgs pa;  // the tip and the task checked as the other commands check them
+    pa.tip = robot.tip;
+    pa.task = robot.task;
+    (void)parsePoint(models.back(), robot.urdf_path, pa);
+  }
   std::ostream& out = textOut(a.json);
   nlohmann::json per_robot = nlohmann::json::array();
   std::unique_ptr<RunFolder> folder;
@@ -58,8 +96,9 @@ int runTheorem1(const Theorem1Args& a) {
             << "eq20 J+ min" << std::setw(14) << "eq20 DLS min" << std::setw(14) << "min-energy" << "\n";
   bool all = true;
   nlohmann::json inputs = nlohmann::json::array();
-  for (const auto& robot : loadShippedRobots()) {
-    const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
+  for (size_t ri = 0; ri < robots.size(); ++ri) {
+    const ShippedRobot& robot = robots[ri];
+    const RobotModel& model = models[ri];
     inputs.push_back({{"robot", robot.name}, {"urdf", robot.urdf_path}, {"fnv1a64", fileHash(robot.urdf_path)},
                       {"tip", robot.tip}, {"task", robot.task}});
     OperationalPoint point;
@@ -143,6 +182,7 @@ int runTheorem1(const Theorem1Args& a) {
     manifest["seed"] = a.seed;
     manifest["samples_per_robot"] = a.samples;
     manifest["inputs"] = inputs;
+    manifest["systems_files"] = systemsFilesJson(SystemRegistry::withFiles(a.systems_files).userFiles());
     manifest["passed"] = all;
     manifest["outputs"] = {"theorem1.csv", "uniqueness.csv"};
     folder->write("manifest.json", manifest.dump(2) + "\n");
@@ -162,7 +202,12 @@ int runTheorem1(const Theorem1Args& a) {
 
 std::function<int()> addTheorem1Command(CLI::App& app) {
   auto args = std::make_shared<Theorem1Args>();
-  CLI::App* sub = app.add_subcommand("theorem1", "Theorem 1 (dynamic consistency) over seeded sweeps of every shipped robot");
+  CLI::App* sub = app.add_subcommand("theorem1", "Theorem 1 (dynamic consistency) over seeded sweeps: every shipped robot, your registry's, or one URDF");
+  addSystemsOption(*sub, args->systems_files);
+  sub->add_option("--urdf", args->urdf, "Check one URDF instead (with --tip)");
+  sub->add_option("--tip", args->tip, "With --urdf: the link carrying the operational point");
+  sub->add_option("--point", args->point, "With --urdf: the point in the tip link's frame, x,y,z (default 0,0,0)");
+  sub->add_option("--task", args->task, "With --urdf: task coordinates (full, position, planar, or axes; default full)");
   sub->add_option("--samples", args->samples, "Random configurations per robot (default 50)");
   sub->add_option("--seed", args->seed, "Seed (default 20261213)");
   sub->add_option("--out", args->out, "Run folder to create (theorem1.csv, uniqueness.csv, manifest.json)");

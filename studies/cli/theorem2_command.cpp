@@ -1,10 +1,16 @@
-// `opspace theorem2`: Theorem 2 (reduced effective inertia, eq. 29) on the shipped macro/mini
-// systems (systems/macro_mini.toml, analysis/reduced_effective_inertia).
+// `opspace theorem2`: Theorem 2 (reduced effective inertia, eq. 29) on macro/mini systems: the
+// shipped ones (systems/macro_mini.toml), those of a user registry (--systems FILE.toml,
+// docs/systems.md), or one description of the whole split at a joint (--urdf FILE
+// --mini-first-joint JOINT --tip LINK); analysis/reduced_effective_inertia.
 //   opspace theorem2 SYSTEM --q ...           the check at one configuration (default: nominal)
 //   opspace theorem2 [SYSTEM...] --samples N  a seeded sweep (uniform within the joint limits,
 //                                             plus all-lower and all-upper), with --out a run
 //                                             folder: theorem2_<system>.csv (one row per
 //                                             sample), summary.csv, manifest.json
+//   opspace theorem2 --urdf FILE --mini-first-joint J --tip L [--q ...]
+//                                             the same on FILE split at J; --q in FILE's
+//                                             coordinate order; the split is checked against
+//                                             FILE loaded whole (A and J agree)
 // Exit code 1 if the theorem fails anywhere (beyond round-off), 2 for bad arguments.
 
 #include <limits>
@@ -13,6 +19,8 @@
 #include <Eigen/Eigenvalues>
 
 #include <chrono>
+#include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -28,6 +36,8 @@
 #include <opspace/compute.hpp>
 #include <opspace/io/progress.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/system_registry.hpp>
+#include <opspace/errors.hpp>
 #include <opspace/dynamics/joint_space_dynamics.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/analysis/reduced_effective_inertia.hpp>
@@ -38,7 +48,8 @@ namespace opspace::studies::cli {
 namespace {
 
 struct Theorem2Args {
-  std::vector<std::string> systems;
+  std::vector<std::string> systems, systems_files;
+  std::string urdf, mini_first_joint, tip, point = "0,0,0", task = "full";
   int samples = 0;
   long long seed = 20261213;
   std::string q, out;
@@ -59,16 +70,66 @@ ReducedInertiaCheck checkAt(const MacroMiniModel& mm, const Model& api, Data& da
   return checkReducedInertia(r.joint.A, r.task.J, mm.partition.macro, mm.partition.mini);
 }
 
-int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json) {
+// The split of a one-shot description checked against the file loaded whole: the composed A and J
+// at q against the file's at the same joint values (coordinates matched by name). Relative
+// max-norm residuals.
+struct SplitCheck {
+  double A = 0, J = 0;
+  bool passed() const { return A <= 1e-10 && J <= 1e-10; }
+};
+
+// The composed system's index of each coordinate of the file loaded whole (names "macro/<c>",
+// "mini/<c>" against "<c>").
+std::vector<int> fileToComposed(const RobotModel& file, const RobotModel& composed) {
+  std::vector<int> idx;
+  const auto& names = composed.coordinateNames();
+  for (const auto& n : file.coordinateNames()) {
+    int found = -1;
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == MacroMiniSystem::kMacroPrefix + n || names[i] == MacroMiniSystem::kMiniPrefix + n) found = static_cast<int>(i);
+    if (found < 0) throw BadInput(file.name() + ": coordinate '" + n + "' is missing from the split system");
+    idx.push_back(found);
+  }
+  if (idx.size() != names.size()) throw BadInput(file.name() + ": the split system has other coordinates than the file");
+  return idx;
+}
+
+SplitCheck checkSplit(const MacroMiniModel& mm, const Data& composed, const Eigen::VectorXd& q) {
+  const auto file = std::make_shared<RobotModel>(RobotModel::fromUrdfFile(mm.shipped.macro_path));
+  const std::vector<int> idx = fileToComposed(*file, *mm.model);
+  Eigen::VectorXd q_file(file->nq());
+  for (size_t i = 0; i < idx.size(); ++i) q_file(static_cast<Eigen::Index>(i)) = q(idx[i]);
+  OperationalPoint point = mm.shipped.miniPoint();
+  const Model api(file, {point});
+  Data data(api);
+  compute(api, data, q_file, Eigen::VectorXd::Zero(file->nv()));
+  const Eigen::MatrixXd& A = composed.result().joint.A;
+  const Eigen::MatrixXd& J = composed.result().task.J;
+  Eigen::MatrixXd A_file(A.rows(), A.cols()), J_file(J.rows(), J.cols());
+  for (size_t i = 0; i < idx.size(); ++i) {
+    J_file.col(idx[i]) = data.result().task.J.col(static_cast<Eigen::Index>(i));
+    for (size_t j = 0; j < idx.size(); ++j) A_file(idx[i], idx[j]) = data.result().joint.A(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+  }
+  SplitCheck c;
+  c.A = (A - A_file).cwiseAbs().maxCoeff() / std::max(1e-300, A_file.cwiseAbs().maxCoeff());
+  c.J = (J - J_file).cwiseAbs().maxCoeff() / std::max(1e-300, J_file.cwiseAbs().maxCoeff());
+  return c;
+}
+
+int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json, bool split) {
   std::ostream& out = textOut(json);
   const OperationalPoint point = mm.shipped.operationalPoint();
   const Model api(mm.model, {point});
   Data data(api);
   const ReducedInertiaCheck c = checkAt(mm, api, data, q);
+  const SplitCheck split_check = split ? checkSplit(mm, data, q) : SplitCheck{};
+  const bool verdict = c.holds && split_check.passed();
   out << mm.shipped.name << ": " << mm.shipped.description << "\n"
             << "task " << point.task.describe() << " at " << point.link << "; macro coordinates "
-            << mm.partition.macro.size() << ", mini " << mm.partition.mini.size() << "\nq = " << joined(q, ", ")
-            << "\n\n";
+            << mm.partition.macro.size() << ", mini " << mm.partition.mini.size() << "\n";
+  for (size_t i = 0; i < mm.model->coordinateNames().size(); ++i)
+    out << (i ? ", " : "q: ") << mm.model->coordinateNames()[i] << " = " << q(static_cast<Eigen::Index>(i));
+  out << "\n\n";
   out << std::setw(4) << "k" << std::setw(20) << "lambda_k(combined)" << std::setw(18) << "lambda_k(mini)"
             << std::setw(16) << "rel. margin" << "\n";
   const Eigen::Index m = c.mu.size();
@@ -87,10 +148,13 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json) {
   // Directions of equality: u with u^T Jt_M = 0, i.e. eigenvectors of the Loewner gap at zero.
   const Eigen::MatrixXd gap = c.Lambda_inv - c.Lambda_mini_inv;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gap_eig(0.5 * (gap + gap.transpose()));
+  nlohmann::json equality = nlohmann::json::array();
   for (Eigen::Index i = 0; i < gap.rows(); ++i)
-    if (gap_eig.eigenvalues()(i) <= 1e-12 * c.mu.maxCoeff())
+    if (gap_eig.eigenvalues()(i) <= 1e-12 * c.mu.maxCoeff()) {
       out << "equality along u = [" << gap_eig.eigenvectors().col(i).transpose()
                 << "] (the free mini isolates the effector from the macro there)\n";
+      equality.push_back(toJson(Eigen::VectorXd(gap_eig.eigenvectors().col(i))));
+    }
   out << "\n"
             << "effective mass along each task axis (1 / u^T Lambda^-1 u):\n"
             << std::setw(8) << "axis" << std::setw(14) << "combined" << std::setw(14) << "mini alone" << std::setw(14)
@@ -98,13 +162,21 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json) {
   std::vector<std::string> axes;
   std::stringstream names(point.task.describe());
   for (std::string axis; std::getline(names, axis, ',');) axes.push_back(axis);
+  nlohmann::json masses = nlohmann::json::array();
   for (Eigen::Index i = 0; i < m; ++i) {
     const Eigen::VectorXd u = Eigen::VectorXd::Unit(m, i);
-    out << std::setw(8) << axes[static_cast<size_t>(i)] << std::setw(14)
-              << effectiveMass(c.Lambda_inv, u) << std::setw(14) << effectiveMass(c.Lambda_mini_inv, u) << std::setw(14)
-              << effectiveMass(c.Lambda_macro_inv, u) << "\n";
+    const double combined = effectiveMass(c.Lambda_inv, u), mini = effectiveMass(c.Lambda_mini_inv, u),
+                 macro = effectiveMass(c.Lambda_macro_inv, u);
+    out << std::setw(8) << axes[static_cast<size_t>(i)] << std::setw(14) << combined << std::setw(14) << mini
+        << std::setw(14) << macro << "\n";
+    masses.push_back({{"axis", axes[static_cast<size_t>(i)]}, {"combined", toJson(combined)}, {"mini_alone", toJson(mini)},
+                      {"macro_alone", toJson(macro)}});
   }
-  out << "\nresult: " << (c.holds ? "HOLDS" : "VIOLATED") << "\n";
+  if (split)
+    out << "\nsplit at the mini's first joint, against " << mm.shipped.macro_path << " loaded whole: |dA|/|A| = "
+        << split_check.A << ", |dJ|/|J| = " << split_check.J << " (bound 1e-10)\n";
+  out << "\nresult: " << (c.holds ? "HOLDS" : "VIOLATED") << (!split_check.passed() ? " (the split FAILED)" : "")
+      << "\n";
   if (json) {
     Eigen::VectorXd combined(m);
     nlohmann::json mini = nlohmann::json::array();
@@ -112,43 +184,68 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json) {
       combined(i) = 1.0 / c.mu(i);
       mini.push_back(c.mu_mini(i) > c.tolerance ? toJson(1.0 / c.mu_mini(i)) : nlohmann::json(nullptr));  // null: singular
     }
-    printJson({{"command", "theorem2"}, {"system", mm.shipped.name}, {"task", point.task.describe()}, {"q", toJson(q)},
-               {"lambda_combined", toJson(combined)}, {"lambda_mini", mini}, {"relative_margin", toJson(c.relative_margin)},
-               {"loewner_min", toJson(c.loewner_min)}, {"tolerance", toJson(c.tolerance)},
-               {"closed_form_residual", toJson(c.closed_form_residual)},
-               {"free_mini_jacobian_norm", toJson(c.free_mini_jacobian_norm)}, {"holds", c.holds}});
+    nlohmann::json doc = {{"command", "theorem2"}, {"system", mm.shipped.name}, {"description", mm.shipped.description},
+                          {"task", point.task.describe()}, {"coordinates", mm.model->coordinateNames()}, {"q", toJson(q)},
+                          {"macro_coordinates", mm.partition.macro}, {"mini_coordinates", mm.partition.mini},
+                          {"lambda_combined", toJson(combined)}, {"lambda_mini", mini}, {"relative_margin", toJson(c.relative_margin)},
+                          {"worst_k", c.worst_k}, {"loewner_min", toJson(c.loewner_min)}, {"tolerance", toJson(c.tolerance)},
+                          {"closed_form_residual", toJson(c.closed_form_residual)},
+                          {"free_mini_jacobian_norm", toJson(c.free_mini_jacobian_norm)}, {"equality_directions", equality},
+                          {"effective_masses", masses}, {"holds", c.holds}};
+    if (split) doc["split"] = {{"file", mm.shipped.macro_path}, {"A_residual", toJson(split_check.A)},
+                               {"J_residual", toJson(split_check.J)}, {"passed", split_check.passed()}};
+    doc["passed"] = verdict;
+    printJson(doc);
   }
-  return c.holds ? 0 : 1;
+  return verdict ? 0 : 1;
 }
 
 int runTheorem2(const Theorem2Args& a) {
   if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
   std::vector<ShippedMacroMini> systems;
-  if (a.systems.empty()) {
-    systems = loadShippedMacroMini();
+  const bool one_shot = !a.urdf.empty();
+  if (one_shot) {
+    if (!a.systems.empty() || !a.systems_files.empty())
+      throw UsageError("--urdf checks the system of one file; it takes no system names and no --systems");
+    if (a.mini_first_joint.empty()) throw UsageError("--urdf needs --mini-first-joint JOINT (where the mini starts)");
+    if (a.tip.empty()) throw UsageError("--urdf needs --tip LINK (the mini's link carrying the operational point)");
+    if (!std::filesystem::is_regular_file(a.urdf)) throw UsageError("--urdf: '" + a.urdf + "' does not exist or is not a file");
+    const Eigen::VectorXd p = parseNumberList(a.point, "--point");
+    if (p.size() != 3) throw UsageError("--point needs 3 values, got " + std::to_string(p.size()));
+    systems.push_back(macroMiniFromCombinedUrdf(a.urdf, a.mini_first_joint, a.tip, p, a.task));
   } else {
-    for (const auto& name : a.systems) {
-      try {
-        systems.push_back(findShippedMacroMini(name));
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what());
-      }
+    if (!a.mini_first_joint.empty() || !a.tip.empty() || a.point != "0,0,0" || a.task != "full")
+      throw UsageError("--mini-first-joint, --tip, --point and --task go with --urdf FILE (a registry names its own)");
+    const SystemRegistry registry = SystemRegistry::withFiles(a.systems_files);
+    if (!a.systems.empty()) {
+      for (const auto& name : a.systems) systems.push_back(registry.macroMini(name));
+    } else if (!a.systems_files.empty()) {  // the user's systems (name the shipped ones to add them)
+      const size_t shipped = SystemRegistry::shipped().macroMiniSystems().size();
+      systems.assign(registry.macroMiniSystems().begin() + static_cast<std::ptrdiff_t>(shipped), registry.macroMiniSystems().end());
+      if (systems.empty()) throw UsageError("--systems: no macro/mini system in " + a.systems_files.front());
+    } else {
+      systems = registry.macroMiniSystems();
     }
   }
   if (!a.q.empty()) {
     if (systems.size() != 1) throw UsageError("--q needs exactly one system");
     if (a.samples != 0 || !a.out.empty()) throw UsageError("--q checks one configuration; it takes no --samples or --out");
     const MacroMiniModel mm = loadMacroMini(systems[0]);
-    const Eigen::VectorXd q = parseNumberList(a.q, "--q");
-    if (q.size() != mm.model->nq())
-      throw UsageError("--q has " + std::to_string(q.size()) + " values; " + systems[0].name + " has " +
+    const Eigen::VectorXd given = parseNumberList(a.q, "--q");
+    if (given.size() != mm.model->nq())
+      throw UsageError("--q has " + std::to_string(given.size()) + " values; " + systems[0].name + " has " +
                        std::to_string(mm.model->nq()) + " coordinates");
-    return printOne(mm, q, a.json);
+    Eigen::VectorXd q = given;
+    if (one_shot) {  // given in the file's order
+      const std::vector<int> idx = fileToComposed(RobotModel::fromUrdfFile(a.urdf), *mm.model);
+      for (size_t i = 0; i < idx.size(); ++i) q(idx[i]) = given(static_cast<Eigen::Index>(i));
+    }
+    return printOne(mm, q, a.json, one_shot);
   }
   if (a.samples == 0) {
     if (systems.size() != 1) throw UsageError("give one system (or --samples N for a sweep)");
     const MacroMiniModel mm = loadMacroMini(systems[0]);
-    return printOne(mm, systems[0].nominal_q, a.json);
+    return printOne(mm, systems[0].nominal_q, a.json, one_shot);
   }
   if (a.samples < 1 || a.samples > 10000000) throw UsageError("--samples must be in [1, 10000000], got " + std::to_string(a.samples));
   std::ostream& out = textOut(a.json);
@@ -172,6 +269,7 @@ int runTheorem2(const Theorem2Args& a) {
     inputs.push_back({{"system", shipped.name}, {"macro", shipped.macro_path}, {"macro_fnv1a64", fileHash(shipped.macro_path)},
                       {"mini", shipped.mini_path}, {"mini_fnv1a64", fileHash(shipped.mini_path)},
                       {"tip", shipped.tip}, {"task", shipped.task}});
+    if (one_shot) inputs.back()["mini_first_joint"] = a.mini_first_joint;
     const OperationalPoint point = shipped.operationalPoint();
     const RobotModel& model = *mm.model;
     std::unique_ptr<CsvWriter> csv;
@@ -245,6 +343,7 @@ int runTheorem2(const Theorem2Args& a) {
     manifest["seed"] = a.seed;
     manifest["samples_per_system"] = a.samples;
     manifest["inputs"] = inputs;
+    manifest["systems_files"] = systemsFilesJson(SystemRegistry::withFiles(a.systems_files).userFiles());
     manifest["passed"] = all;
     nlohmann::json outputs = {"summary.csv"};
     for (const auto& sys : systems) outputs.push_back("theorem2_" + sys.name + ".csv");
@@ -266,9 +365,15 @@ int runTheorem2(const Theorem2Args& a) {
 
 std::function<int()> addTheorem2Command(CLI::App& app) {
   auto args = std::make_shared<Theorem2Args>();
-  CLI::App* sub = app.add_subcommand("theorem2", "Theorem 2 (reduced effective inertia) on the shipped macro/mini systems");
-  sub->add_option("systems", args->systems, "Shipped macro/mini systems (default with --samples: all)");
-  sub->add_option("--q", args->q, "Check one configuration: [macro; mini] coordinates");
+  CLI::App* sub = app.add_subcommand("theorem2", "Theorem 2 (reduced effective inertia) on macro/mini systems: shipped, your registry's, or one URDF split at a joint");
+  sub->add_option("systems", args->systems, "Macro/mini systems by name (default with --samples: all shipped, or all of --systems)");
+  addSystemsOption(*sub, args->systems_files);
+  sub->add_option("--urdf", args->urdf, "One description of the macro with the mini mounted, split at --mini-first-joint");
+  sub->add_option("--mini-first-joint", args->mini_first_joint, "With --urdf: the joint where the mini starts (its subtree is the mini)");
+  sub->add_option("--tip", args->tip, "With --urdf: the mini's link carrying the operational point");
+  sub->add_option("--point", args->point, "With --urdf: the point in the tip link's frame, x,y,z (default 0,0,0)");
+  sub->add_option("--task", args->task, "With --urdf: task coordinates (full, position, planar, or axes; default full)");
+  sub->add_option("--q", args->q, "Check one configuration: [macro; mini] coordinates (with --urdf: the file's order)");
   sub->add_option("--samples", args->samples, "Random configurations per system for a sweep");
   sub->add_option("--seed", args->seed, "Seed (default 20261213)");
   sub->add_option("--out", args->out, "Run folder to create (per-system CSV, summary.csv, manifest.json)");

@@ -1,5 +1,5 @@
 // opspace-mpi: a study spread over MPI ranks (issue #9; Debian OpenMPI, optional component).
-//   mpirun -np N opspace-mpi SPEC [--out-root DIR] [--run-id ID] [--threads T] [--samples S] [--no-plots]
+//   mpirun -np N opspace-mpi SPEC [--systems FILE.toml] [--out-root DIR] [--run-id ID] [--threads T] [--samples S] [--no-plots]
 // Rank r computes shard r+1 of N (studies/engine: the same chunks `opspace study run --shard`
 // computes) into a private folder, sends its files to rank 0 over MPI (so no shared file
 // system is needed), and rank 0 merges them into <out-root>/<study>/<run-id>/, byte-identical
@@ -78,10 +78,15 @@ int main(int argc, char** argv) {
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   CLI::App app{"opspace-mpi: one study over MPI ranks (shard per rank, merged on rank 0)"};
   std::string spec_arg, out_root = "notebooks-data", run_id;
+  std::vector<std::string> systems_files;
   int threads = 0;
   long samples = 0;
   bool no_plots = false;
   app.add_option("spec", spec_arg, "A built-in study's name or a spec file")->required();
+  app.add_option("--systems", systems_files, "A registry of your own robots and systems (docs/systems.md); repeatable")
+      ->expected(1)
+      ->allow_extra_args(false)  // one file per --systems: a positional after it is not a second file
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--out-root", out_root, "Where the study folders go (default notebooks-data)");
   app.add_option("--run-id", run_id, "The merged run folder's name (default: s<seed>-<spec hash>-mpi<N>)");
   app.add_option("--threads", threads, "Threads per rank (default: all cores)");
@@ -92,7 +97,7 @@ int main(int argc, char** argv) {
   StudySpec spec;
   try {
     app.parse(argc, argv);
-    spec = parseStudySpec(resolveStudySpec(spec_arg));
+    spec = parseStudySpec(resolveStudySpec(spec_arg), opspace::SystemRegistry::withFiles(systems_files));
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) {
       if (rank == 0) app.exit(e);
@@ -115,6 +120,7 @@ int main(int argc, char** argv) {
       o.shard = rank + 1;
       o.shards = size;
       o.quiet = rank != 0;
+      o.warnings = rank == 0;
       o.plots = false;
       o.samples = samples;
       shard_dir = runStudy(spec, o).folder;

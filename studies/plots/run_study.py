@@ -221,13 +221,13 @@ def singular_sweep(args):
     panda_elbow = math.atan2(-0.0825 * 0.7, 0.316 * 0.384 - 0.0825 ** 2)
     panda = ["panda", "--tip", "panda_link5", "--task", "position", "--q", "0,-0.785,0,-1.5,0,1.571,0.785"]
     puma = ["puma560", "--tip", "link6", "--q", q]
-    sweeps = [("PUMA wrist", "puma_wrist", puma, 5, -0.3, 0.3), ("PUMA elbow", "puma_elbow", puma, 3, elbow - 0.3, elbow + 0.3),
-              ("Panda elbow (wrist point)", "panda_elbow", panda, 4, panda_elbow - 0.3, panda_elbow + 0.3)]
+    sweeps = [("PUMA wrist", "puma_wrist", puma, "joint5", -0.3, 0.3), ("PUMA elbow", "puma_elbow", puma, "joint3", elbow - 0.3, elbow + 0.3),
+              ("Panda elbow (wrist point)", "panda_elbow", panda, "panda_joint4", panda_elbow - 0.3, panda_elbow + 0.3)]
     fig, ax = plt.subplots(2, 3, figsize=(14, 6), sharex="col")
     summary = []
     for col, (title, name, robot, joint, lo, hi) in enumerate(sweeps):
         out = os.path.join(st.staging, "runs", name)
-        cmd = [args.opspace, "singularities"] + robot + ["--sweep-joint", str(joint),
+        cmd = [args.opspace, "singularities"] + robot + ["--sweep-joint", joint,
                "--from", repr(lo), "--to", repr(hi), "--steps", "241", "--out", out]
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode != 0:
@@ -238,13 +238,13 @@ def singular_sweep(args):
         x = [float(r["q_sweep"]) for r in rows]
         m = [float(r["m_singular"]) if r["m_singular"] else float("inf") for r in rows]
         ax[0][col].semilogy(x, [min(v, 1e15) for v in m])
-        ax[0][col].set_title("%s singularity (joint %d)" % (title, joint))
+        ax[0][col].set_title("%s singularity\nswept: %s" % (title, joint))
         ax[0][col].set_ylabel("effective mass along u")
         perp = [k for k in rows[0].keys() if k.startswith("lambda_perp_")]
         for k in perp:
             ax[1][col].semilogy(x, [float(r[k]) for r in rows], label=k)
         ax[1][col].set_ylabel("eigenvalues of the orthogonal inertia")
-        ax[1][col].set_xlabel("q%d (rad)" % joint)
+        ax[1][col].set_xlabel("%s (rad)" % joint)
         finite = [v for v in m if v != float("inf")]
         summary.append([name, joint, max(finite), min(m), len(m) - len(finite)])
     fig.tight_layout()

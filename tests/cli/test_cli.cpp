@@ -276,7 +276,7 @@ TEST(Cli, SingularitiesClassifiesAndSweeps) {
                   "\"analytic_factors\": null") != std::string::npos);
   const auto dir = std::filesystem::temp_directory_path() / ("opspace_sweep_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
-  const Result sweep = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint 5 --from -0.5 "
+  const Result sweep = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint joint5 --from -0.5 "
                            "--to 0.5 --steps 11 --out " + (dir / "run").string());
   ASSERT_EQ(sweep.code, 0) << sweep.err;
   std::ifstream csv(dir / "run" / "singularity_sweep.csv");
@@ -286,13 +286,20 @@ TEST(Cli, SingularitiesClassifiesAndSweeps) {
   EXPECT_NE(line.find("s_wrist"), std::string::npos);
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 11);
-  // With --json, stdout is one JSON document naming what was written (no "wrote" line).
-  const Result sweep_json = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint 5 --from -0.5 "
+  // With --json, stdout is one JSON document naming what was written (no "wrote" line). The joint
+  // by its 0-based index is the same joint as by its name.
+  const Result sweep_json = run("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint 4 --from -0.5 "
                                 "--to 0.5 --steps 11 --json --out " + (dir / "json").string());
   ASSERT_EQ(sweep_json.code, 0) << sweep_json.err;
   const auto sj = nlohmann::json::parse(sweep_json.out);
   EXPECT_EQ(sj["rows"].get<int>(), 11);
-  EXPECT_EQ(sj["sweep_joint"].get<int>(), 5);
+  EXPECT_EQ(sj["sweep_joint"].get<std::string>(), "joint5");
+  EXPECT_EQ(sj["sweep_index"].get<int>(), 4);
+  {
+    std::ifstream a(dir / "run" / "singularity_sweep.csv"), b(dir / "json" / "singularity_sweep.csv");
+    const std::string ta((std::istreambuf_iterator<char>(a)), {}), tb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_EQ(ta, tb);
+  }
   EXPECT_TRUE(std::filesystem::exists(sj["csv"].get<std::string>()));
   EXPECT_EQ(sweep_json.out.find("wrote "), std::string::npos);
   std::filesystem::remove_all(dir);
@@ -344,10 +351,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"InvarianceUnknownTip", "invariance puma560 --tip hand", "--tip: unknown link 'hand'"},
         BadInput{"Theorem1ZeroSamples", "theorem1 --samples 0", "--samples must be in"},
         BadInput{"Theorem1BadSeed", "theorem1 --seed -1", "--seed must be in"},
-        BadInput{"SweepWithoutOut", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint 5 --from 0 --to 1",
+        BadInput{"SweepWithoutOut", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint joint5 --from 0 --to 1",
                  "--sweep-joint needs --out DIR"},
-        BadInput{"SweepBadJoint", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint 9 --from 0 --to 1 --out x",
-                 "--sweep-joint must be in [1, 6]"},
+        BadInput{"SweepBadJoint", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint 6 --from 0 --to 1 --out x",
+                 "--sweep-joint: index 6 is beyond the last coordinate (0-based: 0 joint1, 1 joint2"},
+        BadInput{"SweepUnknownJoint", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --sweep-joint elbow --from 0 --to 1 --out x",
+                 "--sweep-joint: 'elbow' is neither a coordinate name nor a 0-based index (0 joint1"},
         BadInput{"SingularitiesBadEta", "singularities puma560 --tip link6 --q 0,0,0,0,0,0 --eta -1", "--eta must be positive"},
         BadInput{"Theorem2UnknownSystem", "theorem2 r2d2_on_r2d2", "'r2d2_on_r2d2' is not a shipped macro/mini system"},
         BadInput{"Theorem2WrongQLength", "theorem2 xy_on_xy --q 0,0", "--q has 2 values; xy_on_xy has 4 coordinates"},

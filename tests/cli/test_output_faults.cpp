@@ -88,7 +88,7 @@ TEST_F(OutputFaults, FullDiskIsAnErrorAndNothingIsCommitted) {
       {"simulate", "simulate " + shellQuote(sc.string()) + " --quiet --out "},
       {"summary", "summary --out "},
       {"theorem1", "theorem1 --samples 2 --out "},
-      {"singularities", "singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint 5 --from -0.5 --to 0.5 "
+      {"singularities", "singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --sweep-joint joint5 --from -0.5 --to 0.5 "
                         "--steps 11 --out "}};
   for (const auto& [name, args] : commands) {
     const fs::path out = full_ / ("run_" + name);

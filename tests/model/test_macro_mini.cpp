@@ -6,6 +6,7 @@
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
+#include <opspace/errors.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
@@ -82,6 +83,69 @@ TEST(MacroMini, BadSpecsAreRejectedWithTheirSource) {
   // A combined model whose coordinates are not all prefixed is not a macro/mini system.
   const RobotModel plain = RobotModel::fromUrdfFile(std::string(OPSPACE_TEST_DATA) + "/planar_3r_on_3r.urdf");
   EXPECT_THROW(partitionCoordinates(plain), std::invalid_argument);
+}
+
+// One file split at the mini's first joint (splitMacroMini, `opspace theorem2 --urdf`): the two
+// parts composed again are the file loaded whole, at random states (b and Jdot qdot too); a
+// split whose mini lost its first joint's origin is not.
+TEST(SplitMacroMini, ThePartsComposedAgainAreTheFileWhole) {
+  const std::string path = std::string(OPSPACE_TEST_DATA) + "/planar_3r_on_3r.urdf";
+  const MacroMiniSpec spec = splitMacroMini(readUrdfFile(path), "joint4", path);
+  EXPECT_EQ(spec.mount_link, "link3");
+  const RobotModel composed = RobotModel::fromUrdfString(composeMacroMini(spec).urdf_xml, "split");
+  const RobotModel whole = RobotModel::fromUrdfFile(path);
+  ASSERT_EQ(composed.nq(), 6);
+  const CoordinatePartition part = partitionCoordinates(composed);
+  EXPECT_EQ(part.macro, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(part.mini, (std::vector<int>{3, 4, 5}));
+  EXPECT_EQ(composed.coordinateNames()[3], "mini/joint4");
+  // The mutation: the mini's first joint moved 1 cm along its parent's x (its <origin> lost).
+  MacroMiniSpec moved = spec;
+  const std::string origin = "<origin xyz=\"0.8 0 0\"";
+  const size_t at = moved.mini_urdf_xml.find(origin);
+  ASSERT_NE(at, std::string::npos) << moved.mini_urdf_xml;
+  moved.mini_urdf_xml.replace(at, origin.size(), "<origin xyz=\"0.81 0 0\"");
+  const RobotModel wrong = RobotModel::fromUrdfString(composeMacroMini(moved).urdf_xml, "moved");
+  RandomConfigurations rnd;
+  double worst_wrong = 0;
+  for (int k = 0; k < 10; ++k) {
+    const Eigen::VectorXd q = rnd.q(whole), qd = rnd.qdot(whole);
+    const OperationalSpaceModel a = osmAt(composed, stateAt(composed, q, qd), pointOn("mini/tip", Eigen::Vector3d::Zero(), TaskSelection::planar()));
+    const OperationalSpaceModel b = osmAt(whole, stateAt(whole, q, qd), pointOn("tip", Eigen::Vector3d::Zero(), TaskSelection::planar()));
+    const OperationalSpaceModel c = osmAt(wrong, stateAt(wrong, q, qd), pointOn("mini/tip", Eigen::Vector3d::Zero(), TaskSelection::planar()));
+    EXPECT_TRUE(matricesNear(a.joint.A, b.joint.A, 1e-13, 1e-13));
+    EXPECT_TRUE(matricesNear(a.joint.b, b.joint.b, 1e-12, 1e-12));
+    EXPECT_TRUE(matricesNear(a.task.J, b.task.J, 1e-13, 1e-13));
+    EXPECT_TRUE(matricesNear(a.task.Jdot_qdot, b.task.Jdot_qdot, 1e-12, 1e-12));
+    worst_wrong = std::max(worst_wrong, (c.joint.A - b.joint.A).cwiseAbs().maxCoeff() / b.joint.A.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(worst_wrong, 1e-4);
+}
+
+TEST(SplitMacroMini, BadSplitsNameTheFileAndTheJoint) {
+  const std::string path = std::string(OPSPACE_TEST_DATA) + "/planar_3r_on_3r.urdf";
+  const std::string xml = readUrdfFile(path);
+  auto message = [&](const std::string& text, const std::string& joint) -> std::string {
+    try {
+      const MacroMiniSpec spec = splitMacroMini(text, joint, "f.urdf");
+      (void)partitionCoordinates(RobotModel::fromUrdfString(composeMacroMini(spec).urdf_xml, "f.urdf"));
+    } catch (const BadInput& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(message(xml, "elbow").find("f.urdf: --mini-first-joint: no joint 'elbow' (moving joints: joint1, joint2"),
+            std::string::npos);
+  EXPECT_NE(message(xml, "tip_joint").find("'tip_joint' is a fixed joint"), std::string::npos);
+  EXPECT_NE(message(xml, "joint1").find("the macro has no coordinates"), std::string::npos) << message(xml, "joint1");
+  EXPECT_NE(message("<robot", "joint1").find("f.urdf: not readable XML"), std::string::npos);
+  std::string mimic = xml;
+  const std::string j5 = "<joint name=\"joint5\" type=\"revolute\">";
+  const size_t at = mimic.find(j5);
+  ASSERT_NE(at, std::string::npos);
+  mimic.insert(at + j5.size(), "<mimic joint=\"joint2\" multiplier=\"1\"/>");
+  EXPECT_NE(message(mimic, "joint4").find("joint 'joint5' mimics 'joint2' on the other side of the split at 'joint4'"),
+            std::string::npos) << message(mimic, "joint4");
 }
 
 TEST(MacroMini, RpyRoundTrip) {

@@ -5,6 +5,9 @@
 #include <opspace/model/robot_model.hpp>
 #include <opspace/model/detail/urdf_outline.hpp>
 #include "support/urdf_snippets.hpp"
+#include "support/model_state.hpp"
+#include "support/reference_dynamics.hpp"
+#include <opspace/dynamics/joint_space_dynamics.hpp>
 
 namespace opspace::test {
 namespace {
@@ -297,6 +300,34 @@ TEST(UrdfErrors, NumbersBeyondThePhysicalScale) {
   expectModelError(robotXml(linkXml("base", "") + linkXml("l1", inertialXml(1e12, "1e4 0 0")) +
                             jointXml("j1", "revolute", "base", "l1")),
                    "<link name=\"l1\">", "Simbody cannot represent this body's inertia about its origin");
+}
+
+// The repair warning states its effect on A: |dA|_F / |A|_F in percent at q = 0 (moved into
+// the limits), here against the reference dynamics (tests/support), which keeps the raw,
+// non-physical inertia: its A minus the model's. A rotated inertial frame on the second link
+// and a shoulder at its limit make the direction matter.
+TEST(UrdfWarnings, InertiaRepairStatesItsEffectOnA) {
+  const std::string xml = robotXml(
+      linkXml("base", "") + linkXml("l1") +
+      linkXml("l2", inertialXml(2.0, "0.2 0 0", "0.3 -0.4 0.7",
+                                "ixx=\"0.002\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.05\"")) +
+      jointXml("j1", "revolute", "base", "l1", "0 0 0", "0 0 0", "0 0 1") +
+      "<joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/><origin xyz=\"0.4 0 0\"/>"
+      "<axis xyz=\"0 1 0\"/><limit lower=\"0.5\" upper=\"2\" effort=\"10\" velocity=\"1\"/></joint>");
+  const RobotModel model = RobotModel::fromUrdfString(xml, "repair.urdf");
+  ASSERT_EQ(model.warnings().size(), 1u);
+  const std::string m = model.warnings()[0].message();
+  const std::string key = "this changes A by ";
+  const size_t at = m.find(key);
+  ASSERT_NE(at, std::string::npos) << m;
+  const double stated = std::stod(m.substr(at + key.size()));
+  const Eigen::Vector2d q0(0.0, 0.5);  // j2's lower limit is 0.5
+  JointSpaceDynamics d;
+  computeJointSpaceDynamics(model, stateAt(model, q0, Eigen::Vector2d::Zero()), d);
+  const Eigen::MatrixXd raw = ReferenceDynamics(xml).massMatrix(q0);
+  const double expected = 100.0 * (raw - d.A).norm() / d.A.norm();
+  EXPECT_GT(expected, 0.1);
+  EXPECT_NEAR(stated, expected, 0.01 * expected) << m;
 }
 
 TEST(UrdfWarnings, TriangleInequality) {

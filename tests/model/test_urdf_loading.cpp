@@ -193,6 +193,50 @@ TEST(UrdfLoading, MimicJointIsCoordinateCoupler) {
   expectMatchesReference(xml, "l3", {0.2, 0, 0});
 }
 
+// A <mimic> left on a fixed joint (seen in a published humanoid's arm): a warning naming it, and
+// the model is the one without the tag (same A at random states, the reference dynamics too).
+TEST(UrdfLoading, MimicOnAFixedJointIsWarnedAboutAndIgnored) {
+  const std::string joints = jointXml("j1", "revolute", "base", "l1", "0 0 0", "0 0 0", "0 0 1") +
+                             jointXml("j2", "revolute", "l1", "l2", "0.4 0 0", "0 0 0", "0 1 0");
+  const std::string plain = robotXml(linkXml("base", "") + linkXml("l1") + linkXml("l2") + linkXml("l3") + joints +
+                                     jointXml("f", "fixed", "l2", "l3", "0.3 0 0", "0 0 0", "0 0 1"));
+  const std::string tagged = robotXml(linkXml("base", "") + linkXml("l1") + linkXml("l2") + linkXml("l3") + joints +
+                                      jointXml("f", "fixed", "l2", "l3", "0.3 0 0", "0 0 0", "0 0 1",
+                                               "<mimic joint=\"j2\" multiplier=\"2\"/>"));
+  const RobotModel a = RobotModel::fromUrdfString(plain, "plain"), b = RobotModel::fromUrdfString(tagged, "tagged");
+  EXPECT_TRUE(a.warnings().empty());
+  ASSERT_EQ(b.warnings().size(), 1u);
+  EXPECT_NE(b.warnings()[0].message().find("<mimic> on fixed joint 'f' is ignored"), std::string::npos) << b.warnings()[0].message();
+  EXPECT_FALSE(b.hasMimicJoints());
+  EXPECT_EQ(b.nq(), 2);
+  RandomConfigurations rnd;
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::VectorXd q = rnd.q(a), qd = rnd.qdot(a);
+    JointSpaceDynamics da, db;
+    computeJointSpaceDynamics(a, stateAt(a, q, qd), da);
+    computeJointSpaceDynamics(b, stateAt(b, q, qd), db);
+    EXPECT_TRUE(matricesNear(db.A, da.A, 1e-15, 1e-15));
+    EXPECT_TRUE(matricesNear(db.b, da.b, 1e-15, 1e-15));
+  }
+  expectMatchesReference(tagged, "l3", {0.1, 0, 0});
+}
+
+// setState and normalizedQ use a floating joint's quaternion divided by its norm.
+TEST(UrdfLoading, NormalizedQDividesTheQuaternionByItsNorm) {
+  const std::string xml = robotXml(linkXml("world", "") + linkXml("body") +
+                                   "<joint name=\"free\" type=\"floating\"><parent link=\"world\"/><child link=\"body\"/></joint>");
+  const RobotModel model = RobotModel::fromUrdfString(xml, "free");
+  ASSERT_EQ(model.nq(), 7);
+  Eigen::VectorXd q(7);
+  q << 2, 0, 0, 0, 0.1, 0.2, 0.3;
+  const Eigen::VectorXd u = model.normalizedQ(q);
+  EXPECT_DOUBLE_EQ(u(0), 1.0);
+  EXPECT_DOUBLE_EQ(u(4), 0.1);
+  EXPECT_TRUE(matricesNear(model.q(stateAt(model, q, Eigen::VectorXd::Zero(6))), u, 1e-15, 1e-15));
+  q.head<4>().setZero();
+  EXPECT_THROW(model.normalizedQ(q), std::invalid_argument);
+}
+
 TEST(UrdfLoading, FloatingBodyHasClosedFormTaskInertia) {
   // A free rigid body: at its mass centre, Lambda_o is the spatial inertia diag(m I, I_G).
   const std::string xml = robotXml(

@@ -89,7 +89,9 @@ TaskTrajectory CircleSpec::from(const Eigen::Vector3d& start, const Eigen::Matri
   return circleTrajectory(center.value_or(start - radius * u), axis.normalized(), u, radius, period, R0, amplitude, ramp);
 }
 
-Scenario loadScenario(const std::string& path) {
+Scenario loadScenario(const std::string& path) { return loadScenario(path, SystemRegistry::shipped()); }
+
+Scenario loadScenario(const std::string& path, const SystemRegistry& given_registry) {
   if (!fs::is_regular_file(path)) throw UsageError("scenario file '" + path + "' does not exist or is not a file");
   toml::table root;
   try {
@@ -112,7 +114,16 @@ Scenario loadScenario(const std::string& path) {
 
   const toml::table* rb = r.table(root, "robot", true);
   r.onlyKeys(*rb, "[robot]", {"name", "urdf", "type", "arm", "tip", "q_arm", "separation", "object_mass", "q0",
-                              "qdot0", "gravity", "system"});
+                              "qdot0", "gravity", "system", "systems"});
+  SystemRegistry registry = given_registry;
+  if (const auto file = r.string(*rb, "[robot]", "systems")) {
+    try {
+      registry.addFile((base / *file).string());
+    } catch (const std::invalid_argument& e) {
+      r.fail(rb->get("systems"), "[robot] systems", e.what());
+    }
+  }
+  sc.systems_files = registry.userFiles();
   const std::string type = r.string(*rb, "[robot]", "type").value_or("arm");
   if (type == "arm") {
     const auto name = r.string(*rb, "[robot]", "name");
@@ -120,7 +131,7 @@ Scenario loadScenario(const std::string& path) {
     if (name.has_value() == urdf.has_value())
       r.fail(rb, "[robot]", "give exactly one of name (a shipped robot) or urdf (a path)");
     try {
-      sc.robot = name ? resolveRobot(*name) : resolveRobot((base / *urdf).string());
+      sc.robot = name ? registry.resolveRobot(*name) : registry.resolveRobot((base / *urdf).string());
     } catch (const std::invalid_argument& e) {
       r.fail(rb->get(name ? "name" : "urdf"), std::string("[robot] ") + (name ? "name" : "urdf"), e.what());
     }
@@ -129,7 +140,7 @@ Scenario loadScenario(const std::string& path) {
     const auto arm = r.string(*rb, "[robot]", "arm");
     if (!arm) r.fail(rb, "[robot] arm", "required for type = \"dual-arm\"");
     try {
-      sc.robot = resolveRobot(*arm);
+      sc.robot = registry.resolveRobot(*arm);
     } catch (const std::invalid_argument& e) {
       r.fail(rb->get("arm"), "[robot] arm", e.what());
     }
@@ -145,22 +156,20 @@ Scenario loadScenario(const std::string& path) {
     sc.dual.object_mass = r.positive(*rb, "[robot]", "object_mass", sc.dual.object_mass);
   } else if (type == "macro-mini") {
     const auto system = r.string(*rb, "[robot]", "system");
-    if (!system) r.fail(rb, "[robot] system", "required for type = \"macro-mini\" (a shipped macro/mini system)");
+    if (!system) r.fail(rb, "[robot] system", "required for type = \"macro-mini\" (a macro/mini system, shipped or of [robot] systems)");
     try {
-      const ShippedMacroMini shipped = findShippedMacroMini(*system);
-      sc.robot = shipped.macro_path;
-      sc.macro_mini = *system;
+      sc.macro_mini = registry.macroMini(*system);
+      sc.robot = sc.macro_mini->macro_path;
     } catch (const std::invalid_argument& e) {
       r.fail(rb->get("system"), "[robot] system", e.what());
     }
   } else if (type == "multi-arm") {
     const auto system = r.string(*rb, "[robot]", "system");
-    if (!system) r.fail(rb, "[robot] system", "required for type = \"multi-arm\" (a shipped multi-arm system)");
+    if (!system) r.fail(rb, "[robot] system", "required for type = \"multi-arm\" (a multi-arm system, shipped or of [robot] systems)");
     try {
-      const ShippedMultiArm shipped = findShippedMultiArm(*system);
-      sc.robot = shipped.spec.arms.front().source;
-      sc.multi_arm = *system;
-      sc.gravity = shipped.gravity;  // planar systems move in a vertical plane; [robot] gravity overrides
+      sc.multi_arm = registry.multiArm(*system);
+      sc.robot = sc.multi_arm->spec.arms.front().source;
+      sc.gravity = sc.multi_arm->gravity;  // planar systems move in a vertical plane; [robot] gravity overrides
     } catch (const std::invalid_argument& e) {
       r.fail(rb->get("system"), "[robot] system", e.what());
     }

@@ -17,6 +17,7 @@
 #include <opspace/control/dextrous_coordination.hpp>
 #include <opspace/control/augmented_object_controller.hpp>
 #include <opspace/systems/dual_arm.hpp>
+#include <opspace/systems/system_registry.hpp>
 #include <opspace/model/inertial_edit.hpp>
 #include <opspace/dynamics/operational_point.hpp>
 #include <opspace/sim/contact.hpp>
@@ -94,8 +95,9 @@ struct Scenario {
   // [robot]
   std::string robot;            ///< shipped name or URDF path (resolved), or the arm of a dual-arm system
   bool dual_arm = false;
-  std::optional<std::string> macro_mini;  ///< [robot] type = "macro-mini": the shipped system
-  std::optional<std::string> multi_arm;   ///< [robot] type = "multi-arm": the shipped closed chain
+  std::optional<ShippedMacroMini> macro_mini;  ///< [robot] type = "macro-mini": the system (shipped or a user registry's)
+  std::optional<ShippedMultiArm> multi_arm;    ///< [robot] type = "multi-arm": the closed chain (shipped or a user registry's)
+  std::vector<std::string> systems_files;      ///< the user registries the system was looked up in (absolute)
   DualArmSpec dual;             ///< when dual_arm
   std::optional<Eigen::VectorXd> q0, qdot0;
   Eigen::Vector3d gravity{0, 0, -9.81};
@@ -130,7 +132,10 @@ struct Scenario {
   std::string where(const std::string& key) const;
 };
 
-/// Throws UsageError naming the file, the line and the key.
+/// Throws UsageError naming the file, the line and the key. Systems and robots are looked up in
+/// `registry` (default: the shipped ones) plus the scenario's own `[robot] systems` file
+/// (relative to the scenario).
 Scenario loadScenario(const std::string& path);
+Scenario loadScenario(const std::string& path, const SystemRegistry& registry);
 
 }  // namespace opspace::studies

@@ -141,13 +141,13 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
     q0 = sys.q0;
     label = "dual-arm(" + sc.robot + ")";
   } else if (sc.macro_mini) {
-    urdf_xml = composeMacroMini(findShippedMacroMini(*sc.macro_mini).spec).urdf_xml;
-    label = "macro-mini(" + *sc.macro_mini + ")";
+    urdf_xml = composeMacroMini(sc.macro_mini->spec).urdf_xml;
+    label = "macro-mini(" + sc.macro_mini->name + ")";
   } else if (sc.multi_arm) {
-    const MultiArmSystem sys = composeMultiArm(findShippedMultiArm(*sc.multi_arm).spec);
+    const MultiArmSystem sys = composeMultiArm(sc.multi_arm->spec);
     urdf_xml = sys.urdf_xml;
     options.loop_welds = sys.options.loop_welds;
-    label = "multi-arm(" + *sc.multi_arm + ")";
+    label = "multi-arm(" + sc.multi_arm->name + ")";
   } else {
     std::ifstream in(sc.robot);
     urdf_xml.assign(std::istreambuf_iterator<char>(in), {});
@@ -171,7 +171,7 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
     throw UsageError(where + ": [[environment.contact]] " + e.what());
   }
   if (sc.multi_arm) {  // assembled at the shipped object pose (Simbody's Assembler)
-    const ShippedMultiArm shipped = findShippedMultiArm(*sc.multi_arm);
+    const ShippedMultiArm& shipped = *sc.multi_arm;
     try {
       q0 = assembleMultiArm(*model, composeMultiArm(shipped.spec), shipped.spec, shipped.R_WO, shipped.p_WO);
     } catch (const std::runtime_error& e) {
@@ -303,7 +303,7 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
     }
     controller = ctrl;
   } else if (sc.controller == "augmented-object") {
-    const ShippedMultiArm shipped = findShippedMultiArm(*sc.multi_arm);
+    const ShippedMultiArm& shipped = *sc.multi_arm;
     const MultiArmSystem sys = composeMultiArm(shipped.spec);
     AugmentedScenario aug = *sc.augmented;
     if (aug.squeeze != 0) aug.gains.squeeze = {SqueezePair{0, 1, aug.squeeze}};
@@ -330,7 +330,7 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
       throw UsageError(sc.path + ": [controller] " + e.what());
     }
   } else if (sc.controller == "dextrous") {
-    const ShippedMacroMini shipped = findShippedMacroMini(*sc.macro_mini);
+    const ShippedMacroMini& shipped = *sc.macro_mini;
     const DextrousScenario& d = *sc.dextrous;
     const OperationalPoint point = shipped.operationalPoint();
     SimTK::State s0 = model->defaultState();
@@ -483,6 +483,14 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
   manifest["system"] = {{"label", label}, {"urdf", sc.robot}, {"urdf_fnv1a64", fileHash(sc.robot)},
                         {"nq", model->nq()}, {"nv", model->nv()}, {"loop_welds", model->loopWeldCount()},
                         {"gravity", std::vector<double>{sc.gravity.x(), sc.gravity.y(), sc.gravity.z()}}};
+  {
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& f : sc.systems_files) files.push_back({{"file", f}, {"fnv1a64", fileHash(f)}});
+    manifest["system"]["systems_files"] = files;  // the user registries the system was found in
+    nlohmann::json warnings = nlohmann::json::array();
+    for (const auto& w : model->warnings()) warnings.push_back(w.message());
+    manifest["system"]["warnings"] = warnings;  // inertia repairs, ignored tags (also printed by opspace simulate)
+  }
   manifest["integrator"] = integratorJson(sc.integrator);
   manifest["seed"] = sc.seed;
   manifest["duration"] = sc.duration;
@@ -526,7 +534,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
     manifest["controller"]["kd_null"] = g.kd_null;
     manifest["controller"]["coordination"] = g.coordination == DextrousCoordination::Decoupled ? "decoupled" : "potential";
     manifest["controller"]["target"] = g.target.empty() ? nlohmann::json("mid-range") : nlohmann::json(g.target);
-    manifest["system"]["macro_mini"] = *sc.macro_mini;
+    manifest["system"]["macro_mini"] = sc.macro_mini->name;
     const CoordinatePartition part = partitionCoordinates(*model);
     manifest["system"]["macro_coordinates"] = part.macro;
     manifest["system"]["mini_coordinates"] = part.mini;
@@ -536,7 +544,7 @@ ScenarioRunResult ScenarioSimulation::run(const ScenarioRunOptions& options) {
     manifest["controller"]["squeeze_N"] = sc.augmented->squeeze;
     manifest["controller"]["tension_ki"] = sc.augmented->gains.tension_ki;
     manifest["controller"]["estimate_mass_scale"] = sc.augmented->estimate_mass_scale;
-    manifest["system"]["multi_arm"] = *sc.multi_arm;
+    manifest["system"]["multi_arm"] = sc.multi_arm->name;
   }
   manifest["complete"] = result.completed;
   manifest["failure"] = result.completed ? nlohmann::json(nullptr) : nlohmann::json(result.message);

@@ -23,10 +23,10 @@
 namespace opspace::studies {
 namespace {
 
-/// A shipped multi-arm system with every grasp moved away from the object's operational point
-/// by the factor `grasp_width` (the grasp_width parameter).
-ShippedMultiArm withGraspWidth(const std::string& system, double grasp_width) {
-  ShippedMultiArm shipped = findShippedMultiArm(system);
+/// A multi-arm system with every grasp moved away from the object's operational point by the
+/// factor `grasp_width` (the grasp_width parameter).
+ShippedMultiArm withGraspWidth(const ShippedMultiArm& system, double grasp_width) {
+  ShippedMultiArm shipped = system;
   for (auto& arm : shipped.spec.arms) arm.p_grasp = shipped.spec.object.point + grasp_width * (arm.p_grasp - shipped.spec.object.point);
   return shipped;
 }
@@ -134,7 +134,7 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
   }
   // multi-arm: grasp_width and object_mass_scale change the composed system itself.
   auto pt = std::make_unique<Point>();
-  ShippedMultiArm shipped = withGraspWidth(spec_.robot, grasp_width);
+  ShippedMultiArm shipped = withGraspWidth(*spec_.multi_arm, grasp_width);
   shipped.spec.object.mass *= object_mass_scale;
   pt->analysis = std::make_unique<AugmentedObjectAnalysis>(shipped.spec, shipped.task, shipped.gravity);
   const RobotModel& model = pt->analysis->model();
@@ -177,7 +177,7 @@ const StudyEvaluator::Point& StudyEvaluator::unedited() {
     pt->analytic = findAnalyticSingularities(*pt->model);
     if (pt->analytic && !pt->analytic->appliesTo(pt->op)) pt->analytic.reset();
   } else {
-    const MacroMiniModel mm = loadMacroMini(findShippedMacroMini(spec_.robot), options);
+    const MacroMiniModel mm = loadMacroMini(*spec_.macro_mini, options);
     pt->model = mm.model;
     pt->op = mm.shipped.operationalPoint();
     pt->macro = mm.partition.macro;
@@ -209,7 +209,7 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
     for (const auto& a : spec_.parameters)
       if (a.name == "grasp_width") widths.insert(a.values.begin(), a.values.end());
     for (double w : widths) {
-      const ShippedMultiArm shipped = withGraspWidth(spec_.robot, w);
+      const ShippedMultiArm shipped = withGraspWidth(*spec_.multi_arm, w);
       const MultiArmSystem sys = composeMultiArm(shipped.spec);
       const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, shipped.spec.name, sys.options);
       try {
@@ -220,9 +220,12 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
     }
   }
   std::vector<double> range_lo, range_hi, fixed_default;
+  if (multi)
+    for (const auto& arm : spec_.multi_arm->spec.arms)
+      for (const auto& w : RobotModel::fromUrdfString(arm.urdf_xml, arm.source).warnings()) warnings_.push_back(w.message());
   if (multi) {
     // The object pose offsets from the nominal pose (planar systems: in their plane).
-    const bool planar = findShippedMultiArm(spec_.robot).spec.object.planar;
+    const bool planar = spec_.multi_arm->spec.object.planar;
     const std::vector<std::pair<std::string, double>> axes =
         planar ? std::vector<std::pair<std::string, double>>{{"object_x", 0.1}, {"object_y", 0.1}, {"object_yaw", 0.3}}
                : std::vector<std::pair<std::string, double>>{{"object_x", 0.1},    {"object_y", 0.1},     {"object_z", 0.05},
@@ -238,12 +241,15 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
     if (model.nq() != model.nv())
       throw UsageError(spec_.path + ": [system]: the model has a floating joint (nq != nv); sweeps take joint angles and lengths");
     coordinate_names_ = model.coordinateNames();
+    for (const auto& w : model.warnings()) warnings_.push_back(w.message());
     const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
     for (int i = 0; i < model.nq(); ++i) {
       range_lo.push_back(std::isfinite(lo(i)) ? lo(i) : -M_PI);
       range_hi.push_back(std::isfinite(hi(i)) ? hi(i) : M_PI);
       fixed_default.push_back(std::isfinite(lo(i)) && std::isfinite(hi(i)) ? 0.5 * (lo(i) + hi(i)) : 0.0);
     }
+    for (const auto& j : model.joints())  // which coordinates are lengths, for the range rules below
+      if (j.nq == 1 && j.type == JointType::Prismatic) prismatic_.insert(j.q_index);
   }
   const int n = static_cast<int>(coordinate_names_.size());
   auto index = [&](const std::string& name, const std::string& key) {
@@ -275,6 +281,29 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
     domain_.fixed = *spec_.fixed;
   } else {
     domain_.fixed = Eigen::Map<const Eigen::VectorXd>(fixed_default.data(), n);
+  }
+  // A swept range taken from the joint limits must be one a study can use: placeholder limits
+  // (a mobile base's +-999999 m, a revolute joint's +-1e16 rad) and zero-width limits are not.
+  for (int i : domain_.swept) {
+    const size_t k = static_cast<size_t>(i);
+    const std::string& name = coordinate_names_[k];
+    if (spec_.ranges.count(name) || multi) continue;
+    const double width = range_hi[k] - range_lo[k];
+    const std::string ask = "; give the range to sweep in the spec: [sweep.ranges] " + name + " = [lo, hi]";
+    if (!(width > 0))
+      throw UsageError(spec_.where("sweep.coordinates") + ": [sweep] coordinate '" + name + "': its joint limits [" +
+                       std::to_string(range_lo[k]) + ", " + std::to_string(range_hi[k]) + "] have zero width" + ask);
+    if (prismatic_.count(i) && width > kPlaceholderTravel)
+      throw UsageError(spec_.where("sweep.coordinates") + ": [sweep] coordinate '" + name + "': its joint limits [" +
+                       std::to_string(range_lo[k]) + ", " + std::to_string(range_hi[k]) + "] m look like placeholders (over " +
+                       std::to_string(static_cast<int>(kPlaceholderTravel)) + " m of travel)" + ask);
+    if (!prismatic_.count(i) && width > 2 * M_PI + 1e-9) {
+      warnings_.push_back("[sweep] coordinate '" + name + "': its joint limits [" + std::to_string(range_lo[k]) + ", " +
+                          std::to_string(range_hi[k]) + "] rad span more than a turn; swept over [-pi, pi] instead"
+                          " (give [sweep.ranges] " + name + " = [lo, hi] to choose)");
+      range_lo[k] = -M_PI;
+      range_hi[k] = M_PI;
+    }
   }
   for (int i : domain_.swept) {
     domain_.lo.push_back(range_lo[static_cast<size_t>(i)]);
@@ -366,15 +395,18 @@ std::string StudyEvaluator::describe() const {
     j["task"] = spec_.task;
   } else if (spec_.system_type == "multi-arm") {
     nlohmann::json arms = nlohmann::json::array();
-    for (const auto& arm : findShippedMultiArm(spec_.robot).spec.arms) arms.push_back({{"urdf", arm.source}, {"fnv1a64", fileHash(arm.source)}});
+    for (const auto& arm : spec_.multi_arm->spec.arms) arms.push_back({{"urdf", arm.source}, {"fnv1a64", fileHash(arm.source)}});
     j["arms"] = arms;
   } else {
-    const ShippedMacroMini s = findShippedMacroMini(spec_.robot);
+    const ShippedMacroMini& s = *spec_.macro_mini;
     j["macro_urdf"] = s.macro_path;
     j["macro_fnv1a64"] = fileHash(s.macro_path);
     j["mini_urdf"] = s.mini_path;
     j["mini_fnv1a64"] = fileHash(s.mini_path);
   }
+  nlohmann::json files = nlohmann::json::array();
+  for (const auto& f : spec_.systems_files) files.push_back({{"file", f}, {"fnv1a64", fileHash(f)}});
+  j["systems_files"] = files;
   j["coordinates"] = coordinate_names_;
   nlohmann::json swept = nlohmann::json::array();
   for (size_t k = 0; k < domain_.swept.size(); ++k)

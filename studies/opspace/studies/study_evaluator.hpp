@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,6 +41,11 @@ class StudyEvaluator {
   std::string describe() const;
   /// "kernel (...)" or "simbody (why)", as the manifest records it.
   std::string modelRoute() const;
+  /// The model's warnings (inertia repairs, ignored tags) and the sweep's (a revolute range of
+  /// more than a turn swept over [-pi, pi]); runStudy prints them and the manifest keeps them.
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  /// A prismatic joint's limits wider than this (m) are placeholders, not a range to sweep.
+  static constexpr double kPlaceholderTravel = 100.0;
 
  private:
   struct Point;
@@ -56,6 +62,8 @@ class StudyEvaluator {
   std::unique_ptr<SweepSampler> sampler_;
   std::vector<std::string> columns_;
   std::vector<std::string> coordinate_names_;
+  std::set<int> prismatic_;  ///< coordinates that are lengths
+  std::vector<std::string> warnings_;
   SweepDomain domain_;
 };
 

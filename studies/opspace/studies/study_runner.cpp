@@ -160,12 +160,14 @@ nlohmann::json baseManifest(const StudySpec& spec, const StudyEvaluator& ev) {
   nlohmann::json m;
   m["study"] = spec.name;
   m["description"] = spec.description;
-  m["spec"] = {{"path", spec.path}, {"fnv1a64", textHash(spec.text)}, {"text", spec.text}};
+  m["spec"] = {{"path", spec.path}, {"fnv1a64", textHash(spec.text)}, {"text", spec.text}, {"base_dir", spec.base_dir},
+               {"systems_files", spec.systems_files}};
   m["seed"] = spec.seed;
   m["method"] = toString(spec.method);
   m["provenance"] = provenance();
   m["host"] = hostName();
   m["inputs"] = nlohmann::json::parse(ev.describe());
+  m["warnings"] = ev.warnings();
   m["columns"] = ev.columns();
   m["chunk_size"] = spec.chunk;
   return m;
@@ -218,14 +220,21 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   if (o.shards < 1 || o.shard < 1 || o.shard > o.shards) throw UsageError("--shard: expected 1 <= K <= N");
   StudyEvaluator ev(spec, o.route);  // every spec error surfaces here, before anything is written
   checkStudyBounds(spec.path.empty() ? "study " + spec.name : spec.path, ev, o);
+  if (o.warnings)
+    for (const auto& w : ev.warnings()) std::cerr << "opspace: warning: " << w << "\n";
   const long total = ev.total(), C = spec.chunk;
   const long n_chunks = (total + C - 1) / C;
   std::vector<long> mine;
   for (long k = 0; k < n_chunks; ++k)
     if (k % o.shards == o.shard - 1) mine.push_back(k);
+  // The user registries the spec's names were found in are part of what the study is: their
+  // contents go into the folder's identity and the default run id (nothing when there are none).
+  std::string systems;
+  for (const auto& f : spec.systems_files) systems += "\n#systems " + f + " " + fileHash(f);
   std::string run_id = o.run_id;
   if (run_id.empty()) {
-    run_id = "s" + std::to_string(spec.seed) + "-" + textHash(spec.text + (overridden ? "#samples=" + std::to_string(spec.samples) : "")).substr(0, 8);
+    run_id = "s" + std::to_string(spec.seed) + "-" +
+             textHash(spec.text + systems + (overridden ? "#samples=" + std::to_string(spec.samples) : "")).substr(0, 8);
     if (o.route == ModelRoute::Simbody) run_id += "-simbody";
     if (o.shards > 1) run_id += "-shard" + std::to_string(o.shard) + "of" + std::to_string(o.shards);
   }
@@ -238,7 +247,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   header += "\n";
   const nlohmann::json shard_info = {{"k", o.shard}, {"n", o.shards}, {"chunks", mine}};
   // The folder's identity: a rerun must be the same study, shard and columns.
-  const std::string identity = spec.text + "\n#shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards) +
+  const std::string identity = spec.text + systems + "\n#shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards) +
                                (overridden ? "\n#samples " + std::to_string(spec.samples) : "") +
                                (o.route == ModelRoute::Simbody ? "\n#route simbody" : "");
   // A folder without its identity is taken over only if it holds nothing else that a run writes
@@ -481,7 +490,14 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
     if (!seen.count(k)) throw UsageError("study merge: shard " + std::to_string(k) + "/" + std::to_string(n) + " is missing");
   if (fs::exists(out)) throw UsageError("study merge: " + out.string() + " exists already");
   const fs::path spec_file = shards.front() / "spec.toml";
-  StudySpec spec = parseStudySpec(spec_file.string());
+  // The copy of the spec, read with the original spec's folder and user registries (its relative
+  // paths and system names mean what they meant when the shards ran).
+  const nlohmann::json first = nlohmann::json::parse(readAll(shards.front() / "manifest.json"));
+  const nlohmann::json& sm = first["spec"];
+  const std::vector<std::string> systems_files =
+      sm.contains("systems_files") ? sm["systems_files"].get<std::vector<std::string>>() : std::vector<std::string>{};
+  StudySpec spec = parseStudySpec(spec_file.string(), SystemRegistry::withFiles(systems_files),
+                                  sm.contains("base_dir") ? sm["base_dir"].get<std::string>() : std::string());
   if (override_samples > 0) spec.samples = override_samples;
   StudyEvaluator ev(spec);
   const long total = ev.total(), n_chunks = (total + spec.chunk - 1) / spec.chunk;

@@ -28,7 +28,8 @@ struct StudyRunOptions {
   std::string run_id;          ///< default: s<seed>-<spec hash>, plus -shard<K>of<N>
   int threads = 0;             ///< 0: all cores
   int shard = 1, shards = 1;   ///< 1-based
-  bool quiet = false;
+  bool quiet = false;            ///< no progress on stderr (the model's warnings still print)
+  bool warnings = true;          ///< print the model's and the sweep's warnings on stderr (opspace-mpi: rank 0 only)
   bool plots = true;
   long samples = 0;            ///< overrides [sweep] samples (random, halton); 0: the spec's
   /// Work bounds, checked before anything is written (docs/reliability.md "Bounds"): the

@@ -53,7 +53,9 @@ std::string resolveStudySpec(const std::string& name_or_path) {
   throw UsageError("study '" + name_or_path + "' is neither a spec file nor a built-in study (built-in: " + list + ")");
 }
 
-StudySpec parseStudySpec(const std::string& path) {
+StudySpec parseStudySpec(const std::string& path) { return parseStudySpec(path, SystemRegistry::shipped()); }
+
+StudySpec parseStudySpec(const std::string& path, const SystemRegistry& given_registry, const std::string& base_dir) {
   if (!fs::is_regular_file(path)) throw UsageError(path + ": the study spec does not exist");
   const toml::table root = detail::TomlReader::parseFile(path);
   const detail::TomlReader r(path);
@@ -93,15 +95,26 @@ StudySpec parseStudySpec(const std::string& path) {
   }
   // [system]
   const toml::table* sy = r.table(root, "system", true);
+  const fs::path base = base_dir.empty() ? fs::absolute(fs::path(path)).parent_path() : fs::path(base_dir);
+  sp.base_dir = base.string();
+  SystemRegistry registry = given_registry;
+  if (const auto file = r.string(*sy, "[system]", "systems")) {
+    try {
+      registry.addFile((base / *file).string());
+    } catch (const std::invalid_argument& e) {
+      r.fail(sy->get("systems"), "[system] systems", e.what());
+    }
+  }
+  sp.systems_files = registry.userFiles();
   sp.system_type = r.string(*sy, "[system]", "type").value_or("arm");
   if (sp.system_type == "arm") {
-    r.onlyKeys(*sy, "[system]", {"type", "robot", "tip", "point", "task", "gravity"});
+    r.onlyKeys(*sy, "[system]", {"type", "robot", "tip", "point", "task", "gravity", "systems"});
     const auto robot = r.string(*sy, "[system]", "robot");
     if (!robot) r.fail(sy, "[system] robot", "required for type = \"arm\" (a shipped name or a URDF path)");
     sp.robot_label = *robot;
     try {
-      const fs::path rel = fs::path(path).parent_path() / *robot;
-      sp.robot = robot->find(".urdf") != std::string::npos && fs::exists(rel) ? rel.string() : resolveRobot(*robot);
+      const fs::path rel = base / *robot;
+      sp.robot = robot->find(".urdf") != std::string::npos && fs::exists(rel) ? rel.string() : registry.resolveRobot(*robot);
     } catch (const std::exception& e) {
       r.fail(sy->get("robot"), "[system] robot", e.what());
     }
@@ -114,21 +127,21 @@ StudySpec parseStudySpec(const std::string& path) {
     sp.lines["system.task"] = r.line(sy->get("task"));
     sp.gravity = r.vec3(*sy, "[system]", "gravity", sp.gravity);
   } else if (sp.system_type == "macro-mini") {
-    r.onlyKeys(*sy, "[system]", {"type", "system"});
+    r.onlyKeys(*sy, "[system]", {"type", "system", "systems"});
     const auto system = r.string(*sy, "[system]", "system");
-    if (!system) r.fail(sy, "[system] system", "required for type = \"macro-mini\" (a shipped macro/mini system)");
+    if (!system) r.fail(sy, "[system] system", "required for type = \"macro-mini\" (a macro/mini system, shipped or of [system] systems)");
     try {
-      findShippedMacroMini(*system);
+      sp.macro_mini = registry.macroMini(*system);
     } catch (const std::invalid_argument& e) {
       r.fail(sy->get("system"), "[system] system", e.what());
     }
     sp.robot = sp.robot_label = *system;
   } else if (sp.system_type == "multi-arm") {
-    r.onlyKeys(*sy, "[system]", {"type", "system"});
+    r.onlyKeys(*sy, "[system]", {"type", "system", "systems"});
     const auto system = r.string(*sy, "[system]", "system");
-    if (!system) r.fail(sy, "[system] system", "required for type = \"multi-arm\" (a shipped multi-arm system)");
+    if (!system) r.fail(sy, "[system] system", "required for type = \"multi-arm\" (a multi-arm system, shipped or of [system] systems)");
     try {
-      findShippedMultiArm(*system);
+      sp.multi_arm = registry.multiArm(*system);
     } catch (const std::invalid_argument& e) {
       r.fail(sy->get("system"), "[system] system", e.what());
     }

@@ -20,6 +20,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
+
+#include <opspace/systems/system_registry.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -47,6 +49,10 @@ struct StudySpec {
   std::string system_type = "arm";  ///< arm | macro-mini | multi-arm
   std::string robot;                ///< arm: shipped name or URDF path (resolved); macro-mini: the system
   std::string robot_label;          ///< as written in the spec
+  std::optional<ShippedMacroMini> macro_mini;  ///< macro-mini: the system (shipped or a user registry's)
+  std::optional<ShippedMultiArm> multi_arm;    ///< multi-arm: the closed chain (shipped or a user registry's)
+  std::vector<std::string> systems_files;      ///< the user registries names were looked up in (absolute)
+  std::string base_dir;                        ///< where the spec's relative paths start (absolute)
   std::string tip, task = "full";
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
@@ -68,8 +74,12 @@ struct StudySpec {
   std::string where(const std::string& key) const;
 };
 
-/// Throws UsageError naming the file, the line, the key and the expected form.
+/// Throws UsageError naming the file, the line, the key and the expected form. Robots and systems
+/// are looked up in `registry` (default: the shipped ones) plus the spec's own `[system] systems`
+/// file; relative paths start at `base_dir` (default: the spec's folder; `study merge` gives the
+/// original spec's, since a run folder holds a copy of the spec).
 StudySpec parseStudySpec(const std::string& path);
+StudySpec parseStudySpec(const std::string& path, const SystemRegistry& registry, const std::string& base_dir = "");
 
 /// studies/specs in the source tree.
 std::string studySpecsDirectory();

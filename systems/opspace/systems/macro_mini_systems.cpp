@@ -2,6 +2,7 @@
 #include <opspace/errors.hpp>
 
 #include <filesystem>
+#include <cmath>
 #include <stdexcept>
 
 #include <Simbody.h>
@@ -11,6 +12,7 @@
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/io/detail/toml_reader.hpp>
 #include <opspace/systems/detail/find_by_name.hpp>
+#include <opspace/systems/detail/registry_entries.hpp>
 
 namespace opspace {
 
@@ -28,40 +30,54 @@ OperationalPoint ShippedMacroMini::miniPoint() const {
   return p;
 }
 
+namespace detail {
+
+ShippedMacroMini parseMacroMiniEntry(const TomlReader& reader, const std::filesystem::path& dir, const std::string& name,
+                                     const toml::table& t) {
+  const std::string sec = "[" + name + "]";
+  reader.onlyKeys(t, sec, {"description", "macro", "mini", "tip", "task", "point", "nominal_q", "mount_link",
+                           "mount_xyz", "mount_rpy"});
+  ShippedMacroMini s;
+  s.name = name;
+  s.description = reader.string(t, sec, "description").value_or("");
+  s.macro_path = (dir / reader.requiredString(t, sec, "macro")).string();
+  s.mini_path = (dir / reader.requiredString(t, sec, "mini")).string();
+  s.tip = reader.requiredString(t, sec, "tip");
+  s.task = reader.string(t, sec, "task").value_or("full");
+  try {
+    (void)TaskSelection::parse(s.task);
+  } catch (const std::invalid_argument& e) {
+    reader.fail(t.get("task"), sec + " task", e.what());
+  }
+  s.point = reader.vec3(t, sec, "point", Eigen::Vector3d::Zero());
+  s.nominal_q = reader.requiredNumbers(t, sec, "nominal_q");
+  s.spec.name = s.name;
+  s.spec.macro_source = s.macro_path;
+  s.spec.mini_source = s.mini_path;
+  try {
+    s.spec.macro_urdf_xml = readUrdfFile(s.macro_path);
+  } catch (const std::invalid_argument& e) {
+    reader.fail(t.get("macro"), sec + " macro", e.what());
+  }
+  try {
+    s.spec.mini_urdf_xml = readUrdfFile(s.mini_path);
+  } catch (const std::invalid_argument& e) {
+    reader.fail(t.get("mini"), sec + " mini", e.what());
+  }
+  s.spec.mount_link = reader.requiredString(t, sec, "mount_link");
+  s.spec.mount_xyz = reader.vec3(t, sec, "mount_xyz", Eigen::Vector3d::Zero());
+  s.spec.mount_R = rotationFromRpy(reader.vec3(t, sec, "mount_rpy", Eigen::Vector3d::Zero()));
+  return s;
+}
+
+}  // namespace detail
+
 std::vector<ShippedMacroMini> loadShippedMacroMini(const std::string& path) {
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   std::vector<ShippedMacroMini> out;
   const detail::TomlReader reader(path);
   reader.forEachEntry(detail::TomlReader::parseFile(path), [&](const std::string& name, const toml::table& t) {
-    const std::string sec = "[" + name + "]";
-    reader.onlyKeys(t, sec, {"description", "macro", "mini", "tip", "task", "point", "nominal_q", "mount_link",
-                             "mount_xyz", "mount_rpy"});
-    ShippedMacroMini s;
-    s.name = name;
-    s.description = reader.string(t, sec, "description").value_or("");
-    s.macro_path = (dir / reader.requiredString(t, sec, "macro")).string();
-    s.mini_path = (dir / reader.requiredString(t, sec, "mini")).string();
-    s.tip = reader.requiredString(t, sec, "tip");
-    s.task = reader.string(t, sec, "task").value_or("full");
-    s.point = reader.vec3(t, sec, "point", Eigen::Vector3d::Zero());
-    s.nominal_q = reader.requiredNumbers(t, sec, "nominal_q");
-    s.spec.name = s.name;
-    s.spec.macro_source = s.macro_path;
-    s.spec.mini_source = s.mini_path;
-    try {
-      s.spec.macro_urdf_xml = readUrdfFile(s.macro_path);
-    } catch (const std::invalid_argument& e) {
-      reader.fail(t.get("macro"), sec + " macro", e.what());
-    }
-    try {
-      s.spec.mini_urdf_xml = readUrdfFile(s.mini_path);
-    } catch (const std::invalid_argument& e) {
-      reader.fail(t.get("mini"), sec + " mini", e.what());
-    }
-    s.spec.mount_link = reader.requiredString(t, sec, "mount_link");
-    s.spec.mount_xyz = reader.vec3(t, sec, "mount_xyz", Eigen::Vector3d::Zero());
-    s.spec.mount_R = rotationFromRpy(reader.vec3(t, sec, "mount_rpy", Eigen::Vector3d::Zero()));
-    out.push_back(s);
+    out.push_back(detail::parseMacroMiniEntry(reader, dir, name, t));
   });
   return out;
 }
@@ -72,6 +88,39 @@ std::vector<ShippedMacroMini> loadShippedMacroMini() {
 
 ShippedMacroMini findShippedMacroMini(const std::string& name) {
   return detail::findByName(loadShippedMacroMini(), name, "macro/mini system");
+}
+
+ShippedMacroMini macroMiniFromCombinedUrdf(const std::string& urdf_path, const std::string& mini_first_joint,
+                                           const std::string& tip, const Eigen::Vector3d& point, const std::string& task) {
+  ShippedMacroMini s;
+  s.spec = splitMacroMini(readUrdfFile(urdf_path), mini_first_joint, urdf_path);
+  s.name = std::filesystem::path(urdf_path).stem().string();
+  s.spec.name = s.name;
+  s.description = urdf_path + " split at joint '" + mini_first_joint + "' (the mini: its subtree)";
+  s.macro_path = s.mini_path = urdf_path;
+  s.tip = tip;
+  s.point = point;
+  s.task = task;
+  try {
+    (void)TaskSelection::parse(task);
+  } catch (const std::invalid_argument& e) {
+    throw BadInput("--task: " + std::string(e.what()));
+  }
+  const RobotModel mini = RobotModel::fromUrdfString(s.spec.mini_urdf_xml, s.spec.mini_source);
+  if (!mini.hasLink(tip)) {
+    std::string links;
+    for (const auto& l : mini.linkNames()) links += (links.empty() ? "" : ", ") + l;
+    throw BadInput(urdf_path + ": --tip: '" + tip + "' is not a link of the mini (the subtree of '" + mini_first_joint +
+                   "': " + links + ")");
+  }
+  const RobotModel combined = RobotModel::fromUrdfString(composeMacroMini(s.spec).urdf_xml, s.name);
+  const Eigen::VectorXd lo = combined.lowerLimits(), hi = combined.upperLimits();
+  s.nominal_q = Eigen::VectorXd::Zero(combined.nq());
+  for (Eigen::Index i = 0; i < s.nominal_q.size(); ++i) {
+    if (std::isfinite(lo(i)) && s.nominal_q(i) < lo(i)) s.nominal_q(i) = lo(i);
+    if (std::isfinite(hi(i)) && s.nominal_q(i) > hi(i)) s.nominal_q(i) = hi(i);
+  }
+  return s;
 }
 
 MacroMiniModel loadMacroMini(const ShippedMacroMini& shipped, const ModelOptions& options) {

@@ -33,6 +33,14 @@ std::vector<ShippedMacroMini> loadShippedMacroMini();  ///< systemsDirectory()/m
 /// Throws std::invalid_argument listing the shipped names.
 ShippedMacroMini findShippedMacroMini(const std::string& name);
 
+/// A macro/mini entry from one description of the whole (the mini already mounted): split at
+/// `mini_first_joint` (splitMacroMini), the operational point on the mini's link `tip` (its name
+/// in the file), nominal_q the zero configuration moved into the joint limits. Throws BadInput
+/// naming the file: see splitMacroMini, a tip that is not a link of the mini, a bad task.
+ShippedMacroMini macroMiniFromCombinedUrdf(const std::string& urdf_path, const std::string& mini_first_joint,
+                                           const std::string& tip, const Eigen::Vector3d& point = Eigen::Vector3d::Zero(),
+                                           const std::string& task = "full");
+
 /// A composed, loaded macro/mini system.
 struct MacroMiniModel {
   ShippedMacroMini shipped;

@@ -2,11 +2,96 @@
 #include <opspace/errors.hpp>
 
 #include <Eigen/LU>
+#include <map>
+#include <set>
 #include <stdexcept>
+#include <vector>
+
+#include <tinyxml2.h>
 
 #include <opspace/model/detail/urdf_compose.hpp>
 
 namespace opspace {
+
+MacroMiniSpec splitMacroMini(const std::string& urdf_xml, const std::string& mini_first_joint, const std::string& source) {
+  tinyxml2::XMLDocument in;
+  if (in.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS)
+    throw BadInput(source + ": not readable XML (" + std::string(in.ErrorStr()) + ")");
+  const tinyxml2::XMLElement* robot = in.FirstChildElement("robot");
+  if (!robot) throw BadInput(source + ": no <robot> element");
+  auto attr = [](const tinyxml2::XMLElement* e, const char* child, const char* name) -> std::string {
+    const tinyxml2::XMLElement* c = child ? e->FirstChildElement(child) : e;
+    const char* v = c ? c->Attribute(name) : nullptr;
+    return v ? v : "";
+  };
+  std::map<std::string, std::vector<std::string>> children_of;  // link -> child links
+  std::map<std::string, const tinyxml2::XMLElement*> joint_of_child;
+  const tinyxml2::XMLElement* split = nullptr;
+  std::string joints;
+  for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const std::string name = attr(j, nullptr, "name");
+    children_of[attr(j, "parent", "link")].push_back(attr(j, "child", "link"));
+    joint_of_child[attr(j, "child", "link")] = j;
+    if (name == mini_first_joint) split = j;
+    if (attr(j, nullptr, "type") != "fixed") joints += (joints.empty() ? "" : ", ") + name;
+  }
+  if (!split)
+    throw BadInput(source + ": --mini-first-joint: no joint '" + mini_first_joint + "' (moving joints: " + joints + ")");
+  if (attr(split, nullptr, "type") == "fixed")
+    throw BadInput(source + ": --mini-first-joint: '" + mini_first_joint +
+                   "' is a fixed joint; give the mini's first moving joint (moving joints: " + joints + ")");
+  const std::string mount_link = attr(split, "parent", "link");
+  std::set<std::string> mini_links;
+  for (std::vector<std::string> todo{attr(split, "child", "link")}; !todo.empty();) {
+    const std::string l = todo.back();
+    todo.pop_back();
+    if (!mini_links.insert(l).second) continue;
+    for (const auto& c : children_of[l]) todo.push_back(c);
+  }
+  std::set<std::string> mini_joints;
+  for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
+    if (mini_links.count(attr(j, "child", "link"))) mini_joints.insert(attr(j, nullptr, "name"));
+  std::string root = "mount";
+  for (int k = 1; mini_links.count(root); ++k) root = "mount_" + std::to_string(k);
+
+  tinyxml2::XMLDocument macro_doc, mini_doc;
+  auto start = [&](tinyxml2::XMLDocument& d, const std::string& suffix) {
+    auto* r = d.NewElement("robot");
+    r->SetAttribute("name", (attr(robot, nullptr, "name") + suffix).c_str());
+    d.InsertEndChild(r);
+    return r;
+  };
+  tinyxml2::XMLElement* macro_robot = start(macro_doc, "_macro");
+  tinyxml2::XMLElement* mini_robot = start(mini_doc, "_mini");
+  mini_robot->InsertNewChildElement("link")->SetAttribute("name", root.c_str());
+  for (const tinyxml2::XMLElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string tag = e->Name();
+    if (tag != "link" && tag != "joint") continue;
+    const std::string name = attr(e, nullptr, "name");
+    const bool in_mini = tag == "link" ? mini_links.count(name) > 0 : mini_joints.count(name) > 0;
+    if (tag == "joint")
+      if (const std::string m = attr(e, "mimic", "joint"); !m.empty() && mini_joints.count(m) != (in_mini ? 1u : 0u))
+        throw BadInput(source + ": joint '" + name + "' mimics '" + m + "' on the other side of the split at '" +
+                       mini_first_joint + "'; a macro and a mini move independently");
+    auto* copy = e->DeepClone(in_mini ? &mini_doc : &macro_doc)->ToElement();
+    if (e == split) copy->FirstChildElement("parent")->SetAttribute("link", root.c_str());
+    (in_mini ? mini_robot : macro_robot)->InsertEndChild(copy);
+  }
+  auto text = [](const tinyxml2::XMLDocument& d) {
+    tinyxml2::XMLPrinter printer;
+    d.Print(&printer);
+    return std::string(printer.CStr());
+  };
+  MacroMiniSpec spec;
+  spec.name = attr(robot, nullptr, "name");
+  if (spec.name.empty()) spec.name = "macro_mini";
+  spec.macro_urdf_xml = text(macro_doc);
+  spec.macro_source = source + " (macro: without the subtree of '" + mini_first_joint + "')";
+  spec.mini_urdf_xml = text(mini_doc);
+  spec.mini_source = source + " (mini: the subtree of '" + mini_first_joint + "')";
+  spec.mount_link = mount_link;
+  return spec;
+}
 
 MacroMiniSystem composeMacroMini(const MacroMiniSpec& spec) {
   if (!spec.mount_xyz.allFinite() || !spec.mount_R.allFinite() ||
@@ -43,9 +128,10 @@ CoordinatePartition partitionCoordinates(const RobotModel& combined) {
 }
 
 std::string miniAloneUrdf(const MacroMiniSpec& spec, const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& p_WB) {
-  UrdfComposer composer(spec.name + "_mini_alone", "world");
+  const std::string ground = unusedLinkName(spec.mini_urdf_xml, "world");  // a mini whose own root is "world" keeps it
+  UrdfComposer composer(spec.name + "_mini_alone", ground);
   const std::string root = composer.append(spec.mini_urdf_xml, "", spec.mini_source);
-  composer.fixedJoint("base_weld", "world", root, p_WB, R_WB);
+  composer.fixedJoint("base_weld", ground, root, p_WB, R_WB);
   return composer.str();
 }
 

@@ -29,6 +29,15 @@ struct MacroMiniSystem {
   std::string mini_root;                     ///< prefixed root link of the mini
 };
 
+/// One description of a mini already mounted on its macro, split at a joint: the mini is the
+/// subtree below `mini_first_joint` (that joint its first), the macro everything else. The
+/// mini's root is a new massless link "mount" (or "mount_1", ... if taken), at the joint's
+/// parent link (the mount link, identity mount transform), so that composing the two parts
+/// gives back the same multibody system. Only <link> and <joint> elements are kept. Throws
+/// BadInput naming `source`: unreadable XML, no such joint (the joints are listed), a fixed
+/// joint, or a <mimic> whose joints lie on the two sides of the split.
+MacroMiniSpec splitMacroMini(const std::string& urdf_xml, const std::string& mini_first_joint, const std::string& source);
+
 /// Throws std::invalid_argument naming the source for unreadable URDF text or an unknown mount
 /// link.
 MacroMiniSystem composeMacroMini(const MacroMiniSpec& spec);

@@ -34,6 +34,7 @@ struct ModelWarning {
   int line = 0;
   std::string element;
   std::string problem;
+  std::string link;  ///< the link whose inertia was repaired (RobotModel appends the repair's effect on A); else empty
   std::string message() const;
 };
 

@@ -163,9 +163,10 @@ Eigen::VectorXd assembleMultiArm(const RobotModel& model, const MultiArmSystem& 
 std::string armAloneUrdf(const MultiArmSpec& spec, size_t k) {
   if (k >= spec.arms.size()) throw BadInput("armAloneUrdf: no arm " + std::to_string(k + 1));
   const ArmMount& a = spec.arms[k];
-  UrdfComposer composer(spec.name + "_" + armName(k), "world");
+  const std::string ground = unusedLinkName(a.urdf_xml, "world");  // an arm whose own root is "world" keeps it
+  UrdfComposer composer(spec.name + "_" + armName(k), ground);
   const std::string root = composer.append(a.urdf_xml, "", a.source);
-  composer.fixedJoint("base_weld", "world", root, a.p_base, a.R_base);
+  composer.fixedJoint("base_weld", ground, root, a.p_base, a.R_base);
   return composer.str();
 }
 

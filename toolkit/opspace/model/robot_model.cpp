@@ -13,6 +13,7 @@
 #include <functional>
 #include <fstream>
 #include <map>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -236,6 +237,8 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
       throw ModelError(source, parsed->outline.joint_line.at(jn), "<joint name=\"" + jn + "\">", differently);
   for (const auto& [ln, line] : parsed->outline.link_line)
     if (!parsed->urdf->getLink(ln)) throw ModelError(source, line, "<link name=\"" + ln + "\">", differently);
+  for (const auto& jn : parsed->outline.joint_order)  // a <mimic> on a fixed joint: warned about, ignored
+    if (const auto& j = parsed->urdf->joints_.at(jn); j->type == urdf::Joint::FIXED) j->mimic.reset();
   for (const auto& jn : parsed->outline.joint_order) {  // and the links each joint names
     const auto j = parsed->urdf->getJoint(jn);
     for (const std::string& l : {j->parent_link_name, j->child_link_name})
@@ -565,7 +568,56 @@ RobotModel RobotModel::build(std::shared_ptr<const detail::ParsedUrdf> parsed, c
       stops->entries.push_back({qs, us, info.lower, info.upper, w2 * Msim(us, us), options.joint_stops.dissipation});
     }
   }
-  return RobotModel(std::move(impl));
+  RobotModel model(std::move(impl));
+  model.describeInertiaRepairs();
+  return model;
+}
+
+// An inertia repair (nearestPhysicalInertia) changes a body's central inertia by dI and nothing
+// else, so it changes A by dA = S^T J_w^T (R dI R^T) J_w S (J_w: the body's angular-velocity
+// Jacobian). Each repair warning gets |dA|_F / |A|_F at q = 0 moved into the joint limits.
+void RobotModel::describeInertiaRepairs() {
+  Impl& M = *impl_;
+  bool any = false;
+  for (const auto& w : M.warnings) any = any || !w.link.empty();
+  if (!any) return;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(M.nq);
+  const Eigen::VectorXd lo = lowerLimits(), hi = upperLimits();
+  for (Eigen::Index i = 0; i < q.size(); ++i) q(i) = std::min(std::max(q(i), lo(i)), hi(i));
+  for (const auto& [k, n] : M.quaternions) q(k) = 1.0;  // the identity orientation
+  SimTK::State s = M.default_state;
+  setState(s, q, Eigen::VectorXd::Zero(M.nv));
+  M.system.realize(s, SimTK::Stage::Position);
+  SimTK::Matrix Msim;
+  M.matter.calcM(s, Msim);
+  Eigen::MatrixXd Mfull(Msim.nrow(), Msim.ncol());
+  for (int i = 0; i < Msim.nrow(); ++i)
+    for (int j = 0; j < Msim.ncol(); ++j) Mfull(i, j) = Msim(i, j);
+  const Eigen::MatrixXd A = M.S.transpose() * Mfull * M.S;
+  for (auto& w : M.warnings) {
+    if (w.link.empty() || !hasLink(w.link)) continue;
+    const auto in = M.parsed->urdf->getLink(w.link)->inertial;
+    if (!in) continue;
+    Eigen::Matrix3d I_I;
+    I_I << in->ixx, in->ixy, in->ixz, in->ixy, in->iyy, in->iyz, in->ixz, in->iyz, in->izz;
+    const Eigen::Matrix3d dI_I = I_I - nearestPhysicalInertia(I_I);
+    const LinkFrame f = linkFrame(w.link);
+    const Eigen::Matrix3d R_BI = f.R_BL * toIsometry(in->origin).linear();
+    const SimTK::MobilizedBody& body = M.matter.getMobilizedBody(SimTK::MobilizedBodyIndex(f.body));
+    const Eigen::Matrix3d R_GB = toEigen(body.getBodyRotation(s));
+    const Eigen::Matrix3d dI_G = R_GB * R_BI * dI_I * R_BI.transpose() * R_GB.transpose();
+    SimTK::Matrix Jf;
+    M.matter.calcFrameJacobian(s, body.getMobilizedBodyIndex(), SimTK::Vec3(0), Jf);  // rows [w; v], per Simbody speed
+    Eigen::MatrixXd Jw(3, Jf.ncol());
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < Jf.ncol(); ++j) Jw(i, j) = Jf(i, j);
+    const Eigen::MatrixXd Jws = Jw * M.S;
+    const Eigen::MatrixXd dA = Jws.transpose() * dI_G * Jws;
+    std::ostringstream os;
+    os << "; at q = 0 (within the limits) this changes A by " << std::setprecision(3)
+       << 100.0 * dA.norm() / std::max(A.norm(), 1e-300) << " % (|dA|_F / |A|_F)";
+    w.problem += os.str();
+  }
 }
 
 const std::string& RobotModel::name() const { return impl_->name; }
@@ -614,6 +666,20 @@ const SimTK::SimbodyMatterSubsystem& RobotModel::matter() const { return impl_->
 int RobotModel::loopWeldCount() const { return impl_->loop_welds; }
 SimTK::State RobotModel::defaultState() const { return impl_->default_state; }
 
+Eigen::VectorXd RobotModel::normalizedQ(const Eigen::VectorXd& q) const {
+  const Impl& M = *impl_;
+  if (q.size() != M.nq)
+    throw BadInput("q has " + std::to_string(q.size()) + " values; the model needs " + std::to_string(M.nq));
+  if (!q.allFinite()) throw BadInput("q contains a non-finite value");
+  Eigen::VectorXd qq = q;
+  for (const auto& [k, n] : M.quaternions) {
+    const double norm = qq.segment(k, n).norm();
+    if (norm < 1e-12) throw BadInput("floating-joint quaternion is zero");
+    qq.segment(k, n) /= norm;
+  }
+  return qq;
+}
+
 void RobotModel::setState(SimTK::State& s, const Eigen::VectorXd& q,
                           const Eigen::VectorXd& qdot) const {
   const Impl& M = *impl_;
@@ -623,14 +689,8 @@ void RobotModel::setState(SimTK::State& s, const Eigen::VectorXd& q,
   if (qdot.size() != M.nv)
     throw BadInput("qdot has " + std::to_string(qdot.size()) +
                                 " values; the model needs " + std::to_string(M.nv));
-  if (!q.allFinite()) throw BadInput("q contains a non-finite value");
   if (!qdot.allFinite()) throw BadInput("qdot contains a non-finite value");
-  Eigen::VectorXd qq = q;
-  for (const auto& [k, n] : M.quaternions) {
-    const double norm = qq.segment(k, n).norm();
-    if (norm < 1e-12) throw BadInput("floating-joint quaternion is zero");
-    qq.segment(k, n) /= norm;
-  }
+  const Eigen::VectorXd qq = normalizedQ(q);
   SimTK::Vector& Q = s.updQ();
   SimTK::Vector& U = s.updU();
   Q = 0;

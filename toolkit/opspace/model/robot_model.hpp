@@ -169,6 +169,9 @@ class RobotModel {
   void setState(SimTK::State& state, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) const;
   /// Reads the independent q and qdot back from a state.
   Eigen::VectorXd q(const SimTK::State& state) const;
+  /// q as setState uses it: each floating joint's quaternion (qw, qx, qy, qz) divided by its
+  /// norm. Throws BadInput for a wrong size, a non-finite value or a zero quaternion.
+  Eigen::VectorXd normalizedQ(const Eigen::VectorXd& q) const;
   Eigen::VectorXd qdot(const SimTK::State& state) const;
   /// Independent accelerations from a state realized to Stage::Acceleration.
   Eigen::VectorXd qddot(const SimTK::State& state) const;
@@ -187,6 +190,7 @@ class RobotModel {
   explicit RobotModel(std::unique_ptr<Impl> impl);
   static RobotModel build(std::shared_ptr<const detail::ParsedUrdf> parsed, const ModelOptions& options,
                           std::vector<InertialEdit> edits);
+  void describeInertiaRepairs();  ///< appends each inertia repair's effect on A to its warning
   std::unique_ptr<Impl> impl_;
 };
 

@@ -63,6 +63,18 @@ std::string UrdfComposer::append(const std::string& urdf_xml, const std::string&
   return prefix + root;
 }
 
+std::string unusedLinkName(const std::string& urdf_xml, const std::string& preferred) {
+  tinyxml2::XMLDocument in;
+  std::set<std::string> links;
+  if (in.Parse(urdf_xml.c_str(), urdf_xml.size()) == tinyxml2::XML_SUCCESS)
+    if (const tinyxml2::XMLElement* robot = in.FirstChildElement("robot"))
+      for (const auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link"))
+        if (const char* n = l->Attribute("name")) links.insert(n);
+  std::string name = preferred;
+  for (int k = 1; links.count(name); ++k) name = preferred + "_" + std::to_string(k);
+  return name;
+}
+
 void UrdfComposer::freeBox(const std::string& link, double mass, const Eigen::Vector3d& size, const std::string& joint,
                            const std::string& parent, bool planar) {
   auto* obj = doc_->NewElement("link");

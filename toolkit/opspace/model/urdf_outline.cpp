@@ -45,7 +45,7 @@ class Checker {
     throw ModelError(source_, e ? e->GetLineNum() : 0, e ? describe(e) : "", problem);
   }
   void warn(const tinyxml2::XMLElement* e, const std::string& problem) const {
-    if (warnings_) warnings_->push_back({source_, e->GetLineNum(), describe(e), problem});
+    if (warnings_) warnings_->push_back({source_, e->GetLineNum(), describe(e), problem, ""});
   }
 
   /// Parses "a b c" with exactly n finite numbers.
@@ -138,6 +138,7 @@ class Checker {
            "the nearest physical tensor (moments moved by "
         << shift << " kg m^2)";
       warn(in, s.str());
+      if (warnings_) warnings_->back().link = link->Attribute("name") ? link->Attribute("name") : "";
     }
     return {mass, I.trace()};
   }
@@ -180,7 +181,15 @@ UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
     links[name] = l;
     out.link_line[name] = l->GetLineNum();
   }
-  if (links.empty()) check.fail(robot, "robot has no <link>");
+  if (links.empty()) {
+    const bool xacro = source.size() >= 6 && source.compare(source.size() - 6, 6, ".xacro") == 0;
+    bool macros = false;
+    for (const tinyxml2::XMLElement* e = robot->FirstChildElement(); e && !macros; e = e->NextSiblingElement())
+      macros = std::string(e->Name()).rfind("xacro:", 0) == 0;
+    check.fail(robot, xacro || macros ? "robot has no <link>: this is a xacro file (macros, not links); expand it first "
+                                        "with ROS's xacro tool (xacro FILE.xacro > FILE.urdf) and load the result"
+                                      : "robot has no <link>");
+  }
 
   struct JointEdge {
     const tinyxml2::XMLElement* e;
@@ -239,6 +248,10 @@ UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
   for (const auto& [name, edge] : joints) {
     const auto* m = edge.e->FirstChildElement("mimic");
     if (!m) continue;
+    if (edge.type == "fixed") {  // found in published descriptions; other URDF tools accept it
+      check.warn(m, "<mimic> on fixed joint '" + name + "' is ignored (a fixed joint has no coordinate to couple)");
+      continue;
+    }
     if (edge.type != "revolute" && edge.type != "continuous" && edge.type != "prismatic")
       check.fail(m, "only revolute, continuous and prismatic joints can mimic");
     const char* target = m->Attribute("joint");
@@ -312,7 +325,8 @@ UrdfOutline outlineUrdf(const std::string& xml, const std::string& source,
     std::vector<std::string> carried, stack{edge.child};
     // A joint that others mimic moves their subtrees too (a gripper's driver and its fingers).
     for (const auto& [other, oedge] : joints)
-      if (const auto* m = oedge.e->FirstChildElement("mimic"); m && m->Attribute("joint") && name == m->Attribute("joint"))
+      if (const auto* m = oedge.e->FirstChildElement("mimic");
+          m && oedge.type != "fixed" && m->Attribute("joint") && name == m->Attribute("joint"))
         stack.push_back(oedge.child);
     while (!stack.empty()) {
       const std::string c = stack.back();

@@ -203,3 +203,9 @@ std::vector<ClaimSample> claimSamples(const RobotModel& model, const Eigen::Vect
 }
 
 }  // namespace opspace::studies::paper
+
+namespace opspace::studies::paper {
+
+SystemRegistry claimRegistry(const ClaimOptions& options) { return SystemRegistry::withFiles(options.systems_files); }
+
+}  // namespace opspace::studies::paper

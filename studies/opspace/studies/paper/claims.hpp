@@ -144,6 +144,8 @@
 #include <utility>
 #include <vector>
 
+#include <opspace/systems/system_registry.hpp>
+
 #include <opspace/analysis/inertia_ellipsoid.hpp>
 #include <opspace/analysis/singularity_analysis.hpp>
 #include <opspace/dynamics/augmented_object_model.hpp>
@@ -248,7 +250,13 @@ struct ClaimOptions {
   /// Control claims: the folder their runs are written to (one subfolder per run, which must
   /// not exist); empty: a temporary folder, removed after the claim has read it.
   std::filesystem::path scenario_folder;
+  /// User registries (docs/systems.md): their robots join the identities and Theorem 1 claims,
+  /// their macro/mini systems Theorem 2 and the mass ratio, their multi-arm systems Theorem 3.
+  std::vector<std::string> systems_files;
 };
+
+/// The shipped robots and systems plus those of options.systems_files.
+SystemRegistry claimRegistry(const ClaimOptions& options);
 
 ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions& options);
 ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& options);

@@ -48,7 +48,8 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
   long total = 0;
   std::mt19937 rng(options.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  for (const auto& robot : loadShippedRobots()) {
+  const SystemRegistry registry = claimRegistry(options);
+  for (const auto& robot : registry.robots()) {
     const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
     const OperationalPoint point = shippedPoint(robot);
     const Model api = Model::referencing(model, {point});
@@ -102,7 +103,7 @@ ClaimResult identitiesClaim(const PaperImplementation& impl, const ClaimOptions&
   }
   c.pass = c.allChecksPass();
   c.details = table.str();
-  c.evidence = std::to_string(total) + " configurations of " + std::to_string(loadShippedRobots().size()) +
+  c.evidence = std::to_string(total) + " configurations of " + std::to_string(registry.robots().size()) +
                " robots (nominal, " + std::to_string(options.samples) + " random, both limits, near zero each); " +
                detail::worstSummary(c);
   return c;

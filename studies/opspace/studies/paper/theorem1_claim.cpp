@@ -32,7 +32,8 @@ ClaimResult theorem1Claim(const PaperImplementation& impl, const ClaimOptions& o
   for (const auto& k : c.checks) table << std::setw(21) << k.name;
   table << std::setw(14) << "eq20 of J+" << "\n" << std::setw(37) << "" << "(worst residual / tolerance; eq. 20 of the pseudo-inverse: the smallest)\n";
   long total = 0;
-  for (const auto& robot : loadShippedRobots()) {
+  const SystemRegistry registry = claimRegistry(options);
+  for (const auto& robot : registry.robots()) {
     const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
     const OperationalPoint point = shippedPoint(robot);
     const Model api = Model::referencing(model, {point});

@@ -127,7 +127,8 @@ ClaimResult theorem2Like(const PaperImplementation& impl, const ClaimOptions& op
   std::ostringstream table;
   tableHeader(table, c.checks, scales.size() > 1 ? "system x mini mass" : "system");
   long total = 0;
-  for (const auto& shipped : loadShippedMacroMini()) {
+  const SystemRegistry registry = claimRegistry(options);
+  for (const auto& shipped : registry.macroMiniSystems()) {
     const MacroMiniModel mm = loadMacroMini(shipped);
     for (double scale : scales) {
       Eigen::VectorXd worst = Eigen::VectorXd::Constant(mm.shipped.operationalPoint().task.size(), std::numeric_limits<double>::infinity());
@@ -150,7 +151,7 @@ ClaimResult theorem2Claim(const PaperImplementation& impl, const ClaimOptions& o
   ClaimResult c = theorem2Like(impl, options, {1.0});
   headed(c, "theorem2");
   c.command = "opspace paper (claim theorem2); opspace theorem2 --samples N";
-  c.evidence = std::to_string(loadShippedMacroMini().size()) + " shipped systems: " + c.evidence;
+  c.evidence = std::to_string(claimRegistry(options).macroMiniSystems().size()) + (options.systems_files.empty() ? " shipped" : "") + " systems: " + c.evidence;
   return c;
 }
 

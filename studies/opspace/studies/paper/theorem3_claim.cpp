@@ -40,7 +40,8 @@ ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& o
   long total = 0;
   std::mt19937 rng(options.seed);
   auto uni = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
-  for (const auto& shipped : loadShippedMultiArm()) {
+  const SystemRegistry registry = claimRegistry(options);
+  for (const auto& shipped : registry.multiArmSystems()) {
     const AugmentedObjectAnalysis analysis(shipped.spec, shipped.task, shipped.gravity);
     const RobotModel& model = analysis.model();
     MultiArmSpec spec = shipped.spec;
@@ -93,7 +94,7 @@ ClaimResult theorem3Claim(const PaperImplementation& impl, const ClaimOptions& o
   }
   c.pass = c.allChecksPass();
   c.details = table.str();
-  c.evidence = std::to_string(total) + " object poses of the shipped closed chains; " + detail::worstSummary(c);
+  c.evidence = std::to_string(total) + " object poses of the " + std::string(options.systems_files.empty() ? "shipped " : "") + "closed chains; " + detail::worstSummary(c);
   return c;
 }
 

@@ -43,6 +43,10 @@ class UrdfComposer {
   tinyxml2::XMLElement* robot_ = nullptr;
 };
 
+/// `preferred`, or `preferred_1`, `preferred_2`, ... : the first name no <link> of the URDF text
+/// has (a new root for a description whose own root is already called "world", the ROS habit).
+std::string unusedLinkName(const std::string& urdf_xml, const std::string& preferred);
+
 /// The URDF text of a file; throws std::invalid_argument naming the path if it cannot be read.
 std::string readUrdfFile(const std::string& path);
 

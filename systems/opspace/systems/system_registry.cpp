@@ -1,0 +1,107 @@
+#include <opspace/systems/system_registry.hpp>
+
+#include <filesystem>
+#include <set>
+
+#include <opspace/errors.hpp>
+#include <opspace/systems/detail/registry_entries.hpp>
+
+namespace opspace {
+namespace {
+
+namespace fs = std::filesystem;
+
+template <class T>
+T findEntry(const std::vector<T>& all, const std::string& name, const std::string& what,
+            const std::vector<std::string>& files) {
+  std::string names;
+  for (const auto& e : all) {
+    if (e.name == name) return e;
+    names += (names.empty() ? "" : ", ") + e.name;
+  }
+  if (files.empty()) throw BadInput("'" + name + "' is not a shipped " + what + " (" + names + ")");
+  std::string where;
+  for (size_t i = 0; i < files.size(); ++i) where += (i ? ", " : "") + files[i];
+  throw BadInput("'" + name + "' is not a " + what + " shipped or in " + where + " (" + names + ")");
+}
+
+}  // namespace
+
+SystemRegistry SystemRegistry::shipped() {
+  SystemRegistry r;
+  r.robots_ = loadShippedRobots();
+  r.macro_mini_ = loadShippedMacroMini();
+  r.multi_arm_ = loadShippedMultiArm();
+  return r;
+}
+
+SystemRegistry SystemRegistry::withFiles(const std::vector<std::string>& files) {
+  SystemRegistry r = shipped();
+  for (const auto& f : files) r.addFile(f);
+  return r;
+}
+
+void SystemRegistry::addFile(const std::string& given) {
+  std::error_code ec;
+  if (!fs::is_regular_file(given, ec)) throw BadInput("systems file '" + given + "' does not exist or is not a file");
+  const std::string path = fs::absolute(given).lexically_normal().string();
+  for (const auto& f : user_files_)
+    if (f == path) return;  // the same file twice (--systems and a spec's own systems key): once
+  const detail::TomlReader reader(path);
+  const toml::table root = detail::TomlReader::parseFile(path);
+  if (root.empty()) reader.fail(&root, "top level", "no entries: give one table per robot or system (docs/systems.md)");
+  const fs::path dir = fs::path(path).parent_path();
+  std::set<std::string> taken;
+  for (const auto& r : robots_) taken.insert(r.name);
+  for (const auto& s : macro_mini_) taken.insert(s.name);
+  for (const auto& s : multi_arm_) taken.insert(s.name);
+  // Parsed into copies first: a bad entry leaves the registry as it was.
+  std::vector<ShippedRobot> robots;
+  std::vector<ShippedMacroMini> macro_mini;
+  std::vector<ShippedMultiArm> multi_arm;
+  reader.forEachEntry(root, [&](const std::string& name, const toml::table& t) {
+    const std::string sec = "[" + name + "]";
+    if (!taken.insert(name).second)
+      reader.fail(&t, sec, "the name '" + name + "' is already registered (shipped or in an earlier systems file); rename it");
+    const bool is_macro_mini = t.contains("macro") || t.contains("mini") || t.contains("mount_link");
+    const bool is_multi_arm = t.contains("arm");
+    const bool is_robot = t.contains("urdf");
+    if (int(is_macro_mini) + int(is_multi_arm) + int(is_robot) != 1)
+      reader.fail(&t, sec,
+                  is_macro_mini || is_multi_arm || is_robot
+                      ? "mixes the keys of different kinds of entry (macro/mini: macro, mini, mount_link; multi-arm: "
+                        "[[" + name + ".arm]]; robot: urdf)"
+                      : "of no known kind: a macro/mini system has macro, mini and mount_link, a multi-arm system has "
+                        "[[" + name + ".arm]] tables, a robot has urdf (docs/systems.md)");
+    if (is_macro_mini) macro_mini.push_back(detail::parseMacroMiniEntry(reader, dir, name, t));
+    else if (is_multi_arm) multi_arm.push_back(detail::parseMultiArmEntry(reader, dir, name, t));
+    else robots.push_back(detail::parseRobotEntry(reader, dir, name, t));
+  });
+  robots_.insert(robots_.end(), robots.begin(), robots.end());
+  macro_mini_.insert(macro_mini_.end(), macro_mini.begin(), macro_mini.end());
+  multi_arm_.insert(multi_arm_.end(), multi_arm.begin(), multi_arm.end());
+  user_files_.push_back(path);
+}
+
+ShippedRobot SystemRegistry::robot(const std::string& name) const { return findEntry(robots_, name, "robot", user_files_); }
+
+ShippedMacroMini SystemRegistry::macroMini(const std::string& name) const {
+  return findEntry(macro_mini_, name, "macro/mini system", user_files_);
+}
+
+ShippedMultiArm SystemRegistry::multiArm(const std::string& name) const {
+  return findEntry(multi_arm_, name, "multi-arm system", user_files_);
+}
+
+std::string SystemRegistry::resolveRobot(const std::string& name_or_path) const {
+  std::string names;
+  for (const auto& r : robots_) {
+    if (r.name == name_or_path) return r.urdf_path;
+    names += (names.empty() ? "" : ", ") + r.name;
+  }
+  if (fs::is_regular_file(name_or_path)) return name_or_path;
+  throw BadInput("'" + name_or_path + "' is neither a " + (user_files_.empty() ? "shipped" : "shipped or registered") +
+                 " robot (" + names + ") nor a URDF file");
+}
+
+}  // namespace opspace

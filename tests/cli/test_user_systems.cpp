@@ -1,0 +1,399 @@
+// Robots and systems of the user's own (issue #20): a registry file (--systems FILE.toml, a spec's
+// or a scenario's `systems` key), the one-shot forms (theorem1 --urdf, theorem2 --urdf
+// --mini-first-joint, theorem3 --object-pose), and ROS-style descriptions whose root is `world`.
+// The fixtures are tests/data/user_systems (docs/systems.md walks through them). Each claim is
+// checked against a second route: the registry's two-file composition against the same system
+// written as one file and split at a joint, the printed parts of Theorem 3 summed here, a study
+// split in shards and merged against one run.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <unistd.h>
+
+#include <opspace/errors.hpp>
+#include <opspace/systems/system_registry.hpp>
+
+#include "support/cli_runner.hpp"
+#include "support/matrix_compare.hpp"
+
+namespace opspace::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kData = std::string(OPSPACE_TEST_DATA) + "/user_systems";
+const std::string kRegistry = kData + "/my_systems.toml";
+
+CliResult run(const std::string& args) { return runCli(OPSPACE_CLI, args); }
+
+nlohmann::json runJson(const std::string& args, int expected_code = 0) {
+  const CliResult r = run(args);
+  EXPECT_EQ(r.code, expected_code) << args << "\n" << r.err;
+  return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
+}
+
+Eigen::VectorXd vec(const nlohmann::json& j) {
+  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+  for (size_t i = 0; i < j.size(); ++i) v(static_cast<Eigen::Index>(i)) = j[i].is_null() ? std::numeric_limits<double>::quiet_NaN() : j[i].get<double>();
+  return v;
+}
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag)
+      : path(fs::temp_directory_path() / ("opspace_user_systems_" + std::to_string(::getpid()) + "_" + tag)) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(path / name) << text;
+    return path / name;
+  }
+};
+
+// --- the registry (library) ---
+
+TEST(SystemRegistry, AUserFileAddsOneEntryOfEachKind) {
+  const SystemRegistry shipped = SystemRegistry::shipped();
+  const SystemRegistry reg = SystemRegistry::withFiles({kRegistry});
+  EXPECT_EQ(reg.robots().size(), shipped.robots().size() + 1);
+  EXPECT_EQ(reg.macroMiniSystems().size(), shipped.macroMiniSystems().size() + 1);
+  EXPECT_EQ(reg.multiArmSystems().size(), shipped.multiArmSystems().size() + 1);
+  EXPECT_EQ(reg.robots().back().name, "my_ros_arm");
+  EXPECT_EQ(reg.macroMini("ros_arm_on_xy_base").spec.mount_link, "carriage_y");
+  EXPECT_EQ(reg.multiArm("two_ros_arms").spec.arms.size(), 2u);
+  EXPECT_TRUE(fs::path(reg.robot("my_ros_arm").urdf_path).is_absolute());
+  ASSERT_EQ(reg.userFiles().size(), 1u);
+  EXPECT_TRUE(fs::equivalent(reg.userFiles().front(), kRegistry));
+  // The same file twice is read once.
+  SystemRegistry twice = reg;
+  twice.addFile(kRegistry);
+  EXPECT_EQ(twice.robots().size(), reg.robots().size());
+  // Shipped names still resolve, and an unknown name lists both.
+  EXPECT_EQ(reg.macroMini("planar_3r_on_3r").name, "planar_3r_on_3r");
+  try {
+    (void)reg.macroMini("nope");
+    FAIL() << "no error";
+  } catch (const BadInput& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'nope' is not a macro/mini system shipped or in"), std::string::npos) << m;
+    EXPECT_NE(m.find("ros_arm_on_xy_base"), std::string::npos) << m;
+    EXPECT_NE(m.find("planar_3r_on_3r"), std::string::npos) << m;
+  }
+}
+
+TEST(SystemRegistry, BadFilesAreNamedWithTheirLine) {
+  const TempDir dir("bad_registry");
+  fs::copy(kData + "/ros_planar_arm.urdf", dir.path / "ros_planar_arm.urdf");
+  struct Case {
+    std::string text, words;
+  };
+  const std::vector<Case> cases = {
+      {"[panda]\nurdf = \"ros_planar_arm.urdf\"\ntip = \"tip\"\nnominal_q = [0, 0, 0]\n",
+       "bad.toml:1: [panda]: the name 'panda' is already registered"},
+      {"[thing]\ncolour = \"red\"\n", "bad.toml:1: [thing]: of no known kind"},
+      {"[both]\nurdf = \"ros_planar_arm.urdf\"\nmacro = \"x.urdf\"\n", "[both]: mixes the keys of different kinds"},
+      {"[arm]\nurdf = \"missing.urdf\"\ntip = \"tip\"\nnominal_q = [0]\n", "bad.toml:2: [arm] urdf: '"},
+      {"[arm]\nurdf = \"ros_planar_arm.urdf\"\ntip = \"tip\"\nnominal_q = [0, 0, 0]\ntask = \"sideways\"\n",
+       "bad.toml:5: [arm] task:"},
+      {"", "bad.toml:1: top level: no entries"},
+      {"[arm\n", "bad.toml:1: TOML syntax"},
+  };
+  for (const auto& c : cases) {
+    const fs::path f = dir.write("bad.toml", c.text);
+    SystemRegistry reg = SystemRegistry::shipped();
+    const size_t before = reg.robots().size();
+    try {
+      reg.addFile(f.string());
+      ADD_FAILURE() << "no error for:\n" << c.text;
+    } catch (const BadInput& e) {
+      EXPECT_NE(std::string(e.what()).find(c.words), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(reg.robots().size(), before) << "a bad file left entries behind";
+  }
+  EXPECT_THROW(SystemRegistry::withFiles({(dir.path / "none.toml").string()}), BadInput);
+}
+
+// --- theorem2: the registry route against the one-file route ---
+
+// The user's macro/mini system, composed from two files by the registry, against the same
+// system written as one file and split at its mini's first joint: every number agrees, and the
+// split is checked against the file loaded whole.
+TEST(UserSystems, Theorem2RegistryAndSplitFileAgree) {
+  const std::string q = "--q=0.2,-0.3,0.3,0.6,-0.4";
+  const auto a = runJson("theorem2 --systems " + kRegistry + " ros_arm_on_xy_base " + q + " --json");
+  const auto b = runJson("theorem2 --urdf " + kData + "/xy_base_with_arm.urdf --mini-first-joint j1 --tip tip --task planar " +
+                         q + " --json");
+  for (const char* key : {"lambda_combined", "lambda_mini", "relative_margin"})
+    EXPECT_TRUE(matricesNear(vec(a[key]), vec(b[key]), 1e-12, 1e-14)) << key;
+  EXPECT_TRUE(a["holds"].get<bool>());
+  EXPECT_TRUE(b["passed"].get<bool>());
+  EXPECT_LE(b["split"]["A_residual"].get<double>(), 1e-12);
+  EXPECT_LE(b["split"]["J_residual"].get<double>(), 1e-12);
+  // The prismatic macro under a revolute mini: the mini's inertia is not the whole story (a
+  // strict margin somewhere), and the JSON carries the effective masses per axis.
+  EXPECT_GT(vec(a["relative_margin"]).maxCoeff(), 1e-3);
+  ASSERT_EQ(a["effective_masses"].size(), 3u);
+  EXPECT_EQ(a["effective_masses"][2]["axis"], "wz");
+  for (const auto& m : a["effective_masses"])
+    EXPECT_LE(m["combined"].get<double>(), m["mini_alone"].get<double>() * (1 + 1e-12));  // eq. 29 along an axis
+  EXPECT_EQ(a["coordinates"].size(), 5u);
+  // A different split (the mini starting one joint later) is a different system: the split
+  // check would not hide a wrong cut.
+  const CliResult later = run("theorem2 --urdf " + kData + "/xy_base_with_arm.urdf --mini-first-joint j2 --tip tip --task planar " +
+                              q + " --json");
+  ASSERT_FALSE(later.out.empty()) << later.err;
+  const auto c = nlohmann::json::parse(later.out);
+  EXPECT_TRUE(c["split"]["passed"].get<bool>());
+  EXPECT_FALSE(matricesNear(vec(a["lambda_mini"]), vec(c["lambda_mini"]), 1e-6, 1e-9));
+}
+
+// The shipped planar pair as one 6R file (tests/data) split at joint4 gives the shipped
+// registry entry's numbers (composed from macro_planar_3r.urdf and mini_planar_3r.urdf).
+TEST(UserSystems, Theorem2SplitOfTheShippedPairMatchesItsRegistryEntry) {
+  const std::string q = "--q=0.3,0.9,0.6,0.4,0.8,0.6";
+  const auto a = runJson("theorem2 planar_3r_on_3r " + q + " --json");
+  const auto b = runJson("theorem2 --urdf " + std::string(OPSPACE_TEST_DATA) +
+                         "/planar_3r_on_3r.urdf --mini-first-joint joint4 --tip tip --task planar " + q + " --json");
+  for (const char* key : {"lambda_combined", "lambda_mini", "relative_margin"})
+    EXPECT_TRUE(matricesNear(vec(a[key]), vec(b[key]), 1e-10, 1e-12)) << key;
+  EXPECT_EQ(b["coordinates"][3], "mini/joint4");
+}
+
+// --- theorem3: one pose, every part printed, summed here ---
+
+TEST(UserSystems, Theorem3ObjectPosePartsAddUpToTheConstrainedDynamics) {
+  const auto j = runJson("theorem3 --systems " + kRegistry + " two_ros_arms --object-pose=0.62,0.03,0,0,0,0.1 --json");
+  ASSERT_TRUE(j["passed"].get<bool>()) << j.dump();
+  const Eigen::MatrixXd L_obj = jsonMatrix(j["object"]["Lambda"]);
+  Eigen::MatrixXd sum = L_obj;
+  Eigen::VectorXd mu = vec(j["object"]["mu"]), p = vec(j["object"]["p"]);
+  ASSERT_EQ(j["arms"].size(), 2u);
+  for (const auto& arm : j["arms"]) {
+    sum += jsonMatrix(arm["Lambda"]);
+    mu += vec(arm["mu"]);
+    p += vec(arm["p"]);
+  }
+  const Eigen::MatrixXd L_con = jsonMatrix(j["constrained"]["Lambda"]);
+  EXPECT_TRUE(matricesNear(sum, jsonMatrix(j["sum"]["Lambda"]), 1e-12, 1e-12));
+  EXPECT_TRUE(matricesNear(sum, L_con, 1e-9, 1e-9));
+  EXPECT_TRUE(matricesNear(mu, vec(j["constrained"]["mu"]), 1e-9, 1e-9));
+  EXPECT_TRUE(matricesNear(p, vec(j["constrained"]["p"]), 1e-9, 1e-9));
+  // Each arm matters: the sum without one arm is far from the closed chain.
+  const Eigen::MatrixXd without = sum - jsonMatrix(j["arms"][0]["Lambda"]);
+  EXPECT_GT((without - L_con).cwiseAbs().maxCoeff(), 1e-2 * L_con.cwiseAbs().maxCoeff());
+  EXPECT_EQ(vec(j["object_pose"]).size(), 6);
+}
+
+// ROS-style arms (root link `world`) compose into a closed chain; the sweep holds.
+TEST(UserSystems, Theorem3SweepOfArmsWithWorldRoots) {
+  const auto j = runJson("theorem3 --systems " + kRegistry + " --samples 6 --quiet --json");
+  ASSERT_EQ(j["systems"].size(), 1u);  // --systems without names: the user's systems only
+  const auto& s = j["systems"][0];
+  EXPECT_EQ(s["system"], "two_ros_arms");
+  EXPECT_GE(s["passed"].get<int>(), 3);
+  EXPECT_EQ(s["passed"].get<int>() + s["unreached"].get<int>(), 6);
+  EXPECT_TRUE(j["passed"].get<bool>());
+}
+
+// --- theorem1: the one-shot form is the registry's robot ---
+
+TEST(UserSystems, Theorem1OneShotEqualsTheRegistryRobot) {
+  const auto a = runJson("theorem1 --systems " + kRegistry + " --samples 8 --json");
+  const auto b = runJson("theorem1 --urdf " + kData + "/ros_planar_arm.urdf --tip tip --task planar --samples 8 --json");
+  ASSERT_EQ(a["robots"].size(), 1u);
+  ASSERT_EQ(b["robots"].size(), 1u);
+  EXPECT_EQ(a["robots"][0]["robot"], "my_ros_arm");
+  EXPECT_EQ(b["robots"][0]["robot"], "ros_planar_arm");
+  for (const char* key : {"max_J_Jbar_minus_I", "max_eq20_Jbar", "max_minimum_energy"})
+    EXPECT_EQ(a["robots"][0][key], b["robots"][0][key]) << key;
+  EXPECT_EQ(a["robots"][0]["n"], 3);
+  EXPECT_EQ(a["robots"][0]["passed"], 10);
+  EXPECT_TRUE(b["passed"].get<bool>());
+}
+
+// --- study: a spec naming its registry, in two shards merged elsewhere, equals one run ---
+
+TEST(UserSystems, StudyOfAUserSystemShardsMergeAndRecordTheRegistry) {
+  const TempDir dir("study");
+  for (const char* f : {"my_systems.toml", "ros_planar_arm.urdf", "xy_base.urdf"}) fs::copy(kData + "/" + f, dir.path / f);
+  const fs::path spec = dir.write("spec.toml", R"([study]
+name = "user_margins"
+seed = 7
+chunk = 10
+
+[system]
+type = "macro-mini"
+system = "ros_arm_on_xy_base"
+systems = "my_systems.toml"
+
+[sweep]
+method = "random"
+samples = 40
+
+[record]
+quantities = ["theorem2_margin"]
+)");
+  const std::string common = " --no-plots --quiet --out-root " + (dir.path / "out").string();
+  const CliResult one = run("study run " + spec.string() + common + " --run-id one");
+  ASSERT_EQ(one.code, 0) << one.err;
+  for (const char* k : {"1/2", "2/2"}) {
+    const CliResult s = run("study run " + spec.string() + common + " --shard " + k + " --run-id shard" + std::string(1, k[0]));
+    ASSERT_EQ(s.code, 0) << s.err;
+  }
+  const fs::path root = dir.path / "out" / "user_margins";
+  // The merge reads the shards' copy of the spec, from another folder: the registry and its
+  // relative path are found through the manifest.
+  const CliResult merged = runCli("/bin/sh", "-c " + shellQuote("cd / && " + shellQuote(OPSPACE_CLI) + " study merge --no-plots --quiet --out " +
+                                                                  shellQuote((root / "merged").string()) + " " +
+                                                                  shellQuote((root / "shard1").string()) + " " +
+                                                                  shellQuote((root / "shard2").string())));
+  ASSERT_EQ(merged.code, 0) << merged.err;
+  const Csv a = readCsv((root / "one" / "samples.csv").string()), b = readCsv((root / "merged" / "samples.csv").string());
+  EXPECT_EQ(a.rows.size(), 40u);
+  EXPECT_EQ(a.header, b.header);
+  EXPECT_EQ(a.rows, b.rows);
+  std::ifstream in(root / "one" / "manifest.json");
+  const nlohmann::json m = nlohmann::json::parse(in);
+  ASSERT_EQ(m["inputs"]["systems_files"].size(), 1u);
+  EXPECT_TRUE(fs::equivalent(m["inputs"]["systems_files"][0]["file"].get<std::string>(), dir.path / "my_systems.toml"));
+  EXPECT_EQ(m["inputs"]["systems_files"][0]["fnv1a64"].get<std::string>().size(), 16u);
+  // Every margin is within [0, 1] (Theorem 2 holds at every sample).
+  for (double w : a.values("worst_margin")) EXPECT_GE(w, -1e-9);
+  for (double h : a.values("holds")) EXPECT_EQ(h, 1.0);
+  // The same spec without its systems key, the registry given by --systems instead: same rows.
+  std::string text;
+  {
+    std::ifstream s(spec);
+    text.assign(std::istreambuf_iterator<char>(s), {});
+  }
+  text.replace(text.find("systems = \"my_systems.toml\"\n"), std::string("systems = \"my_systems.toml\"\n").size(), "");
+  const fs::path spec2 = dir.write("spec2.toml", text);
+  const CliResult via = run("study run " + spec2.string() + " --systems " + (dir.path / "my_systems.toml").string() + common +
+                            " --run-id via");
+  ASSERT_EQ(via.code, 0) << via.err;
+  EXPECT_EQ(readCsv((root / "via" / "samples.csv").string()).rows, a.rows);
+  // Without the registry the name is unknown: exit 2, the names listed.
+  const CliResult unknown = run("study run " + spec2.string() + common + " --run-id none");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("'ros_arm_on_xy_base' is not a shipped macro/mini system"), std::string::npos) << unknown.err;
+  EXPECT_FALSE(fs::exists(root / "none"));
+}
+
+// --- study ranges from real descriptions' limits ---
+
+// A mobile base's placeholder travel (+-999999 m) and a joint with zero-width limits are not
+// ranges to sweep: exit 2 asking for [sweep.ranges]; a revolute joint of more than a turn is
+// swept over [-pi, pi] with a warning on stderr and in the manifest; an explicit range is taken.
+TEST(UserSystems, StudyRangesFromPlaceholderLimitsAreRefusedOrClamped) {
+  const TempDir dir("ranges");
+  auto link = [](const std::string& n) {
+    return "<link name=\"" + n + "\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n";
+  };
+  auto joint = [](const std::string& n, const std::string& type, const std::string& p, const std::string& c, const std::string& axis,
+                  const std::string& lo, const std::string& hi) {
+    return "<joint name=\"" + n + "\" type=\"" + type + "\"><parent link=\"" + p + "\"/><child link=\"" + c +
+           "\"/><origin xyz=\"0.3 0 0\"/><axis xyz=\"" + axis + "\"/><limit lower=\"" + lo + "\" upper=\"" + hi +
+           "\" effort=\"10\" velocity=\"1\"/></joint>\n";
+  };
+  dir.write("base.urdf", "<robot name=\"base\"><link name=\"world\"/>" + link("cart") + link("arm") +
+                             joint("x", "prismatic", "world", "cart", "1 0 0", "-999999", "999999") +
+                             joint("turn", "revolute", "cart", "arm", "0 0 1", "-6.5", "6.5") + "</robot>\n");
+  dir.write("stuck.urdf", "<robot name=\"stuck\"><link name=\"world\"/>" + link("a") + link("b") +
+                              joint("j1", "revolute", "world", "a", "0 0 1", "-1", "1") +
+                              joint("j2", "revolute", "a", "b", "0 0 1", "0", "0") + "</robot>\n");
+  auto spec = [&](const std::string& urdf, const std::string& ranges) {
+    return dir.write("spec.toml", "[study]\nname = \"r\"\n\n[system]\ntype = \"arm\"\nrobot = \"" + urdf +
+                                      "\"\ntip = \"arm\"\ntask = \"position\"\n\n[sweep]\nmethod = \"random\"\nsamples = 20\n" +
+                                      ranges + "\n[record]\nquantities = [\"lambda_eigenvalues\"]\n");
+  };
+  const std::string common = " --no-plots --quiet --out-root " + (dir.path / "out").string();
+  const CliResult placeholder = run("study run " + spec("base.urdf", "").string() + common);
+  EXPECT_EQ(placeholder.code, 2);
+  EXPECT_NE(placeholder.err.find("[sweep] coordinate 'x': its joint limits [-999999.000000, 999999.000000] m look like placeholders"),
+            std::string::npos) << placeholder.err;
+  EXPECT_NE(placeholder.err.find("[sweep.ranges] x = [lo, hi]"), std::string::npos) << placeholder.err;
+  EXPECT_FALSE(fs::exists(dir.path / "out"));
+  std::string stuck_spec;
+  {
+    std::ifstream in(spec("stuck.urdf", ""));
+    stuck_spec.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  stuck_spec.replace(stuck_spec.find("tip = \"arm\""), 11, "tip = \"b\"");
+  dir.write("spec.toml", stuck_spec);
+  const CliResult zero = run("study run " + (dir.path / "spec.toml").string() + common);
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_NE(zero.err.find("[sweep] coordinate 'j2': its joint limits [0.000000, 0.000000] have zero width"), std::string::npos)
+      << zero.err;
+  // With the travel given, the revolute joint's two turns are clamped to one, with a warning.
+  const CliResult ok = run("study run " + spec("base.urdf", "[sweep.ranges]\nx = [-2.0, 2.0]\n").string() + common + " --run-id ok");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.err.find("opspace: warning: [sweep] coordinate 'turn': its joint limits [-6.500000, 6.500000] rad span more than a "
+                        "turn; swept over [-pi, pi] instead"),
+            std::string::npos) << ok.err;
+  const fs::path folder = dir.path / "out" / "r" / "ok";
+  const Csv rows = readCsv((folder / "samples.csv").string());
+  for (double t : rows.values("q_turn")) {
+    EXPECT_GE(t, -M_PI);
+    EXPECT_LE(t, M_PI);
+  }
+  for (double x : rows.values("q_x")) EXPECT_LE(std::abs(x), 2.0);
+  std::ifstream in(folder / "manifest.json");
+  const nlohmann::json m = nlohmann::json::parse(in);
+  ASSERT_EQ(m["warnings"].size(), 1u);
+  EXPECT_NE(m["warnings"][0].get<std::string>().find("'turn'"), std::string::npos);
+}
+
+// --- simulate: a scenario naming the user's robot through --systems ---
+
+TEST(UserSystems, SimulateFindsTheRegistryRobotAndRecordsTheRegistry) {
+  const TempDir dir("simulate");
+  const fs::path scenario = dir.write("pd.toml", R"([scenario]
+name = "user_pd"
+
+[robot]
+name = "my_ros_arm"
+q0 = [0.4, 0.5, -0.3]
+qdot0 = [0, 0, 0]
+
+[controller]
+type = "joint-pd"
+q_desired = [0.3, 0.6, -0.4]
+kp = [40.0, 20.0, 5.0]
+kd = [8.0, 4.0, 1.0]
+gravity_compensation = true
+servo_rate = 1000.0
+
+[integrator]
+type = "cvode-bdf"
+rtol = 1e-8
+atol = 1e-10
+
+[run]
+duration = 0.05
+output_rate = 100.0
+seed = 1
+record_link = "tip"
+)");
+  const CliResult r = run("simulate " + scenario.string() + " --systems " + kRegistry + " --quiet --out " + (dir.path / "run").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(dir.path / "run" / "manifest.json");
+  const nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_TRUE(fs::equivalent(m["system"]["urdf"].get<std::string>(), kData + "/ros_planar_arm.urdf"));
+  ASSERT_EQ(m["system"]["systems_files"].size(), 1u);
+  const CliResult without = run("simulate " + scenario.string() + " --quiet --out " + (dir.path / "run2").string());
+  EXPECT_EQ(without.code, 2);
+  EXPECT_NE(without.err.find("'my_ros_arm' is neither a shipped robot"), std::string::npos) << without.err;
+  EXPECT_FALSE(fs::exists(dir.path / "run2"));
+}
+
+}  // namespace
+}  // namespace opspace::test
