@@ -28,7 +28,7 @@ RobotModel loadRobot(const RobotArgs& a, std::string& path) {
   else throw UsageError("--fixed-joints: expected merge or weld, got '" + a.fixed + "'");
   path = resolveRobot(a.robot);
   RobotModel model = RobotModel::fromUrdfFile(path, options);
-  for (const auto& w : model.warnings()) std::cerr << "opspace: warning: " << w.message() << "\n";
+  reportWarnings(model);
   return model;
 }
 
@@ -74,6 +74,15 @@ int coordinateIndex(const RobotModel& model, const std::string& name_or_index, c
     throw UsageError(option + ": index " + name_or_index + " is beyond the last coordinate (0-based: " + list + ")");
   }
   throw UsageError(option + ": '" + name_or_index + "' is neither a coordinate name nor a 0-based index (" + list + ")");
+}
+
+nlohmann::json reportWarnings(const RobotModel& model) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& w : model.warnings()) {
+    std::cerr << "opspace: warning: " << w.message() << "\n";
+    out.push_back(w.message());
+  }
+  return out;
 }
 
 void printMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& m) {

@@ -42,6 +42,9 @@ nlohmann::json systemsFilesJson(const std::vector<std::string>& absolute_files);
 /// "elbow_joint") or its 0-based index. Throws UsageError naming `option` and listing the names.
 int coordinateIndex(const RobotModel& model, const std::string& name_or_index, const std::string& option);
 
+/// Prints a model's warnings on stderr ("opspace: warning: ...") and returns them, for a manifest.
+nlohmann::json reportWarnings(const RobotModel& model);
+
 void printMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& m);
 void printVector(std::ostream& os, const std::string& name, const Eigen::VectorXd& v);
 

@@ -65,9 +65,10 @@ int runTheorem1(const Theorem1Args& a) {
   }
   // Every robot loaded (and its point checked) before anything is written.
   std::vector<RobotModel> models;
+  std::vector<nlohmann::json> warnings;
   for (const auto& robot : robots) {
     models.push_back(RobotModel::fromUrdfFile(robot.urdf_path));
-    for (const auto& w : models.back().warnings()) std::cerr << "opspace: warning: " << robot.urdf_path << ": " << w.message() << "\n";
+    warnings.push_back(reportWarnings(models.back()));
     PointArgs pa;  // the tip and the task checked as the other commands check them
     pa.tip = robot.tip;
     pa.task = robot.task;
@@ -100,7 +101,7 @@ int runTheorem1(const Theorem1Args& a) {
     const ShippedRobot& robot = robots[ri];
     const RobotModel& model = models[ri];
     inputs.push_back({{"robot", robot.name}, {"urdf", robot.urdf_path}, {"fnv1a64", fileHash(robot.urdf_path)},
-                      {"tip", robot.tip}, {"task", robot.task}});
+                      {"tip", robot.tip}, {"task", robot.task}, {"warnings", warnings[ri]}});
     OperationalPoint point;
     point.link = robot.tip;
     point.p_L = robot.point;

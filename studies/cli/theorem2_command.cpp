@@ -231,6 +231,7 @@ int runTheorem2(const Theorem2Args& a) {
     if (systems.size() != 1) throw UsageError("--q needs exactly one system");
     if (a.samples != 0 || !a.out.empty()) throw UsageError("--q checks one configuration; it takes no --samples or --out");
     const MacroMiniModel mm = loadMacroMini(systems[0]);
+    reportWarnings(*mm.model);
     const Eigen::VectorXd given = parseNumberList(a.q, "--q");
     if (given.size() != mm.model->nq())
       throw UsageError("--q has " + std::to_string(given.size()) + " values; " + systems[0].name + " has " +
@@ -245,6 +246,7 @@ int runTheorem2(const Theorem2Args& a) {
   if (a.samples == 0) {
     if (systems.size() != 1) throw UsageError("give one system (or --samples N for a sweep)");
     const MacroMiniModel mm = loadMacroMini(systems[0]);
+    reportWarnings(*mm.model);
     return printOne(mm, systems[0].nominal_q, a.json, one_shot);
   }
   if (a.samples < 1 || a.samples > 10000000) throw UsageError("--samples must be in [1, 10000000], got " + std::to_string(a.samples));
@@ -266,10 +268,12 @@ int runTheorem2(const Theorem2Args& a) {
   nlohmann::json inputs = nlohmann::json::array();
   for (const auto& shipped : systems) {
     const MacroMiniModel mm = loadMacroMini(shipped);
+    const nlohmann::json warnings = reportWarnings(*mm.model);
     inputs.push_back({{"system", shipped.name}, {"macro", shipped.macro_path}, {"macro_fnv1a64", fileHash(shipped.macro_path)},
                       {"mini", shipped.mini_path}, {"mini_fnv1a64", fileHash(shipped.mini_path)},
                       {"tip", shipped.tip}, {"task", shipped.task}});
     if (one_shot) inputs.back()["mini_first_joint"] = a.mini_first_joint;
+    inputs.back()["warnings"] = warnings;
     const OperationalPoint point = shipped.operationalPoint();
     const RobotModel& model = *mm.model;
     std::unique_ptr<CsvWriter> csv;

@@ -56,6 +56,7 @@ int checkOnePose(const ShippedMultiArm& shipped, const Theorem3Args& a) {
   std::ostream& out = textOut(a.json);
   const AugmentedObjectAnalysis analysis(shipped.spec, shipped.task, shipped.gravity);
   const RobotModel& model = analysis.model();
+  reportWarnings(model);
   MultiArmSpec spec = shipped.spec;
   const Eigen::Matrix3d R = rotationFromRpy(pose.tail<3>());
   const Eigen::Vector3d p = pose.head<3>();
@@ -149,6 +150,7 @@ int runTheorem3(const Theorem3Args& a) {
     inputs.push_back({{"system", shipped.name}, {"arms", arms}});
     const AugmentedObjectAnalysis analysis(shipped.spec, shipped.task, shipped.gravity);
     const RobotModel& model = analysis.model();
+    inputs.back()["warnings"] = reportWarnings(model);
     MultiArmSpec spec = shipped.spec;
     const Eigen::VectorXd q_nominal = assembleMultiArm(model, analysis.system(), spec, shipped.R_WO, shipped.p_WO);
     for (size_t k = 0; k < spec.arms.size(); ++k) {  // later samples start from the nominal assembly

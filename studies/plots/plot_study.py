@@ -7,8 +7,9 @@ The spec's [study] plot names the figure:
   eigenvalues  histograms of log10 of each eigenvalue of Lambda, and cond(Lambda) against
                sigma_min(J)
   ellipses     the translational inertia ellipses (planar tasks) or the ellipsoids'
-               cross-sections in the x-z plane (3-D tasks), drawn at the operational point over
-               the workspace; semi-axes proportional to the square root of the effective mass
+               cross-sections in a plane of the base frame (3-D tasks; [study] plot_plane =
+               "x-y", "x-z" (default) or "y-z"), drawn at the operational point over the
+               workspace; semi-axes proportional to the square root of the effective mass
   anisotropy   the effective-mass anisotropy m_max / m_min against sigma_min / sigma_max of J
   margins      Theorem 2's relative margins: a histogram per eigenvalue and the worst
   mass-ratio   Theorem 2's worst margin (minimum, median, maximum over the configurations)
@@ -92,12 +93,17 @@ def plot_ellipses(spec, c, title):
     d = len([a for a in c if a.startswith("axis_") and a.endswith("_mass")])
     x, y, z = c["x"], c["y"], c["z"]
     planar = d == 2
-    horiz, vert = (x, y) if planar else (x, z)
+    plane = spec["study"].get("plot_plane", "x-y" if planar else "x-z")
+    if planar and plane != "x-y":
+        fail("plot_plane %s: a planar task's ellipses lie in the x-y plane" % plane)
+    idx = {"x-y": [0, 1], "x-z": [0, 2], "y-z": [1, 2]}[plane]
+    coords = (x, y, z)
+    horiz, vert = coords[idx[0]], coords[idx[1]]
     n = len(x)
     span = max(np.ptp(horiz), np.ptp(vert))
     spacing = span / max(1.0, math.sqrt(n))
     # The ellipse of each sample: Q = sum_k d_k d_k^T / s_k^2 with s_k = sqrt(m_k); for 3-D the
-    # cross-section of the ellipsoid u^T Q u = 1 by the x-z plane.
+    # cross-section of the ellipsoid u^T Q u = 1 by the chosen plane.
     semis = []
     for i in range(n):
         Q = np.zeros((3, 3))
@@ -105,7 +111,6 @@ def plot_ellipses(spec, c, title):
             m = c["axis_%d_mass" % k][i]
             v = np.array([c["axis_%d_x" % k][i], c["axis_%d_y" % k][i], c["axis_%d_z" % k][i]])
             Q += np.outer(v, v) / (math.sqrt(m) ** 2 if np.isfinite(m) else np.inf)
-        idx = [0, 1] if planar else [0, 2]
         Q2 = Q[np.ix_(idx, idx)]
         w, V = np.linalg.eigh(Q2)
         w = np.maximum(w, 1e-300)
@@ -127,8 +132,8 @@ def plot_ellipses(spec, c, title):
     sc = ax.scatter(horiz, vert, c=np.log10(np.maximum(colour, 1e-16)), s=6, cmap="viridis", zorder=3)
     fig.colorbar(sc, ax=ax, label=r"$\log_{10}\,\sigma_{\min}/\sigma_{\max}$ of $J$" if "sigma_ratio_J" in c else r"$\log_{10}$ cond($\Lambda$)")
     ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)" if planar else "z (m)")
+    ax.set_xlabel("%s (m)" % plane[0])
+    ax.set_ylabel("%s (m)" % plane[2])
     ax.set_title(wrap(title) + "\nsemi-axes proportional to sqrt(effective mass); red dashed: clipped", fontsize=9)
     fig.tight_layout()
     return fig

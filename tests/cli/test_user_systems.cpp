@@ -352,6 +352,62 @@ TEST(UserSystems, StudyRangesFromPlaceholderLimitsAreRefusedOrClamped) {
   EXPECT_NE(m["warnings"][0].get<std::string>().find("'turn'"), std::string::npos);
 }
 
+// The ellipse plot of any arm: the Panda's 3-D ellipsoids cut by the plane the spec names.
+TEST(UserSystems, EllipsePlotInTheSpecsPlane) {
+  const TempDir dir("ellipses");
+  const fs::path spec = dir.write("spec.toml", R"([study]
+name = "panda_top"
+plot = "ellipses"
+plot_plane = "x-y"
+
+[system]
+type = "arm"
+robot = "panda"
+tip = "panda_link8"
+task = "position"
+
+[sweep]
+method = "grid"
+points = 4
+coordinates = ["panda_joint1", "panda_joint2"]
+
+[record]
+quantities = ["tip_position", "ellipsoid_axes", "condition_number"]
+)");
+  const CliResult r = run("study run " + spec.string() + " --quiet --out " + (dir.path / "run").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(fs::file_size(dir.path / "run" / "panda_top.png"), 10000u);
+}
+
+// --- inspect: what it used, said ---
+
+// q outside the joint limits is computed, with a warning naming the coordinate; a floating
+// joint's quaternion of norm 2 is normalised and echoed as used (the numbers are those of the
+// unit quaternion), and the kernel route falls back to Simbody for the floating joint.
+TEST(UserSystems, InspectSaysWhatItUsed) {
+  const CliResult out = run("inspect panda --tip panda_link8 --q 0,0,0,-0.01,0,1,0 --json");
+  ASSERT_EQ(out.code, 0) << out.err;
+  EXPECT_NE(out.err.find("opspace: warning: --q: panda_joint4 = -0.01 is outside its joint limits [-3.0718, -0.0698]"),
+            std::string::npos) << out.err;
+  const CliResult in = run("inspect panda --tip panda_link8 --q 0,0,0,-1,0,1,0 --json");
+  EXPECT_EQ(in.err.find("warning"), std::string::npos) << in.err;
+  const TempDir dir("floating");
+  const fs::path urdf = dir.write("free.urdf", R"(<robot name="free"><link name="world"/>
+<link name="body"><inertial><origin xyz="0.1 0 0"/><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial></link>
+<joint name="free" type="floating"><parent link="world"/><child link="body"/></joint></robot>)");
+  const CliResult twice = run("inspect " + urdf.string() + " --tip body --q 0,1.2,0,1.6,0.1,0.2,0.3 --json");
+  const CliResult unit = run("inspect " + urdf.string() + " --tip body --q 0,0.6,0,0.8,0.1,0.2,0.3 --json");
+  ASSERT_EQ(twice.code, 0) << twice.err;
+  ASSERT_EQ(unit.code, 0) << unit.err;
+  EXPECT_NE(twice.err.find("quaternion is not of unit norm; it is normalised"), std::string::npos) << twice.err;
+  EXPECT_EQ(unit.err.find("warning"), std::string::npos) << unit.err;
+  const auto a = nlohmann::json::parse(twice.out), b = nlohmann::json::parse(unit.out);
+  EXPECT_TRUE(matricesNear(vec(a["q"]), vec(b["q"]), 1e-15, 1e-15));
+  EXPECT_NEAR(a["q"][1].get<double>(), 0.6, 1e-15);
+  EXPECT_TRUE(matricesNear(jsonMatrix(a["Lambda_inv"]), jsonMatrix(b["Lambda_inv"]), 1e-14, 1e-14));
+  EXPECT_EQ(a["route"], "simbody");
+}
+
 // --- simulate: a scenario naming the user's robot through --systems ---
 
 TEST(UserSystems, SimulateFindsTheRegistryRobotAndRecordsTheRegistry) {

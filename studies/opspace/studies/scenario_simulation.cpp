@@ -164,11 +164,11 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
   std::unique_ptr<RobotModel> model;
   try {
     model = std::make_unique<RobotModel>(RobotModel::fromUrdfString(urdf_xml, sc.dual_arm || sc.macro_mini || sc.multi_arm ? label : sc.robot, options));
-  } catch (const std::invalid_argument& e) {  // an unknown contact link
-    std::string where = sc.path;
+  } catch (const std::invalid_argument& e) {  // an unknown contact link; else the model's own error (it names the file)
     for (const auto& cp : sc.contacts)
-      if (!cp.link.empty() && std::string(e.what()).find("'" + cp.link + "'") != std::string::npos) where = sc.where("contact." + cp.link);
-    throw UsageError(where + ": [[environment.contact]] " + e.what());
+      if (!cp.link.empty() && std::string(e.what()).find("'" + cp.link + "'") != std::string::npos)
+        throw UsageError(sc.where("contact." + cp.link) + ": [[environment.contact]] " + e.what());
+    throw UsageError(sc.path + ": [robot] " + e.what());
   }
   if (sc.multi_arm) {  // assembled at the shipped object pose (Simbody's Assembler)
     const ShippedMultiArm& shipped = *sc.multi_arm;

@@ -70,7 +70,7 @@ StudySpec parseStudySpec(const std::string& path, const SystemRegistry& given_re
   }
   // [study]
   const toml::table* st = r.table(root, "study", true);
-  r.onlyKeys(*st, "[study]", {"name", "description", "seed", "chunk", "plot"});
+  r.onlyKeys(*st, "[study]", {"name", "description", "seed", "chunk", "plot", "plot_plane"});
   const auto name = r.string(*st, "[study]", "name");
   if (!name || name->empty()) r.fail(st, "[study] name", "required: a non-empty name (the output folder's)");
   for (char c : *name)
@@ -83,6 +83,11 @@ StudySpec parseStudySpec(const std::string& path, const SystemRegistry& given_re
       sp.plot != "eigenvalues" && sp.plot != "theorem1" && sp.plot != "theorem3")
     r.fail(st->get("plot"), "[study] plot",
            "expected ellipses, anisotropy, margins, mass-ratio, eigenvalues, theorem1 or theorem3, got '" + sp.plot + "'");
+  sp.plot_plane = r.string(*st, "[study]", "plot_plane").value_or("");
+  if (!sp.plot_plane.empty() && sp.plot_plane != "x-y" && sp.plot_plane != "x-z" && sp.plot_plane != "y-z")
+    r.fail(st->get("plot_plane"), "[study] plot_plane", "expected x-y, x-z or y-z, got '" + sp.plot_plane + "'");
+  if (!sp.plot_plane.empty() && sp.plot != "ellipses")
+    r.fail(st->get("plot_plane"), "[study] plot_plane", "goes with plot = \"ellipses\" (the plane the ellipses are drawn in)");
   if (const toml::node* n = st->get("seed")) {
     if (!n->is_integer() || n->value<std::int64_t>().value() < 0)
       r.fail(n, "[study] seed", "expected a non-negative integer");
@@ -281,6 +286,10 @@ StudySpec parseStudySpec(const std::string& path, const SystemRegistry& given_re
     r.fail(rec, "[record] directions", "required by effective_mass: a list of [x, y, z] directions");
   if (!wants_directions && !sp.directions.empty())
     r.fail(rec->get("directions"), "[record] directions", "only used by effective_mass, which is not recorded");
+  if (sp.plot == "ellipses")  // the plot draws each sample's ellipse at its operational point
+    for (const char* needed : {"tip_position", "ellipsoid_axes"})
+      if (std::find(sp.quantities.begin(), sp.quantities.end(), needed) == sp.quantities.end())
+        r.fail(st->get("plot"), "[study] plot", std::string("\"ellipses\" needs the quantity ") + needed + " in [record] quantities");
   return sp;
 }
 

@@ -43,6 +43,7 @@ struct ParameterAxis {
 struct StudySpec {
   std::string path, text;       ///< the file and its bytes (for the manifest and resume checks)
   std::string name, description, plot;
+  std::string plot_plane;           ///< ellipses: x-y, x-z or y-z (empty: x-y for planar tasks, else x-z)
   std::uint64_t seed = 20261213;
   long chunk = 256;
   // [system]

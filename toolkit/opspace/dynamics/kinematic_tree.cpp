@@ -27,6 +27,14 @@ KinematicTree KinematicTree::compile(const RobotModel& model) {
   t.nq_ = model.nq();
   t.gravity_ = model.options().gravity;
   const SimTK::SimbodyMatterSubsystem& matter = model.matter();
+  // Only pins, sliders and welds (checked first: the probing below sets one coordinate at a time,
+  // which is no valid state for a floating joint's quaternion).
+  for (int i = 1; i < matter.getNumBodies(); ++i) {
+    const SimTK::MobilizedBody& mb = matter.getMobilizedBody(SimTK::MobilizedBodyIndex(i));
+    if (!SimTK::MobilizedBody::Pin::isInstanceOf(mb) && !SimTK::MobilizedBody::Slider::isInstanceOf(mb) &&
+        !SimTK::MobilizedBody::Weld::isInstanceOf(mb))
+      throw Unsupported("kinematic tree: " + model.name() + ": body " + std::to_string(i) + " has an unsupported mobilizer");
+  }
   // Independent coordinate of each Simbody q, found by setting one coordinate at a time.
   SimTK::State s = model.defaultState();
   std::vector<int> independent(static_cast<size_t>(s.getNQ()), -1);
