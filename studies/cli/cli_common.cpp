@@ -6,6 +6,7 @@
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/io/number_list.hpp>
 #include <opspace/systems/shipped_robots.hpp>
+#include <opspace/systems/system_registry.hpp>
 #include <opspace/studies/usage_error.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
 
@@ -26,7 +27,7 @@ RobotModel loadRobot(const RobotArgs& a, std::string& path) {
   if (a.fixed == "merge") options.fixed_joints = FixedJointPolicy::Merge;
   else if (a.fixed == "weld") options.fixed_joints = FixedJointPolicy::Weld;
   else throw UsageError("--fixed-joints: expected merge or weld, got '" + a.fixed + "'");
-  path = resolveRobot(a.robot);
+  path = SystemRegistry::withFiles(a.systems_files).resolveRobot(a.robot);
   RobotModel model = RobotModel::fromUrdfFile(path, options);
   reportWarnings(model);
   return model;

@@ -18,7 +18,8 @@
 namespace opspace::studies::cli {
 
 struct RobotArgs {
-  std::string robot;                 ///< shipped name or URDF path
+  std::string robot;                 ///< shipped or registered name, or URDF path
+  std::vector<std::string> systems_files;  ///< --systems: user registries (docs/systems.md)
   std::string gravity = "0,0,-9.81";
   std::string fixed = "merge";
 };

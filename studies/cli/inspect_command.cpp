@@ -226,7 +226,8 @@ int runInspect(const InspectArgs& a) {
 std::function<int()> addInspectCommand(CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
   CLI::App* sub = app.add_subcommand("inspect", "Operational-space model of a robot at a state");
-  sub->add_option("robot", args->robot.robot, "Shipped robot name or URDF path")->required();
+  sub->add_option("robot", args->robot.robot, "Shipped robot name, a --systems robot's name, or URDF path")->required();
+  addSystemsOption(*sub, args->robot.systems_files);
   sub->add_option("--tip", args->point.tip, "Link carrying the operational point")->required();
   sub->add_option("--point", args->point.point, "Point in the tip link frame: x,y,z (m)");
   sub->add_option("--q", args->q, "Joint coordinates v1,...,vn")->required();

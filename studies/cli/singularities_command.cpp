@@ -149,7 +149,8 @@ int runSingularities(const SingularitiesArgs& a) {
 std::function<int()> addSingularitiesCommand(CLI::App& app) {
   auto args = std::make_shared<SingularitiesArgs>();
   CLI::App* sub = app.add_subcommand("singularities", "Singularity classification of a configuration, or a sweep");
-  sub->add_option("robot", args->robot.robot, "Shipped robot name or URDF path")->required();
+  sub->add_option("robot", args->robot.robot, "Shipped robot name, a --systems robot's name, or URDF path")->required();
+  addSystemsOption(*sub, args->robot.systems_files);
   sub->add_option("--tip", args->point.tip, "Link carrying the operational point")->required();
   sub->add_option("--point", args->point.point, "Point in the tip link frame: x,y,z (m)");
   sub->add_option("--task", args->point.task, "full | position | orientation | planar | rows");

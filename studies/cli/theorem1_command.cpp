@@ -41,6 +41,7 @@ struct Theorem1Args {
 int runTheorem1(const Theorem1Args& a) {
   if (a.samples < 1 || a.samples > 1000000) throw UsageError("--samples must be in [1, 1000000], got " + std::to_string(a.samples));
   if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
+  const SystemRegistry registry = SystemRegistry::withFiles(a.systems_files);  // every entry checked before any output
   std::vector<ShippedRobot> robots;
   if (!a.urdf.empty()) {
     if (!a.systems_files.empty()) throw UsageError("--urdf checks one file; it takes no --systems");
@@ -58,10 +59,9 @@ int runTheorem1(const Theorem1Args& a) {
   } else {
     if (!a.tip.empty() || a.point != "0,0,0" || a.task != "full")
       throw UsageError("--tip, --point and --task go with --urdf FILE (a registry names its own)");
-    const SystemRegistry registry = SystemRegistry::withFiles(a.systems_files);
     const size_t shipped = a.systems_files.empty() ? 0 : SystemRegistry::shipped().robots().size();
     robots.assign(registry.robots().begin() + static_cast<std::ptrdiff_t>(shipped), registry.robots().end());
-    if (robots.empty()) throw UsageError("--systems: no robot entry (a table with urdf = ...) in " + a.systems_files.front());
+    if (robots.empty()) throw UsageError("--systems: no robot entry (a table with urdf = ...) in the files given");
   }
   // Every robot loaded (and its point checked) before anything is written.
   std::vector<RobotModel> models;
@@ -183,7 +183,7 @@ int runTheorem1(const Theorem1Args& a) {
     manifest["seed"] = a.seed;
     manifest["samples_per_robot"] = a.samples;
     manifest["inputs"] = inputs;
-    manifest["systems_files"] = systemsFilesJson(SystemRegistry::withFiles(a.systems_files).userFiles());
+    manifest["systems_files"] = systemsFilesJson(registry.userFiles());
     manifest["passed"] = all;
     manifest["outputs"] = {"theorem1.csv", "uniqueness.csv"};
     folder->write("manifest.json", manifest.dump(2) + "\n");

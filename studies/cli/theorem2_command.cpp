@@ -202,6 +202,7 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json, bool
 
 int runTheorem2(const Theorem2Args& a) {
   if (a.seed < 0 || a.seed > 4294967295LL) throw UsageError("--seed must be in [0, 4294967295], got " + std::to_string(a.seed));
+  const SystemRegistry registry = SystemRegistry::withFiles(a.systems_files);  // every entry checked before any output
   std::vector<ShippedMacroMini> systems;
   const bool one_shot = !a.urdf.empty();
   if (one_shot) {
@@ -216,13 +217,12 @@ int runTheorem2(const Theorem2Args& a) {
   } else {
     if (!a.mini_first_joint.empty() || !a.tip.empty() || a.point != "0,0,0" || a.task != "full")
       throw UsageError("--mini-first-joint, --tip, --point and --task go with --urdf FILE (a registry names its own)");
-    const SystemRegistry registry = SystemRegistry::withFiles(a.systems_files);
     if (!a.systems.empty()) {
       for (const auto& name : a.systems) systems.push_back(registry.macroMini(name));
     } else if (!a.systems_files.empty()) {  // the user's systems (name the shipped ones to add them)
       const size_t shipped = SystemRegistry::shipped().macroMiniSystems().size();
       systems.assign(registry.macroMiniSystems().begin() + static_cast<std::ptrdiff_t>(shipped), registry.macroMiniSystems().end());
-      if (systems.empty()) throw UsageError("--systems: no macro/mini system in " + a.systems_files.front());
+      if (systems.empty()) throw UsageError("--systems: no macro/mini system in the files given");
     } else {
       systems = registry.macroMiniSystems();
     }
@@ -347,7 +347,7 @@ int runTheorem2(const Theorem2Args& a) {
     manifest["seed"] = a.seed;
     manifest["samples_per_system"] = a.samples;
     manifest["inputs"] = inputs;
-    manifest["systems_files"] = systemsFilesJson(SystemRegistry::withFiles(a.systems_files).userFiles());
+    manifest["systems_files"] = systemsFilesJson(registry.userFiles());
     manifest["passed"] = all;
     nlohmann::json outputs = {"summary.csv"};
     for (const auto& sys : systems) outputs.push_back("theorem2_" + sys.name + ".csv");

@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
         shards.push_back(dir);
       }
       const std::string id = run_id.empty() ? "s" + std::to_string(spec.seed) + "-" +
-                                                  textHash(spec.text + (samples > 0 ? "#samples=" + std::to_string(samples) : "")).substr(0, 8) +
+                                                  textHash(spec.text + systemsIdentity(spec) + (samples > 0 ? "#samples=" + std::to_string(samples) : "")).substr(0, 8) +
                                                   "-mpi" + std::to_string(size)
                                             : run_id;
       const auto res = mergeStudyShards(shards, fs::path(out_root) / spec.name / id, !no_plots, false);

@@ -156,6 +156,31 @@ TEST(UserSystems, Theorem2RegistryAndSplitFileAgree) {
   EXPECT_FALSE(matricesNear(vec(a["lambda_mini"]), vec(c["lambda_mini"]), 1e-6, 1e-9));
 }
 
+// A macro joint written after the mini in the file (a branch of the base): the composed order
+// differs from the file's, --q is taken in the file's order, and the split still reproduces the
+// file loaded whole.
+TEST(UserSystems, Theorem2SplitOfABranchedMacroMapsTheFilesOrder) {
+  const TempDir dir("branched");
+  std::ifstream in(kData + "/xy_base_with_arm.urdf");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.rfind("</robot>"), 8, R"(<link name="mast"><inertial><origin xyz="0 0 0.2"/><mass value="3"/>
+<inertia ixx="0.05" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.01"/></inertial></link>
+<joint name="mast_joint" type="revolute"><parent link="carriage_x"/><child link="mast"/><origin xyz="0 0.1 0"/>
+<axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="1"/></joint>
+</robot>
+)");
+  const fs::path urdf = dir.write("branched.urdf", text);
+  const auto j = runJson("theorem2 --urdf " + urdf.string() + " --mini-first-joint j1 --tip tip --task planar " +
+                         "--q=0.11,0.22,0.33,0.44,0.55,0.66 --json");
+  ASSERT_TRUE(j["passed"].get<bool>()) << j.dump();
+  EXPECT_LE(j["split"]["A_residual"].get<double>(), 1e-12);
+  const std::vector<std::string> names = j["coordinates"];
+  const std::vector<std::string> expected = {"macro/x_joint", "macro/y_joint", "macro/mast_joint", "mini/j1", "mini/j2", "mini/j3"};
+  EXPECT_EQ(names, expected);
+  // File order x, y, j1, j2, j3, mast_joint -> composed order x, y, mast_joint, j1, j2, j3.
+  EXPECT_TRUE(matricesNear(vec(j["q"]), (Eigen::VectorXd(6) << 0.11, 0.22, 0.66, 0.33, 0.44, 0.55).finished(), 0, 0));
+}
+
 // The shipped planar pair as one 6R file (tests/data) split at joint4 gives the shipped
 // registry entry's numbers (composed from macro_planar_3r.urdf and mini_planar_3r.urdf).
 TEST(UserSystems, Theorem2SplitOfTheShippedPairMatchesItsRegistryEntry) {
@@ -304,15 +329,16 @@ TEST(UserSystems, StudyRangesFromPlaceholderLimitsAreRefusedOrClamped) {
            "\"/><origin xyz=\"0.3 0 0\"/><axis xyz=\"" + axis + "\"/><limit lower=\"" + lo + "\" upper=\"" + hi +
            "\" effort=\"10\" velocity=\"1\"/></joint>\n";
   };
-  dir.write("base.urdf", "<robot name=\"base\"><link name=\"world\"/>" + link("cart") + link("arm") +
+  dir.write("base.urdf", "<robot name=\"base\"><link name=\"world\"/>" + link("cart") + link("arm") + link("hand") +
                              joint("x", "prismatic", "world", "cart", "1 0 0", "-999999", "999999") +
-                             joint("turn", "revolute", "cart", "arm", "0 0 1", "-6.5", "6.5") + "</robot>\n");
+                             joint("turn", "revolute", "cart", "arm", "0 0 1", "-6.5", "6.5") +
+                             joint("wrist", "revolute", "arm", "hand", "0 1 0", "0", "7") + "</robot>\n");
   dir.write("stuck.urdf", "<robot name=\"stuck\"><link name=\"world\"/>" + link("a") + link("b") +
                               joint("j1", "revolute", "world", "a", "0 0 1", "-1", "1") +
                               joint("j2", "revolute", "a", "b", "0 0 1", "0", "0") + "</robot>\n");
   auto spec = [&](const std::string& urdf, const std::string& ranges) {
     return dir.write("spec.toml", "[study]\nname = \"r\"\n\n[system]\ntype = \"arm\"\nrobot = \"" + urdf +
-                                      "\"\ntip = \"arm\"\ntask = \"position\"\n\n[sweep]\nmethod = \"random\"\nsamples = 20\n" +
+                                      "\"\ntip = \"arm\"\ntask = \"position\"\n\n[sweep]\nmethod = \"random\"\nsamples = 40\n" +
                                       ranges + "\n[record]\nquantities = [\"lambda_eigenvalues\"]\n");
   };
   const std::string common = " --no-plots --quiet --out-root " + (dir.path / "out").string();
@@ -336,8 +362,12 @@ TEST(UserSystems, StudyRangesFromPlaceholderLimitsAreRefusedOrClamped) {
   // With the travel given, the revolute joint's two turns are clamped to one, with a warning.
   const CliResult ok = run("study run " + spec("base.urdf", "[sweep.ranges]\nx = [-2.0, 2.0]\n").string() + common + " --run-id ok");
   ASSERT_EQ(ok.code, 0) << ok.err;
-  EXPECT_NE(ok.err.find("opspace: warning: [sweep] coordinate 'turn': its joint limits [-6.500000, 6.500000] rad span more than a "
-                        "turn; swept over [-pi, pi] instead"),
+  EXPECT_NE(ok.err.find("opspace: warning: [sweep] coordinate 'turn': its joint limits [-6.5, 6.5] rad span more than a "
+                        "turn; swept over one turn, [-3.14159, 3.14159], instead"),
+            std::string::npos) << ok.err;
+  // Limits that do not hold [-pi, pi]: one turn from the lower limit, still within the limits.
+  EXPECT_NE(ok.err.find("[sweep] coordinate 'wrist': its joint limits [0, 7] rad span more than a turn; swept over one turn, "
+                        "[0, 6.28319], instead"),
             std::string::npos) << ok.err;
   const fs::path folder = dir.path / "out" / "r" / "ok";
   const Csv rows = readCsv((folder / "samples.csv").string());
@@ -346,9 +376,14 @@ TEST(UserSystems, StudyRangesFromPlaceholderLimitsAreRefusedOrClamped) {
     EXPECT_LE(t, M_PI);
   }
   for (double x : rows.values("q_x")) EXPECT_LE(std::abs(x), 2.0);
+  double wrist_min = 1e9, wrist_max = -1e9;
+  for (double w : rows.values("q_wrist")) wrist_min = std::min(wrist_min, w), wrist_max = std::max(wrist_max, w);
+  EXPECT_GE(wrist_min, 0.0);
+  EXPECT_LE(wrist_max, 2 * M_PI);
+  EXPECT_GT(wrist_max, M_PI);  // the upper half of the turn is swept too
   std::ifstream in(folder / "manifest.json");
   const nlohmann::json m = nlohmann::json::parse(in);
-  ASSERT_EQ(m["warnings"].size(), 1u);
+  ASSERT_EQ(m["warnings"].size(), 2u);
   EXPECT_NE(m["warnings"][0].get<std::string>().find("'turn'"), std::string::npos);
 }
 

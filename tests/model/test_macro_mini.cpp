@@ -138,7 +138,7 @@ TEST(SplitMacroMini, BadSplitsNameTheFileAndTheJoint) {
             std::string::npos);
   EXPECT_NE(message(xml, "tip_joint").find("'tip_joint' is a fixed joint"), std::string::npos);
   EXPECT_NE(message(xml, "joint1").find("the macro has no coordinates"), std::string::npos) << message(xml, "joint1");
-  EXPECT_NE(message("<robot", "joint1").find("f.urdf: not readable XML"), std::string::npos);
+  EXPECT_NE(message("<robot", "joint1").find("f.urdf:1: malformed XML"), std::string::npos) << message("<robot", "joint1");
   std::string mimic = xml;
   const std::string j5 = "<joint name=\"joint5\" type=\"revolute\">";
   const size_t at = mimic.find(j5);

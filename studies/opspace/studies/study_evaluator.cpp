@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <optional>
 #include <set>
+#include <sstream>
 
 #include <opspace/analysis/augmented_object.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
@@ -298,11 +299,15 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
                        std::to_string(range_lo[k]) + ", " + std::to_string(range_hi[k]) + "] m look like placeholders (over " +
                        std::to_string(static_cast<int>(kPlaceholderTravel)) + " m of travel)" + ask);
     if (!prismatic_.count(i) && width > 2 * M_PI + 1e-9) {
-      warnings_.push_back("[sweep] coordinate '" + name + "': its joint limits [" + std::to_string(range_lo[k]) + ", " +
-                          std::to_string(range_hi[k]) + "] rad span more than a turn; swept over [-pi, pi] instead"
-                          " (give [sweep.ranges] " + name + " = [lo, hi] to choose)");
-      range_lo[k] = -M_PI;
-      range_hi[k] = M_PI;
+      // One turn within the limits: [-pi, pi] when the limits hold it, else a turn from the lower limit.
+      const double lo = range_lo[k] <= -M_PI && range_hi[k] >= M_PI ? -M_PI : range_lo[k];
+      std::ostringstream os;
+      os << "[sweep] coordinate '" << name << "': its joint limits [" << range_lo[k] << ", " << range_hi[k]
+         << "] rad span more than a turn; swept over one turn, [" << lo << ", " << lo + 2 * M_PI
+         << "], instead (give [sweep.ranges] " << name << " = [lo, hi] to choose)";
+      warnings_.push_back(os.str());
+      range_lo[k] = lo;
+      range_hi[k] = lo + 2 * M_PI;
     }
   }
   for (int i : domain_.swept) {

@@ -229,8 +229,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
     if (k % o.shards == o.shard - 1) mine.push_back(k);
   // The user registries the spec's names were found in are part of what the study is: their
   // contents go into the folder's identity and the default run id (nothing when there are none).
-  std::string systems;
-  for (const auto& f : spec.systems_files) systems += "\n#systems " + f + " " + fileHash(f);
+  const std::string systems = systemsIdentity(spec);
   std::string run_id = o.run_id;
   if (run_id.empty()) {
     run_id = "s" + std::to_string(spec.seed) + "-" +
@@ -459,9 +458,16 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   return res;
 }
 
+std::string systemsIdentity(const StudySpec& spec) {
+  std::string systems;
+  for (const auto& f : spec.systems_files) systems += "\n#systems " + f + " " + fileHash(f);
+  return systems;
+}
+
 StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::path& out, bool plots, bool quiet) {
   if (shards.empty()) throw UsageError("study merge: give the shard folders");
   std::string spec_text;
+  nlohmann::json shard_systems;
   long override_samples = 0;
   int n = 0;
   std::set<int> seen;
@@ -472,9 +478,13 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
     const nlohmann::json m = nlohmann::json::parse(readAll(dir / "manifest.json"));
     const std::string text = m["spec"]["text"].get<std::string>();
     const long ov = m.value("samples_override", 0L);
-    if (spec_text.empty()) spec_text = text, override_samples = ov;
+    const nlohmann::json systems = m["inputs"].value("systems_files", nlohmann::json::array());
+    if (spec_text.empty()) spec_text = text, override_samples = ov, shard_systems = systems;
     else if (text != spec_text || ov != override_samples)
       throw UsageError("study merge: " + dir.string() + " is a shard of a different study or spec");
+    else if (systems != shard_systems)
+      throw UsageError("study merge: " + dir.string() + " was computed with other systems files (or other contents of them) "
+                       "than " + shards.front().string());
     const int k = m["shard"]["k"].get<int>(), nn = m["shard"]["n"].get<int>();
     if (n == 0) n = nn;
     else if (nn != n) throw UsageError("study merge: " + dir.string() + " is shard " + std::to_string(k) + "/" + std::to_string(nn) +
@@ -498,6 +508,9 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
       sm.contains("systems_files") ? sm["systems_files"].get<std::vector<std::string>>() : std::vector<std::string>{};
   StudySpec spec = parseStudySpec(spec_file.string(), SystemRegistry::withFiles(systems_files),
                                   sm.contains("base_dir") ? sm["base_dir"].get<std::string>() : std::string());
+  for (const auto& f : shard_systems)  // the registries as the shards read them, unchanged since
+    if (fileHash(f["file"].get<std::string>()) != f["fnv1a64"].get<std::string>())
+      throw UsageError("study merge: " + f["file"].get<std::string>() + " has changed since the shards ran; rerun them");
   if (override_samples > 0) spec.samples = override_samples;
   StudyEvaluator ev(spec);
   const long total = ev.total(), n_chunks = (total + spec.chunk - 1) / spec.chunk;
@@ -522,7 +535,7 @@ StudyRunResult mergeStudyShards(const std::vector<fs::path>& shards, const fs::p
     }
     fs::copy_file(shards.front() / "header.csv", staging / "header.csv");
     writeFileAtomically(staging / "spec.toml", spec_text);
-    writeFileAtomically(staging / "identity.txt", spec_text + "\n#shard 1/1" +
+    writeFileAtomically(staging / "identity.txt", spec_text + systemsIdentity(spec) + "\n#shard 1/1" +
                                                       (override_samples > 0 ? "\n#samples " + std::to_string(override_samples) : ""));
     assembleSamples(staging, files, indices, total, spec.chunk);
     nlohmann::json m = baseManifest(spec, ev);

@@ -61,6 +61,12 @@ struct StudyRunResult {
 /// when a sample fails (the finished chunks stay, for a resume).
 StudyRunResult runStudy(const StudySpec& spec, const StudyRunOptions& options);
 
+/// The user registries a spec's names were found in, as they are part of a study's identity:
+/// "\n#systems <file> <fnv1a64>" per file (empty without registries). The run folder's
+/// identity and the default run id (runStudy, opspace-mpi) include it; study merge requires the
+/// shards' registries to be these files with these contents.
+std::string systemsIdentity(const StudySpec& spec);
+
 /// Joins complete shard folders of one study (same spec, every shard of one N exactly once)
 /// into `out`: samples.csv identical to an unsharded run's, a manifest, the plot. Throws
 /// UsageError naming the folder for a missing, duplicated or foreign shard.

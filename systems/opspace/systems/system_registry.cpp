@@ -5,6 +5,8 @@
 
 #include <opspace/errors.hpp>
 #include <opspace/systems/detail/registry_entries.hpp>
+#include <opspace/model/multi_arm.hpp>
+#include <opspace/model/robot_model.hpp>
 
 namespace opspace {
 namespace {
@@ -73,9 +75,35 @@ void SystemRegistry::addFile(const std::string& given) {
                         "[[" + name + ".arm]]; robot: urdf)"
                       : "of no known kind: a macro/mini system has macro, mini and mount_link, a multi-arm system has "
                         "[[" + name + ".arm]] tables, a robot has urdf (docs/systems.md)");
-    if (is_macro_mini) macro_mini.push_back(detail::parseMacroMiniEntry(reader, dir, name, t));
-    else if (is_multi_arm) multi_arm.push_back(detail::parseMultiArmEntry(reader, dir, name, t));
-    else robots.push_back(detail::parseRobotEntry(reader, dir, name, t));
+    // Each entry is loaded once here, so that a bad one is named where it is written and no
+    // command stops half way through its output: the composed model, the tip, the size of
+    // nominal_q, and for a closed chain the assembly at its nominal object pose.
+    try {
+      if (is_macro_mini) {
+        macro_mini.push_back(detail::parseMacroMiniEntry(reader, dir, name, t));
+        const MacroMiniModel mm = loadMacroMini(macro_mini.back());
+        if (!mm.model->hasLink(macro_mini.back().operationalPoint().link))
+          throw BadInput("tip '" + macro_mini.back().tip + "' is not a link of the mini");
+      } else if (is_multi_arm) {
+        multi_arm.push_back(detail::parseMultiArmEntry(reader, dir, name, t));
+        const ShippedMultiArm& e = multi_arm.back();
+        const MultiArmSystem sys = composeMultiArm(e.spec);
+        const RobotModel model = RobotModel::fromUrdfString(sys.urdf_xml, e.name, sys.options);
+        (void)assembleMultiArm(model, sys, e.spec, e.R_WO, e.p_WO);
+      } else {
+        robots.push_back(detail::parseRobotEntry(reader, dir, name, t));
+        const RobotModel model = RobotModel::fromUrdfFile(robots.back().urdf_path);
+        if (!model.hasLink(robots.back().tip)) throw BadInput("tip '" + robots.back().tip + "' is not a link of " + robots.back().urdf_path);
+        if (robots.back().nominal_q.size() != model.nq())
+          throw BadInput("nominal_q has " + std::to_string(robots.back().nominal_q.size()) + " values; the robot has " +
+                         std::to_string(model.nq()) + " coordinates");
+      }
+    } catch (const BadInput& e) {
+      if (std::string(e.what()).rfind(path, 0) == 0) throw;  // already names this file and its line
+      reader.fail(&t, sec, e.what());
+    } catch (const std::runtime_error& e) {  // the closed chain cannot be assembled at its nominal pose
+      reader.fail(&t, sec, std::string(e.what()) + " (object_xyz, object_rpy and each arm's q_guess)");
+    }
   });
   robots_.insert(robots_.end(), robots.begin(), robots.end());
   macro_mini_.insert(macro_mini_.end(), macro_mini.begin(), macro_mini.end());

@@ -14,6 +14,7 @@
 namespace opspace {
 
 MacroMiniSpec splitMacroMini(const std::string& urdf_xml, const std::string& mini_first_joint, const std::string& source) {
+  (void)RobotModel::fromUrdfString(urdf_xml, source);  // the whole description first: its errors name their line
   tinyxml2::XMLDocument in;
   if (in.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS)
     throw BadInput(source + ": not readable XML (" + std::string(in.ErrorStr()) + ")");
@@ -69,7 +70,7 @@ MacroMiniSpec splitMacroMini(const std::string& urdf_xml, const std::string& min
     if (tag != "link" && tag != "joint") continue;
     const std::string name = attr(e, nullptr, "name");
     const bool in_mini = tag == "link" ? mini_links.count(name) > 0 : mini_joints.count(name) > 0;
-    if (tag == "joint")
+    if (tag == "joint" && attr(e, nullptr, "type") != "fixed")  // (a <mimic> on a fixed joint is ignored)
       if (const std::string m = attr(e, "mimic", "joint"); !m.empty() && mini_joints.count(m) != (in_mini ? 1u : 0u))
         throw BadInput(source + ": joint '" + name + "' mimics '" + m + "' on the other side of the split at '" +
                        mini_first_joint + "'; a macro and a mini move independently");

@@ -600,6 +600,11 @@ void RobotModel::describeInertiaRepairs() {
     if (!in) continue;
     Eigen::Matrix3d I_I;
     I_I << in->ixx, in->ixy, in->ixz, in->ixy, in->iyy, in->iyz, in->ixz, in->iyz, in->izz;
+    for (const InertialEdit& e : M.edits) {  // the tensor as the model's body has it (build's `edited`)
+      I_I *= e.scale;
+      for (const auto& [l, f] : e.link_scales)
+        if (l == w.link) I_I *= f;
+    }
     const Eigen::Matrix3d dI_I = I_I - nearestPhysicalInertia(I_I);
     const LinkFrame f = linkFrame(w.link);
     const Eigen::Matrix3d R_BI = f.R_BL * toIsometry(in->origin).linear();
