@@ -222,8 +222,10 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
   }
   std::vector<double> range_lo, range_hi, fixed_default;
   if (multi)
-    for (const auto& arm : spec_.multi_arm->spec.arms)
-      for (const auto& w : RobotModel::fromUrdfString(arm.urdf_xml, arm.source).warnings()) warnings_.push_back(w.message());
+    for (const auto& arm : spec_.multi_arm->spec.arms) {
+      const RobotModel alone = RobotModel::fromUrdfString(arm.urdf_xml, arm.source);  // (a named model: its warnings outlive the loop)
+      for (const auto& w : alone.warnings()) warnings_.push_back(w.message());
+    }
   if (multi) {
     // The object pose offsets from the nominal pose (planar systems: in their plane).
     const bool planar = spec_.multi_arm->spec.object.planar;
