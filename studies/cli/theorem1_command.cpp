@@ -59,8 +59,7 @@ int runTheorem1(const Theorem1Args& a) {
   } else {
     if (!a.tip.empty() || a.point != "0,0,0" || a.task != "full")
       throw UsageError("--tip, --point and --task go with --urdf FILE (a registry names its own)");
-    const size_t shipped = a.systems_files.empty() ? 0 : SystemRegistry::shipped().robots().size();
-    robots.assign(registry.robots().begin() + static_cast<std::ptrdiff_t>(shipped), registry.robots().end());
+    robots = a.systems_files.empty() ? registry.robots() : registry.userRobots();
     if (robots.empty()) throw UsageError("--systems: no robot entry (a table with urdf = ...) in the files given");
   }
   // Every robot loaded (and its point checked) before anything is written.

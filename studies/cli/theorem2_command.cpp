@@ -220,8 +220,7 @@ int runTheorem2(const Theorem2Args& a) {
     if (!a.systems.empty()) {
       for (const auto& name : a.systems) systems.push_back(registry.macroMini(name));
     } else if (!a.systems_files.empty()) {  // the user's systems (name the shipped ones to add them)
-      const size_t shipped = SystemRegistry::shipped().macroMiniSystems().size();
-      systems.assign(registry.macroMiniSystems().begin() + static_cast<std::ptrdiff_t>(shipped), registry.macroMiniSystems().end());
+      systems = registry.userMacroMiniSystems();
       if (systems.empty()) throw UsageError("--systems: no macro/mini system in the files given");
     } else {
       systems = registry.macroMiniSystems();

@@ -114,8 +114,7 @@ int runTheorem3(const Theorem3Args& a) {
   if (!a.systems.empty()) {
     for (const auto& name : a.systems) systems.push_back(registry.multiArm(name));
   } else if (!a.systems_files.empty()) {  // the user's systems (name the shipped ones to add them)
-    const size_t shipped = SystemRegistry::shipped().multiArmSystems().size();
-    systems.assign(registry.multiArmSystems().begin() + static_cast<std::ptrdiff_t>(shipped), registry.multiArmSystems().end());
+    systems = registry.userMultiArmSystems();
     if (systems.empty()) throw UsageError("--systems: no multi-arm system in the files given");
   } else {
     systems = registry.multiArmSystems();

@@ -68,6 +68,11 @@ TEST(SystemRegistry, AUserFileAddsOneEntryOfEachKind) {
   EXPECT_EQ(reg.macroMiniSystems().size(), shipped.macroMiniSystems().size() + 1);
   EXPECT_EQ(reg.multiArmSystems().size(), shipped.multiArmSystems().size() + 1);
   EXPECT_EQ(reg.robots().back().name, "my_ros_arm");
+  ASSERT_EQ(reg.userRobots().size(), 1u);
+  EXPECT_EQ(reg.userRobots()[0].name, "my_ros_arm");
+  EXPECT_EQ(reg.userMacroMiniSystems().at(0).name, "ros_arm_on_xy_base");
+  EXPECT_EQ(reg.userMultiArmSystems().at(0).name, "two_ros_arms");
+  EXPECT_TRUE(shipped.userRobots().empty());
   EXPECT_EQ(reg.macroMini("ros_arm_on_xy_base").spec.mount_link, "carriage_y");
   EXPECT_EQ(reg.multiArm("two_ros_arms").spec.arms.size(), 2u);
   EXPECT_TRUE(fs::path(reg.robot("my_ros_arm").urdf_path).is_absolute());

@@ -34,8 +34,22 @@ SystemRegistry SystemRegistry::shipped() {
   r.robots_ = loadShippedRobots();
   r.macro_mini_ = loadShippedMacroMini();
   r.multi_arm_ = loadShippedMultiArm();
+  r.shipped_robots_ = r.robots_.size();
+  r.shipped_macro_mini_ = r.macro_mini_.size();
+  r.shipped_multi_arm_ = r.multi_arm_.size();
   return r;
 }
+
+namespace {
+template <class T>
+std::vector<T> after(const std::vector<T>& all, size_t shipped) {
+  return std::vector<T>(all.begin() + static_cast<std::ptrdiff_t>(shipped), all.end());
+}
+}  // namespace
+
+std::vector<ShippedRobot> SystemRegistry::userRobots() const { return after(robots_, shipped_robots_); }
+std::vector<ShippedMacroMini> SystemRegistry::userMacroMiniSystems() const { return after(macro_mini_, shipped_macro_mini_); }
+std::vector<ShippedMultiArm> SystemRegistry::userMultiArmSystems() const { return after(multi_arm_, shipped_multi_arm_); }
 
 SystemRegistry SystemRegistry::withFiles(const std::vector<std::string>& files) {
   SystemRegistry r = shipped();

@@ -39,6 +39,10 @@ class SystemRegistry {
   const std::vector<ShippedRobot>& robots() const { return robots_; }
   const std::vector<ShippedMacroMini>& macroMiniSystems() const { return macro_mini_; }
   const std::vector<ShippedMultiArm>& multiArmSystems() const { return multi_arm_; }
+  /// The entries the user registries added (after the shipped ones), in file order.
+  std::vector<ShippedRobot> userRobots() const;
+  std::vector<ShippedMacroMini> userMacroMiniSystems() const;
+  std::vector<ShippedMultiArm> userMultiArmSystems() const;
   /// The user registries added, as given (absolute paths after addFile).
   const std::vector<std::string>& userFiles() const { return user_files_; }
 
@@ -54,6 +58,7 @@ class SystemRegistry {
   std::vector<ShippedMacroMini> macro_mini_;
   std::vector<ShippedMultiArm> multi_arm_;
   std::vector<std::string> user_files_;
+  size_t shipped_robots_ = 0, shipped_macro_mini_ = 0, shipped_multi_arm_ = 0;  ///< the shipped entries come first
 };
 
 }  // namespace opspace
