@@ -46,6 +46,7 @@ add_library(opspace_toolkit
   opspace/dynamics/orientation_representation.cpp
   opspace/dynamics/task_coordinates.cpp
   opspace/dynamics/singularity_measures.cpp
+  opspace/dynamics/numeric_singularities.cpp
   opspace/dynamics/inverse_kinematics.cpp
   opspace/dynamics/augmented_object_model.cpp
   opspace/io/number_list.cpp

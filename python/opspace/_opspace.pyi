@@ -164,14 +164,21 @@ class SingularityFactor:
     @property
     def inside(self) -> bool: ...
 
-class AnalyticSingularities:
-    """The factors of det J at one q and the task they belong to."""
+class SingularityFactors:
+    """The singularity factors at one q and the task they belong to."""
     @property
     def factors(self) -> List[SingularityFactor]: ...
     @property
     def constant(self) -> float: ...
     @property
     def task(self) -> str: ...
+    @property
+    def u(self) -> Optional[Array]: ...
+    @property
+    def v(self) -> Optional[Array]: ...
+    def __getitem__(self, name: str) -> SingularityFactor: ...
+
+AnalyticSingularities = SingularityFactors
 
 class Model:
     """A robot and its operational points (immutable; share it between threads)."""
@@ -244,7 +251,8 @@ class Model:
     def task_coordinates(self, q: ArrayLike, qdot: Optional[ArrayLike] = None, representation: str = "quaternion", *,
                          point: int = 0, reference: Optional[ArrayLike] = None, singular_margin: float = 1e-6,
                          policy: str = "exact") -> TaskCoordinates: ...
-    def singularity_factors(self, q: ArrayLike, eta: float = 0.05, *, point: int = 0) -> Optional[AnalyticSingularities]: ...
+    def singularity_factors(self, q: ArrayLike, eta: float = 0.05, *, point: int = 0,
+                            previous: Optional[SingularityFactors] = None) -> Optional[SingularityFactors]: ...
 
 class Data:
     """The per-thread workspace and outputs of one Model."""

@@ -151,28 +151,55 @@ void bindOrientation(py::module_& m) {
   m.def("analyze_jacobian", [](const py::handle& J, double tol) { return analyzeJacobian(matrixArg(J, "J"), tol); },
         py::arg("J"), py::arg("relative_tolerance") = 1e-8);
 
-  py::class_<SingularityFactor>(m, "SingularityFactor", "One analytic factor s_i(q) of det J (eqs. 27-28).")
+  py::class_<SingularityFactor>(m, "SingularityFactor",
+                                "One singularity factor s_i(q) (eqs. 27-28): a closed form, or the signed sigma_min of J.")
       .def_readonly("name", &SingularityFactor::name)
       .def_readonly("meaning", &SingularityFactor::meaning)
       .def_readonly("value", &SingularityFactor::value)
       .def_readonly("eta", &SingularityFactor::eta, "Neighbourhood half-width (eq. 28).")
       .def_property_readonly("gradient", [](const SingularityFactor& f) { return toNumpy(f.gradient); })
       .def_property_readonly("inside", &SingularityFactor::inside, "|value| <= eta");
-  py::class_<AnalyticSingularities>(m, "AnalyticSingularities", "The factors of det J at one q and the task they belong to.")
-      .def_readonly("factors", &AnalyticSingularities::factors)
-      .def_readonly("constant", &AnalyticSingularities::constant, "det J = constant * product of the factor values.")
-      .def_readonly("task", &AnalyticSingularities::task);
+  py::class_<SingularityFactors>(m, "SingularityFactors", "The singularity factors at one q and the task they belong to.")
+      .def_readonly("factors", &SingularityFactors::factors)
+      .def_readonly("constant", &SingularityFactors::constant,
+                    "det J = constant * product of the closed-form factors' values (of sigma_min alone where there\n"
+                    "is no closed form); 0 for a redundant J.")
+      .def_readonly("task", &SingularityFactors::task)
+      .def_property_readonly("u", [](const SingularityFactors& f) -> py::object {
+             return f.u.size() ? py::object(toNumpy(f.u)) : py::object(py::none());
+           }, "With sigma_min: the task direction of its singular pair (sigma_min = u^T J v); else None.")
+      .def_property_readonly("v", [](const SingularityFactors& f) -> py::object {
+             return f.v.size() ? py::object(toNumpy(f.v)) : py::object(py::none());
+           }, "With sigma_min: the joint direction of its singular pair; else None.")
+      .def("__getitem__", [](const SingularityFactors& s, const std::string& name) {
+             for (const auto& f : s.factors)
+               if (f.name == name) return f;
+             throw py::key_error("no singularity factor '" + name + "'");
+           }, py::arg("name"));
+  m.attr("AnalyticSingularities") = m.attr("SingularityFactors");  // the name before numeric factors
   model_cls.attr("singularity_factors") = py::cpp_function(
-      [](const PyModel& pm, const py::handle& q, double eta, int point) -> py::object {
-        const auto s = findAnalyticSingularities(pm.model.robot());
-        if (!s || !s->appliesTo(pm.model.point(pointArg(pm.model, point)))) return py::none();
-        return py::cast(s->evaluate(qArg(pm.model, q), eta));
+      [](const PyModel& pm, const py::handle& q, double eta, int point, const py::object& previous) -> py::object {
+        if (!(eta > 0) || !std::isfinite(eta)) throw BadInput("singularity_factors: eta must be finite and > 0");
+        std::shared_ptr<const SingularityModel> s;
+        try {
+          s = findSingularities(pm.model.robot(), pm.model.point(pointArg(pm.model, point)));
+        } catch (const Unsupported&) {
+          return py::none();
+        }
+        const Eigen::VectorXd qv = qArg(pm.model, q);
+        if (previous.is_none()) return py::cast(s->evaluate(qv, eta));
+        if (!py::isinstance<SingularityFactors>(previous))
+          throw BadInput("singularity_factors: previous must be the SingularityFactors of an earlier call, or None");
+        return py::cast(s->follow(qv, eta, previous.cast<const SingularityFactors&>()));
       },
       py::name("singularity_factors"), py::is_method(model_cls), py::arg("q"), py::arg("eta") = 0.05, py::kw_only(),
-      py::arg("point") = 0,
-      "The analytic singularity factors at q (eqs. 27-28) where the robot has a closed-form det J for\n"
-      "this point's task (the shipped PUMA 560, Stanford arm, planar arms, Panda wrist point, found by\n"
-      "structure, not by name); else None.");
+      py::arg("point") = 0, py::arg("previous") = py::none(),
+      "The singularity factors at q (eqs. 27-28): the closed forms where the robot has one for this\n"
+      "point's task (the shipped PUMA 560, Stanford arm, planar 2R, Panda wrist point, found by\n"
+      "structure, not by name), then 'sigma_min', the smallest singular value of J, signed, with its\n"
+      "analytic gradient, for any robot. For a redundant J, pass the factors of the previous point of a\n"
+      "path as `previous` to keep sigma_min's sign continuous (it changes sign where the path crosses).\n"
+      "None where neither exists (a floating base or mimic joints without a closed form).");
 
   m.def("internal_wrenches",
         [](const py::handle& grasps, const py::handle& P, const py::handle& pairs, const std::string& task) {

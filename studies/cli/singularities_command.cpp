@@ -1,6 +1,7 @@
 // `opspace singularities`: the singularity classification of a configuration (analytic factors
-// for the shipped robots that have them, the SVD for any robot, the inertia along and
-// orthogonal to the singular direction), or, with --sweep-joint, a CSV sweep of one joint.
+// for the shipped robots that have them, the signed sigma_min and the SVD for any robot, the
+// inertia along and orthogonal to the singular direction), or, with --sweep-joint, a CSV sweep
+// of one joint (the factors followed along it, so sigma_min changes sign where it crosses).
 
 #include <Simbody.h>
 
@@ -45,8 +46,15 @@ int runSingularities(const SingularitiesArgs& a) {
   if (q0.size() != model.nq())
     throw UsageError("--q has " + std::to_string(q0.size()) + " values; " + model.name() + " has " +
                      std::to_string(model.nq()) + " coordinates");
-  // The closed-form factors of the robot, found by its structure (any copy of a shipped URDF).
-  const std::shared_ptr<const AnalyticSingularityModel> closed = findAnalyticSingularities(model);
+  // The closed-form factors of the robot, found by its structure (any copy of a shipped URDF),
+  // where they describe this task, and the numeric sigma_min of any tree.
+  std::shared_ptr<const SingularityModel> factors_model;
+  std::string no_factors;
+  try {
+    factors_model = findSingularities(model, point);
+  } catch (const Unsupported& e) {
+    no_factors = e.what();
+  }
   OperationalSpaceOptions options;
   options.inverse = RegularizedInverse::damp(1e-3);  // never NaN, even exactly at a singularity
   const Model api = Model::referencing(model, {point});
@@ -55,12 +63,12 @@ int runSingularities(const SingularitiesArgs& a) {
     compute(api, data, q, Eigen::VectorXd::Zero(model.nv()), options);
     return data.result();
   };
-  const bool analytic_task = closed && closed->appliesTo(point);
   if (a.sweep_joint.empty()) {
     const OperationalSpaceModel osm = evaluate(q0);
     const JacobianSvd svd = analyzeJacobian(osm.task.J);
     const SingularInertia inertia = singularInertia(osm);
-    const auto factors = analytic_task ? std::optional<AnalyticSingularities>(closed->evaluate(q0, a.eta)) : std::nullopt;
+    const auto factors = factors_model ? std::optional<SingularityFactors>(factors_model->evaluate(q0, a.eta)) : std::nullopt;
+    auto closedForm = [&](const SingularityFactor& x) { return x.name != NumericSingularityModel::kFactor; };
     if (a.json) {
       nlohmann::json j;
       j["singular_values"] = toJson(svd.sigma);
@@ -70,11 +78,18 @@ int runSingularities(const SingularitiesArgs& a) {
       j["singular_direction"] = toJson(inertia.singular_direction);
       j["m_singular"] = toJson(inertia.m_singular);
       j["lambda_perp_eigenvalues"] = toJson(inertia.lambda_perp_eigenvalues);
-      nlohmann::json f = nlohmann::json::array();
+      nlohmann::json closed = nlohmann::json::array(), all = nlohmann::json::array();
       if (factors)
-        for (const auto& x : factors->factors)
-          f.push_back({{"name", x.name}, {"value", toJson(x.value)}, {"eta", x.eta}, {"inside", x.inside()}, {"meaning", x.meaning}});
-      j["analytic_factors"] = factors ? f : nlohmann::json(nullptr);
+        for (const auto& x : factors->factors) {
+          nlohmann::json f{{"name", x.name}, {"value", toJson(x.value)}, {"eta", x.eta}, {"inside", x.inside()},
+                           {"meaning", x.meaning}, {"gradient", toJson(x.gradient)},
+                           {"kind", closedForm(x) ? "closed form" : "numeric"}};
+          all.push_back(f);
+          if (closedForm(x)) closed.push_back(f);
+        }
+      j["analytic_factors"] = closed.empty() ? nlohmann::json(nullptr) : closed;
+      j["factors"] = all;
+      if (!no_factors.empty()) j["no_factors"] = no_factors;
       std::cout << std::setprecision(17) << j.dump(2) << "\n";
       return 0;
     }
@@ -87,12 +102,18 @@ int runSingularities(const SingularitiesArgs& a) {
     std::cout << "effective mass along u: " << inertia.m_singular << "\n";
     printVector(std::cout, "inertia orthogonal to u, eigenvalues", inertia.lambda_perp_eigenvalues);
     if (factors) {
-      std::cout << "analytic factors (det J = " << factors->constant << " x product):\n";
+      bool any_closed = false;
+      for (const auto& x : factors->factors) any_closed = any_closed || closedForm(x);
+      std::cout << "singularity factors";
+      if (any_closed && factors->constant != 0) std::cout << " (det J = " << factors->constant << " x product of the closed forms)";
+      std::cout << ":\n";
       for (const auto& x : factors->factors)
         std::cout << "  " << std::left << std::setw(10) << x.name << std::right << std::setw(14) << x.value
                   << (x.inside() ? "  INSIDE" : "  outside") << " |s| <= " << x.eta << "  (" << x.meaning << ")\n";
+      if (!any_closed)
+        std::cout << "  (no closed form for " << model.name() << " with this task: sigma_min is the factor)\n";
     } else {
-      std::cout << "analytic factors: none for " << model.name() << " with this task (the SVD above is the route)\n";
+      std::cout << "singularity factors: none (" << no_factors << "); the SVD above is the route\n";
     }
     return 0;
   }
@@ -107,9 +128,9 @@ int runSingularities(const SingularitiesArgs& a) {
     std::vector<std::string> columns{"q_sweep", "measure", "sigma_min", "rank", "m_singular"};
     const Eigen::Index m = point.task.size();
     for (Eigen::Index i = 0; i + 1 < m; ++i) columns.push_back("lambda_perp_" + std::to_string(i));
-    const auto probe = analytic_task ? std::optional<AnalyticSingularities>(closed->evaluate(q0, a.eta)) : std::nullopt;
-    if (probe)
-      for (const auto& f : probe->factors) columns.push_back("s_" + f.name);
+    std::optional<SingularityFactors> last;  // the factors followed along the sweep
+    if (factors_model)
+      for (const auto& n : factors_model->factorNames()) columns.push_back("s_" + n);
     CsvWriter csv(file, columns);
     for (int k = 0; k < a.steps; ++k) {
       Eigen::VectorXd q = q0;
@@ -121,9 +142,9 @@ int runSingularities(const SingularitiesArgs& a) {
       for (Eigen::Index i = 0; i + 1 < m; ++i)  // empty where there is no such eigenvalue
         if (i < in.lambda_perp_eigenvalues.size()) csv.cell(in.lambda_perp_eigenvalues(i));
         else csv.empty();
-      if (probe) {
-        const AnalyticSingularities here = closed->evaluate(q, a.eta);
-        for (const auto& f : here.factors) csv.cell(f.value);
+      if (factors_model) {
+        last = last ? factors_model->follow(q, a.eta, *last) : factors_model->evaluate(q, a.eta);
+        for (const auto& f : last->factors) csv.cell(f.value);
       }
       csv.endRow();
     }
@@ -155,7 +176,7 @@ std::function<int()> addSingularitiesCommand(CLI::App& app) {
   sub->add_option("--point", args->point.point, "Point in the tip link frame: x,y,z (m)");
   sub->add_option("--task", args->point.task, "full | position | orientation | planar | rows");
   sub->add_option("--q", args->q, "Joint coordinates")->required();
-  sub->add_option("--eta", args->eta, "Neighbourhood half-width of the analytic factors (eq. 28)");
+  sub->add_option("--eta", args->eta, "Neighbourhood half-width of the singularity factors (eq. 28)");
   sub->add_option("--sweep-joint", args->sweep_joint, "Sweep this coordinate (its name, or its 0-based index) from --from to --to");
   sub->add_option("--from", args->from, "Sweep start");
   sub->add_option("--to", args->to, "Sweep end");

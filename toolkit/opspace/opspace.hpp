@@ -9,6 +9,7 @@
 #include <opspace/data.hpp>
 #include <opspace/dynamics/orientation_representation.hpp>
 #include <opspace/dynamics/singularity_measures.hpp>
+#include <opspace/dynamics/numeric_singularities.hpp>
 #include <opspace/dynamics/task_coordinates.hpp>
 #include <opspace/errors.hpp>
 #include <opspace/io/data_directory.hpp>

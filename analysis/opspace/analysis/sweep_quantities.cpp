@@ -85,19 +85,19 @@ std::vector<SweepQuantity> makeRegistry() {
                  }
                  out.push_back(e.anisotropy);
                }});
-  q.push_back({"singularity_measures", "sigma_min / sigma_max of J, the Jacobian measure, the analytic factors", SweepSystem::Model,
+  q.push_back({"singularity_measures", "sigma_min / sigma_max of J, the Jacobian measure, the singularity factors (closed forms, signed sigma_min)", SweepSystem::Model,
                [](const SweepContext& c) {
                  std::vector<std::string> cols{"sigma_ratio_J", "jacobian_measure"};
-                 if (c.analytic)
-                   for (const auto& n : c.analytic->factorNames()) cols.push_back("factor_" + n);
+                 if (c.singularities)
+                   for (const auto& n : c.singularities->factorNames()) cols.push_back("factor_" + n);
                  return cols;
                },
                [](const SweepContext& c, std::vector<double>& out) {
                  const JacobianSvd svd = analyzeJacobian(c.osm->task.J);
                  out.push_back(svd.sigma(0) > 0 ? svd.sigma(svd.sigma.size() - 1) / svd.sigma(0) : 0.0);
                  out.push_back(svd.measure);
-                 if (c.analytic)
-                   for (const auto& f : c.analytic->evaluate(c.q).factors) out.push_back(f.value);
+                 if (c.singularities)
+                   for (const auto& f : c.singularities->evaluate(c.q).factors) out.push_back(f.value);
                }});
   q.push_back({"theorem1_residuals", "Theorem 1 (eqs. 19-21): J Jbar = I, the eq. 20 residual of Jbar, of J+ and of DLS, passed", SweepSystem::Model,
                [](const SweepContext&) {

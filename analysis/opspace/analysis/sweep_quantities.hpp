@@ -13,7 +13,7 @@
 //                        direction (base frame), largest mass first, and the anisotropy
 //                        m_max / m_min
 //   singularity_measures sigma_min / sigma_max of J, the measure of analyzeJacobian, and the
-//                        analytic factors when they describe the task
+//                        singularity factors (closed forms where they describe the task, the signed sigma_min)
 //   theorem1_residuals   Theorem 1 (eqs. 19-21) by checkDynamicConsistency: J Jbar = I, the
 //                        eq. 20 residual of Jbar and of the usual alternatives J+ and DLS, the
 //                        minimum-energy check, passed (singular = 1 and +inf where Jbar is
@@ -38,7 +38,7 @@
 namespace opspace {
 
 struct AugmentedObjectReport;
-class AnalyticSingularityModel;
+class SingularityModel;
 
 /// What a quantity needs: the operational-space model of an arm or a macro/mini system, a
 /// macro/mini partition, or a multi-arm closed chain's Theorem 3 report.
@@ -51,8 +51,9 @@ struct SweepContext {
   const std::vector<Eigen::Vector3d>& directions;  ///< unit, base frame (effective_mass)
   const std::vector<int>* macro = nullptr;         ///< macro/mini partition (theorem2_margin)
   const std::vector<int>* mini = nullptr;
-  /// The robot's closed-form singularity factors when they describe this task (nullptr: none).
-  const AnalyticSingularityModel* analytic = nullptr;
+  /// The robot's singularity factors for this task: the closed forms where they describe it and
+  /// the numeric sigma_min (nullptr: none).
+  const SingularityModel* singularities = nullptr;
   const AugmentedObjectReport* theorem3 = nullptr; ///< multi-arm: the report (nullptr: pose not reached)
   bool multi_arm = false;
 };

@@ -262,8 +262,13 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
     point.task = TaskSelection::parse(g.task);
     if (!model->hasLink(g.tip))
       throw UsageError(sc.where("controller.tip") + ": [controller] tip: unknown link '" + g.tip + "'");
-    // The closed-form factors are the robot's, found by its structure (not by the file name).
-    g.options.singularities = findAnalyticSingularities(*model);
+    // The closed-form factors are the robot's, found by its structure (not by the file name);
+    // the numeric factor sigma_min is there for any robot.
+    try {
+      g.options.singularities = findSingularities(*model, point);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(sc.where("controller.tip") + ": [controller] singularity factors for '" + g.tip + "': " + e.what());
+    }
     auto checkSize = [&](const Eigen::VectorXd& v, const std::string& key) {
       if (v.size() != model->nq())
         throw UsageError(sc.where("controller." + key) + ": [controller] " + key + ": has " + std::to_string(v.size()) +

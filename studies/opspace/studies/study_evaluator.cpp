@@ -24,6 +24,16 @@
 namespace opspace::studies {
 namespace {
 
+// The singularity factors of a study's task: the closed forms where they describe it, the
+// numeric sigma_min for any tree; none for a description the kinematic tree cannot take.
+std::shared_ptr<const SingularityModel> singularitiesOrNone(const RobotModel& model, const OperationalPoint& point) {
+  try {
+    return findSingularities(model, point);
+  } catch (const Unsupported&) {
+    return nullptr;
+  }
+}
+
 /// A multi-arm system with every grasp moved away from the object's operational point by the
 /// factor `grasp_width` (the grasp_width parameter).
 ShippedMultiArm withGraspWidth(const ShippedMultiArm& system, double grasp_width) {
@@ -54,7 +64,8 @@ struct StudyEvaluator::Point {
   Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();
   OperationalPoint op;
   std::vector<int> macro, mini;
-  std::shared_ptr<const AnalyticSingularityModel> analytic;  ///< found by the robot's structure
+  /// The closed forms found by the robot's structure, and the numeric factor (null: neither).
+  std::shared_ptr<const SingularityModel> singularities;
   // The public API: the lean kernel where it applies (open chains of up to 16 joints), else the
   // Simbody route, with the reason recorded.
   std::optional<Model> api;
@@ -127,7 +138,7 @@ StudyEvaluator::Point& StudyEvaluator::point(long p) {
     auto pt = std::make_unique<Point>();
     pt->model = edit.isIdentity() ? base.model : std::make_shared<const RobotModel>(base.model->withInertialEdit(edit));
     pt->op = base.op;
-    pt->analytic = base.analytic;
+    pt->singularities = base.singularities;
     pt->macro = base.macro;
     pt->mini = base.mini;
     pt->bind(route_);
@@ -175,14 +186,14 @@ const StudyEvaluator::Point& StudyEvaluator::unedited() {
       for (const auto& l : pt->model->linkNames()) links += (links.empty() ? "" : ", ") + l;
       throw UsageError(spec_.where("system.tip") + ": [system] tip: unknown link '" + spec_.tip + "' (links: " + links + ")");
     }
-    pt->analytic = findAnalyticSingularities(*pt->model);
-    if (pt->analytic && !pt->analytic->appliesTo(pt->op)) pt->analytic.reset();
+    pt->singularities = singularitiesOrNone(*pt->model, pt->op);
   } else {
     const MacroMiniModel mm = loadMacroMini(*spec_.macro_mini, options);
     pt->model = mm.model;
     pt->op = mm.shipped.operationalPoint();
     pt->macro = mm.partition.macro;
     pt->mini = mm.partition.mini;
+    pt->singularities = singularitiesOrNone(*pt->model, pt->op);
   }
   unedited_ = std::move(pt);
   return *unedited_;
@@ -327,7 +338,7 @@ StudyEvaluator::StudyEvaluator(const StudySpec& spec, ModelRoute route) : spec_(
     if (multi) return SweepContext{nullptr, p0.op, q0, spec_.directions, nullptr, nullptr, nullptr, nullptr, true};
     p0.computeModel(q0);
     return SweepContext{p0.osm, p0.op, q0, spec_.directions, p0.macro.empty() ? nullptr : &p0.macro,
-                        p0.mini.empty() ? nullptr : &p0.mini, p0.analytic.get()};
+                        p0.mini.empty() ? nullptr : &p0.mini, p0.singularities.get()};
   }();
   for (const auto& name : spec_.quantities) {
     const SweepQuantity& q = *findSweepQuantity(name);
@@ -376,7 +387,7 @@ void StudyEvaluator::evaluate(long i, std::vector<double>& row) {
   }
   const SweepContext ctx = pt.analysis ? SweepContext{nullptr, pt.op, q, spec_.directions, nullptr, nullptr, nullptr, report ? &*report : nullptr, true}
                                        : SweepContext{pt.osm, pt.op, q, spec_.directions, pt.macro.empty() ? nullptr : &pt.macro,
-                                                      pt.mini.empty() ? nullptr : &pt.mini, pt.analytic.get()};
+                                                      pt.mini.empty() ? nullptr : &pt.mini, pt.singularities.get()};
   for (const auto& name : spec_.quantities) findSweepQuantity(name)->evaluate(ctx, row);
   if (row.size() != columns_.size()) throw std::logic_error("study: a quantity wrote the wrong number of values");
   for (size_t c = 0; c < row.size(); ++c)

@@ -212,4 +212,8 @@ std::shared_ptr<const AnalyticSingularityModel> findAnalyticSingularities(const 
   return nullptr;
 }
 
+std::shared_ptr<const SingularityModel> findSingularities(const RobotModel& robot, const OperationalPoint& point) {
+  return singularityModelFor(robot, point, findAnalyticSingularities(robot));
+}
+
 }  // namespace opspace

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <opspace/dynamics/numeric_singularities.hpp>
 #include <opspace/dynamics/singularity_measures.hpp>
 #include <opspace/model/robot_model.hpp>
 
@@ -17,6 +18,13 @@ namespace opspace {
 
 /// The closed form whose structure `robot` has, or nullptr.
 std::shared_ptr<const AnalyticSingularityModel> findAnalyticSingularities(const RobotModel& robot);
+
+/// Every singularity factor of a robot's operational point: the closed forms of
+/// findAnalyticSingularities where they describe the point's task, then the numeric factor
+/// "sigma_min" of any robot (singularityModelFor, toolkit/dynamics/numeric_singularities).
+/// Throws Unsupported where neither exists (a floating base or mimic joints without a closed
+/// form), BadInput for a point on an unknown link.
+std::shared_ptr<const SingularityModel> findSingularities(const RobotModel& robot, const OperationalPoint& point);
 
 /// The closed form of a shipped robot by its registry name ("puma560", "stanford_arm",
 /// "planar_2r", "panda"); throws BadInput listing them for another name.

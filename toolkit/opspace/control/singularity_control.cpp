@@ -59,18 +59,19 @@ SingularityController::SingularityController(OperationalPoint point, TaskTraject
   if (!trajectory_) throw BadInput("singularity control: no trajectory");
   if (!point_.R_BT.isIdentity(0.0)) throw BadInput("singularity control: the task frame must be the base frame");
   if (!options_.singularities)
-    throw BadInput("singularity control: no analytic singularity factors for this robot (findAnalyticSingularities found "
-                   "none: the controller needs a closed-form factor s(q))");
+    throw BadInput("singularity control: no singularity factors given (options.singularities: a closed form, or "
+                   "NumericSingularityModel for any robot)");
   const std::vector<std::string> names = options_.singularities->factorNames();
   if (std::find(names.begin(), names.end(), options_.factor) == names.end()) {
     std::string list;
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw BadInput("singularity control: robot '" + options_.singularities->robot() + "' has no analytic factor '" +
+    throw BadInput("singularity control: robot '" + options_.singularities->robot() + "' has no singularity factor '" +
                    options_.factor + "' (" + (list.empty() ? "it has none" : "it has " + list) + ")");
   }
   if (!options_.singularities->appliesTo(point_))
-    throw BadInput("singularity control: the analytic factors of " + options_.singularities->robot() +
+    throw BadInput("singularity control: the singularity factors of " + options_.singularities->robot() +
                    " do not describe this operational point's task (they are for the " + options_.singularities->task() + ")");
+  if (options_.factor == NumericSingularityModel::kFactor) numeric_ = numericPart(*options_.singularities);
 }
 
 double SingularityController::blendWeight(double abs_s) const {
@@ -91,6 +92,8 @@ void SingularityController::reset() {
   e_norm_ = e_along_ = e_perp_ = 0;
   peak_tau_ = peak_step_ = peak_transition_step_ = peak_perp_error_ = 0;
   last_tau_.resize(0);
+  last_factors_.reset();
+  latched_u_.resize(0), latched_v_.resize(0);
   x_desired_.setZero();
   events_.clear();
 }
@@ -130,19 +133,34 @@ void SingularityController::servo(const ControllerContext& ctx, Eigen::VectorXd&
   e_perp_ = (U_perp.transpose() * e).norm();
   peak_perp_error_ = std::max(peak_perp_error_, e_perp_);
 
-  // The factor s(q), its gradient and Jdot_s qdot = qdot^T (d grad s / dq) qdot (central
-  // differences of the analytic gradient along qdot).
-  const SingularityFactor f = options_.singularities->factor(options_.factor, ctx.q, options_.eta);
+  // The factor s(q), continued from the last tick, its gradient and Jdot_s qdot =
+  // qdot^T (d grad s / dq) qdot (central differences of the analytic gradient along qdot).
+  const SingularityModel& sm = *options_.singularities;
+  SingularityFactors here = last_factors_ ? sm.follow(ctx.q, options_.eta, *last_factors_) : sm.evaluate(ctx.q, options_.eta);
+  auto pick = [&](const SingularityFactors& all) -> const SingularityFactor& {
+    for (const SingularityFactor& x : all.factors)
+      if (x.name == options_.factor) return x;
+    throw BadInput("singularity control: the factors lost '" + options_.factor + "'");
+  };
+  // sigma_min inside the blended region: on the singular pair latched at the entry, s = u^T J v
+  // (a smooth function of q; sigma_min itself is a cone at a singular set of codimension two).
+  const bool latched = numeric_ && latched_u_.size() > 0;
+  auto factorAt = [&](const Eigen::VectorXd& q) {
+    return latched ? numeric_->latched(q, latched_u_, latched_v_, options_.eta) : pick(sm.follow(q, options_.eta, here));
+  };
+  const SingularityFactor f = latched ? factorAt(ctx.q) : pick(here);
   s_ = f.value;
   sdot_ = f.gradient.dot(ctx.qdot);
   const double qdot_norm = ctx.qdot.norm();
   double Jsdot_qdot = 0.0;
   if (qdot_norm > 0) {
     const double h = 1e-5 / std::max(1.0, qdot_norm);
-    const Eigen::VectorXd gp = options_.singularities->factor(options_.factor, ctx.q + h * ctx.qdot).gradient;
-    const Eigen::VectorXd gm = options_.singularities->factor(options_.factor, ctx.q - h * ctx.qdot).gradient;
+    const Eigen::VectorXd gp = factorAt(ctx.q + h * ctx.qdot).gradient;
+    const Eigen::VectorXd gm = factorAt(ctx.q - h * ctx.qdot).gradient;
     Jsdot_qdot = (gp - gm).dot(ctx.qdot) / (2.0 * h);
   }
+  const Eigen::VectorXd here_u = here.u, here_v = here.v;
+  last_factors_ = std::move(here);
 
   // Neighbourhood events (eq. 28).
   const bool inside = std::abs(s_) <= options_.eta;
@@ -157,6 +175,10 @@ void SingularityController::servo(const ControllerContext& ctx, Eigen::VectorXd&
     entry_rate_sign_ = sdot_ >= 0 ? 1.0 : -1.0;
   }
   in_region_ = w_ > 0;
+  if (numeric_) {  // latch sigma_min's pair while in the region, release it on leaving
+    if (in_region_ && latched_u_.size() == 0) latched_u_ = here_u, latched_v_ = here_v;
+    if (!in_region_) latched_u_.resize(0), latched_v_.resize(0);
+  }
 
   // The posture task, as joint torques projected below the task levels: Gamma_0 = A qddot*_0 + b + g.
   const Eigen::VectorXd gamma0 =

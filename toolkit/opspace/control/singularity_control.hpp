@@ -2,8 +2,10 @@
 // Control at kinematic singularities (paper section 5.3), and the three usual fixes it is
 // compared with. One operational point, any task selection (the rows of [v; w] it keeps).
 //
-// Outside the neighbourhood D_s = { q : |s(q)| <= eta } (eq. 28) of one analytic factor s(q)
-// (toolkit/opspace/singularity_measures), every strategy is the operational-space controller
+// Outside the neighbourhood D_s = { q : |s(q)| <= eta } (eq. 28) of one singularity factor s(q)
+// (toolkit/dynamics/singularity_measures: a closed form, or the signed sigma_min of J of any
+// robot, numeric_singularities; the controller follows the factor along the run, so a
+// sign that only a path can give stays continuous), every strategy is the operational-space controller
 //   Gamma = J^T F + N^T Gamma_0,  F = Lambda (F* - Jdot qdot + J A^-1 (b + g)) = Lambda F* + mu + p
 // (eqs. 16-26) with F* = a_d + kv (v_d - J qdot) + kp e and a posture task Gamma_0 in the null
 // space; they differ in how Lambda is formed from the eigenvalues l of Lambda^-1 = J A^-1 J^T:
@@ -41,6 +43,7 @@
 #include <vector>
 
 #include <opspace/control/operational_space_controller.hpp>
+#include <opspace/dynamics/numeric_singularities.hpp>
 #include <opspace/dynamics/singularity_measures.hpp>
 
 namespace opspace {
@@ -55,10 +58,11 @@ SingularityCommand parseSingularityCommand(const std::string& text);  ///< throw
 
 struct SingularityControlOptions {
   SingularityStrategy strategy = SingularityStrategy::Consistent;
-  /// The robot's closed-form singularity factors (AnalyticSingularityModel; for the shipped
-  /// robots systems/ finds them by structure: findAnalyticSingularities).
-  std::shared_ptr<const AnalyticSingularityModel> singularities;
-  std::string factor;         ///< one of singularities->factorNames(), e.g. "wrist", "elbow"
+  /// The robot's singularity factors: closed forms (AnalyticSingularityModel; for the shipped
+  /// robots systems/ finds them by structure: findAnalyticSingularities), the numeric factor of
+  /// any robot (NumericSingularityModel, "sigma_min"), or both (singularityModelFor).
+  std::shared_ptr<const SingularityModel> singularities;
+  std::string factor;         ///< one of singularities->factorNames(), e.g. "wrist", "elbow", "sigma_min"
   double eta = 0.05;          ///< D_s half-width, in the factor's units (eq. 28)
   double band = 0.5;          ///< blending band: eta_out = eta (1 + band)
   SingularityCommand command = SingularityCommand::Cross;
@@ -125,6 +129,9 @@ class SingularityController final : public Controller {
   double e_norm_ = 0, e_along_ = 0, e_perp_ = 0;
   double peak_tau_ = 0, peak_step_ = 0, peak_transition_step_ = 0, peak_perp_error_ = 0;
   Eigen::VectorXd last_tau_;
+  std::optional<SingularityFactors> last_factors_;  ///< at the previous tick (follow())
+  const NumericSingularityModel* numeric_ = nullptr;  ///< set when the factor is sigma_min
+  Eigen::VectorXd latched_u_, latched_v_;             ///< sigma_min's pair, latched at the entry
   Eigen::Vector3d x_desired_ = Eigen::Vector3d::Zero();
   std::vector<NeighbourhoodEvent> events_;
 };

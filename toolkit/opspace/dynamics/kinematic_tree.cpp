@@ -132,6 +132,44 @@ void KinematicTree::jacobian(const Pose& pose, int b, const Eigen::Vector3d& p_B
   }
 }
 
+void KinematicTree::jacobianDerivatives(const Pose& pose, int b, const Eigen::Vector3d& p_B,
+                                        std::vector<Eigen::MatrixXd>& dJ) const {
+  dJ.assign(static_cast<size_t>(nq_), Eigen::MatrixXd::Zero(6, nq_));
+  if (b < 0) return;
+  const Eigen::Vector3d point = pose.p[static_cast<size_t>(b)] + pose.R[static_cast<size_t>(b)] * p_B;
+  std::vector<int> path;  // the moving joints from the point's body to the base
+  for (int i = b; i >= 0; i = bodies_[static_cast<size_t>(i)].parent)
+    if (bodies_[static_cast<size_t>(i)].kind != TreeBody::Kind::Weld) path.push_back(i);
+  auto Jv = [&](int k) -> Eigen::Vector3d {
+    const Eigen::Vector3d& a = pose.axis[static_cast<size_t>(k)];
+    return bodies_[static_cast<size_t>(k)].kind == TreeBody::Kind::Revolute
+               ? Eigen::Vector3d(a.cross(point - pose.origin[static_cast<size_t>(k)]))
+               : a;
+  };
+  for (size_t ii = 0; ii < path.size(); ++ii) {
+    const TreeBody& bi = bodies_[static_cast<size_t>(path[ii])];
+    const Eigen::Vector3d& a_i = pose.axis[static_cast<size_t>(path[ii])];
+    const Eigen::Vector3d r_i = point - pose.origin[static_cast<size_t>(path[ii])];
+    for (size_t kk = 0; kk < path.size(); ++kk) {
+      const TreeBody& bk = bodies_[static_cast<size_t>(path[kk])];
+      Eigen::MatrixXd& D = dJ[static_cast<size_t>(bk.q)];
+      if (kk > ii) {  // k carries joint i (nearer the base)
+        if (bk.kind != TreeBody::Kind::Revolute) continue;  // a slide moves a_i and P alike
+        const Eigen::Vector3d& a_k = pose.axis[static_cast<size_t>(path[kk])];
+        const Eigen::Vector3d da = a_k.cross(a_i);
+        if (bi.kind == TreeBody::Kind::Revolute) {
+          D.block<3, 1>(0, bi.q) += da.cross(r_i) + a_i.cross(a_k.cross(r_i));
+          D.block<3, 1>(3, bi.q) += da;
+        } else {
+          D.block<3, 1>(0, bi.q) += da;
+        }
+      } else if (bi.kind == TreeBody::Kind::Revolute) {  // k is i or beyond it: only P moves
+        D.block<3, 1>(0, bi.q) += a_i.cross(Jv(path[kk]));
+      }
+    }
+  }
+}
+
 void KinematicTree::massMatrix(const Pose& pose, Eigen::MatrixXd& A) const {
   A.setZero(nq_, nq_);
   Eigen::MatrixXd J;

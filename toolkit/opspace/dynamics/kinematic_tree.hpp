@@ -48,6 +48,11 @@ class KinematicTree {
   void forwardKinematics(const Eigen::VectorXd& q, Pose& pose) const;
   /// 6 x nq basic Jacobian [v; w] (base frame) of the point p_B fixed in body b.
   void jacobian(const Pose& pose, int b, const Eigen::Vector3d& p_B, Eigen::MatrixXd& J) const;
+  /// The partial derivatives dJ/dq_k (k = 0..nq-1, each 6 x nq) of jacobian(pose, b, p_B), in
+  /// closed form: for joints i and k on the point's path, with axes a, points o on the axes and
+  /// r_i = P - o_i, a revolute k that carries joint i turns a_i and r_i (d a_i = a_k x a_i,
+  /// d r_i = a_k x r_i); a joint k beyond i (or i itself) moves only P (d r_i = J_v,k).
+  void jacobianDerivatives(const Pose& pose, int b, const Eigen::Vector3d& p_B, std::vector<Eigen::MatrixXd>& dJ) const;
   /// A = sum over bodies of J_v^T m J_v + J_w^T I J_w at the mass centres.
   void massMatrix(const Pose& pose, Eigen::MatrixXd& A) const;
   /// A by the composite-rigid-body algorithm, in Plucker coordinates about the base origin

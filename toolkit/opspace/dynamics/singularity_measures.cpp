@@ -24,14 +24,24 @@ JacobianSvd analyzeJacobian(const Eigen::MatrixXd& J, double tol) {
   return out;
 }
 
-SingularityFactor AnalyticSingularityModel::factor(const std::string& name, const Eigen::VectorXd& q, double eta) const {
-  const AnalyticSingularities all = evaluate(q, eta);
+namespace {
+SingularityFactor pick(const SingularityFactors& all, const std::string& name, const std::string& robot) {
   std::string names;
   for (const auto& f : all.factors) {
     if (f.name == name) return f;
     names += (names.empty() ? "" : ", ") + f.name;
   }
-  throw BadInput("robot '" + robot() + "' has no singularity factor '" + name + "' (it has " + names + ")");
+  throw BadInput("robot '" + robot + "' has no singularity factor '" + name + "' (it has " + names + ")");
+}
+}  // namespace
+
+SingularityFactor SingularityModel::factor(const std::string& name, const Eigen::VectorXd& q, double eta) const {
+  return pick(evaluate(q, eta), name, robot());
+}
+
+SingularityFactor SingularityModel::followFactor(const std::string& name, const Eigen::VectorXd& q, double eta,
+                                                 const SingularityFactors& previous) const {
+  return pick(follow(q, eta, previous), name, robot());
 }
 
 }  // namespace opspace

@@ -7,7 +7,10 @@
 //   singularity) and joint directions V;
 //   analytic route, shipped robots with a closed-form det J: its factors s_i(q), e.g. for the
 //   PUMA 560 det J = a2 (d4 c3 + a3 s3)(a2 c2 - a3 c23 + d4 s23) s5 (elbow, shoulder, wrist).
-//   The analytic factors come with their names and meaning; the directions are numeric (SVD).
+//   The analytic factors come with their names and meaning; the directions are numeric (SVD);
+//   numeric route, any URDF (numeric_singularities.hpp): the factor sigma_min, the smallest
+//   singular value of J with a sign that stays continuous along a path, and its analytic
+//   gradient d sigma / dq_k = u^T (dJ/dq_k) v.
 // Neighbourhoods D_i = { q : |s_i(q)| <= eta_i } (eq. 28).
 
 #include <Eigen/Core>
@@ -30,7 +33,7 @@ struct JacobianSvd {
 JacobianSvd analyzeJacobian(const Eigen::MatrixXd& J, double relative_tolerance = 1e-8);
 
 struct SingularityFactor {
-  std::string name;      ///< "elbow", "shoulder", "wrist", ...
+  std::string name;      ///< "elbow", "shoulder", "wrist", "sigma_min", ...
   std::string meaning;   ///< what vanishes, in words
   double value = 0;      ///< s_i(q)
   double eta = 0;        ///< neighbourhood half-width (eq. 28)
@@ -38,19 +41,29 @@ struct SingularityFactor {
   bool inside() const { return std::abs(value) <= eta; }
 };
 
-struct AnalyticSingularities {
+/// The factors of one robot's task at one q.
+struct SingularityFactors {
   std::vector<SingularityFactor> factors;
-  double constant = 1.0;  ///< det J = constant * product of the factor values
+  /// det J = constant * product of the closed-form factors' values (square J), or, for the
+  /// numeric factor alone, det J = constant * sigma_min; 0 where no such product exists (a
+  /// redundant J). With both kinds (CombinedSingularityModel) it is the closed forms'.
+  double constant = 1.0;
   std::string task;       ///< the task whose Jacobian the factors belong to
+  /// With the numeric factor sigma_min (empty otherwise): its singular pair, sigma_min = u^T J v,
+  /// with the signs the path has followed (SingularityModel::follow).
+  Eigen::VectorXd u, v;
 };
+using AnalyticSingularities = SingularityFactors;  ///< the name before numeric factors existed
 
-/// The closed-form factors of det J of one particular robot. Generic code never names a robot:
-/// a model is registered by the system that knows it (systems/: findAnalyticSingularities
-/// matches a robot model by its structure, joint names and geometry, never by a file name) or
-/// written by a user for their own robot.
-class AnalyticSingularityModel {
+/// Singularity factors s_i(q) of one robot's task: functions that vanish where J loses rank,
+/// each with its analytic gradient, for the neighbourhoods D_i (eq. 28) and the section 5.3
+/// controller. Two kinds:
+///   closed forms of one particular robot (AnalyticSingularityModel, below);
+///   the numeric factor of any robot (NumericSingularityModel,
+///   toolkit/dynamics/numeric_singularities.hpp): the signed smallest singular value of J.
+class SingularityModel {
  public:
-  virtual ~AnalyticSingularityModel() = default;
+  virtual ~SingularityModel() = default;
   /// The robot it describes, for messages ("PUMA 560").
   virtual std::string robot() const = 0;
   /// Whether the factors describe this operational point's task (the link, the rows, the point).
@@ -61,9 +74,28 @@ class AnalyticSingularityModel {
   virtual std::vector<std::string> factorNames() const = 0;
   /// The factors at q, each with its analytic gradient and its neighbourhood half-width `eta`
   /// (eq. 28, in the factor's units). Throws BadInput for a q of the wrong size.
-  virtual AnalyticSingularities evaluate(const Eigen::VectorXd& q, double eta = 0.05) const = 0;
+  virtual SingularityFactors evaluate(const Eigen::VectorXd& q, double eta = 0.05) const = 0;
+  /// The factors at q continued from `previous`, the factors at an earlier point of the same
+  /// path: a factor whose sign evaluate() cannot fix from q alone (the smallest singular value
+  /// of a redundant J) keeps the sign the path gives it, so that it changes sign where the path
+  /// crosses the singularity. Closed forms are functions of q: the default is evaluate(q, eta).
+  virtual SingularityFactors follow(const Eigen::VectorXd& q, double eta, const SingularityFactors& previous) const {
+    (void)previous;
+    return evaluate(q, eta);
+  }
+  /// Whether the factors are closed forms (true) or computed from the SVD (false).
+  virtual bool analytic() const { return true; }
   /// One named factor; throws BadInput naming the robot and the factors it has.
   SingularityFactor factor(const std::string& name, const Eigen::VectorXd& q, double eta = 0.05) const;
+  /// factor() along a path (follow()).
+  SingularityFactor followFactor(const std::string& name, const Eigen::VectorXd& q, double eta,
+                                 const SingularityFactors& previous) const;
 };
+
+/// The closed-form factors of det J of one particular robot. Generic code never names a robot:
+/// a model is registered by the system that knows it (systems/: findAnalyticSingularities
+/// matches a robot model by its structure, joint names and geometry, never by a file name) or
+/// written by a user for their own robot.
+class AnalyticSingularityModel : public SingularityModel {};
 
 }  // namespace opspace
