@@ -27,8 +27,9 @@ opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp m
 target_compile_definitions(test_model PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operational_space_model.cpp
   opspace/test_orientation_representation.cpp opspace/test_task_coordinates.cpp
-  opspace/test_singularity_measures.cpp opspace/test_kinematic_tree.cpp opspace/test_operational_space_kernel.cpp
+  opspace/test_singularity_measures.cpp opspace/test_numeric_singularities.cpp opspace/test_kinematic_tree.cpp opspace/test_operational_space_kernel.cpp
   opspace/test_model_api.cpp opspace/test_regularized_inverse.cpp io/test_progress.cpp io/test_enum_names.cpp io/test_csv_writer.cpp)
+target_compile_definitions(test_opspace PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Its own binary: it replaces the global operator new to count allocations.
 opspace_test(test_kernel_allocations opspace/test_kernel_allocations.cpp)
 
@@ -102,6 +103,7 @@ opspace_test(test_control control/test_motion_force.cpp control/test_operational
   control/test_task_hierarchy.cpp control/test_singularity_control.cpp
   control/test_dextrous_coordination.cpp control/test_force_distribution.cpp
   control/test_augmented_object_controller.cpp)
+target_compile_definitions(test_control PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The study driver (studies/plots/run_study.py, Debian python3-matplotlib): runs its
 # simulations, writes summary.csv, the figure and the manifest. A short duration keeps it fast.

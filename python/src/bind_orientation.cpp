@@ -186,6 +186,7 @@ void bindOrientation(py::module_& m) {
         } catch (const Unsupported&) {
           return py::none();
         }
+        if (!s) return py::none();  // more task rows than coordinates, no closed form
         const Eigen::VectorXd qv = qArg(pm.model, q);
         if (previous.is_none()) return py::cast(s->evaluate(qv, eta));
         if (!py::isinstance<SingularityFactors>(previous))

@@ -54,8 +54,14 @@ def test_singularity_measures_and_the_puma_factors():
     np.testing.assert_allclose(svd.sigma, np.linalg.svd(r.J, compute_uv=False), rtol=1e-12)
     assert svd.measure == pytest.approx(np.linalg.det(r.J), rel=1e-9)
     f = puma.singularity_factors(q)
-    assert [x.name for x in f.factors] == ["elbow", "wrist", "shoulder"] or len(f.factors) == 3
-    assert f.constant * np.prod([x.value for x in f.factors]) == pytest.approx(np.linalg.det(r.J), rel=1e-9)
+    assert [x.name for x in f.factors] == ["elbow", "shoulder", "wrist", "sigma_min"]
+    closed = [x.value for x in f.factors if x.name != "sigma_min"]
+    assert f.constant * np.prod(closed) == pytest.approx(np.linalg.det(r.J), rel=1e-9)
+    # The numeric factor: sigma_min of J from numpy, signed by det J.
+    s = f["sigma_min"]
+    assert abs(s.value) == pytest.approx(np.linalg.svd(r.J, compute_uv=False)[-1], rel=1e-12)
+    assert np.sign(s.value) == np.sign(np.linalg.det(r.J))
+    assert s.value == pytest.approx(f.u @ r.J @ f.v, abs=1e-12)
     # Each factor's analytic gradient against central differences.
     for k, factor in enumerate(f.factors):
         fd = np.zeros(6)
@@ -65,7 +71,23 @@ def test_singularity_measures_and_the_puma_factors():
             fd[j] = (puma.singularity_factors(q + e).factors[k].value - puma.singularity_factors(q - e).factors[k].value) / 2e-6
         np.testing.assert_allclose(factor.gradient, fd, atol=1e-6)
     panda = opspace.Model.shipped("panda")  # its closed form is the wrist point's, not the flange's
-    assert panda.singularity_factors(np.zeros(7)) is None
+    flange = panda.singularity_factors(np.zeros(7))
+    assert [x.name for x in flange.factors] == ["sigma_min"] and flange.constant == 0.0
+    # Followed along the stretched elbow (q4* = -0.4670), the redundant task's factor changes sign.
+    q = np.array([0.0, -0.785, 0.0, -0.767, 0.0, 1.571, 0.785])
+    prev, values = None, []
+    for q4 in np.linspace(-0.767, -0.167, 31):
+        q[3] = q4
+        prev = panda.singularity_factors(q, previous=prev)
+        values.append(prev["sigma_min"].value)
+    assert values[0] > 0.03 and values[-1] < -0.03
+    assert panda.singularity_factors(q).factors[0].value > 0  # no path: unsigned, at q4 = -0.167
+    with pytest.raises(opspace.BadInput):
+        panda.singularity_factors(q, previous="not factors")
+    with pytest.raises(opspace.BadInput):
+        panda.singularity_factors(q, eta=-1.0)
+    with pytest.raises(KeyError):
+        flange["wrist"]
     wrist = panda.with_points([opspace.OperationalPoint("panda_link5", task="position")])
     assert "wrist" in wrist.singularity_factors(np.zeros(7)).task
 

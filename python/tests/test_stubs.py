@@ -21,6 +21,11 @@ def stub_names():
             bases[node.name] = [b.id for b in node.bases if isinstance(b, ast.Name)]
         elif isinstance(node, ast.FunctionDef):
             top.add(node.name)
+        elif isinstance(node, ast.Assign) and isinstance(node.value, ast.Name):  # an alias: X = Y
+            for target in node.targets:
+                top.add(target.id)
+                own[target.id] = own.get(node.value.id, set())
+                bases[target.id] = bases.get(node.value.id, [])
 
     def members(name):  # a stub class's members with those of its stub bases
         return own.get(name, set()).union(*[members(b) for b in bases.get(name, [])])

@@ -55,6 +55,8 @@ int runSingularities(const SingularitiesArgs& a) {
   } catch (const Unsupported& e) {
     no_factors = e.what();
   }
+  if (!factors_model && no_factors.empty())
+    no_factors = "the task " + point.task.describe() + " has more rows than " + model.name() + " has coordinates";
   OperationalSpaceOptions options;
   options.inverse = RegularizedInverse::damp(1e-3);  // never NaN, even exactly at a singularity
   const Model api = Model::referencing(model, {point});

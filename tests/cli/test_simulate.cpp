@@ -281,7 +281,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"BadSingularityStrategy", "puma_wrist_line.toml", {{"strategy", "\"magic\""}},
                     "[controller] strategy: unknown singularity strategy 'magic'"},
         BadScenario{"UnknownSingularityFactor", "puma_wrist_line.toml", {{"factor", "\"knee\""}},
-                    "has no analytic factor 'knee' (it has elbow, shoulder, wrist)"},
+                    "has no singularity factor 'knee' (it has elbow, shoulder, wrist, sigma_min)"},
         BadScenario{"FactorTaskMismatch", "puma_wrist_line.toml", {{"task", "\"position\""}},
                     "do not describe this operational point's task"},
         BadScenario{"BadRateSign", "puma_wrist_line.toml", {{"command", "\"cross\"\nrate_sign = 2"}},

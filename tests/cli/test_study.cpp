@@ -9,6 +9,8 @@
 #include <Simbody.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+
+#include <Eigen/SVD>
 #include <sys/file.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -327,6 +329,9 @@ TEST_F(Study, SamplesAndQuantitiesMatchTheirDefinitions) {
     EXPECT_GE(c.at(i, "axis_1_mass"), c.at(i, "axis_2_mass"));
     worst = std::max(worst, rel(c.at(i, "mass_anisotropy"), c.at(i, "axis_1_mass") / c.at(i, "axis_2_mass")));
     worst = std::max({worst, rel(c.at(i, "x"), tk.p_BP.x()), rel(c.at(i, "factor_elbow"), std::sin(q(1)))});
+    // The numeric factor beside the closed form: det J = l1 l2 sin q2 = sigma_max * sigma_min (signed).
+    worst = std::max(worst, rel(c.at(i, "factor_sigma_min") * Eigen::JacobiSVD<Eigen::Matrix2d>(tk.J).singularValues()(0),
+                                tk.J.determinant()));
   }
   EXPECT_LT(worst, 1e-9);
   // The manifest carries the inputs and the provenance.

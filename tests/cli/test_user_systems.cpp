@@ -491,5 +491,68 @@ record_link = "tip"
   EXPECT_FALSE(fs::exists(dir.path / "run2"));
 }
 
+
+// Section 5.3 on a user's own robot (#20 item 2): `opspace singularities` gives the numeric
+// factor of any URDF, and its sweep follows the sign; `opspace simulate` runs the controller
+// on a URDF with no closed form, through its wrist singularity.
+TEST(UserSystems, SingularitiesAndTheControllerWorkOnAUrdfWithoutAClosedForm) {
+  const std::string ur = std::string(OPSPACE_TEST_DATA) + "/ur_style_6dof.urdf";
+  const auto j = runJson("singularities " + shellQuote(ur) + " --tip tool0 --q 0.3,-1.2,1.4,-1.7,0,0.3 --json");
+  EXPECT_TRUE(j["analytic_factors"].is_null());
+  ASSERT_EQ(j["factors"].size(), 1u);
+  EXPECT_EQ(j["factors"][0]["name"], "sigma_min");
+  EXPECT_EQ(j["factors"][0]["kind"], "numeric");
+  EXPECT_LT(std::abs(j["factors"][0]["value"].get<double>()), 1e-12);  // wrist_2 = 0
+  EXPECT_TRUE(j["factors"][0]["inside"].get<bool>());
+  EXPECT_EQ(j["factors"][0]["gradient"].size(), 6u);
+  EXPECT_EQ(j["rank"], 5);
+  const CliResult text = run("singularities " + shellQuote(ur) + " --tip tool0 --q 0.3,-1.2,1.4,-1.7,0.4,0.3");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("sigma_min"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("no closed form"), std::string::npos) << text.out;
+  // The PUMA: its closed forms and the numeric factor side by side.
+  const auto puma = runJson("singularities puma560 --tip link6 --q 0.3,-0.6,0.9,0.4,0.7,-0.2 --json");
+  ASSERT_EQ(puma["factors"].size(), 4u);
+  EXPECT_EQ(puma["analytic_factors"].size(), 3u);
+  // A sweep of the Panda's flange task (redundant) through its stretched elbow: followed, the
+  // factor changes sign once.
+  TempDir dir("sing_sweep");
+  const CliResult sweep = run("singularities panda --tip panda_link8 --q 0,-0.785,0,-0.767,0,1.571,0.785 --sweep-joint "
+                              "panda_joint4 --from -0.767 --to -0.167 --steps 61 --out " + shellQuote((dir.path / "run").string()));
+  ASSERT_EQ(sweep.code, 0) << sweep.err;
+  const Csv csv = readCsv((dir.path / "run" / "singularity_sweep.csv").string());
+  int changes = 0;
+  for (size_t i = 1; i < csv.rows.size(); ++i)
+    changes += (csv.at(i - 1, "s_sigma_min") > 0) != (csv.at(i, "s_sigma_min") > 0) && std::abs(csv.at(i, "s_sigma_min")) > 1e-12;
+  EXPECT_EQ(changes, 1);
+  EXPECT_LT(csv.at(csv.rows.size() - 1, "s_sigma_min"), -0.03);
+  for (size_t i = 0; i < csv.rows.size(); ++i) EXPECT_NEAR(std::abs(csv.at(i, "s_sigma_min")), csv.at(i, "sigma_min"), 1e-12);
+  // The controller on the UR-style arm's scenario (a URDF path, factor "sigma_min").
+  const CliResult sim = run("simulate " + shellQuote(std::string(OPSPACE_TEST_DATA) + "/ur_style_wrist_line.toml") +
+                            " --quiet --out " + shellQuote((dir.path / "sim").string()));
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const Csv traj = readCsv((dir.path / "sim" / "trajectory.csv").string());
+  double min_sigma = 1e9, peak_step = 0;
+  for (size_t i = 0; i < traj.rows.size(); ++i) {
+    min_sigma = std::min(min_sigma, traj.at(i, "ctrl_sigma_min"));
+    peak_step = std::max(peak_step, traj.at(i, "ctrl_peak_torque_step"));
+  }
+  EXPECT_LT(min_sigma, 1e-3);
+  EXPECT_LT(traj.at(0, "ctrl_s"), -0.05);
+  EXPECT_GT(traj.at(traj.rows.size() - 1, "ctrl_s"), 0.05);  // crossed
+  EXPECT_LE(peak_step, 1.0);
+  // A factor the robot does not have: exit 2, naming it and the ones it has.
+  TempDir bad("sing_bad");
+  std::ifstream in(std::string(OPSPACE_TEST_DATA) + "/ur_style_wrist_line.toml");
+  std::string text_sc((std::istreambuf_iterator<char>(in)), {});
+  text_sc.replace(text_sc.find("factor = \"sigma_min\""), 20, "factor = \"wrist\"    ");
+  text_sc.replace(text_sc.find("urdf = \"ur_style_6dof.urdf\""), 27, "urdf = " + nlohmann::json(ur).dump());
+  const CliResult r = run("simulate " + shellQuote(bad.write("s.toml", text_sc).string()) + " --quiet --out " +
+                          shellQuote((bad.path / "run").string()));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("no singularity factor 'wrist' (it has sigma_min)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(bad.path / "run"));
+}
+
 }  // namespace
 }  // namespace opspace::test

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <optional>
 
 #include <opspace/control/singularity_control.hpp>
 #include <opspace/dynamics/inverse_kinematics.hpp>
@@ -36,10 +37,10 @@ struct CrossingRun {
 
 // The line from the pose of qa to the pose of qb (or, with through_qa, the line whose midpoint is
 // the pose of qa: it starts at the reflection of qb's pose through qa's, solved by IK).
-CrossingRun crossing(const std::string& robot_name, const OperationalPoint& point, const Eigen::VectorXd& qa_in,
+// The factors: the closed forms found by structure and the numeric sigma_min (findSingularities);
+// s(q(t)) is recorded from the states, followed along the run as the controller follows it.
+CrossingRun crossing(const RobotModel& model, const OperationalPoint& point, const Eigen::VectorXd& qa_in,
              const Eigen::VectorXd& qb, bool back, SingularityControlOptions opt, double T_move, double duration, bool through_qa = false) {
-  const auto robot = findShippedRobot(robot_name);
-  const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
   TaskKinematics ka, kb;
   Eigen::VectorXd qa = qa_in;
   computeTaskKinematics(model, stateAt(model, qa), point, ka);
@@ -50,7 +51,7 @@ CrossingRun crossing(const std::string& robot_name, const OperationalPoint& poin
     qa = solveInverseKinematics(model, point, p0, R0, 2 * qa - qb).q;
     computeTaskKinematics(model, stateAt(model, qa), point, ka);
   }
-  opt.singularities = findAnalyticSingularities(model);
+  opt.singularities = findSingularities(model, point);
   auto ctrl = std::make_shared<SingularityController>(point, lineTrajectory(ka.p_BP, ka.R_BL, kb.p_BP, kb.R_BL, 0.2, T_move, back, 0.3), opt);
   SimulationOptions so;
   so.duration = duration;
@@ -62,9 +63,14 @@ CrossingRun crossing(const std::string& robot_name, const OperationalPoint& poin
   sim.setController(ctrl);
   CrossingRun r;
   const Eigen::Vector3d p_end = back ? ka.p_BP : kb.p_BP;  // where the line ends
+  std::optional<SingularityFactors> followed;
   sim.setRecorder([&](const Sample& smp) {
     r.finite = r.finite && smp.tau.allFinite() && model.q(smp.state).allFinite();
-    const auto f = opt.singularities->factor(opt.factor, model.q(smp.state));
+    const Eigen::VectorXd q = model.q(smp.state);
+    followed = followed ? opt.singularities->follow(q, opt.eta, *followed) : opt.singularities->evaluate(q, opt.eta);
+    SingularityFactor f;
+    for (const auto& x : followed->factors)
+      if (x.name == opt.factor) f = x;
     r.min_abs_s = std::min(r.min_abs_s, std::abs(f.value));
     r.final_s = f.value;
     r.q_end = model.q(smp.state);
@@ -82,6 +88,12 @@ CrossingRun crossing(const std::string& robot_name, const OperationalPoint& poin
   r.peak_perp = ctrl->peakPerpendicularError();
   r.events = ctrl->events();
   return r;
+}
+
+CrossingRun crossing(const std::string& robot_name, const OperationalPoint& point, const Eigen::VectorXd& qa,
+             const Eigen::VectorXd& qb, bool back, SingularityControlOptions opt, double T_move, double duration, bool through_qa = false) {
+  return crossing(RobotModel::fromUrdfFile(findShippedRobot(robot_name).urdf_path), point, qa, qb, back, std::move(opt), T_move,
+                  duration, through_qa);
 }
 
 const double kElbowPuma = std::atan2(-0.4331, 0.0203) + M_PI;  // d4 c3 + a3 s3 = 0
@@ -224,6 +236,75 @@ TEST(SingularityControl, PandaWristPointCrossesTheElbowSingularity) {
   EXPECT_TRUE(!naive.completed || naive.peak_tau > 1e3) << naive.peak_tau;
 }
 
+// Robots without a closed form (#20): the numeric factor sigma_min drives the same controller.
+// A UR-style 6-DOF arm (tests/data/ur_style_6dof.urdf: three parallel axes, an offset wrist)
+// along a straight line whose midpoint is exactly wrist-singular (wrist_2 = 0), and the shipped
+// PUMA's wrist line with sigma_min in place of its analytic wrist factor.
+TEST(SingularityControl, NumericFactorCrossesTheWristSingularityOfAnArmWithoutAClosedForm) {
+  const RobotModel ur = RobotModel::fromUrdfFile(std::string(OPSPACE_TEST_DATA) + "/ur_style_6dof.urdf");
+  ASSERT_EQ(findAnalyticSingularities(ur), nullptr);
+  Eigen::VectorXd mid(6), end(6);
+  mid << 0.3, -1.2, 1.4, -1.7, 0.0, 0.3;
+  end << 0.5, -1.2, 1.4, -1.7, -0.35, 0.3;
+  SingularityControlOptions opt;
+  opt.factor = "sigma_min";
+  opt.eta = 0.02;
+  const OperationalPoint tool = pointOn("tool0", Eigen::Vector3d(0, 0, 0.05));
+  const CrossingRun r = crossing(ur, tool, mid, end, false, opt, 1.5, 2.5, true);
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.min_abs_s, 1e-3);  // through the singular pose
+  EXPECT_LT(r.s_samples.front().second, -0.05);  // det J < 0 at the start, > 0 at the end: crossed
+  EXPECT_GT(r.final_s, 0.05);
+  EXPECT_NEAR(r.q_end(4), -0.35, 0.02);
+  EXPECT_LT(r.peak_perp, 1e-3);
+  EXPECT_LT(r.final_pose_error, 1e-3);
+  EXPECT_LE(r.peak_step, kTorqueStepBound);
+  EXPECT_LE(r.transition_step, kTorqueStepBound);
+  EXPECT_GT(r.transition_step, 0.0);
+  ASSERT_EQ(r.events.size(), 2u);
+  opt.strategy = SingularityStrategy::Naive;
+  const CrossingRun naive = crossing(ur, tool, mid, end, false, opt, 1.5, 2.5, true);
+  EXPECT_TRUE(!naive.completed || naive.peak_step > 10.0 * kTorqueStepBound) << naive.peak_step;
+}
+
+// The Panda's 6-D flange task (redundant by one; no closed form): out to the stretched-elbow
+// singular pose and back. Its singular set has codimension two (q4 = q4* and q5 = 0), where
+// sigma_min is a cone: the controller latches the singular pair at the entry into D, and the
+// arm crosses to the other elbow posture with the torque-step bound of the shipped scenarios.
+TEST(SingularityControl, PandaFlangeTaskCrossesItsElbowSingularityWithTheNumericFactor) {
+  const auto robot = findShippedRobot("panda");
+  Eigen::VectorXd qa = robot.nominal_q, qb = robot.nominal_q;
+  qa(3) = kElbowPanda - 0.3;
+  qb(3) = kElbowPanda;
+  SingularityControlOptions opt;
+  opt.factor = "sigma_min";
+  opt.eta = 0.01;
+  opt.kp_posture = 25;
+  opt.kd_posture = 10;
+  const OperationalPoint flange = pointOn("panda_link8");
+  const CrossingRun r = crossing("panda", flange, qa, qb, true, opt, 1.5, 3.7);
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(r.min_abs_s, 1e-3);
+  EXPECT_GT(r.s_samples.front().second, 0.03);
+  EXPECT_LT(r.final_s, -0.03);  // crossed: the followed sign changed
+  EXPECT_NEAR(r.q_end(3), kElbowPanda + 0.3, 0.05);
+  EXPECT_LT(r.q_end(3), -0.0698);  // inside the joint range
+  EXPECT_LT(r.peak_perp, 1e-3);
+  EXPECT_LT(r.final_pose_error, 1e-3);
+  EXPECT_LE(r.peak_step, kTorqueStepBound);
+  // The named wrong implementation: the followed sigma_min as the level-2 coordinate throughout
+  // (no latched pair). At the cone's apex its gradient turns within a tick.
+  SingularityControlOptions cone = opt;
+  cone.latch_pair = false;
+  const CrossingRun unlatched = crossing("panda", flange, qa, qb, true, cone, 1.5, 3.7);
+  EXPECT_TRUE(!unlatched.completed || unlatched.peak_step > 10.0 * kTorqueStepBound) << unlatched.peak_step;
+  opt.strategy = SingularityStrategy::Naive;
+  const CrossingRun naive = crossing("panda", flange, qa, qb, true, opt, 1.5, 3.7);
+  EXPECT_TRUE(!naive.completed || naive.peak_step > 10.0 * kTorqueStepBound) << naive.peak_step;
+}
+
 TEST(SingularityControl, RejectsBadOptionsAndMismatchedTasks) {
   const TaskTrajectory hold = holdTrajectory(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
   SingularityControlOptions opt;
@@ -240,14 +321,14 @@ TEST(SingularityControl, RejectsBadOptionsAndMismatchedTasks) {
   };
   SingularityControlOptions o = opt;
   o.factor = "knee";
-  expectThrow(o, pointOn("link6"), "no analytic factor 'knee' (it has elbow, shoulder, wrist)");
+  expectThrow(o, pointOn("link6"), "no singularity factor 'knee' (it has elbow, shoulder, wrist)");
   o = opt;
   o.singularities = shippedAnalyticSingularities("panda");
   o.factor = "elbow";
   expectThrow(o, pointOn("panda_link8"), "do not describe this operational point's task");
   o = opt;
-  o.singularities = nullptr;  // a robot without a closed form
-  expectThrow(o, pointOn("link6"), "no analytic singularity factors for this robot");
+  o.singularities = nullptr;
+  expectThrow(o, pointOn("link6"), "no singularity factors given");
   o = opt;
   o.eta = -1;
   expectThrow(o, pointOn("link6"), "eta must be finite and > 0");

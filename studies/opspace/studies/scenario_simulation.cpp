@@ -265,7 +265,14 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
     // The closed-form factors are the robot's, found by its structure (not by the file name);
     // the numeric factor sigma_min is there for any robot.
     try {
-      g.options.singularities = findSingularities(*model, point);
+      // A closed-form factor by name: that model alone, so that the controller says so when it
+      // belongs to another task; any other name: every factor of this task (sigma_min included).
+      const auto closed = findAnalyticSingularities(*model);
+      const std::vector<std::string> closed_names = closed ? closed->factorNames() : std::vector<std::string>{};
+      if (std::find(closed_names.begin(), closed_names.end(), g.options.factor) != closed_names.end())
+        g.options.singularities = closed;
+      else
+        g.options.singularities = findSingularities(*model, point);
     } catch (const std::invalid_argument& e) {
       throw UsageError(sc.where("controller.tip") + ": [controller] singularity factors for '" + g.tip + "': " + e.what());
     }

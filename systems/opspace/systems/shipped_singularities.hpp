@@ -22,8 +22,8 @@ std::shared_ptr<const AnalyticSingularityModel> findAnalyticSingularities(const 
 /// Every singularity factor of a robot's operational point: the closed forms of
 /// findAnalyticSingularities where they describe the point's task, then the numeric factor
 /// "sigma_min" of any robot (singularityModelFor, toolkit/dynamics/numeric_singularities).
-/// Throws Unsupported where neither exists (a floating base or mimic joints without a closed
-/// form), BadInput for a point on an unknown link.
+/// Null for a task with more rows than coordinates and no closed form. Throws Unsupported for a
+/// floating base or mimic joints without a closed form, BadInput for a point on an unknown link.
 std::shared_ptr<const SingularityModel> findSingularities(const RobotModel& robot, const OperationalPoint& point);
 
 /// The closed form of a shipped robot by its registry name ("puma560", "stanford_arm",

@@ -71,7 +71,8 @@ SingularityController::SingularityController(OperationalPoint point, TaskTraject
   if (!options_.singularities->appliesTo(point_))
     throw BadInput("singularity control: the singularity factors of " + options_.singularities->robot() +
                    " do not describe this operational point's task (they are for the " + options_.singularities->task() + ")");
-  if (options_.factor == NumericSingularityModel::kFactor) numeric_ = numericPart(*options_.singularities);
+  if (options_.factor == NumericSingularityModel::kFactor && options_.latch_pair)
+    numeric_ = numericPart(*options_.singularities);
 }
 
 double SingularityController::blendWeight(double abs_s) const {

@@ -73,6 +73,11 @@ struct SingularityControlOptions {
   double s_damping = 1e-3;    ///< level 2's damping, relative to its unprojected l_max
   double damping = 0.1;       ///< dls: rho, absolute (units of Lambda^-1)
   double truncation = 0.02;   ///< truncation: eigenvalues of Lambda^-1 below this are dropped
+  /// Numeric factor (sigma_min) only: inside the blended region use s = u^T J(q) v on the
+  /// singular pair latched at the entry (smooth). false: the followed sigma_min throughout,
+  /// which is a cone at a singular set of codimension two (the Panda's flange task; measured
+  /// there: a 647 N m torque step at the apex), kept to show what the latch does.
+  bool latch_pair = true;
   double kp = 400.0, kv = 40.0;                 ///< task servo
   double kp_posture = 0.0, kd_posture = 5.0;    ///< posture task (joint accelerations)
   /// Throws std::invalid_argument naming the option.

@@ -224,6 +224,7 @@ const NumericSingularityModel* numericPart(const SingularityModel& model) {
 std::shared_ptr<const SingularityModel> singularityModelFor(const RobotModel& robot, const OperationalPoint& point,
                                                             std::shared_ptr<const SingularityModel> closed_forms) {
   if (closed_forms && !closed_forms->appliesTo(point)) closed_forms.reset();
+  if (point.task.size() > robot.nv()) return closed_forms;  // J never has full row rank: no sigma_min
   std::shared_ptr<const SingularityModel> numeric;
   try {
     numeric = std::make_shared<NumericSingularityModel>(robot, point);

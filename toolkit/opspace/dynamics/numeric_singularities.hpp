@@ -96,9 +96,10 @@ class CombinedSingularityModel final : public SingularityModel {
 };
 
 /// The singularity factors for a robot's operational point: the given closed forms (may be null;
-/// kept only if they apply to the point) followed by the numeric factor sigma_min. Where the
-/// numeric factor cannot be formed (see NumericSingularityModel), the closed forms alone, or
-/// rethrows when there are none.
+/// kept only if they apply to the point) followed by the numeric factor sigma_min. A task with
+/// more rows than the robot has coordinates has no sigma_min: the closed forms, or null. Where
+/// the kinematic tree cannot take the description (see NumericSingularityModel), the closed
+/// forms alone, or it rethrows Unsupported when there are none.
 std::shared_ptr<const SingularityModel> singularityModelFor(const RobotModel& robot, const OperationalPoint& point,
                                                             std::shared_ptr<const SingularityModel> closed_forms);
 
