@@ -2,7 +2,7 @@
 add_library(opspace_analysis opspace/analysis/consistency_checks.cpp opspace/analysis/representation_invariance.cpp
   opspace/analysis/dynamic_consistency.cpp opspace/analysis/singularity_analysis.cpp
   opspace/analysis/reduced_effective_inertia.cpp opspace/analysis/augmented_object.cpp
-  opspace/analysis/sweep_quantities.cpp opspace/analysis/inertia_ellipsoid.cpp)
+  opspace/analysis/sweep_quantities.cpp opspace/analysis/inertia_ellipsoid.cpp opspace/analysis/sampling_ranges.cpp)
 add_library(opspace::analysis ALIAS opspace_analysis)
 set_target_properties(opspace_analysis PROPERTIES EXPORT_NAME analysis POSITION_INDEPENDENT_CODE ON)
 target_include_directories(opspace_analysis PUBLIC

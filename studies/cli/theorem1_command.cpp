@@ -14,6 +14,7 @@
 #include <memory>
 #include <random>
 
+#include <opspace/analysis/sampling_ranges.hpp>
 #include <opspace/io/csv_writer.hpp>
 #include <opspace/analysis/dynamic_consistency.hpp>
 #include <opspace/compute.hpp>
@@ -106,9 +107,12 @@ int runTheorem1(const Theorem1Args& a) {
     point.p_L = robot.point;
     point.task = TaskSelection::parse(robot.task);
     std::mt19937 rng(static_cast<unsigned>(a.seed));
-    const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+    // The joint limits, with the study rules for placeholder, over-a-turn and zero-width ones.
+    const SamplingRanges ranges = samplingRanges(model);
+    for (const std::string& note : ranges.notes) std::cerr << "opspace: warning: " << robot.name << ": " << note << "\n";
+    inputs.back()["sampling_notes"] = ranges.notes;
     auto pick = [&](int i, int mode) {
-      const double l = std::isfinite(lo(i)) ? lo(i) : -M_PI, h = std::isfinite(hi(i)) ? hi(i) : M_PI;
+      const double l = ranges.lo(i), h = ranges.hi(i);
       if (mode == 1) return l;
       if (mode == 2) return h;
       return std::uniform_real_distribution<double>(l, h)(rng);

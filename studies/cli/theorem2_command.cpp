@@ -30,6 +30,7 @@
 
 #include "cli_common.hpp"
 #include "inspect_command.hpp"
+#include <opspace/analysis/sampling_ranges.hpp>
 #include <opspace/io/csv_writer.hpp>
 #include <opspace/io/detail/json_eigen.hpp>
 #include <opspace/io/number_list.hpp>
@@ -287,7 +288,11 @@ int runTheorem2(const Theorem2Args& a) {
       csv = std::make_unique<CsvWriter>(file, columns);
     }
     std::mt19937 rng(static_cast<unsigned>(a.seed));
-    const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+    const SamplingRanges ranges = samplingRanges(model);  // the study rules for odd limits
+    for (const std::string& note : ranges.notes) std::cerr << "opspace: warning: " << shipped.name << ": " << note << "\n";
+    inputs.back()["sampling_notes"] = ranges.notes;
+    const Eigen::VectorXd& lo = ranges.lo;
+    const Eigen::VectorXd& hi = ranges.hi;
     const Model api(mm.model, {point});
     Data data(api);
     long violations = 0, singular = 0;
@@ -300,7 +305,7 @@ int runTheorem2(const Theorem2Args& a) {
       const int mode = k < a.samples ? 0 : k - a.samples + 1;
       Eigen::VectorXd q(model.nq());
       for (Eigen::Index i = 0; i < model.nq(); ++i) {
-        const double l = std::isfinite(lo(i)) ? lo(i) : -M_PI, h = std::isfinite(hi(i)) ? hi(i) : M_PI;
+        const double l = lo(i), h = hi(i);
         q(i) = mode == 1 ? l : mode == 2 ? h : std::uniform_real_distribution<double>(l, h)(rng);
       }
       const ReducedInertiaCheck c = checkAt(mm, api, data, q);

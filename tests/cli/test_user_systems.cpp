@@ -541,6 +541,22 @@ TEST(UserSystems, SingularitiesAndTheControllerWorkOnAUrdfWithoutAClosedForm) {
   EXPECT_LT(traj.at(0, "ctrl_s"), -0.05);
   EXPECT_GT(traj.at(traj.rows.size() - 1, "ctrl_s"), 0.05);  // crossed
   EXPECT_LE(peak_step, 1.0);
+  // The shipped scenario of the Panda's 6-D flange task (numeric factor) crosses within the bound.
+  const CliResult flange = run("simulate " + shellQuote(std::string(OPSPACE_TEST_DATA) +
+                                                        "/../../studies/scenarios/panda_flange_elbow_stretch.toml") +
+                               " --quiet --out " + shellQuote((dir.path / "flange").string()));
+  ASSERT_EQ(flange.code, 0) << flange.err;
+  const Csv ft = readCsv((dir.path / "flange" / "trajectory.csv").string());
+  double flange_min = 1e9, flange_step = 0;
+  for (size_t i = 0; i < ft.rows.size(); ++i) {
+    flange_min = std::min(flange_min, ft.at(i, "ctrl_sigma_min"));
+    flange_step = std::max(flange_step, ft.at(i, "ctrl_peak_torque_step"));
+  }
+  EXPECT_LT(flange_min, 1e-3);
+  EXPECT_GT(ft.at(0, "ctrl_s"), 0.03);
+  EXPECT_LT(ft.at(ft.rows.size() - 1, "ctrl_s"), -0.03);  // crossed
+  EXPECT_NEAR(ft.at(ft.rows.size() - 1, "q_panda_joint4"), -0.167, 0.05);
+  EXPECT_LE(flange_step, 1.0);
   // A factor the robot does not have: exit 2, naming it and the ones it has.
   TempDir bad("sing_bad");
   std::ifstream in(std::string(OPSPACE_TEST_DATA) + "/ur_style_wrist_line.toml");
@@ -552,6 +568,33 @@ TEST(UserSystems, SingularitiesAndTheControllerWorkOnAUrdfWithoutAClosedForm) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("no singularity factor 'wrist' (it has sigma_min)"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(bad.path / "run"));
+}
+
+
+// theorem1 and theorem2 --samples draw from the joint limits with the study rules for limits
+// that are not a range: placeholders, over a turn, zero width (warned, and in the manifest).
+TEST(UserSystems, VerifierSamplesFollowTheStudyRangeRules) {
+  TempDir dir("sampling");
+  const fs::path urdf = dir.write("base_arm.urdf", R"(<robot name="base_arm">
+  <link name="world"/>
+  <joint name="base_x" type="prismatic"><parent link="world"/><child link="b"/><axis xyz="1 0 0"/><limit lower="-999999" upper="999999" effort="1" velocity="1"/></joint>
+  <link name="b"><inertial><mass value="5"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="b"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-10" upper="10" effort="1" velocity="1"/></joint>
+  <link name="l1"><inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="tip"/><origin xyz="0.4 0 0"/><axis xyz="0 0 1"/><limit lower="0.3" upper="0.3" effort="1" velocity="1"/></joint>
+  <link name="tip"><inertial><origin xyz="0.1 0 0"/><mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+</robot>)");
+  const CliResult r = run("theorem1 --urdf " + shellQuote(urdf.string()) + " --tip tip --task vx,vy --samples 20 --out " +
+                          shellQuote((dir.path / "t1").string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("'base_x': its limits [-999999, 999999] m look like placeholders"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sampled in [-1, 1] m instead"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'j1': its limits [-10, 10] rad span more than a turn; sampled over one turn"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'j2': its limits [0.3, 0.3] have zero width; the coordinate is held at 0.3"), std::string::npos) << r.err;
+  std::ifstream in(dir.path / "t1" / "manifest.json");
+  const auto manifest = nlohmann::json::parse(in);
+  ASSERT_TRUE(manifest["inputs"].is_array()) << manifest.dump();
+  EXPECT_EQ(manifest["inputs"][0]["sampling_notes"].size(), 3u) << manifest.dump();
 }
 
 }  // namespace

@@ -69,8 +69,10 @@ CrossingRun crossing(const RobotModel& model, const OperationalPoint& point, con
     const Eigen::VectorXd q = model.q(smp.state);
     followed = followed ? opt.singularities->follow(q, opt.eta, *followed) : opt.singularities->evaluate(q, opt.eta);
     SingularityFactor f;
+    f.value = std::numeric_limits<double>::quiet_NaN();  // a missing factor fails every check below
     for (const auto& x : followed->factors)
       if (x.name == opt.factor) f = x;
+    r.finite = r.finite && std::isfinite(f.value);
     r.min_abs_s = std::min(r.min_abs_s, std::abs(f.value));
     r.final_s = f.value;
     r.q_end = model.q(smp.state);

@@ -10,8 +10,8 @@
 //   (sin(wrist_2) = 0, sin(elbow) = 0) and the shipped PUMA's and Panda's analytic factors,
 //   with gradients parallel to theirs on the singular sets;
 //   the sign along a path: the Panda's 6-D flange task (redundant) through its stretched-elbow
-//   singularity changes sign when followed and never without following (the named wrong
-//   implementation: the sign of evaluate() alone);
+//   singularity changes sign when followed, once and linearly (evaluate() alone cannot: it is
+//   +sigma_min for a redundant task); the latched pair's smooth factor against differences;
 //   bad input.
 #include <gtest/gtest.h>
 
@@ -281,7 +281,7 @@ TEST(NumericSingularities, FollowingGivesARedundantTaskAContinuousSign) {
     q(3) = -0.767 + 0.6 * k / 60.0;  // the singularity at q4 = -0.4670, k = 30
     followed = followed ? ns.follow(q, 0.01, *followed) : ns.evaluate(q, 0.01);
     s_followed.push_back(followed->factors[0].value);
-    s_alone.push_back(ns.evaluate(q, 0.01).factors[0].value);  // the wrong implementation: no path
+    s_alone.push_back(ns.evaluate(q, 0.01).factors[0].value);  // no path: unsigned
   }
   int changes = 0, changes_alone = 0;
   for (size_t k = 1; k < s_followed.size(); ++k) {
@@ -296,12 +296,27 @@ TEST(NumericSingularities, FollowingGivesARedundantTaskAContinuousSign) {
   for (size_t k = 27; k <= 33; ++k)
     EXPECT_LT(std::abs(s_followed[k + 1] - 2 * s_followed[k] + s_followed[k - 1]), 0.02 * std::abs(s_followed[k + 1] - s_followed[k - 1]))
         << k;
-  // The latched pair gives a smooth function that equals sigma_min where the pair is J's.
+  // The latched pair: u^T J(q) v away from where it was taken, its gradient against central
+  // differences, and its value against J from Simbody.
   q(3) = -0.6;
   const SingularityFactors here = ns.evaluate(q, 0.01);
-  const SingularityFactor l = ns.latched(q, here.u, here.v, 0.01);
-  EXPECT_NEAR(l.value, here.factors[0].value, 1e-14);
-  EXPECT_LT((l.gradient - here.factors[0].gradient).norm(), 1e-12);
+  Eigen::VectorXd q1 = q;
+  q1 << 0.1, -0.7, 0.05, -0.5, 0.08, 1.5, 0.7;  // near the crossing, off the pair's point
+  const SingularityFactor l = ns.latched(q1, here.u, here.v, 0.01);
+  TaskKinematics tk;
+  computeTaskKinematics(panda, stateAt(panda, q1), pointOn("panda_link8"), tk);
+  EXPECT_NEAR(l.value, here.u.dot(tk.J * here.v), 1e-12);
+  EXPECT_GT(std::abs(l.value - ns.evaluate(q1).factors[0].value), 1e-4);  // not sigma_min there
+  for (int k = 0; k < 7; ++k) {
+    Eigen::VectorXd qp = q1, qm = q1;
+    qp(k) += 1e-6;
+    qm(k) -= 1e-6;
+    const double fd = (ns.latched(qp, here.u, here.v, 0.01).value - ns.latched(qm, here.u, here.v, 0.01).value) / 2e-6;
+    EXPECT_NEAR(l.gradient(k), fd, 1e-7) << k;
+  }
+  // A `previous` without this task's pair (another model's factors) is refused, not ignored.
+  SingularityFactors foreign;
+  EXPECT_THROW(ns.follow(q, 0.01, foreign), BadInput);
 }
 
 TEST(NumericSingularities, BadInputIsRefusedWithAMessage) {

@@ -273,6 +273,8 @@ ScenarioSimulation::ScenarioSimulation(Scenario scenario) : sc_(std::move(scenar
         g.options.singularities = closed;
       else
         g.options.singularities = findSingularities(*model, point);
+    } catch (const Unsupported& e) {
+      throw Unsupported(sc.where("controller.factor") + ": [controller] factor '" + g.options.factor + "': " + e.what());
     } catch (const std::invalid_argument& e) {
       throw UsageError(sc.where("controller.tip") + ": [controller] singularity factors for '" + g.tip + "': " + e.what());
     }

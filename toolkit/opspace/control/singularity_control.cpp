@@ -161,6 +161,9 @@ void SingularityController::servo(const ControllerContext& ctx, Eigen::VectorXd&
     Jsdot_qdot = (gp - gm).dot(ctx.qdot) / (2.0 * h);
   }
   const Eigen::VectorXd here_u = here.u, here_v = here.v;
+  double followed_value = s_;
+  for (const SingularityFactor& x : here.factors)
+    if (x.name == options_.factor) followed_value = x.value;
   last_factors_ = std::move(here);
 
   // Neighbourhood events (eq. 28).
@@ -176,9 +179,10 @@ void SingularityController::servo(const ControllerContext& ctx, Eigen::VectorXd&
     entry_rate_sign_ = sdot_ >= 0 ? 1.0 : -1.0;
   }
   in_region_ = w_ > 0;
-  if (numeric_) {  // latch sigma_min's pair while in the region, release it on leaving
+  if (numeric_) {  // latch sigma_min's pair in the region; release it once sigma_min is beyond too
     if (in_region_ && latched_u_.size() == 0) latched_u_ = here_u, latched_v_ = here_v;
-    if (!in_region_) latched_u_.resize(0), latched_v_.resize(0);
+    if (!in_region_ && std::abs(followed_value) >= options_.eta * (1.0 + options_.band))
+      latched_u_.resize(0), latched_v_.resize(0);
   }
 
   // The posture task, as joint torques projected below the task levels: Gamma_0 = A qddot*_0 + b + g.

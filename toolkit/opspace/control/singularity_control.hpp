@@ -73,8 +73,9 @@ struct SingularityControlOptions {
   double s_damping = 1e-3;    ///< level 2's damping, relative to its unprojected l_max
   double damping = 0.1;       ///< dls: rho, absolute (units of Lambda^-1)
   double truncation = 0.02;   ///< truncation: eigenvalues of Lambda^-1 below this are dropped
-  /// Numeric factor (sigma_min) only: inside the blended region use s = u^T J(q) v on the
-  /// singular pair latched at the entry (smooth). false: the followed sigma_min throughout,
+  /// Numeric factor (sigma_min) only: inside the blended region (|s| < eta (1 + band)) use
+  /// s = u^T J(q) v on the singular pair latched at the entry (smooth), released once both it
+  /// and the followed sigma_min are beyond the region (so w stays continuous). false: the followed sigma_min throughout,
   /// which is a cone at a singular set of codimension two (the Panda's flange task; measured
   /// there: a 647 N m torque step at the apex), kept to show what the latch does.
   bool latch_pair = true;
@@ -135,7 +136,7 @@ class SingularityController final : public Controller {
   double peak_tau_ = 0, peak_step_ = 0, peak_transition_step_ = 0, peak_perp_error_ = 0;
   Eigen::VectorXd last_tau_;
   std::optional<SingularityFactors> last_factors_;  ///< at the previous tick (follow())
-  const NumericSingularityModel* numeric_ = nullptr;  ///< set when the factor is sigma_min
+  const NumericSingularityModel* numeric_ = nullptr;  ///< the factor is sigma_min and latch_pair is set
   Eigen::VectorXd latched_u_, latched_v_;             ///< sigma_min's pair, latched at the entry
   Eigen::Vector3d x_desired_ = Eigen::Vector3d::Zero();
   std::vector<NeighbourhoodEvent> events_;

@@ -157,6 +157,9 @@ SingularityFactor NumericSingularityModel::latched(const Eigen::VectorXd& q, con
 SingularityFactors NumericSingularityModel::evaluate(const Eigen::VectorXd& q, double eta) const { return at(q, eta, nullptr); }
 
 SingularityFactors NumericSingularityModel::follow(const Eigen::VectorXd& q, double eta, const SingularityFactors& previous) const {
+  if (previous.u.size() != point_.task.size() || previous.v.size() != tree_.nq())
+    throw BadInput("numeric singularity factor: `previous` is not the factors of this task (it carries no singular pair "
+                   "of size " + std::to_string(point_.task.size()) + " x " + std::to_string(tree_.nq()) + ")");
   return at(q, eta, &previous);
 }
 

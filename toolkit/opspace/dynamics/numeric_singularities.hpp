@@ -44,6 +44,7 @@ class NumericSingularityModel final : public SingularityModel {
   std::string task() const override { return task_; }
   std::vector<std::string> factorNames() const override { return {kFactor}; }
   SingularityFactors evaluate(const Eigen::VectorXd& q, double eta = 0.05) const override;
+  /// Throws BadInput for a `previous` without this task's singular pair (another model's factors).
   SingularityFactors follow(const Eigen::VectorXd& q, double eta, const SingularityFactors& previous) const override;
   bool analytic() const override { return false; }
 
@@ -51,7 +52,7 @@ class NumericSingularityModel final : public SingularityModel {
   Eigen::MatrixXd jacobian(const Eigen::VectorXd& q) const;
   /// The factor of a fixed singular pair, s(q) = u^T J(q) v with its gradient u^T (dJ/dq_k) v:
   /// a smooth function of q (linear in J) that equals sigma_min where (u, v) is J's last pair.
-  /// The section 5.3 controller latches the pair at the entry into D (near a singular set of
+  /// The section 5.3 controller latches the pair at the entry into its blended region (near a singular set of
   /// codimension two, where sigma_min is a cone, sigma_min itself has no smooth extension).
   /// Throws BadInput for u, v of the wrong sizes.
   SingularityFactor latched(const Eigen::VectorXd& q, const Eigen::VectorXd& u, const Eigen::VectorXd& v, double eta) const;
