@@ -71,59 +71,13 @@ ReducedInertiaCheck checkAt(const MacroMiniModel& mm, const Model& api, Data& da
   return checkReducedInertia(r.joint.A, r.task.J, mm.partition.macro, mm.partition.mini);
 }
 
-// The split of a one-shot description checked against the file loaded whole: the composed A and J
-// at q against the file's at the same joint values (coordinates matched by name). Relative
-// max-norm residuals.
-struct SplitCheck {
-  double A = 0, J = 0;
-  bool passed() const { return A <= 1e-10 && J <= 1e-10; }
-};
-
-// The composed system's index of each coordinate of the file loaded whole (names "macro/<c>",
-// "mini/<c>" against "<c>").
-std::vector<int> fileToComposed(const RobotModel& file, const RobotModel& composed) {
-  std::vector<int> idx;
-  const auto& names = composed.coordinateNames();
-  for (const auto& n : file.coordinateNames()) {
-    int found = -1;
-    for (size_t i = 0; i < names.size(); ++i)
-      if (names[i] == MacroMiniSystem::kMacroPrefix + n || names[i] == MacroMiniSystem::kMiniPrefix + n) found = static_cast<int>(i);
-    if (found < 0) throw BadInput(file.name() + ": coordinate '" + n + "' is missing from the split system");
-    idx.push_back(found);
-  }
-  if (idx.size() != names.size()) throw BadInput(file.name() + ": the split system has other coordinates than the file");
-  return idx;
-}
-
-SplitCheck checkSplit(const MacroMiniModel& mm, const Data& composed, const Eigen::VectorXd& q) {
-  const auto file = std::make_shared<RobotModel>(RobotModel::fromUrdfFile(mm.shipped.macro_path));
-  const std::vector<int> idx = fileToComposed(*file, *mm.model);
-  Eigen::VectorXd q_file(file->nq());
-  for (size_t i = 0; i < idx.size(); ++i) q_file(static_cast<Eigen::Index>(i)) = q(idx[i]);
-  OperationalPoint point = mm.shipped.miniPoint();
-  const Model api(file, {point});
-  Data data(api);
-  compute(api, data, q_file, Eigen::VectorXd::Zero(file->nv()));
-  const Eigen::MatrixXd& A = composed.result().joint.A;
-  const Eigen::MatrixXd& J = composed.result().task.J;
-  Eigen::MatrixXd A_file(A.rows(), A.cols()), J_file(J.rows(), J.cols());
-  for (size_t i = 0; i < idx.size(); ++i) {
-    J_file.col(idx[i]) = data.result().task.J.col(static_cast<Eigen::Index>(i));
-    for (size_t j = 0; j < idx.size(); ++j) A_file(idx[i], idx[j]) = data.result().joint.A(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
-  }
-  SplitCheck c;
-  c.A = (A - A_file).cwiseAbs().maxCoeff() / std::max(1e-300, A_file.cwiseAbs().maxCoeff());
-  c.J = (J - J_file).cwiseAbs().maxCoeff() / std::max(1e-300, J_file.cwiseAbs().maxCoeff());
-  return c;
-}
-
 int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json, bool split) {
   std::ostream& out = textOut(json);
   const OperationalPoint point = mm.shipped.operationalPoint();
   const Model api(mm.model, {point});
   Data data(api);
   const ReducedInertiaCheck c = checkAt(mm, api, data, q);
-  const SplitCheck split_check = split ? checkSplit(mm, data, q) : SplitCheck{};
+  const SplitCheck split_check = split ? checkSplit(RobotModel::fromUrdfFile(mm.shipped.macro_path), mm, q) : SplitCheck{};
   const bool verdict = c.holds && split_check.passed();
   out << mm.shipped.name << ": " << mm.shipped.description << "\n"
             << "task " << point.task.describe() << " at " << point.link << "; macro coordinates "
@@ -175,7 +129,7 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json, bool
   }
   if (split)
     out << "\nsplit at the mini's first joint, against " << mm.shipped.macro_path << " loaded whole: |dA|/|A| = "
-        << split_check.A << ", |dJ|/|J| = " << split_check.J << " (bound 1e-10)\n";
+        << split_check.A << ", |dJ|/|J| = " << split_check.J << ", pose of the point " << split_check.pose << " (bound 1e-10)\n";
   out << "\nresult: " << (c.holds ? "HOLDS" : "VIOLATED") << (!split_check.passed() ? " (the split FAILED)" : "")
       << "\n";
   if (json) {
@@ -194,7 +148,8 @@ int printOne(const MacroMiniModel& mm, const Eigen::VectorXd& q, bool json, bool
                           {"free_mini_jacobian_norm", toJson(c.free_mini_jacobian_norm)}, {"equality_directions", equality},
                           {"effective_masses", masses}, {"holds", c.holds}};
     if (split) doc["split"] = {{"file", mm.shipped.macro_path}, {"A_residual", toJson(split_check.A)},
-                               {"J_residual", toJson(split_check.J)}, {"passed", split_check.passed()}};
+                               {"J_residual", toJson(split_check.J)}, {"pose_residual", toJson(split_check.pose)},
+                               {"passed", split_check.passed()}};
     doc["passed"] = verdict;
     printJson(doc);
   }
@@ -238,7 +193,7 @@ int runTheorem2(const Theorem2Args& a) {
                        std::to_string(mm.model->nq()) + " coordinates");
     Eigen::VectorXd q = given;
     if (one_shot) {  // given in the file's order
-      const std::vector<int> idx = fileToComposed(RobotModel::fromUrdfFile(a.urdf), *mm.model);
+      const std::vector<int> idx = splitCoordinateIndex(RobotModel::fromUrdfFile(a.urdf), *mm.model);
       for (size_t i = 0; i < idx.size(); ++i) q(idx[i]) = given(static_cast<Eigen::Index>(i));
     }
     return printOne(mm, q, a.json, one_shot);

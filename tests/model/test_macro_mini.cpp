@@ -3,6 +3,9 @@
 // the coordinate partition, and the mini alone (base welded at the mount's pose) against the
 // combined system's mini block.
 
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <Simbody.h>
 #include <gtest/gtest.h>
 
@@ -120,6 +123,61 @@ TEST(SplitMacroMini, ThePartsComposedAgainAreTheFileWhole) {
     worst_wrong = std::max(worst_wrong, (c.joint.A - b.joint.A).cwiseAbs().maxCoeff() / b.joint.A.cwiseAbs().maxCoeff());
   }
   EXPECT_GT(worst_wrong, 1e-4);
+}
+
+// checkSplit, the verifier `theorem2 --urdf` reports: the split of a user's combined file passes
+// against the file loaded whole at random q, and fails on two named wrong splits (copies of the
+// file loaded as the split system): the mini mounted 1 cm off its place (on this x-y base a
+// constant offset that A and J cannot see: the pose residual does), and a mini link's mass
+// changed (A differs, J and the pose do not).
+TEST(SplitMacroMini, CheckSplitPassesTheSplitAndFailsNamedWrongOnes) {
+  const std::string path = std::string(OPSPACE_TEST_DATA) + "/user_systems/xy_base_with_arm.urdf";
+  const RobotModel whole = RobotModel::fromUrdfFile(path);
+  auto splitOf = [](const std::string& file) {
+    return loadMacroMini(macroMiniFromCombinedUrdf(file, "j1", "tip", Eigen::Vector3d::Zero(), "planar"));
+  };
+  const MacroMiniModel right = splitOf(path);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("opspace_split_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto edited = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string t = text;
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    t.replace(at, from.size(), to);
+    std::ofstream(dir / name) << t;
+    return splitOf((dir / name).string());
+  };
+  const MacroMiniModel moved = edited("moved.urdf", "<origin xyz=\"0.1 0 0.05\"", "<origin xyz=\"0.11 0 0.05\"");
+  const MacroMiniModel heavier = edited("heavier.urdf", "<mass value=\"0.8\"/>", "<mass value=\"0.9\"/>");
+  RandomConfigurations rnd;
+  double worst = 0, moved_min = 1e9, heavier_A_min = 1e9, heavier_J_max = 0;
+  for (int k = 0; k < 10; ++k) {
+    const Eigen::VectorXd q_file = rnd.q(whole);
+    Eigen::VectorXd q(q_file.size());
+    const std::vector<int> idx = splitCoordinateIndex(whole, *right.model);
+    for (size_t i = 0; i < idx.size(); ++i) q(idx[i]) = q_file(static_cast<Eigen::Index>(i));
+    const SplitCheck ok = checkSplit(whole, right, q);
+    EXPECT_TRUE(ok.passed()) << ok.A << " " << ok.J << " " << ok.pose;
+    worst = std::max({worst, ok.A, ok.J, ok.pose});
+    const SplitCheck m = checkSplit(whole, moved, q);
+    EXPECT_FALSE(m.passed());
+    moved_min = std::min(moved_min, m.pose);
+    const SplitCheck h = checkSplit(whole, heavier, q);
+    EXPECT_FALSE(h.passed());
+    heavier_A_min = std::min(heavier_A_min, h.A);
+    heavier_J_max = std::max({heavier_J_max, h.J, h.pose});
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_NEAR(moved_min, 0.01, 1e-9);  // the 1 cm
+  EXPECT_GT(heavier_A_min, 1e-4);
+  EXPECT_LT(heavier_J_max, 1e-12);  // mass does not enter J
+  EXPECT_THROW(checkSplit(whole, right, Eigen::VectorXd::Zero(2)), BadInput);
+  EXPECT_THROW(checkSplit(RobotModel::fromUrdfFile(std::string(OPSPACE_TEST_DATA) + "/planar_3r_on_3r.urdf"), right,
+                          Eigen::VectorXd::Zero(right.model->nq())),
+               BadInput);  // another file's coordinates
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SplitMacroMini, BadSplitsNameTheFileAndTheJoint) {

@@ -1,13 +1,16 @@
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/errors.hpp>
 
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <cmath>
 #include <stdexcept>
 
 #include <Simbody.h>
 
 #include <opspace/model/detail/urdf_compose.hpp>
+#include <opspace/compute.hpp>
 #include <opspace/dynamics/task_jacobian.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/io/detail/toml_reader.hpp>
@@ -148,6 +151,50 @@ MiniAlone miniAloneAt(const MacroMiniModel& mm, const Eigen::VectorXd& q) {
   return {RobotModel::fromUrdfString(miniAloneUrdf(mm.shipped.spec, tk.R_BL * mm.shipped.spec.mount_R, tk.p_BP),
                                      mm.shipped.name + " mini alone"),
           q_mini};
+}
+
+std::vector<int> splitCoordinateIndex(const RobotModel& whole, const RobotModel& composed) {
+  std::vector<int> idx;
+  const auto& names = composed.coordinateNames();
+  for (const auto& n : whole.coordinateNames()) {
+    int found = -1;
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == MacroMiniSystem::kMacroPrefix + n || names[i] == MacroMiniSystem::kMiniPrefix + n) found = static_cast<int>(i);
+    if (found < 0) throw BadInput(whole.name() + ": coordinate '" + n + "' is missing from the split system");
+    idx.push_back(found);
+  }
+  if (idx.size() != names.size()) throw BadInput(whole.name() + ": the split system has other coordinates than the file");
+  return idx;
+}
+
+SplitCheck checkSplit(const RobotModel& whole, const MacroMiniModel& mm, const Eigen::VectorXd& q) {
+  if (q.size() != mm.model->nq())
+    throw BadInput("split check: q has " + std::to_string(q.size()) + " values; " + mm.shipped.name + " has " +
+                   std::to_string(mm.model->nq()) + " coordinates");
+  const std::vector<int> idx = splitCoordinateIndex(whole, *mm.model);
+  Eigen::VectorXd q_file(whole.nq());
+  for (size_t i = 0; i < idx.size(); ++i) q_file(static_cast<Eigen::Index>(i)) = q(idx[i]);
+  const Model split_api(mm.model, {mm.shipped.operationalPoint()});
+  Data split_data(split_api);
+  compute(split_api, split_data, q, Eigen::VectorXd::Zero(mm.model->nv()));
+  const Model whole_api = Model::referencing(whole, {mm.shipped.miniPoint()});
+  Data whole_data(whole_api);
+  compute(whole_api, whole_data, q_file, Eigen::VectorXd::Zero(whole.nv()));
+  const Eigen::MatrixXd& A = split_data.result().joint.A;
+  const Eigen::MatrixXd& J = split_data.result().task.J;
+  Eigen::MatrixXd A_file(A.rows(), A.cols()), J_file(J.rows(), J.cols());
+  for (size_t i = 0; i < idx.size(); ++i) {
+    J_file.col(idx[i]) = whole_data.result().task.J.col(static_cast<Eigen::Index>(i));
+    for (size_t j = 0; j < idx.size(); ++j)
+      A_file(idx[i], idx[j]) = whole_data.result().joint.A(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+  }
+  SplitCheck c;
+  c.A = (A - A_file).cwiseAbs().maxCoeff() / std::max(1e-300, A_file.cwiseAbs().maxCoeff());
+  c.J = (J - J_file).cwiseAbs().maxCoeff() / std::max(1e-300, J_file.cwiseAbs().maxCoeff());
+  const TaskKinematics& ts = split_data.result().task;
+  const TaskKinematics& tw = whole_data.result().task;
+  c.pose = (ts.p_BP - tw.p_BP).norm() + (ts.R_BL - tw.R_BL).cwiseAbs().maxCoeff();
+  return c;
 }
 
 }  // namespace opspace

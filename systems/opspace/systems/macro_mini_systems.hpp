@@ -59,4 +59,21 @@ struct MiniAlone {
 };
 MiniAlone miniAloneAt(const MacroMiniModel& mm, const Eigen::VectorXd& q);
 
+/// The split of a combined description (macroMiniFromCombinedUrdf) checked against the file
+/// loaded whole, the route `theorem2 --urdf` reports: A and J of the composed system at q
+/// against those of `whole` (the combined file as one model) at the same joint values, its
+/// coordinates matched by name: relative max-norm residuals of A and J, and the operational
+/// point's pose (position in m plus the largest rotation-matrix entry difference), which A and J
+/// do not see when the mini is moved by a constant offset along a prismatic macro.
+struct SplitCheck {
+  double A = 0, J = 0, pose = 0;
+  static constexpr double kTolerance = 1e-10;
+  bool passed() const { return A <= kTolerance && J <= kTolerance && pose <= kTolerance; }
+};
+/// The composed system's index of each coordinate of `whole` ("macro/<c>" or "mini/<c>" for
+/// "<c>"). Throws BadInput when a coordinate is missing or the split has others.
+std::vector<int> splitCoordinateIndex(const RobotModel& whole, const RobotModel& composed);
+/// Throws BadInput for a q of the wrong size or coordinates that do not match.
+SplitCheck checkSplit(const RobotModel& whole, const MacroMiniModel& mm, const Eigen::VectorXd& q);
+
 }  // namespace opspace
