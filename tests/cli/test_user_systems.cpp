@@ -589,7 +589,7 @@ TEST(UserSystems, VerifierSamplesFollowTheStudyRangeRules) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("'base_x': its limits [-999999, 999999] m look like placeholders"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("sampled in [-1, 1] m instead"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("'j1': its limits [-10, 10] rad span more than a turn; sampled over one turn"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'j1': its limits [-10, 10] rad span more than two turns; sampled over one turn"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("'j2': its limits [0.3, 0.3] have zero width; the coordinate is held at 0.3"), std::string::npos) << r.err;
   std::ifstream in(dir.path / "t1" / "manifest.json");
   const auto manifest = nlohmann::json::parse(in);

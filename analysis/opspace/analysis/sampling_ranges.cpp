@@ -31,9 +31,9 @@ SamplingRanges samplingRanges(const RobotModel& model) {
            << ", " << centre + 1.0 << "] m instead";
       lo = centre - 1.0, hi = centre + 1.0;
       r.notes.push_back(note.str());
-    } else if (!slide && width > 2 * M_PI + 1e-9) {
+    } else if (!slide && width > 4 * M_PI + 1e-9) {
       const double start = lo <= -M_PI && hi >= M_PI ? -M_PI : lo;
-      note << "rad span more than a turn; sampled over one turn, [" << start << ", " << start + 2 * M_PI << "], instead";
+      note << "rad span more than two turns; sampled over one turn, [" << start << ", " << start + 2 * M_PI << "], instead";
       lo = start, hi = start + 2 * M_PI;
       r.notes.push_back(note.str());
     } else if (!(width > 0)) {

@@ -1,6 +1,7 @@
 // What the claims share: the judged check, the product's routes, the sampled configurations.
 
 #include <opspace/studies/paper/claims.hpp>
+#include <opspace/analysis/sampling_ranges.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -174,10 +175,12 @@ const std::vector<double>& massRatioScales() {
 std::vector<ClaimSample> claimSamples(const RobotModel& model, const Eigen::VectorXd* nominal, int random, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  // The joint limits with the study rules for placeholder, over-a-turn and zero-width ones
+  // (a user's system in `paper --systems` may have them).
+  const SamplingRanges ranges = samplingRanges(model);
   const int n = model.nq();
-  auto lower = [&](int i) { return std::isfinite(lo(i)) ? lo(i) : -M_PI; };
-  auto upper = [&](int i) { return std::isfinite(hi(i)) ? hi(i) : M_PI; };
+  auto lower = [&](int i) { return ranges.lo(i); };
+  auto upper = [&](int i) { return ranges.hi(i); };
   auto velocity = [&] {
     Eigen::VectorXd v(model.nv());
     for (int i = 0; i < model.nv(); ++i) v(i) = unit(rng);  // rad/s or m/s: the Coriolis terms matter
