@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <opspace/analysis/sampling_ranges.hpp>
 #include <opspace/model/robot_model.hpp>
 #include <opspace/dynamics/operational_point.hpp>
 #include <opspace/model.hpp>
@@ -45,7 +46,7 @@ class StudyEvaluator {
   /// more than a turn swept over [-pi, pi]); runStudy prints them and the manifest keeps them.
   const std::vector<std::string>& warnings() const { return warnings_; }
   /// A prismatic joint's limits wider than this (m) are placeholders, not a range to sweep.
-  static constexpr double kPlaceholderTravel = 100.0;
+  static constexpr double kPlaceholderTravel = opspace::kPlaceholderTravel;  // analysis/sampling_ranges
 
  private:
   struct Point;

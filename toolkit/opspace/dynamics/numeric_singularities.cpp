@@ -73,13 +73,34 @@ Eigen::MatrixXd taskRows(const OperationalPoint& p, const Eigen::MatrixXd& X) {
 }
 }  // namespace
 
+namespace {
+// The task Jacobian at q (with the pose it came from), and the gradient u^T (dJ/dq_k) v of u^T J v.
+struct TaskJacobian {
+  Eigen::MatrixXd J;
+  KinematicTree::Pose pose;
+};
+TaskJacobian taskJacobian(const KinematicTree& tree, int body, const Eigen::Vector3d& p_B, const OperationalPoint& point,
+                          const Eigen::VectorXd& q) {
+  TaskJacobian t;
+  tree.forwardKinematics(q, t.pose);
+  Eigen::MatrixXd J0;
+  tree.jacobian(t.pose, body, p_B, J0);
+  t.J = taskRows(point, J0);
+  return t;
+}
+Eigen::VectorXd pairGradient(const KinematicTree& tree, int body, const Eigen::Vector3d& p_B, const OperationalPoint& point,
+                             const KinematicTree::Pose& pose, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+  std::vector<Eigen::MatrixXd> dJ;
+  tree.jacobianDerivatives(pose, body, p_B, dJ);
+  Eigen::VectorXd g(tree.nq());
+  for (int k = 0; k < tree.nq(); ++k) g(k) = u.dot(taskRows(point, dJ[static_cast<size_t>(k)]) * v);
+  return g;
+}
+}  // namespace
+
 Eigen::MatrixXd NumericSingularityModel::jacobian(const Eigen::VectorXd& q) const {
   check(q);
-  KinematicTree::Pose pose;
-  tree_.forwardKinematics(q, pose);
-  Eigen::MatrixXd J;
-  tree_.jacobian(pose, body_, p_B_, J);
-  return taskRows(point_, J);
+  return taskJacobian(tree_, body_, p_B_, point_, q).J;
 }
 
 double NumericSingularityModel::gap(const Eigen::VectorXd& q) const {
@@ -89,11 +110,8 @@ double NumericSingularityModel::gap(const Eigen::VectorXd& q) const {
 
 SingularityFactors NumericSingularityModel::at(const Eigen::VectorXd& q, double eta, const SingularityFactors* previous) const {
   check(q);
-  KinematicTree::Pose pose;
-  tree_.forwardKinematics(q, pose);
-  Eigen::MatrixXd J0;
-  tree_.jacobian(pose, body_, p_B_, J0);
-  const Eigen::MatrixXd J = taskRows(point_, J0);
+  const TaskJacobian tj = taskJacobian(tree_, body_, p_B_, point_, q);
+  const Eigen::MatrixXd& J = tj.J;
   const Eigen::Index m = J.rows(), n = J.cols();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::VectorXd& sigma = svd.singularValues();
@@ -119,10 +137,7 @@ SingularityFactors NumericSingularityModel::at(const Eigen::VectorXd& q, double 
               ") vanishes";
   f.value = sign * sigma(m - 1);
   f.eta = eta;
-  std::vector<Eigen::MatrixXd> dJ;
-  tree_.jacobianDerivatives(pose, body_, p_B_, dJ);
-  f.gradient.resize(n);
-  for (Eigen::Index k = 0; k < n; ++k) f.gradient(k) = u.dot(taskRows(point_, dJ[static_cast<size_t>(k)]) * v);
+  f.gradient = pairGradient(tree_, body_, p_B_, point_, tj.pose, u, v);
   SingularityFactors out;
   out.u = u;
   out.v = v;
@@ -138,19 +153,13 @@ SingularityFactor NumericSingularityModel::latched(const Eigen::VectorXd& q, con
   if (u.size() != point_.task.size() || v.size() != tree_.nq())
     throw BadInput("numeric singularity factor: a latched pair needs u of size " + std::to_string(point_.task.size()) +
                    " and v of size " + std::to_string(tree_.nq()));
-  KinematicTree::Pose pose;
-  tree_.forwardKinematics(q, pose);
-  Eigen::MatrixXd J0;
-  tree_.jacobian(pose, body_, p_B_, J0);
-  std::vector<Eigen::MatrixXd> dJ;
-  tree_.jacobianDerivatives(pose, body_, p_B_, dJ);
+  const TaskJacobian tj = taskJacobian(tree_, body_, p_B_, point_, q);
   SingularityFactor f;
   f.name = kFactor;
-  f.meaning = "u^T J v on the singular pair latched at the entry into D";
-  f.value = u.dot(taskRows(point_, J0) * v);
+  f.meaning = "u^T J v on the singular pair latched at the entry into the blended region";
+  f.value = u.dot(tj.J * v);
   f.eta = eta;
-  f.gradient.resize(tree_.nq());
-  for (int k = 0; k < tree_.nq(); ++k) f.gradient(k) = u.dot(taskRows(point_, dJ[static_cast<size_t>(k)]) * v);
+  f.gradient = pairGradient(tree_, body_, p_B_, point_, tj.pose, u, v);
   return f;
 }
 
