@@ -42,6 +42,7 @@ add_library(opspace_toolkit
   opspace/dynamics/kinematic_tree.cpp
   opspace/dynamics/operational_space_kernel.cpp
   opspace/dynamics/detail/kernel_dense_algebra.cpp
+  opspace/dynamics/detail/small_symmetric_eigenvalues.cpp
   opspace/dynamics/operational_space_model.cpp
   opspace/dynamics/orientation_representation.cpp
   opspace/dynamics/task_coordinates.cpp

@@ -42,6 +42,7 @@
 #include <opspace/compute.hpp>
 #include <opspace/model/random_chain.hpp>
 #include <opspace/io/detail/allocation_counter.hpp>
+#include <opspace/dynamics/detail/small_symmetric_eigenvalues.hpp>
 #include <opspace/dynamics/operational_space_kernel.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
 #include <opspace/systems/shipped_robots.hpp>
@@ -243,6 +244,43 @@ void BM_ReportRefactor(benchmark::State& st, const std::string& name) {
     benchmark::DoNotOptimize(out.mu);
   });
   st.counters["n"] = c.model.nq();
+}
+
+// The report's spectrum of Lambda^-1 (#21): the fixed-size values-only solver
+// (detail/small_symmetric_eigenvalues) against Eigen's SelfAdjointEigenSolver, on the Lambda^-1
+// of the case's states; max_diff is the worst difference relative to the largest eigenvalue.
+template <bool kEigen>
+void BM_SymmetricEigenvalues(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> mats;
+  for (size_t i = 0; i < c.q.size(); ++i) {
+    kernel.update(c.q[i], c.qdot[i], *ws);
+    mats.push_back(ws->Lambda_inv);
+  }
+  const int m = static_cast<int>(mats[0].rows());
+  double worst = 0;
+  for (const auto& M : mats) {
+    double v[6];
+    opspace::detail::smallSymmetricEigenvalues(M.data(), m, m, v);
+    const Eigen::VectorXd ref = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly).eigenvalues();
+    for (int k = 0; k < m; ++k) worst = std::max(worst, std::abs(v[k] - ref(k)) / ref(m - 1));
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> eig(m);
+  measure(st, mats.size(), [&](size_t i) {
+    if constexpr (kEigen) {
+      eig.compute(mats[i], Eigen::EigenvaluesOnly);
+      benchmark::DoNotOptimize(eig.eigenvalues().data());
+    } else {
+      double v[6];
+      opspace::detail::smallSymmetricEigenvalues(mats[i].data(), m, m, v);
+      benchmark::DoNotOptimize(v);
+    }
+  });
+  st.counters["max_diff"] = worst;
+  st.counters["m"] = m;
 }
 
 // The kernel with the small workspace bound (MaxDof = 8), where the chain fits.
@@ -534,6 +572,10 @@ void registerAll() {
 #endif
     benchmark::RegisterBenchmark(("BM_LambdaInvCrba/" + c).c_str(), BM_LambdaInvCrba, c);
     benchmark::RegisterBenchmark(("BM_LambdaInvArticulated/" + c).c_str(), BM_LambdaInvArticulated, c);
+  }
+  for (const std::string& c : {std::string("panda"), std::string("puma560"), std::string("chain3")}) {
+    benchmark::RegisterBenchmark(("BM_SymmetricEigenvalues/" + c).c_str(), BM_SymmetricEigenvalues<false>, c);
+    benchmark::RegisterBenchmark(("BM_SymmetricEigenvaluesEigen/" + c).c_str(), BM_SymmetricEigenvalues<true>, c);
   }
   for (const std::string& c : {std::string("panda"), std::string("puma560")}) {
     benchmark::RegisterBenchmark(("BM_SlowLayer/" + c).c_str(), BM_SlowLayer, c);

@@ -13,6 +13,9 @@
 #include <opspace/io/detail/allocation_counter.hpp>
 #include <opspace/dynamics/operational_space_kernel.hpp>
 #include <opspace/systems/shipped_robots.hpp>
+#include <opspace/compute.hpp>
+#include <opspace/model.hpp>
+#include <opspace/data.hpp>
 #include "support/random_configurations.hpp"
 
 
@@ -30,6 +33,17 @@ TEST(KernelAllocations, TheCounterCounts) {
               std::vector<double> v(100);
               v[3] = 1;
               EXPECT_EQ(v[3], 1.0);
+            }),
+            1);
+}
+
+// Eigen's dynamic matrices allocate through std::malloc, not operator new: the counter must see
+// them too, or a zero below would be a blind spot (the report path was one before #21).
+TEST(KernelAllocations, TheCounterCountsEigenHeapStorage) {
+  if (!opspace::allocation_counter::kCountsMalloc) GTEST_SKIP() << "sanitizer build: only operator new is counted";
+  EXPECT_GE(allocationsDuring([] {
+              Eigen::MatrixXd M = Eigen::MatrixXd::Identity(7, 7);
+              EXPECT_EQ(M(6, 6), 1.0);
             }),
             1);
 }
@@ -89,6 +103,38 @@ TEST(KernelAllocations, NoneInTheUpdateTheSlowLayerOrTheServoStep) {
   OperationalPoint tip;
   tip.link = "tip";
   expectNoAllocation<kKernelLargeDof>(RobotModel::fromUrdfString(randomChainUrdf(12, rng), "chain12"), tip, "12-joint chain");
+}
+
+// The whole report (#21): compute(model, data, q, qdot) fills everything inspect --json gives,
+// eigenvalues and det(J J^T) included, with no heap allocation once Data has its sizes (the
+// first call sizes the report's matrices). The counter sees Eigen's storage (test above).
+TEST(KernelAllocations, NoneInTheReportOnceSized) {
+  for (const std::string name : {"panda", "puma560", "planar_3r"}) {
+    const ShippedRobot robot = findShippedRobot(name);
+    OperationalPoint P;
+    P.link = robot.tip;
+    P.p_L = robot.point;
+    P.task = TaskSelection::parse(robot.task);
+    const RobotModel robot_model = RobotModel::fromUrdfFile(robot.urdf_path);
+    const Model model = Model::referencing(robot_model, {P});
+    ASSERT_EQ(model.route(), ModelRoute::Kernel) << name;
+    Data data(model);
+    RandomConfigurations rnd;
+    std::vector<Eigen::VectorXd> qs, qdots;
+    for (int i = 0; i < 50; ++i) qs.push_back(rnd.q(robot_model)), qdots.push_back(rnd.qdot(robot_model));
+    compute(model, data, qs[0], qdots[0]);
+    int regular = 0;
+    EXPECT_EQ(allocationsDuring([&] {
+                for (size_t i = 0; i < qs.size(); ++i) {
+                  compute(model, data, qs[i], qdots[i]);
+                  regular += data.result(0).singular ? 0 : 1;
+                }
+              }),
+              0)
+        << name << ": compute (the report)";
+    EXPECT_GT(regular, 40) << name;  // the regular path was the one measured
+    EXPECT_TRUE(data.result(0).Lambda_inv_eigenvalues.allFinite()) << name;
+  }
 }
 
 }  // namespace

@@ -54,6 +54,9 @@ void expectSameReport(const OperationalSpaceModel& a, const OperationalSpaceMode
   EXPECT_TRUE(matricesNear(a.Lambda_inv_eigenvalues, ref.Lambda_inv_eigenvalues, tol, 1e-13)) << what << " eig";
   EXPECT_EQ(a.singular, ref.singular) << what;
   EXPECT_EQ(a.rank, ref.rank) << what;
+  // det(J J^T): the kernel's report takes it from a fixed-size Cholesky, the Simbody route
+  // from Eigen's LU of the dynamic product.
+  EXPECT_NEAR(a.det_JJT, ref.det_JJT, 1e-12 * std::max(1.0, std::abs(ref.det_JJT))) << what << " det(J J^T)";
   if (ref.singular) return;
   const double t = roundoff(static_cast<int>(a.joint.A.rows()), ref.cond_Lambda_inv) + 1e-11;
   ASSERT_TRUE(a.Lambda && a.Jbar && a.N_T && a.mu && a.p && a.Lambda_eigenvalues) << what;

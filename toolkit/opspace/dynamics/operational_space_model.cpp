@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 
+#include "detail/small_symmetric_eigenvalues.hpp"
+
 namespace opspace {
 
 
@@ -55,6 +57,41 @@ double rankTest(const OperationalSpaceOptions& options, OperationalSpaceModel& o
   }
   out.cond_Lambda_inv = l_min > 0 ? l_max / l_min : std::numeric_limits<double>::infinity();
   return l_max;
+}
+// det(J J^T) in fixed-capacity storage (m <= 6 rows): no heap allocation.
+double determinantOfJJT(const Eigen::MatrixXd& J) {
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
+  if (J.rows() > 6) return (J * J.transpose()).determinant();
+  const Eigen::Index m = J.rows();
+  Small JJT(m, m);
+  JJT.noalias() = J * J.transpose();
+  // J J^T is symmetric positive semi-definite: its determinant is the product of the squared
+  // Cholesky pivots. A pivot at or below zero (rank lost to round-off) goes to partial-pivot LU,
+  // which returns the signed round-off value the report has always given there.
+  Small L = JJT;
+  double det = 1;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    double pivot = L(k, k);
+    for (Eigen::Index j = 0; j < k; ++j) pivot -= L(k, j) * L(k, j);
+    if (!(pivot > 0)) return JJT.determinant();
+    det *= pivot;
+    const double inv = 1.0 / std::sqrt(pivot);
+    L(k, k) = pivot * inv;
+    for (Eigen::Index i = k + 1; i < m; ++i) {
+      double v = L(i, k);
+      for (Eigen::Index j = 0; j < k; ++j) v -= L(i, j) * L(k, j);
+      L(i, k) = v * inv;
+    }
+  }
+  return det;
+}
+
+// Copies `from` into an optional matrix, reusing its storage when it has the size.
+template <typename Dense, typename From>
+void assignInto(std::optional<Dense>& to, const From& from) {
+  if (!to) to.emplace(from.rows(), from.cols());
+  to->resize(from.rows(), from.cols());
+  *to = from;
 }
 }  // namespace
 
@@ -136,22 +173,29 @@ void reportFactoredOperationalSpaceModel(const std::string& model_name, const Op
                                          const Eigen::Ref<const Eigen::VectorXd>& p, OperationalSpaceModel& out) {
   const Eigen::MatrixXd& J = out.task.J;
   const int m = static_cast<int>(J.rows());
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(out.Lambda_inv, Eigen::EigenvaluesOnly);
-  out.Lambda_inv_eigenvalues = eig.eigenvalues();
+  // Allocation-free once `out` has its sizes (#21): the spectrum by the fixed-size solver
+  // (detail/small_symmetric_eigenvalues), det(J J^T) in fixed-capacity storage, and every copy
+  // into storage that is already there.
+  out.Lambda_inv_eigenvalues.resize(m);
+  if (m > detail::kSmallSymmetricMax ||
+      !detail::smallSymmetricEigenvalues(out.Lambda_inv.data(), static_cast<int>(out.Lambda_inv.rows()), m,
+                                         out.Lambda_inv_eigenvalues.data()))
+    out.Lambda_inv_eigenvalues =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(out.Lambda_inv, Eigen::EigenvaluesOnly).eigenvalues();
   rankTest(options, out);
   if (out.singular) {  // the eigen-based policies (truncate, damp) need the eigenvectors
     completeOperationalSpaceModel(model_name, options, out);
     return;
   }
-  out.det_JJT = (J * J.transpose()).determinant();
-  out.Lambda = 0.5 * (Lambda + Lambda.transpose());
-  Eigen::VectorXd lambda_eigenvalues(m);
-  for (int i = 0; i < m; ++i) lambda_eigenvalues(i) = 1.0 / out.Lambda_inv_eigenvalues(m - 1 - i);
-  out.Lambda_eigenvalues = std::move(lambda_eigenvalues);
-  out.Jbar = Jbar;
-  out.N_T = N_T;
-  out.mu = mu;
-  out.p = p;
+  out.det_JJT = determinantOfJJT(J);
+  assignInto(out.Lambda, 0.5 * (Lambda + Lambda.transpose()));
+  if (!out.Lambda_eigenvalues) out.Lambda_eigenvalues.emplace(m);
+  out.Lambda_eigenvalues->resize(m);
+  for (int i = 0; i < m; ++i) (*out.Lambda_eigenvalues)(i) = 1.0 / out.Lambda_inv_eigenvalues(m - 1 - i);
+  assignInto(out.Jbar, Jbar);
+  assignInto(out.N_T, N_T);
+  assignInto(out.mu, mu);
+  assignInto(out.p, p);
 }
 
 }  // namespace opspace
