@@ -27,7 +27,7 @@ opspace_test(test_model model/test_urdf_errors.cpp model/test_urdf_loading.cpp m
 target_compile_definitions(test_model PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 opspace_test(test_opspace opspace/test_shipped_robots.cpp opspace/test_operational_space_model.cpp
   opspace/test_orientation_representation.cpp opspace/test_task_coordinates.cpp
-  opspace/test_singularity_measures.cpp opspace/test_numeric_singularities.cpp opspace/test_small_symmetric_eigenvalues.cpp opspace/test_kinematic_tree.cpp opspace/test_operational_space_kernel.cpp
+  opspace/test_singularity_measures.cpp opspace/test_numeric_singularities.cpp opspace/test_small_dense_spectra.cpp opspace/test_kinematic_tree.cpp opspace/test_operational_space_kernel.cpp
   opspace/test_model_api.cpp opspace/test_regularized_inverse.cpp io/test_progress.cpp io/test_enum_names.cpp io/test_csv_writer.cpp)
 target_compile_definitions(test_opspace PRIVATE OPSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Its own binary: it replaces the global operator new to count allocations.

@@ -43,6 +43,7 @@ add_library(opspace_toolkit
   opspace/dynamics/operational_space_kernel.cpp
   opspace/dynamics/detail/kernel_dense_algebra.cpp
   opspace/dynamics/detail/small_symmetric_eigenvalues.cpp
+  opspace/dynamics/detail/small_singular_values.cpp
   opspace/dynamics/operational_space_model.cpp
   opspace/dynamics/orientation_representation.cpp
   opspace/dynamics/task_coordinates.cpp

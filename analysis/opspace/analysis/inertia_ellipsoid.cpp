@@ -22,10 +22,12 @@ InertiaEllipsoid translationalInertiaEllipsoid(const OperationalSpaceModel& osm,
   e.rows = forceRows(task, &e.axes);
   const Eigen::Index d = static_cast<Eigen::Index>(e.rows.size());
   if (d == 0) throw BadInput("inertia ellipsoid: the task " + task.describe() + " has no force rows");
-  Eigen::MatrixXd P(d, d);
+  // At most 3 x 3: fixed-capacity storage, so the eigensolver does no heap work (#21).
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 3, 3>;
+  Small P(d, d);
   for (Eigen::Index i = 0; i < d; ++i)
     for (Eigen::Index j = 0; j < d; ++j) P(i, j) = osm.Lambda_inv(e.rows[static_cast<size_t>(i)], e.rows[static_cast<size_t>(j)]);
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (P + P.transpose()));
+  const Eigen::SelfAdjointEigenSolver<Small> eig(Small(0.5 * (P + P.transpose())));
   const double tol = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 0.0);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   e.mass.resize(d);
@@ -33,11 +35,12 @@ InertiaEllipsoid translationalInertiaEllipsoid(const OperationalSpaceModel& osm,
   e.task_directions.resize(d, d);
   for (Eigen::Index k = 0; k < d; ++k) {  // ascending mu: the largest mass first
     const double mu = eig.eigenvalues()(k);
-    Eigen::VectorXd v = eig.eigenvectors().col(k);
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    v.head(d) = eig.eigenvectors().col(k);
     Eigen::Index big = 0;
     v.cwiseAbs().maxCoeff(&big);
     if (v(big) < 0) v = -v;  // a deterministic sign
-    e.task_directions.col(k) = v;
+    e.task_directions.col(k) = v.head(d);
     for (Eigen::Index i = 0; i < d; ++i) e.directions(e.axes[static_cast<size_t>(i)], k) = v(i);
     e.mass(k) = mu > tol ? 1.0 / mu : kInf;
   }

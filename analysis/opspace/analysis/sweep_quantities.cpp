@@ -58,7 +58,7 @@ std::vector<SweepQuantity> makeRegistry() {
   q.push_back({"condition_number", "cond(Lambda), sigma_min and sigma_max of J", SweepSystem::Model,
                [](const SweepContext&) { return std::vector<std::string>{"cond_lambda", "sigma_min_J", "sigma_max_J"}; },
                [](const SweepContext& c, std::vector<double>& out) {
-                 const JacobianSvd svd = analyzeJacobian(c.osm->task.J);
+                 const JacobianSvd svd = analyzeJacobianValues(c.osm->task.J);
                  out.push_back(c.osm->cond_Lambda_inv);
                  out.push_back(svd.sigma(svd.sigma.size() - 1));
                  out.push_back(svd.sigma(0));
@@ -93,7 +93,7 @@ std::vector<SweepQuantity> makeRegistry() {
                  return cols;
                },
                [](const SweepContext& c, std::vector<double>& out) {
-                 const JacobianSvd svd = analyzeJacobian(c.osm->task.J);
+                 const JacobianSvd svd = analyzeJacobianValues(c.osm->task.J);
                  out.push_back(svd.sigma(0) > 0 ? svd.sigma(svd.sigma.size() - 1) / svd.sigma(0) : 0.0);
                  out.push_back(svd.measure);
                  if (c.singularities)

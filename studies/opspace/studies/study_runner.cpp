@@ -27,6 +27,7 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -206,10 +207,83 @@ void checkStudyBounds(const std::string& where, const StudyEvaluator& ev, const 
   const double bytes = samples * static_cast<double>(ev.columns().size()) * 24.0;
   if (o.shards == 1 && bytes > o.max_output_bytes)  // a shard never assembles samples.csv (study merge does)
     throw UsageError(where + ": samples.csv would be about " + boundFigure(bytes) + " bytes (" + boundFigure(samples) + " samples x " +
-                     std::to_string(ev.columns().size()) + " columns x 24 bytes; it is assembled in memory), more than "
+                     std::to_string(ev.columns().size()) + " columns x 24 bytes), more than "
                      "--max-output-bytes = " + boundFigure(o.max_output_bytes) + "; give --max-output-bytes (Python: max_output_bytes=) to run it anyway, or "
                      "run it as shards (--shard K/N), whose folders keep their chunks without assembling samples.csv");
 }
+
+// samples.csv written as a stream, in chunk order, under a temporary name until finish() has
+// written every chunk and synced it; removed if the run ends without finish(). offer() is called
+// by one thread only (the committer).
+class SamplesStream {
+ public:
+  SamplesStream(const fs::path& folder, const std::string& header, const std::vector<long>& order,
+                const std::vector<long>& computed_now, long total, long C, bool active)
+      : active_(active), folder_(folder), order_(order), computed_now_(computed_now.begin(), computed_now.end()), total_(total), C_(C) {
+    if (!active_) return;
+    tmp_ = folder / (".samples.csv." + std::to_string(::getpid()) + ".tmp");
+    out_.open(tmp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw IoError("cannot create " + tmp_.string() + " (" + std::strerror(errno) + ")");
+    out_.write(header.data(), static_cast<std::streamsize>(header.size()));
+    drain();  // resumed chunks at the front go out at once
+  }
+  ~SamplesStream() {
+    if (!active_ || done_) return;
+    if (out_.is_open()) out_.close();
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+  }
+  SamplesStream(const SamplesStream&) = delete;
+  SamplesStream& operator=(const SamplesStream&) = delete;
+
+  void offer(long chunk, std::string rows) {
+    if (!active_) return;
+    held_.emplace(chunk, std::move(rows));
+    drain();
+  }
+  void finish() {
+    if (!active_) return;
+    drain();
+    if (next_ != order_.size()) throw std::logic_error("study: samples.csv is missing chunk " + std::to_string(order_[next_]));
+    closeChecked(out_, tmp_);
+    std::error_code ec;
+    fs::rename(tmp_, folder_ / "samples.csv", ec);
+    if (ec) throw IoError("cannot rename " + tmp_.string() + " to " + (folder_ / "samples.csv").string() + ": " + ec.message());
+    done_ = true;
+  }
+
+ private:
+  void drain() {
+    while (next_ < order_.size()) {
+      const long k = order_[next_];
+      const auto it = held_.find(k);
+      if (it != held_.end()) {
+        out_.write(it->second.data(), static_cast<std::streamsize>(it->second.size()));
+        held_.erase(it);
+      } else if (!computed_now_.count(k)) {  // resumed: its file was checked whole before the run
+        const fs::path f = folder_ / "chunks" / chunkName(k);
+        std::string why;
+        const std::string text = readAll(f);
+        const auto start = chunkRowsStart(text, std::min(C_, total_ - k * C_), &why);
+        if (!start) throw IoError(f.string() + ": the chunk is damaged (" + why + "); rerun the study to recompute it");
+        out_.write(text.data() + *start, static_cast<std::streamsize>(text.size() - *start));
+      } else {
+        return;  // computed now, not done yet
+      }
+      if (!out_) throw IoError("cannot write " + tmp_.string() + " (" + std::strerror(errno) + "): the disk may be full");
+      ++next_;
+    }
+  }
+
+  bool active_ = false, done_ = false;
+  fs::path folder_, tmp_;
+  std::ofstream out_;
+  std::vector<long> order_;
+  std::set<long> computed_now_;
+  std::map<long, std::string> held_;
+  size_t next_ = 0;
+  long total_ = 0, C_ = 1;
+};
 
 StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   StudySpec spec = spec_in;
@@ -326,34 +400,45 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   std::string error;
   // fsync takes milliseconds of waiting per chunk: one thread does it (and the rename) while the
   // workers go on computing, so a chunk becomes visible only once its bytes are on disk.
+  struct CommitJob {
+    fs::path tmp, final;
+    long chunk = 0;
+    std::string rows;  // the chunk's rows, for samples.csv
+  };
   struct Committer {
     std::mutex m;
     std::condition_variable cv;
-    std::deque<std::pair<fs::path, fs::path>> queue;
+    std::deque<CommitJob> queue;
     bool closing = false;
-    void push(const fs::path& tmp, const fs::path& final) {
+    void push(CommitJob job) {
       {
         std::lock_guard<std::mutex> g(m);
-        queue.emplace_back(tmp, final);
+        queue.push_back(std::move(job));
       }
       cv.notify_one();
     }
   } committer;
+  // samples.csv is streamed (#21) by the committer: each chunk's rows go out in chunk order as
+  // soon as every chunk before it is done, from memory for a chunk computed now and from its
+  // file (checked whole) for a resumed one. Nothing is read back, and samples.csv never has to
+  // fit in memory. A shard has no samples.csv (study merge assembles the shards').
+  SamplesStream samples(res.folder, header, mine, pending, total, C, o.shards == 1);
   auto commit_loop = [&] {
     for (;;) {
-      std::pair<fs::path, fs::path> job;
+      CommitJob job;
       {
         std::unique_lock<std::mutex> g(committer.m);
         committer.cv.wait(g, [&] { return committer.closing || !committer.queue.empty(); });
         if (committer.queue.empty()) return;
-        job = committer.queue.front();
+        job = std::move(committer.queue.front());
         committer.queue.pop_front();
       }
       try {
-        syncPath(job.first);
+        syncPath(job.tmp);
         std::error_code ec;
-        fs::rename(job.first, job.second, ec);
-        if (ec) throw IoError("cannot rename " + job.first.string() + " to " + job.second.string() + ": " + ec.message());
+        fs::rename(job.tmp, job.final, ec);
+        if (ec) throw IoError("cannot rename " + job.tmp.string() + " to " + job.final.string() + ": " + ec.message());
+        if (!failed) samples.offer(job.chunk, std::move(job.rows));
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (error.empty()) error = e.what();
@@ -367,6 +452,8 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   std::vector<std::thread> pool;
   std::thread committer_thread, reporter;
   std::atomic<bool> finished{false};
+  std::mutex finish_mutex;
+  std::condition_variable finish_cv;
   bool stopped = false;
   auto stop_all = [&] {
     if (stopped) return;
@@ -379,7 +466,11 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
     }
     committer.cv.notify_one();
     if (committer_thread.joinable()) committer_thread.join();
-    finished = true;
+    {
+      std::lock_guard<std::mutex> g(finish_mutex);
+      finished = true;
+    }
+    finish_cv.notify_all();
     if (reporter.joinable()) reporter.join();
   };
   struct ThreadGuard {
@@ -415,7 +506,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
           out << chunkFile(text, std::min(C, total - k * C));
           closeChecked(out, tmp, /*sync=*/false);
         }
-        committer.push(tmp, res.folder / "chunks" / chunkName(k));
+        committer.push({tmp, res.folder / "chunks" / chunkName(k), k, std::move(text)});
       }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(error_mutex);
@@ -425,9 +516,12 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   };
   for (int t = 0; t < std::min<int>(threads, std::max<int>(1, static_cast<int>(pending.size()))); ++t) pool.emplace_back(worker, t);
   reporter = std::thread([&] {
+    // Wakes every 100 ms to redraw, and at once when the run finishes (a sleep here used to add
+    // up to 100 ms to every run).
+    std::unique_lock<std::mutex> g(finish_mutex);
     while (!finished) {
       progress.update(static_cast<double>(done));
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      finish_cv.wait_for(g, std::chrono::milliseconds(100), [&] { return finished.load(); });
     }
   });
   stop_all();
@@ -446,9 +540,7 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
   m["shard"] = shard_info;
   m["samples_override"] = overridden ? spec.samples : 0;
   if (o.shards == 1) {
-    std::vector<fs::path> files;
-    for (long k : mine) files.push_back(res.folder / "chunks" / chunkName(k));
-    assembleSamples(res.folder, files, mine, total, C);
+    samples.finish();
     runPlots(spec, res.folder, o.plots, m);
   }
   m["finished_utc"] = utcStamp();

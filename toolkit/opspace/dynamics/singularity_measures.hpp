@@ -31,6 +31,11 @@ struct JacobianSvd {
   int rank = 0;           ///< singular values above relative_tolerance * sigma_max
 };
 JacobianSvd analyzeJacobian(const Eigen::MatrixXd& J, double relative_tolerance = 1e-8);
+/// As analyzeJacobian, without U and V (left empty): sigma, measure, condition and rank. For
+/// m <= 6 rows and n <= 64 columns it takes the fixed-size route of
+/// detail/small_singular_values (no heap work, about a third of JacobiSVD's time with U); beyond
+/// that, Eigen's JacobiSVD without vectors. The studies' sigma columns use it (#21).
+JacobianSvd analyzeJacobianValues(const Eigen::MatrixXd& J, double relative_tolerance = 1e-8);
 
 struct SingularityFactor {
   std::string name;      ///< "elbow", "shoulder", "wrist", "sigma_min", ...

@@ -1,4 +1,8 @@
-// The report's fixed-size symmetric eigensolver (detail/small_symmetric_eigenvalues, #21)
+// The fixed-size dense spectra of #21: the report's symmetric eigensolver
+// (detail/small_symmetric_eigenvalues) and the studies' singular values of J
+// (detail/small_singular_values, analyzeJacobianValues).
+//
+// The eigensolver
 // against spectra built in closed form (Q diag(lambda) Q^T with a random orthogonal Q) and
 // against Eigen's SelfAdjointEigenSolver, for every size 1..6, on the matrices that hurt:
 // repeated, zero and negative eigenvalues, condition numbers to 1e16, diagonal and already
@@ -13,7 +17,10 @@
 #include <random>
 #include <vector>
 
+#include <opspace/dynamics/detail/small_singular_values.hpp>
 #include <opspace/dynamics/detail/small_symmetric_eigenvalues.hpp>
+#include <opspace/dynamics/singularity_measures.hpp>
+#include <opspace/errors.hpp>
 
 namespace opspace::test {
 namespace {
@@ -171,6 +178,131 @@ TEST(SmallSymmetricEigenvalues, ALeadingDimensionLargerThanTheSize) {
   const Eigen::Vector3d ref = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvalues();
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(out[i], ref(i), 1e-14);
   EXPECT_NEAR(out[0] + out[1] + out[2], 9.0, 1e-13);  // the trace
+}
+
+// ---- singular values ----
+
+struct SvdCase {
+  Eigen::MatrixXd J;
+  Eigen::VectorXd sigma;  // descending
+};
+
+// J = U diag(sigma) V^T with random orthogonal U (m x m) and V (n x m orthonormal columns):
+// every shape m <= 6, m <= n <= 12, and the spectra that hurt: cond to 1e12, a zero, repeated.
+std::vector<SvdCase> svdCases() {
+  std::vector<SvdCase> cases;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int m = 1; m <= detail::kSmallSingularRowsMax; ++m)
+    for (int n = m; n <= 12; ++n)
+      for (int kind = 0; kind < 5; ++kind)
+        for (int rep = 0; rep < 6; ++rep) {
+          Eigen::VectorXd sigma(m);
+          for (int i = 0; i < m; ++i) {
+            switch (kind) {
+              case 0: sigma(i) = 1 + u(rng); break;
+              case 1: sigma(i) = std::pow(10.0, -12.0 * i / std::max(1, m - 1)); break;
+              case 2: sigma(i) = i == m - 1 && m > 1 ? 0.0 : 2.0 + i; break;
+              case 3: sigma(i) = 0.7; break;
+              default: sigma(i) = std::pow(10.0, 3 * u(rng)); break;
+            }
+          }
+          std::sort(sigma.data(), sigma.data() + m, std::greater<double>());
+          const Eigen::MatrixXd U = randomOrthogonal(m, rng);
+          const Eigen::MatrixXd V = randomOrthogonal(n, rng).leftCols(m);
+          cases.push_back({U * sigma.asDiagonal() * V.transpose(), sigma});
+        }
+  return cases;
+}
+
+using SvdSolver = std::function<bool(const Eigen::MatrixXd&, double*)>;
+
+// The worst error over the cases relative to sigma_max, and the worst error of the nonzero
+// sigma_i relative to sigma_i / cond-scaled (for the graded spectra the small values must hold
+// their own digits to eps * cond, not be lost as an eigensolver of J J^T would lose them).
+double worstSvdError(const SvdSolver& solve, const std::vector<SvdCase>& cases) {
+  double worst = 0;
+  for (const SvdCase& c : cases) {
+    const int m = static_cast<int>(c.J.rows());
+    double out[detail::kSmallSingularRowsMax];
+    if (!solve(c.J, out)) return std::numeric_limits<double>::infinity();
+    for (int i = 0; i < m; ++i) {
+      // Jacobi's bound: |error| <= O(eps) sigma_max. Scaled so that 1 means eps * sigma_max.
+      const double err = std::abs(out[i] - c.sigma(i)) / (std::numeric_limits<double>::epsilon() * c.sigma(0));
+      worst = std::isnan(err) ? std::numeric_limits<double>::infinity() : std::max(worst, err);
+    }
+  }
+  return worst;
+}
+
+const SvdSolver kSvd = [](const Eigen::MatrixXd& J, double* out) {
+  return detail::smallSingularValues(J.data(), static_cast<int>(J.rows()), static_cast<int>(J.rows()),
+                                     static_cast<int>(J.cols()), out);
+};
+
+TEST(SmallSingularValues, MatchClosedFormSpectraToRoundOffOfSigmaMax) {
+  EXPECT_LT(worstSvdError(kSvd, svdCases()), 200.0);
+}
+
+TEST(SmallSingularValues, KeepTheSmallValuesThatSquaringWouldLose) {
+  // A graded J (sigma 1 .. 1e-7): the eigenvalues of J J^T hold sigma_min^2 = 1e-14 only to
+  // eps * sigma_max^2 = 2e-16, i.e. about 1 % of it; the QR + Jacobi route keeps sigma_min to
+  // about eps * sigma_max / sigma_min = 2e-9 relative or better.
+  std::mt19937 rng(3);
+  double worst_svd = 0, worst_squared = 0;
+  for (int rep = 0; rep < 50; ++rep) {
+    Eigen::VectorXd sigma(6);
+    for (int i = 0; i < 6; ++i) sigma(i) = std::pow(10.0, -7.0 * i / 5);
+    const Eigen::MatrixXd J = randomOrthogonal(6, rng) * sigma.asDiagonal() * randomOrthogonal(7, rng).leftCols(6).transpose();
+    double out[6], ev[6];
+    ASSERT_TRUE(kSvd(J, out));
+    const Eigen::MatrixXd JJT = J * J.transpose();
+    ASSERT_TRUE(detail::smallSymmetricEigenvalues(JJT.data(), 6, 6, ev));
+    worst_svd = std::max(worst_svd, std::abs(out[5] - sigma(5)) / sigma(5));
+    worst_squared = std::max(worst_squared, std::abs(std::sqrt(std::max(ev[0], 0.0)) - sigma(5)) / sigma(5));
+  }
+  EXPECT_LT(worst_svd, 1e-8);
+  EXPECT_GT(worst_squared, 1e-5);  // the named wrong route: sigma from the eigenvalues of J J^T
+}
+
+TEST(SmallSingularValues, AnalyzeJacobianValuesAgreesWithTheFullSvd) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int m = 1; m <= 6; ++m)
+    for (int n : {m, m + 1, m + 5, 70}) {  // 70 columns: beyond the fixed route, Eigen's JacobiSVD
+      Eigen::MatrixXd J(m, n);
+      for (int i = 0; i < J.size(); ++i) J(i) = u(rng);
+      const JacobianSvd full = analyzeJacobian(J), values = analyzeJacobianValues(J);
+      ASSERT_EQ(values.sigma.size(), full.sigma.size());
+      for (int i = 0; i < m; ++i) EXPECT_NEAR(values.sigma(i), full.sigma(i), 1e-13 * full.sigma(0)) << m << "x" << n;
+      EXPECT_NEAR(values.measure, full.measure, 1e-12 * std::max(1.0, std::abs(full.measure))) << m << "x" << n;
+      EXPECT_NEAR(values.condition, full.condition, 1e-10 * full.condition) << m << "x" << n;
+      EXPECT_EQ(values.rank, full.rank);
+      EXPECT_EQ(values.U.size(), 0);
+    }
+  Eigen::MatrixXd bad = Eigen::MatrixXd::Zero(2, 3);
+  bad(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(analyzeJacobianValues(bad), BadInput);
+  EXPECT_THROW(analyzeJacobianValues(Eigen::MatrixXd::Zero(3, 2)), BadInput);
+}
+
+TEST(SmallSingularValues, TheCheckerFailsNamedWrongSolvers) {
+  const auto cases = svdCases();
+  // The row norms of J: what a solver that skipped the rotations would return.
+  const SvdSolver row_norms = [](const Eigen::MatrixXd& J, double* out) {
+    for (Eigen::Index i = 0; i < J.rows(); ++i) out[i] = J.row(i).norm();
+    std::sort(out, out + J.rows(), std::greater<double>());
+    return true;
+  };
+  EXPECT_GT(worstSvdError(row_norms, cases), 1e6);
+  // One Jacobi sweep too few: the values of the QR's R diagonal, |R_ii|.
+  const SvdSolver r_diagonal = [](const Eigen::MatrixXd& J, double* out) {
+    const Eigen::MatrixXd R = Eigen::HouseholderQR<Eigen::MatrixXd>(J.transpose()).matrixQR().topRows(J.rows());
+    for (Eigen::Index i = 0; i < J.rows(); ++i) out[i] = std::abs(R(i, i));
+    std::sort(out, out + J.rows(), std::greater<double>());
+    return true;
+  };
+  EXPECT_GT(worstSvdError(r_diagonal, cases), 1e6);
 }
 
 }  // namespace
