@@ -26,6 +26,14 @@ namespace {
 
 // The singularity factors of a study's task: the closed forms where they describe it, the
 // numeric sigma_min for any tree; none for a description the kinematic tree cannot take.
+// Only the singularity_measures quantity reads the factors; finding them builds the shipped
+// closed-form robots to compare with, a few milliseconds a study need not pay otherwise (#21).
+bool recordsQuantity(const std::vector<std::string>& quantities, const char* name) {
+  for (const auto& q : quantities)
+    if (q == name) return true;
+  return false;
+}
+
 std::shared_ptr<const SingularityModel> singularitiesOrNone(const RobotModel& model, const OperationalPoint& point) {
   try {
     return findSingularities(model, point);
@@ -186,14 +194,14 @@ const StudyEvaluator::Point& StudyEvaluator::unedited() {
       for (const auto& l : pt->model->linkNames()) links += (links.empty() ? "" : ", ") + l;
       throw UsageError(spec_.where("system.tip") + ": [system] tip: unknown link '" + spec_.tip + "' (links: " + links + ")");
     }
-    pt->singularities = singularitiesOrNone(*pt->model, pt->op);
+    if (recordsQuantity(spec_.quantities, "singularity_measures")) pt->singularities = singularitiesOrNone(*pt->model, pt->op);
   } else {
     const MacroMiniModel mm = loadMacroMini(*spec_.macro_mini, options);
     pt->model = mm.model;
     pt->op = mm.shipped.operationalPoint();
     pt->macro = mm.partition.macro;
     pt->mini = mm.partition.mini;
-    pt->singularities = singularitiesOrNone(*pt->model, pt->op);
+    if (recordsQuantity(spec_.quantities, "singularity_measures")) pt->singularities = singularitiesOrNone(*pt->model, pt->op);
   }
   unedited_ = std::move(pt);
   return *unedited_;
