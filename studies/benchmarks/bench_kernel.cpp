@@ -63,7 +63,10 @@ namespace {
 
 using opspace::KernelWorkspace;
 using opspace::OperationalSpaceKernel;
-constexpr int kMax = opspace::kKernelLargeDof;  // one bound for every case: n = 12 fits
+// One bound for every case, the largest (#21: chains of 24 and 48 joints). BM_KernelBound16
+// and BM_KernelSmall measure the same update with the 16- and 8-joint bounds, which Data uses
+// for the robots they hold: the bound changes the storage, not the work.
+constexpr int kMax = opspace::kKernelMaxDof;
 using Workspace = KernelWorkspace<kMax>;
 
 struct Case {
@@ -120,6 +123,16 @@ const std::vector<Case>& cases() {
     for (int n = 2; n <= 12; ++n) {
       std::mt19937 rng(1000u + static_cast<unsigned>(n));
       v.push_back(makeCase("chain" + std::to_string(n), opspace::randomChainUrdf(n, rng), "tip", n));
+    }
+    // Any size (#21): long chains and branched trees (each joint hangs from a drawn earlier link
+    // with chance 0.4; the point is on the last joint's link).
+    for (int n : {24, 48}) {
+      std::mt19937 rng(1000u + static_cast<unsigned>(n));
+      v.push_back(makeCase("chain" + std::to_string(n), opspace::randomChainUrdf(n, rng), "tip", n));
+      opspace::RandomChainOptions tree;
+      tree.branch_chance = 0.4;
+      std::mt19937 tree_rng(2000u + static_cast<unsigned>(n));
+      v.push_back(makeCase("tree" + std::to_string(n), opspace::randomChainUrdf(n, tree_rng, tree), "tip", n));
     }
     return v;
   }();
@@ -283,11 +296,12 @@ void BM_SymmetricEigenvalues(benchmark::State& st, const std::string& name) {
   st.counters["m"] = m;
 }
 
-// The kernel with the small workspace bound (MaxDof = 8), where the chain fits.
-void BM_KernelSmall(benchmark::State& st, const std::string& name) {
+// The kernel with a smaller workspace bound (MaxDof = 8 or 16), where the chain fits.
+template <int Bound>
+void BM_KernelBound(benchmark::State& st, const std::string& name) {
   const Case& c = findCase(name);
   const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
-  auto ws = std::make_unique<KernelWorkspace<opspace::kKernelSmallDof>>();
+  auto ws = std::make_unique<KernelWorkspace<Bound>>();
   kernel.prepare(*ws);
   measure(st, c.q.size(), [&](size_t i) {
     kernel.update(c.q[i], c.qdot[i], *ws);
@@ -392,8 +406,19 @@ struct MujocoRoute {
     std::remove(path);
     if (!m) throw std::runtime_error(std::string("bench_kernel: MuJoCo cannot load ") + c.name + ": " + error);
     d = mj_makeData(m);
-    body = m->nbody - 1;  // the last body of the chain carries the (fused) tip
     nv = m->nv;
+    // MuJoCo numbers a tree's joints depth first, the model in document order: map them by
+    // name (for a chain the two orders agree). The point's link is fused into the body of the
+    // model's last joint (the shipped arms' flange, the random chains' and trees' tip).
+    const std::vector<std::string>& names = c.model.coordinateNames();
+    if (static_cast<int>(names.size()) != nv) return;  // BM_MuJoCo reports the mismatch
+    for (const std::string& name : names) {
+      const int id = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+      if (id < 0) throw std::runtime_error("bench_kernel: MuJoCo's model of " + c.name + " has no joint " + name);
+      dof.push_back(m->jnt_dofadr[id]);
+      qpos.push_back(m->jnt_qposadr[id]);
+    }
+    body = m->jnt_bodyid[mj_name2id(m, mjOBJ_JOINT, names.back().c_str())];
   }
   ~MujocoRoute() {
     mj_deleteData(d);
@@ -402,23 +427,23 @@ struct MujocoRoute {
   // The point, in the base frame, is the kernel's p_BP (the fused tip moves with `body`).
   void update(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, const OperationalSpaceKernel& kernel, Workspace& ws,
               const Eigen::Vector3d& point) {
-    for (int i = 0; i < nv; ++i) d->qpos[i] = q(i), d->qvel[i] = qdot(i), d->qacc[i] = 0;
+    for (int i = 0; i < nv; ++i) d->qpos[qpos[i]] = q(i), d->qvel[dof[i]] = qdot(i), d->qacc[i] = 0;
     mj_kinematics(m, d);
     mj_comPos(m, d);
     mj_crb(m, d);
     mj_fullM(m, M, d->qM);
     for (int r = 0; r < nv; ++r)
-      for (int k = 0; k < nv; ++k) ws.A(r, k) = M[r * nv + k];
+      for (int k = 0; k < nv; ++k) ws.A(r, k) = M[dof[r] * nv + dof[k]];
     mj_jac(m, d, jacp, jacr, point.data(), body);
     for (int k = 0; k < nv; ++k)
-      for (int r = 0; r < 3; ++r) ws.J_o(r, k) = jacp[r * nv + k], ws.J_o(r + 3, k) = jacr[r * nv + k];
+      for (int r = 0; r < 3; ++r) ws.J_o(r, k) = jacp[r * nv + dof[k]], ws.J_o(r + 3, k) = jacr[r * nv + dof[k]];
     // g: the bias with the body velocities zeroed; b: with them, minus g.
     std::fill(d->cvel, d->cvel + 6 * m->nbody, 0.0);
     std::fill(d->cdof_dot, d->cdof_dot + 6 * nv, 0.0);
     mj_rne(m, d, 0, g);
     mj_comVel(m, d);
     mj_rne(m, d, 0, bg);
-    for (int k = 0; k < nv; ++k) ws.g(k) = g[k], ws.b(k) = bg[k] - g[k];
+    for (int k = 0; k < nv; ++k) ws.g(k) = g[dof[k]], ws.b(k) = bg[dof[k]] - g[dof[k]];
     // Jdot qdot: body accelerations at qacc = 0 (cacc carries the -gravity offset at the root).
     mj_rnePostConstraint(m, d);
     const mjtNum* cacc = d->cacc + 6 * body;
@@ -442,6 +467,7 @@ struct MujocoRoute {
   mjModel* m = nullptr;
   mjData* d = nullptr;
   int body = 0, nv = 0;
+  std::vector<int> dof, qpos;  ///< MuJoCo's dof and qpos index of each model coordinate
   std::vector<int> kernel_rows;
   mjtNum M[kMax * kMax], jacp[3 * kMax], jacr[3 * kMax], g[kMax], bg[kMax];
 };
@@ -556,19 +582,25 @@ void BM_KDL(benchmark::State& st, const std::string& name) {
 #endif
 
 void registerAll() {
-  const std::vector<std::string> peers_cases = {"panda", "puma560", "chain3", "chain6", "chain7", "chain12"};
+  const std::vector<std::string> peers_cases = {"panda", "puma560", "chain3", "chain6", "chain7", "chain12",
+                                                 "chain24", "tree24", "chain48", "tree48"};
   for (const std::string& c : peers_cases) {
     benchmark::RegisterBenchmark(("BM_Kernel/" + c).c_str(), BM_Kernel, c);
     benchmark::RegisterBenchmark(("BM_KernelAlgebra/" + c).c_str(), BM_KernelAlgebra, c);
     benchmark::RegisterBenchmark(("BM_Report/" + c).c_str(), BM_Report, c);
     benchmark::RegisterBenchmark(("BM_ReportRefactor/" + c).c_str(), BM_ReportRefactor, c);
-    if (findCase(c).model.nq() <= opspace::kKernelSmallDof) benchmark::RegisterBenchmark(("BM_KernelSmall/" + c).c_str(), BM_KernelSmall, c);
+    if (findCase(c).model.nq() <= opspace::kKernelSmallDof)
+      benchmark::RegisterBenchmark(("BM_KernelSmall/" + c).c_str(), BM_KernelBound<opspace::kKernelSmallDof>, c);
+    if (findCase(c).model.nq() <= opspace::kKernelLargeDof)
+      benchmark::RegisterBenchmark(("BM_KernelBound16/" + c).c_str(), BM_KernelBound<opspace::kKernelLargeDof>, c);
     benchmark::RegisterBenchmark(("BM_Simbody/" + c).c_str(), BM_Simbody, c);
 #ifdef OPSPACE_HAVE_MUJOCO
     benchmark::RegisterBenchmark(("BM_MuJoCo/" + c).c_str(), BM_MuJoCo, c);
 #endif
 #ifdef OPSPACE_HAVE_KDL
-    benchmark::RegisterBenchmark(("BM_KDL/" + c).c_str(), BM_KDL, c);
+    // KDL's ChainDynParam models the base-to-tip chain alone: not a peer on a tree, whose other
+    // branches load the chain.
+    if (c.rfind("tree", 0) != 0) benchmark::RegisterBenchmark(("BM_KDL/" + c).c_str(), BM_KDL, c);
 #endif
     benchmark::RegisterBenchmark(("BM_LambdaInvCrba/" + c).c_str(), BM_LambdaInvCrba, c);
     benchmark::RegisterBenchmark(("BM_LambdaInvArticulated/" + c).c_str(), BM_LambdaInvArticulated, c);

@@ -103,6 +103,10 @@ TEST(KernelAllocations, NoneInTheUpdateTheSlowLayerOrTheServoStep) {
   OperationalPoint tip;
   tip.link = "tip";
   expectNoAllocation<kKernelLargeDof>(RobotModel::fromUrdfString(randomChainUrdf(12, rng), "chain12"), tip, "12-joint chain");
+  // Beyond 16 joints (#21): the 64-joint workspace, sized once, on a 48-joint tree.
+  RandomChainOptions tree;
+  tree.branch_chance = 0.4;
+  expectNoAllocation<kKernelMaxDof>(RobotModel::fromUrdfString(randomChainUrdf(48, rng, tree), "tree48"), tip, "48-joint tree");
 }
 
 // The whole report (#21): compute(model, data, q, qdot) fills everything inspect --json gives,

@@ -20,6 +20,7 @@
 #include <opspace/compute.hpp>
 #include <opspace/dynamics/operational_space_kernel.hpp>
 #include <opspace/model/multi_arm.hpp>
+#include <opspace/model/random_chain.hpp>
 #include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/systems/macro_mini_systems.hpp>
 #include <opspace/systems/shipped_models.hpp>
@@ -208,6 +209,39 @@ TEST(ModelApi, FallbacksAreRecorded) {
   Data d(m);
   compute(m, d, Eigen::VectorXd::Constant(1, 0.4), Eigen::VectorXd::Zero(1));
   EXPECT_EQ(d.result().Lambda_inv.rows(), 3);
+}
+
+// Any size (#21): a tree of 24 and of 48 joints with two operational points on different
+// branches runs on the kernel, both points in one pass, and equals the Simbody route point by
+// point; 65 joints is beyond the kernel's bound, and that fallback is recorded with the count.
+TEST(ModelApi, LargeTreesRunOnTheKernelWithSeveralPointsAndBeyondTheBoundFallBackSaying) {
+  RandomConfigurations rnd;
+  std::mt19937 rng(rnd.seed() + 5);
+  RandomChainOptions o;
+  o.branch_chance = 0.4;
+  for (int n : {24, 48}) {
+    const auto robot = std::make_shared<const RobotModel>(RobotModel::fromUrdfString(randomChainUrdf(n, rng, o), "tree" + std::to_string(n)));
+    OperationalPoint a, b;
+    a.link = "tip";
+    b.link = "tip_b";
+    b.task = TaskSelection::position();
+    const Model model = Model::referencing(*robot, {a, b});
+    ASSERT_EQ(model.route(), ModelRoute::Kernel) << model.fallbackReason();
+    Data data(model);
+    for (int trial = 0; trial < 2; ++trial) {
+      const Eigen::VectorXd q = rnd.q(*robot), qdot = rnd.qdot(*robot);
+      compute(model, data, q, qdot);
+      expectSameReport(data.result(0), simbodyReference(*robot, a, q, qdot), "n = " + std::to_string(n) + " tip");
+      expectSameReport(data.result(1), simbodyReference(*robot, b, q, qdot), "n = " + std::to_string(n) + " tip_b");
+    }
+  }
+  std::mt19937 rng65(65);
+  OperationalPoint tip;
+  tip.link = "tip";
+  const Model big = Model::fromUrdfString(randomChainUrdf(65, rng65), "chain65", {tip});
+  EXPECT_EQ(big.route(), ModelRoute::Simbody);
+  EXPECT_NE(big.fallbackReason().find("65 joints"), std::string::npos) << big.fallbackReason();
+  EXPECT_NE(big.describeRoute().find("65 joints"), std::string::npos) << big.describeRoute();
 }
 
 // shippedModel(name): a robot, a macro/mini system and a multi-arm closed chain by name, each

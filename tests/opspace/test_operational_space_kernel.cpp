@@ -161,6 +161,49 @@ TEST(OperationalSpaceKernel, MatchesTheSimbodyRouteOnRandomChains) {
   EXPECT_EQ(compared, 11 * 3 * 5);
 }
 
+// Any size (#21): chains beyond the old 16-joint bound, up to the 64-joint workspace, and
+// branched trees (a torso with arms, a hand with fingers), every output against the Simbody
+// route, with the workspace sized once.
+TEST(OperationalSpaceKernel, MatchesTheSimbodyRouteOnLongChainsAndTrees) {
+  RandomConfigurations rnd;
+  std::mt19937 chain_rng(rnd.seed() + 2);
+  auto ws = std::make_unique<KernelWorkspace<kKernelMaxDof>>();
+  int compared = 0;
+  for (const double branch : {0.0, 0.4})
+    for (int n : {17, 24, 48, 64}) {
+      RandomChainOptions o;
+      o.branch_chance = branch;
+      const std::string label = std::string(branch > 0 ? "tree" : "chain") + " n=" + std::to_string(n);
+      const RobotModel model = RobotModel::fromUrdfString(randomChainUrdf(n, chain_rng, o), label);
+      ASSERT_EQ(model.nq(), n) << label;
+      for (const char* link : branch > 0 ? std::vector<const char*>{"tip", "tip_b"} : std::vector<const char*>{"tip"}) {
+        OperationalPoint P;
+        P.link = link;
+        P.p_L = Eigen::Vector3d(0.05, 0.01, -0.02);
+        P.task = TaskSelection::full();
+        const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(model, P);
+        kernel.prepare(*ws);
+        for (int trial = 0; trial < 2; ++trial) {
+          expectSameAsSimbody(model, P, kernel, rnd.q(model), rnd.qdot(model), *ws, label + " " + link + " trial " + std::to_string(trial));
+          ++compared;
+        }
+      }
+    }
+  EXPECT_EQ(compared, 4 * 2 + 4 * 2 * 2);
+  // A workspace too small names the joint count.
+  std::mt19937 rng(9);
+  const RobotModel twenty = RobotModel::fromUrdfString(randomChainUrdf(20, rng), "twenty");
+  OperationalPoint tip;
+  tip.link = "tip";
+  KernelWorkspace<kKernelLargeDof> large;
+  try {
+    OperationalSpaceKernel::compile(twenty, tip).prepare(large);
+    ADD_FAILURE() << "a 20-joint chain fitted a MaxDof 16 workspace";
+  } catch (const Unsupported& e) {
+    EXPECT_NE(std::string(e.what()).find("20 joints"), std::string::npos) << e.what();
+  }
+}
+
 // Lambda^-1 by the articulated-body recursion (no A, no A^-1) equals J A^-1 J^T from CRBA and
 // Cholesky, on the shipped robots and random chains.
 TEST(OperationalSpaceKernel, ArticulatedBodyRouteToLambdaInverseMatchesCrba) {

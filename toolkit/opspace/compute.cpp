@@ -12,19 +12,28 @@ namespace opspace {
 
 struct Data::Impl {
   Model model;
-  std::vector<std::unique_ptr<KernelWorkspace<kKernelLargeDof>>> workspaces;  ///< kernel route, one per point
+  // Kernel route, one workspace per point, with the smallest bound that holds the model:
+  // up to 16 joints in `workspaces`, up to 64 in `workspaces_max` (sized once, here).
+  std::vector<std::unique_ptr<KernelWorkspace<kKernelLargeDof>>> workspaces;
+  std::vector<std::unique_ptr<KernelWorkspace<kKernelMaxDof>>> workspaces_max;
   std::unique_ptr<SimTK::State> state;                                        ///< Simbody route
   std::vector<OperationalSpaceModel> results;
   long count = 0;
 };
 
-Data::Data(const Model& model) : impl_(std::make_unique<Impl>(Impl{model, {}, {}, {}, 0})) {
+Data::Data(const Model& model) : impl_(std::make_unique<Impl>(Impl{model, {}, {}, {}, {}, 0})) {
   impl_->results.resize(static_cast<size_t>(model.pointCount()));
   if (model.route() == ModelRoute::Kernel) {
     for (int i = 0; i < model.pointCount(); ++i) {
-      auto ws = std::make_unique<KernelWorkspace<kKernelLargeDof>>();
-      model.kernel(i).prepare(*ws);
-      impl_->workspaces.push_back(std::move(ws));
+      if (model.kernel(i).dof() <= kKernelLargeDof) {
+        auto ws = std::make_unique<KernelWorkspace<kKernelLargeDof>>();
+        model.kernel(i).prepare(*ws);
+        impl_->workspaces.push_back(std::move(ws));
+      } else {
+        auto ws = std::make_unique<KernelWorkspace<kKernelMaxDof>>();
+        model.kernel(i).prepare(*ws);
+        impl_->workspaces_max.push_back(std::move(ws));
+      }
     }
   } else {
     impl_->state = std::make_unique<SimTK::State>(model.robot().defaultState());
@@ -94,17 +103,19 @@ void checkResultsFinite(const Model& model, const Data::Impl& d, const Eigen::Re
   }
 }
 
-void computeKernel(const Model& model, Data::Impl& d, const Eigen::Ref<const Eigen::VectorXd>& q,
+template <int MaxDof>
+void computeKernel(const Model& model, std::vector<std::unique_ptr<KernelWorkspace<MaxDof>>>& workspaces,
+                   std::vector<OperationalSpaceModel>& results, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const Eigen::Ref<const Eigen::VectorXd>& qdot, const OperationalSpaceOptions& options) {
-  auto& ws0 = *d.workspaces[0];
-  for (auto& ws : d.workspaces) ws->relative_tolerance = options.relative_tolerance;
+  auto& ws0 = *workspaces[0];
+  for (auto& ws : workspaces) ws->relative_tolerance = options.relative_tolerance;
   const OperationalSpaceKernel& k0 = model.kernel(0);
   k0.update(q, qdot, ws0);  // the joint-space pass, once
-  reportKernelUpdate(k0, ws0, options, d.results[0]);
+  reportKernelUpdate(k0, ws0, options, results[0]);
   for (int i = 1; i < model.pointCount(); ++i) {
-    auto& ws = *d.workspaces[static_cast<size_t>(i)];
+    auto& ws = *workspaces[static_cast<size_t>(i)];
     model.kernel(i).updateFrom(k0, ws0, ws);
-    reportKernelUpdate(model.kernel(i), ws, options, d.results[static_cast<size_t>(i)]);
+    reportKernelUpdate(model.kernel(i), ws, options, results[static_cast<size_t>(i)]);
   }
 }
 void computeSimbody(const Model& model, Data::Impl& d, const SimTK::State& state, const OperationalSpaceOptions& options) {
@@ -120,7 +131,10 @@ void compute(const Model& model, Data& data, const Eigen::Ref<const Eigen::Vecto
   checkVector(model, q, model.nq(), "q");
   checkVector(model, qdot, model.nv(), "qdot");
   if (model.route() == ModelRoute::Kernel) {
-    computeKernel(model, d, q, qdot, options);
+    if (!d.workspaces.empty())
+      computeKernel(model, d.workspaces, d.results, q, qdot, options);
+    else
+      computeKernel(model, d.workspaces_max, d.results, q, qdot, options);
   } else {
     model.robot().setState(*d.state, q, qdot);
     computeSimbody(model, d, *d.state, options);
@@ -136,7 +150,10 @@ void compute(const Model& model, Data& data, const SimTK::State& state, const Op
     throw BadInput("opspace::compute: the state of '" + model.name() + "' is not realized to Stage::Velocity");
   if (model.route() == ModelRoute::Kernel) {
     const Eigen::VectorXd q = model.robot().q(state), qdot = model.robot().qdot(state);
-    computeKernel(model, d, q, qdot, options);
+    if (!d.workspaces.empty())
+      computeKernel(model, d.workspaces, d.results, q, qdot, options);
+    else
+      computeKernel(model, d.workspaces_max, d.results, q, qdot, options);
     checkResultsFinite(model, d, q, qdot);
   } else {
     computeSimbody(model, d, state, options);

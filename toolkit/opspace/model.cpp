@@ -110,9 +110,9 @@ std::shared_ptr<const Model::Impl> build(std::shared_ptr<const RobotModel> robot
   try {
     for (const OperationalPoint& p : impl->points) {
       OperationalSpaceKernel k = OperationalSpaceKernel::compile(*impl->robot, p);
-      if (k.dof() > kKernelLargeDof)
+      if (k.dof() > kKernelMaxDof)
         throw Unsupported("operational-space kernel: " + impl->robot->name() + " has " + std::to_string(k.dof()) +
-                          " joints, more than the kernel's bound " + std::to_string(kKernelLargeDof));
+                          " joints, more than the kernel's bound " + std::to_string(kKernelMaxDof));
       impl->kernels.push_back(std::move(k));
     }
   } catch (const Unsupported& e) {

@@ -541,5 +541,6 @@ void reportKernelUpdate(const OperationalSpaceKernel& kernel, const KernelWorksp
 
 OPSPACE_KERNEL_INSTANTIATE(8)
 OPSPACE_KERNEL_INSTANTIATE(16)
+OPSPACE_KERNEL_INSTANTIATE(64)
 
 }  // namespace opspace

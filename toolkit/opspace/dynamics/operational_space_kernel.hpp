@@ -242,8 +242,12 @@ void reportKernelUpdate(const OperationalSpaceKernel& kernel, const KernelWorksp
                         const OperationalSpaceOptions& options, OperationalSpaceModel& out);
 
 /// The workspace bounds compiled into the library: chains of up to 8 joints with MaxDof = 8,
-/// up to 16 with MaxDof = 16.
+/// up to 16 with MaxDof = 16, and up to 64 with MaxDof = 64 (#21: humanoids, dual-arm torsos,
+/// macro/mini systems). A workspace's storage is inline and sized once (a KernelWorkspace<64>
+/// is about 150 KB: allocate it once, with make_unique, at prepare time); an update makes no
+/// allocation at any size. opspace::Data picks the smallest bound that holds the model.
 inline constexpr int kKernelSmallDof = 8;
 inline constexpr int kKernelLargeDof = 16;
+inline constexpr int kKernelMaxDof = 64;
 
 }  // namespace opspace

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace opspace {
 
@@ -49,7 +50,10 @@ std::string randomChainUrdf(int n, std::mt19937& rng, const RandomChainOptions& 
   };
   std::string body = link("base", "");
   std::string parent = "base";
+  std::vector<std::string> moving;  // the links that carry each joint's body (a tree's parents)
   for (int k = 1; k <= n; ++k) {
+    if (options.branch_chance > 0 && k > 1 && uniform(0, 1) < options.branch_chance)
+      parent = moving[std::uniform_int_distribution<size_t>(0, moving.size() - 1)(rng)];
     const double kind = uniform(0, 1);
     const double revolute_share = (1.0 - options.prismatic_fraction) / 2.0;
     const std::string type = kind < revolute_share ? "revolute" : kind < 2 * revolute_share ? "continuous" : "prismatic";
@@ -57,6 +61,7 @@ std::string randomChainUrdf(int n, std::mt19937& rng, const RandomChainOptions& 
     body += link(child, inertial());
     body += joint("j" + std::to_string(k), type, parent, child, options.joint_offset);
     parent = child;
+    moving.push_back(child);
     if (uniform(0, 1) < options.fixed_link_chance) {
       const std::string f = "f" + std::to_string(k);
       body += link(f, inertial());
@@ -66,6 +71,10 @@ std::string randomChainUrdf(int n, std::mt19937& rng, const RandomChainOptions& 
   }
   body += link("tip", "");
   body += joint("tip_joint", "fixed", parent, "tip", 0.2);
+  if (options.branch_chance > 0) {
+    body += link("tip_b", "");
+    body += joint("tip_b_joint", "fixed", moving[std::uniform_int_distribution<size_t>(0, moving.size() - 1)(rng)], "tip_b", 0.2);
+  }
   return "<?xml version=\"1.0\"?>\n<robot name=\"" + name + "\">\n" + body + "</robot>\n";
 }
 
