@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <sys/file.h>
 #include <signal.h>
@@ -341,6 +342,69 @@ TEST_F(Study, SamplesAndQuantitiesMatchTheirDefinitions) {
   EXPECT_EQ(m["spec"]["text"], kSmall);
   for (const char* key : {"provenance", "host", "started_utc", "finished_utc", "inputs", "columns"}) EXPECT_TRUE(m.contains(key)) << key;
   EXPECT_TRUE(m["provenance"].contains("git"));
+}
+
+// The Panda's 6-D columns (#21: the report's fixed-size eigensolver, the values-only singular
+// values of J, the fixed-size 3x3 ellipsoid) against the Simbody route's A and J and Eigen's
+// own solvers (JacobiSVD, SelfAdjointEigenSolver), row by row. The Halton set includes
+// near-singular configurations, where sigma_min carries the digits that matter.
+TEST_F(Study, PandaSixDimensionalColumnsMatchEigensSolversOnTheSimbodyRoute) {
+  const fs::path spec = write(R"([study]
+name = "panda6"
+seed = 3
+chunk = 100
+
+[system]
+type = "arm"
+robot = "panda"
+tip = "panda_link8"
+point = [0.0, 0.0, 0.1]
+task = "full"
+
+[sweep]
+method = "halton"
+samples = 400
+coordinates = "all"
+
+[record]
+quantities = ["lambda_eigenvalues", "condition_number", "ellipsoid_axes", "singularity_measures"]
+)");
+  const CliResult r = run(spec, "--run-id a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv c = readCsv((dir_ / "out" / "panda6" / "a" / "samples.csv").string());
+  ASSERT_EQ(c.rows.size(), 400u);
+  const RobotModel model = RobotModel::fromUrdfFile(resolveRobot("panda"));
+  OperationalPoint P;
+  P.link = "panda_link8";
+  P.p_L = Eigen::Vector3d(0, 0, 0.1);
+  P.task = TaskSelection::full();
+  SimTK::State st = model.defaultState();
+  double worst = 0, worst_sigma_min = 0, smallest_ratio = 1;
+  auto rel = [](double a, double b) { return std::abs(a - b) / std::abs(b); };
+  for (size_t i = 0; i < c.rows.size(); i += 3) {
+    Eigen::VectorXd q(7);
+    for (int k = 0; k < 7; ++k) q(k) = c.at(i, "q_panda_joint" + std::to_string(k + 1));
+    model.setState(st, q, Eigen::VectorXd::Zero(7));
+    JointSpaceDynamics d;
+    computeJointSpaceDynamics(model, st, d);
+    TaskKinematics tk;
+    computeTaskKinematics(model, st, P, tk);
+    const Eigen::MatrixXd Linv = tk.J * d.A.llt().solve(tk.J.transpose());
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (Linv + Linv.transpose())).eigenvalues();
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(tk.J, Eigen::ComputeFullU | Eigen::ComputeThinV).singularValues();
+    const double cond = ev(5) / ev(0);
+    for (int k = 0; k < 6; ++k)  // lambda_1 is the largest: 1 / the smallest eigenvalue of Lambda^-1
+      worst = std::max(worst, rel(c.at(i, "lambda_" + std::to_string(k + 1)), 1 / ev(5 - k)) / std::max(1.0, cond * 1e-6));
+    worst = std::max({worst, rel(c.at(i, "cond_lambda"), cond) / std::max(1.0, cond * 1e-6), rel(c.at(i, "sigma_max_J"), sv(0))});
+    worst_sigma_min = std::max(worst_sigma_min, std::abs(c.at(i, "sigma_min_J") - sv(5)) / sv(0));
+    smallest_ratio = std::min(smallest_ratio, sv(5) / sv(0));
+    worst_sigma_min = std::max(worst_sigma_min, std::abs(c.at(i, "sigma_ratio_J") - sv(5) / sv(0)));
+    const Eigen::VectorXd ep = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Eigen::Matrix3d(Linv.topLeftCorner<3, 3>())).eigenvalues();
+    for (int k = 0; k < 3; ++k) worst = std::max(worst, rel(c.at(i, "axis_" + std::to_string(k + 1) + "_mass"), 1 / ep(k)));
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worst_sigma_min, 1e-13);     // |error| within round-off of sigma_max
+  EXPECT_LT(smallest_ratio, 0.05);       // the set reached near-singular configurations
 }
 
 TEST_F(Study, GridAndHaltonFollowTheirDefinitions) {
