@@ -88,13 +88,19 @@ void expectNoAllocation(const RobotModel& model, const OperationalPoint& P, cons
   EXPECT_TRUE(ws->mu.allFinite() && io->Gamma.allFinite()) << what;
 }
 
+// The shipped robot's own operational point and task.
+OperationalPoint shippedPoint(const ShippedRobot& robot) {
+  OperationalPoint P;
+  P.link = robot.tip;
+  P.p_L = robot.point;
+  P.task = TaskSelection::parse(robot.task);
+  return P;
+}
+
 TEST(KernelAllocations, NoneInTheUpdateTheSlowLayerOrTheServoStep) {
   for (const std::string name : {"panda", "puma560", "planar_3r"}) {
     const ShippedRobot robot = findShippedRobot(name);
-    OperationalPoint P;
-    P.link = robot.tip;
-    P.p_L = robot.point;
-    P.task = TaskSelection::parse(robot.task);
+    const OperationalPoint P = shippedPoint(robot);
     const RobotModel model = RobotModel::fromUrdfFile(robot.urdf_path);
     expectNoAllocation<kKernelSmallDof>(model, P, name);
     expectNoAllocation<kKernelLargeDof>(model, P, name + " (MaxDof 16)");
@@ -115,10 +121,7 @@ TEST(KernelAllocations, NoneInTheUpdateTheSlowLayerOrTheServoStep) {
 TEST(KernelAllocations, NoneInTheReportOnceSized) {
   for (const std::string name : {"panda", "puma560", "planar_3r"}) {
     const ShippedRobot robot = findShippedRobot(name);
-    OperationalPoint P;
-    P.link = robot.tip;
-    P.p_L = robot.point;
-    P.task = TaskSelection::parse(robot.task);
+    const OperationalPoint P = shippedPoint(robot);
     const RobotModel robot_model = RobotModel::fromUrdfFile(robot.urdf_path);
     const Model model = Model::referencing(robot_model, {P});
     ASSERT_EQ(model.route(), ModelRoute::Kernel) << name;
