@@ -41,3 +41,19 @@ if(orocos_kdl_FOUND AND OPSPACE_BENCH_KDL_PARSER AND OPSPACE_BENCH_KDL_PARSER_IN
 else()
   message(STATUS "bench_kernel: KDL or kdl_parser not found: no KDL peer")
 endif()
+# Pinocchio (optional; not a Debian package, never vendored): built in only when CMake finds a
+# Pinocchio 3 install, e.g. cmake -S . -B build -DCMAKE_PREFIX_PATH=/path/to/pinocchio/install.
+# Its route is its own translation unit, compiled with NDEBUG as Pinocchio's users build it; it
+# includes no Simbody header (platform note P1).
+find_package(pinocchio 3 CONFIG QUIET)
+if(pinocchio_FOUND)
+  add_library(opspace_bench_pinocchio OBJECT pinocchio_route.cpp)
+  target_link_libraries(opspace_bench_pinocchio PRIVATE pinocchio::pinocchio Eigen3::Eigen)
+  target_compile_definitions(opspace_bench_pinocchio PRIVATE NDEBUG)
+  target_compile_features(opspace_bench_pinocchio PRIVATE cxx_std_17)
+  target_compile_definitions(bench_kernel PRIVATE OPSPACE_HAVE_PINOCCHIO)
+  target_link_libraries(bench_kernel PRIVATE opspace_bench_pinocchio pinocchio::pinocchio)
+  message(STATUS "bench_kernel: Pinocchio peer: ${pinocchio_DIR} (${pinocchio_VERSION})")
+else()
+  message(STATUS "bench_kernel: Pinocchio not found (give -DCMAKE_PREFIX_PATH=<its install>): no Pinocchio peer")
+endif()

@@ -43,6 +43,9 @@
 #include <opspace/model/random_chain.hpp>
 #include <opspace/io/detail/allocation_counter.hpp>
 #include <opspace/dynamics/detail/small_symmetric_eigenvalues.hpp>
+#ifdef OPSPACE_HAVE_PINOCCHIO
+#include "pinocchio_route.hpp"
+#endif
 #include <opspace/dynamics/operational_space_kernel.hpp>
 #include <opspace/dynamics/operational_space_model.hpp>
 #include <opspace/systems/shipped_robots.hpp>
@@ -581,6 +584,53 @@ void BM_KDL(benchmark::State& st, const std::string& name) {
 }
 #endif
 
+#ifdef OPSPACE_HAVE_PINOCCHIO
+// Pinocchio's leanest passes (BM_Pinocchio) or its fused computeAllTerms
+// (BM_PinocchioAllTerms), and the point's frame Jacobian and classical acceleration
+// (pinocchio_route.cpp), on the kernel's compiled joints, then the kernel's algebra.
+template <bool kLean>
+void BM_Pinocchio(benchmark::State& st, const std::string& name) {
+  const Case& c = findCase(name);
+  const OperationalSpaceKernel kernel = OperationalSpaceKernel::compile(c.model, c.point);
+  auto ws = std::make_unique<Workspace>(), ref = std::make_unique<Workspace>();
+  kernel.prepare(*ws);
+  kernel.prepare(*ref);
+  // Every case's point is on the link of its last coordinate's joint; its offset in that joint's
+  // moving frame from the kernel's pose at one state.
+  int body = -1;
+  std::vector<opspace::bench::PinocchioJoint> joints;
+  for (size_t k = 0; k < kernel.joints().size(); ++k) {
+    const opspace::KernelJoint& j = kernel.joints()[k];
+    if (j.q == c.model.nq() - 1) body = static_cast<int>(k);
+    joints.push_back({j.parent, j.revolute, j.q, j.R_PF, j.p_PF, j.mass, j.mass_moment, j.I_M});
+  }
+  kernel.update(c.q[0], c.qdot[0], *ref);
+  const Eigen::Vector3d p_M = ref->R[static_cast<size_t>(body)].transpose() * (ref->p_BP - ref->origin[static_cast<size_t>(body)]);
+  opspace::bench::PinocchioRoute route(joints, body, p_M, c.model.options().gravity, kLean);
+  const std::vector<int>& rows = c.point.task.rows;
+  auto update = [&](size_t i) {
+    route.update(c.q[i], c.qdot[i], ws->A, ws->J_o, ws->b, ws->g, ws->Jdot_qdot_o);
+    for (size_t k = 0; k < rows.size(); ++k) {
+      ws->J.row(static_cast<Eigen::Index>(k)) = ws->J_o.row(rows[k]);
+      ws->Jdot_qdot(static_cast<Eigen::Index>(k)) = ws->Jdot_qdot_o(rows[k]);
+    }
+    kernel.algebra(*ws);
+  };
+  double worst = 0;
+  for (size_t i = 0; i < c.q.size(); ++i) {
+    kernel.update(c.q[i], c.qdot[i], *ref);
+    update(i);
+    worst = std::max(worst, diffFromKernel(*ws, *ref));
+  }
+  measure(st, c.q.size(), [&](size_t i) {
+    update(i);
+    benchmark::DoNotOptimize(ws->mu.data());
+  });
+  st.counters["max_diff"] = worst;
+  st.counters["n"] = c.model.nq();
+}
+#endif
+
 void registerAll() {
   const std::vector<std::string> peers_cases = {"panda", "puma560", "chain3", "chain6", "chain7", "chain12",
                                                  "chain24", "tree24", "chain48", "tree48"};
@@ -596,6 +646,10 @@ void registerAll() {
     benchmark::RegisterBenchmark(("BM_Simbody/" + c).c_str(), BM_Simbody, c);
 #ifdef OPSPACE_HAVE_MUJOCO
     benchmark::RegisterBenchmark(("BM_MuJoCo/" + c).c_str(), BM_MuJoCo, c);
+#endif
+#ifdef OPSPACE_HAVE_PINOCCHIO
+    benchmark::RegisterBenchmark(("BM_Pinocchio/" + c).c_str(), BM_Pinocchio<true>, c);
+    benchmark::RegisterBenchmark(("BM_PinocchioAllTerms/" + c).c_str(), BM_Pinocchio<false>, c);
 #endif
 #ifdef OPSPACE_HAVE_KDL
     // KDL's ChainDynParam models the base-to-tip chain alone: not a peer on a tree, whose other
