@@ -294,5 +294,50 @@ TEST(JointPd, HoldsTheArmAtTheTargetWithGravityCompensation) {
   }
 }
 
+// At each 1 kHz tick the held torque changes and the integrator restarts (#21). ARKODE's
+// explicit method has no history to lose, so its restart keeps the step size (ARKStepReset):
+// a handful of RHS evaluations per tick, where a restart that estimates a new step size
+// (ARKStepReInit, the named wrong restart) took about 27 on this run's twin in
+// docs/simulation.md. The trajectory is the one of a tight CVODE run.
+TEST(Integrators, ArkodeKeepsItsStepSizeAcrossServoTicks) {
+  const RobotModel model = shippedModel("puma560");
+  Eigen::VectorXd qd(6), q0(6);
+  qd << 0.3, -0.6, 0.9, 0.4, 0.7, -0.2;
+  q0 = qd + Eigen::VectorXd::Constant(6, 0.1);
+  SimTK::State at_target = model.defaultState();
+  model.setState(at_target, qd, Eigen::VectorXd::Zero(6));
+  JointSpaceDynamics jsd;
+  computeJointSpaceDynamics(model, at_target, jsd);
+  const Eigen::VectorXd kp = 400.0 * jsd.A.diagonal(), kd = 40.0 * jsd.A.diagonal();
+  auto run = [&](IntegratorKind kind, double rtol, SimulationResult& result) {
+    SimulationOptions options;
+    options.duration = 0.3;
+    options.output_period = 0.05;
+    options.integrator.kind = kind;
+    options.integrator.rtol = rtol;
+    options.integrator.atol = rtol * 1e-2;
+    Simulation sim(model, q0, Eigen::VectorXd::Zero(6), options);
+    sim.setController(std::make_shared<JointPdController>(model, qd, kp, kd, true));
+    std::vector<Eigen::VectorXd> qs;
+    sim.setRecorder([&](const Sample& s) { qs.push_back(model.q(s.state)); });
+    result = sim.run();
+    EXPECT_TRUE(result.completed) << toString(kind) << ": " << result.message;
+    return qs;
+  };
+  SimulationResult ark, ref;
+  const auto q_ark = run(IntegratorKind::ArkodeErk, 1e-9, ark);
+  const auto q_ref = run(IntegratorKind::CvodeAdams, 1e-12, ref);
+  ASSERT_EQ(ark.servo_ticks, 300);
+  const double per_tick = static_cast<double>(ark.stats.rhs_evaluations) / static_cast<double>(ark.servo_ticks);
+  EXPECT_LT(per_tick, 12.0) << ark.stats.rhs_evaluations << " RHS evaluations in " << ark.servo_ticks << " ticks";
+  EXPECT_EQ(ark.stats.reinitializations, 299);  // every tick but the first and the end restarts it
+  EXPECT_LE(ark.stats.steps, 3 * ark.servo_ticks) << "the step counter runs on through the restarts";
+  ASSERT_EQ(q_ark.size(), q_ref.size());
+  double worst = 0;
+  for (size_t i = 0; i < q_ark.size(); ++i) worst = std::max(worst, (q_ark[i] - q_ref[i]).cwiseAbs().maxCoeff());
+  EXPECT_LT(worst, 1e-7);
+  EXPECT_GT((q_ark.back() - q_ark.front()).cwiseAbs().maxCoeff(), 1e-2);  // the arm moved
+}
+
 }  // namespace
 }  // namespace opspace::test

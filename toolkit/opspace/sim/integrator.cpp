@@ -200,7 +200,7 @@ class SundialsIntegrator : public Integrator {
   }
 
   void reinitialize(const SimTK::State& state) override {
-    steps_base_ += solverSteps();
+    if (restartResetsStepCount()) steps_base_ += solverSteps();
     ++reinits_;
     current_ = state;
     ctx_.work = current_;
@@ -242,6 +242,8 @@ class SundialsIntegrator : public Integrator {
   virtual bool projects() const = 0;
   virtual void create(double t0) = 0;
   virtual void restart(double t0) = 0;
+  /// Whether restart() sets the solver's own step counter back to zero.
+  virtual bool restartResetsStepCount() const { return true; }
   virtual int step(double t_stop, double& t) = 0;
   virtual long solverSteps() const = 0;
   virtual std::string flagName(int flag) const = 0;
@@ -338,7 +340,12 @@ class ArkodeIntegrator final : public SundialsIntegrator {
     if (options_.max_step > 0) check(ARKStepSetMaxStep(mem_, options_.max_step), "ARKStepSetMaxStep");
     if (options_.project) check(ARKStepSetPostprocessStepFn(mem_, arkodePostStep), "ARKStepSetPostprocessStepFn");
   }
-  void restart(double t0) override { check(ARKStepReInit(mem_, cvodeRhs, nullptr, t0, y_), "ARKStepReInit"); }
+  // A one-step method has no history to lose at a tick, so the restart keeps its step size
+  // (ARKStepReset; ARKStepReInit would estimate a new one and climb back from it): on the Panda
+  // under a 1 kHz servo, 7 RHS evaluations per tick instead of 27, with trajectories equal to
+  // 1.4e-12 rad (#21, docs/simulation.md). Reset keeps the step counter running.
+  void restart(double t0) override { check(ARKStepReset(mem_, t0, y_), "ARKStepReset"); }
+  bool restartResetsStepCount() const override { return false; }
   int step(double t_stop, double& t) override {
     check(ARKStepSetStopTime(mem_, t_stop), "ARKStepSetStopTime");
     sunrealtype tr = t;
