@@ -1,14 +1,13 @@
 # studies: the command line and (later) the parametric studies. Sits on top of everything.
+# The commit that was built (git describe --always --dirty), for run manifests and --version:
+# regenerated at every build, not frozen at configure time (cmake/OpspaceGitDescribe.cmake).
 find_package(Git QUIET)
-set(OPSPACE_GIT_DESCRIBE "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE OPSPACE_GIT_DESCRIBE
-    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(NOT OPSPACE_GIT_DESCRIBE)
-    set(OPSPACE_GIT_DESCRIBE "unknown")
-  endif()
-endif()
+set(OPSPACE_GIT_DESCRIBE_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/git_describe.cpp)
+add_custom_target(opspace_git_describe
+  COMMAND ${CMAKE_COMMAND} -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUT=${OPSPACE_GIT_DESCRIBE_SOURCE} -P ${PROJECT_SOURCE_DIR}/cmake/OpspaceGitDescribe.cmake
+  BYPRODUCTS ${OPSPACE_GIT_DESCRIBE_SOURCE}
+  COMMENT "" VERBATIM)
 
 # urdfdom ships no version file on Debian: ask dpkg at configure time (for run manifests).
 set(OPSPACE_URDFDOM_VERSION "unknown")
@@ -31,13 +30,14 @@ add_library(opspace_studies opspace/studies/run_folder.cpp opspace/studies/study
   opspace/studies/paper/theorem3_claim.cpp opspace/studies/paper/ellipses_claim.cpp
   opspace/studies/paper/anisotropy_claim.cpp opspace/studies/paper/panda_lambda_claim.cpp
   opspace/studies/paper/control_claims.cpp opspace/studies/paper/leakage_claim.cpp
-  opspace/studies/paper/figure_data.cpp)
+  opspace/studies/paper/figure_data.cpp ${OPSPACE_GIT_DESCRIBE_SOURCE})
+add_dependencies(opspace_studies opspace_git_describe)
 add_library(opspace::studies ALIAS opspace_studies)
 set_target_properties(opspace_studies PROPERTIES EXPORT_NAME studies POSITION_INDEPENDENT_CODE ON)
 target_include_directories(opspace_studies PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(opspace_studies PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
-  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
+  OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
 find_package(Threads REQUIRED)
 target_link_libraries(opspace_studies PUBLIC opspace_analysis opspace_systems Threads::Threads
   PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB
@@ -53,7 +53,7 @@ add_library(opspace_cli STATIC cli/cli_app.cpp cli/cli_common.cpp cli/inspect_co
   cli/summary_command.cpp cli/study_command.cpp cli/paper_command.cpp)
 target_include_directories(opspace_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_compile_definitions(opspace_cli PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
-  OPSPACE_GIT_DESCRIBE="${OPSPACE_GIT_DESCRIBE}" OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
+  OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
 target_link_libraries(opspace_cli PUBLIC opspace::studies opspace::analysis opspace::systems CLI11::CLI11
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json opspace_compile_options)
 add_executable(opspace cli/main.cpp)

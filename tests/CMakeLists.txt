@@ -184,3 +184,7 @@ if(TARGET docs)
 else()
   opspace_skipped_test(api_reference "needs doxygen")
 endif()
+
+# The commit named in manifests and --version is the one built (regenerated at every build).
+add_test(NAME build_git_describe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build/test_git_describe.sh
+  ${PROJECT_SOURCE_DIR}/cmake/OpspaceGitDescribe.cmake)

@@ -1,4 +1,5 @@
 #include "cli_app.hpp"
+#include <opspace/studies/detail/build_info.hpp>
 
 #include <iostream>
 
@@ -11,7 +12,7 @@ std::unique_ptr<CliApp> makeCliApp() {
   auto cli = std::make_unique<CliApp>();
   CLI::App& app = cli->app;
   app.option_defaults()->always_capture_default();  // every --help shows the defaults
-  app.set_version_flag("--version", std::string("opspace ") + OPSPACE_VERSION + " (" + OPSPACE_GIT_DESCRIBE + ")");
+  app.set_version_flag("--version", std::string("opspace ") + OPSPACE_VERSION + " (" + opspace::detail::gitDescribe() + ")");
   app.require_subcommand(1);
   cli->commands = {{"inspect", addInspectCommand(app)},
                    {"summary", addSummaryCommand(app)},

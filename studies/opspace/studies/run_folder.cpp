@@ -19,6 +19,7 @@
 
 #include <opspace/errors.hpp>
 #include <opspace/studies/usage_error.hpp>
+#include <opspace/studies/detail/build_info.hpp>
 
 namespace opspace::studies {
 
@@ -216,7 +217,7 @@ nlohmann::json provenance() {
   simbody << major << "." << minor << "." << build;
   eigen << EIGEN_WORLD_VERSION << "." << EIGEN_MAJOR_VERSION << "." << EIGEN_MINOR_VERSION;
   return {{"opspace_version", OPSPACE_VERSION},
-          {"git", OPSPACE_GIT_DESCRIBE},
+          {"git", opspace::detail::gitDescribe()},
           {"created_utc", utcStamp()},
           {"libraries",
            {{"simbody", simbody.str()},
