@@ -5,12 +5,16 @@
 # nothing.
 set(describe "unknown")
 if(GIT_EXECUTABLE)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty WORKING_DIRECTORY ${SOURCE_DIR}
+  # --no-optional-locks: describing the tree must not take the index lock (a build beside another
+  # git command would then describe nothing).
+  execute_process(COMMAND ${GIT_EXECUTABLE} --no-optional-locks describe --always --dirty WORKING_DIRECTORY ${SOURCE_DIR}
     OUTPUT_VARIABLE out OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE rc)
   if(rc EQUAL 0 AND out)
     set(describe "${out}")
   endif()
 endif()
+string(REPLACE "\\" "\\\\" describe "${describe}")
+string(REPLACE "\"" "\\\"" describe "${describe}")
 set(text "// Generated at build time by cmake/OpspaceGitDescribe.cmake; do not edit.\nnamespace opspace::detail {\nconst char* gitDescribe() { return \"${describe}\"; }\n}  // namespace opspace::detail\n")
 set(old "")
 if(EXISTS "${OUT}")

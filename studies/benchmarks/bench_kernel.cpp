@@ -67,8 +67,8 @@ namespace {
 using opspace::KernelWorkspace;
 using opspace::OperationalSpaceKernel;
 // One bound for every case, the largest (#21: chains of 24 and 48 joints). BM_KernelBound16
-// and BM_KernelSmall measure the same update with the 16- and 8-joint bounds, which Data uses
-// for the robots they hold: the bound changes the storage, not the work.
+// and BM_KernelSmall measure the same update with the 16- and 8-joint bounds (Data uses the 16
+// bound up to 16 joints): the bound changes the storage, not the work.
 constexpr int kMax = opspace::kKernelMaxDof;
 using Workspace = KernelWorkspace<kMax>;
 
@@ -603,6 +603,10 @@ void BM_Pinocchio(benchmark::State& st, const std::string& name) {
     const opspace::KernelJoint& j = kernel.joints()[k];
     if (j.q == c.model.nq() - 1) body = static_cast<int>(k);
     joints.push_back({j.parent, j.revolute, j.q, j.R_PF, j.p_PF, j.mass, j.mass_moment, j.I_M});
+  }
+  if (body < 0) {
+    st.SkipWithError("no joint carries the last coordinate");
+    return;
   }
   kernel.update(c.q[0], c.qdot[0], *ref);
   const Eigen::Vector3d p_M = ref->R[static_cast<size_t>(body)].transpose() * (ref->p_BP - ref->origin[static_cast<size_t>(body)]);

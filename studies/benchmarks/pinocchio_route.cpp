@@ -1,4 +1,6 @@
-// Compiled with NDEBUG (studies/benchmarks/CMakeLists.txt): Pinocchio as its users build it.
+// Compiled with NDEBUG (studies/benchmarks/CMakeLists.txt): Pinocchio as its users build it. In
+// an optimized build the rest of the binary has Eigen's asserts off too (EIGEN_NO_DEBUG), so
+// Eigen's inline code agrees across translation units; a Debug build of bench_kernel mixes them.
 #include "pinocchio_route.hpp"
 
 #include <pinocchio/algorithm/compute-all-terms.hpp>
@@ -42,8 +44,11 @@ PinocchioRoute::PinocchioRoute(const std::vector<PinocchioJoint>& joints, int bo
       const Eigen::Matrix3d I_c = j.I_M - j.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
       s.model.appendBodyToJoint(id[k], pinocchio::Inertia(j.mass, c, I_c), pinocchio::SE3::Identity());
     }
+    if (j.q < 0 || j.q >= static_cast<int>(joints.size())) throw std::invalid_argument("pinocchio route: a joint's coordinate is out of range");
     s.coordinate[static_cast<size_t>(j.q)] = s.model.joints[id[k]].idx_q();
   }
+  for (int c : s.coordinate)
+    if (c < 0) throw std::invalid_argument("pinocchio route: a model coordinate has no joint");
   const pinocchio::JointIndex carrier = body < 0 ? 0 : id[static_cast<size_t>(body)];
   s.frame = s.model.addFrame(pinocchio::Frame("point", carrier, pinocchio::SE3(Eigen::Matrix3d::Identity(), p_M), pinocchio::OP_FRAME));
   s.data = std::make_unique<pinocchio::Data>(s.model);

@@ -641,6 +641,13 @@ TEST_F(Study, KilledRunResumesWithNothingLostOrDuplicated) {
   ASSERT_LT(before, 100);
   EXPECT_FALSE(fs::exists(out / "small" / "r" / "samples.csv"));
   EXPECT_FALSE(fs::exists(out / "small" / "r" / "manifest.json"));
+  // samples.csv is streamed under a temporary name from the start (#21): the kill left it.
+  auto partial_samples = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(out / "small" / "r")) n += e.path().filename().string().rfind(".samples.csv.", 0) == 0;
+    return n;
+  };
+  EXPECT_EQ(partial_samples(), 1);
   for (const auto& e : fs::directory_iterator(chunks)) {  // every visible chunk is whole
     if (e.path().filename().string().rfind("chunk_", 0) != 0) continue;
     std::ifstream in(e.path());
@@ -658,6 +665,7 @@ TEST_F(Study, KilledRunResumesWithNothingLostOrDuplicated) {
   EXPECT_GE(m["resumed_chunks"].get<long>(), before);
   EXPECT_EQ(m["resumed_chunks"].get<long>() * 2000 + m["computed_this_run"].get<long>(), 200000);
   for (const auto& e : fs::directory_iterator(chunks)) EXPECT_NE(e.path().filename().string()[0], '.') << "a temporary file survived";
+  EXPECT_EQ(partial_samples(), 0) << "the killed run's partial samples.csv survived the resume";
   ASSERT_EQ(run(spec, "--run-id clean").code, 0);
   EXPECT_EQ(readText(out / "small" / "r" / "samples.csv"), readText(out / "small" / "clean" / "samples.csv"));
   // Rerunning a finished study changes nothing; the same folder with another spec is refused.

@@ -119,6 +119,8 @@ TEST(KernelAllocations, NoneInTheUpdateTheSlowLayerOrTheServoStep) {
 // eigenvalues and det(J J^T) included, with no heap allocation once Data has its sizes (the
 // first call sizes the report's matrices). The counter sees Eigen's storage (test above).
 TEST(KernelAllocations, NoneInTheReportOnceSized) {
+  // The report's storage is Eigen's, which only the C layer of the counter sees.
+  if (!opspace::allocation_counter::kCountsMalloc) GTEST_SKIP() << "sanitizer build: only operator new is counted";
   for (const std::string name : {"panda", "puma560", "planar_3r"}) {
     const ShippedRobot robot = findShippedRobot(name);
     const OperationalPoint P = shippedPoint(robot);
@@ -139,7 +141,9 @@ TEST(KernelAllocations, NoneInTheReportOnceSized) {
               }),
               0)
         << name << ": compute (the report)";
-    EXPECT_GT(regular, 40) << name;  // the regular path was the one measured
+    // Every state regular: a singular one takes the policy path, which resets the optional
+    // results, and the next regular state sizes them again (documented in data.hpp).
+    EXPECT_EQ(regular, 50) << name;
     EXPECT_TRUE(data.result(0).Lambda_inv_eigenvalues.allFinite()) << name;
   }
 }

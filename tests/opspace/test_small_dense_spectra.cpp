@@ -167,6 +167,31 @@ TEST(SmallSymmetricEigenvalues, TheCheckerFailsNamedWrongSolvers) {
   EXPECT_TRUE(std::isinf(worstError(upper, cases)));
 }
 
+// The same spectra scaled by 1e-300 and 1e300: the solver works on an exactly rescaled copy, so
+// it neither stalls on underflowing squares nor overflows to Inf (both happened without it).
+// NaN and infinite entries are refused.
+TEST(SmallSymmetricEigenvalues, ExtremeScalesAndNonFiniteEntries) {
+  auto cases = closedFormCases();
+  for (const double scale : {1e-300, 1e300}) {
+    std::vector<Case> scaled;
+    for (const Case& c : cases)
+      if (c.expected.cwiseAbs().minCoeff() == 0 || c.expected.cwiseAbs().maxCoeff() / c.expected.cwiseAbs().minCoeff() < 1e6)
+        scaled.push_back({c.A * scale, c.expected * scale});
+    ASSERT_GT(scaled.size(), 100u);
+    EXPECT_LT(worstError(kSolver, scaled), 64 * std::numeric_limits<double>::epsilon()) << scale;
+  }
+  double out[6];
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+    A(2, 1) = bad;
+    EXPECT_FALSE(detail::smallSymmetricEigenvalues(A.data(), 3, 3, out)) << bad;
+  }
+  const Eigen::Matrix3d Z = Eigen::Matrix3d::Zero();
+  ASSERT_TRUE(detail::smallSymmetricEigenvalues(Z.data(), 3, 3, out));
+  EXPECT_EQ(out[0], 0.0);
+  EXPECT_EQ(out[2], 0.0);
+}
+
 TEST(SmallSymmetricEigenvalues, ALeadingDimensionLargerThanTheSize) {
   // A 3x3 block inside 6x6 storage, as the kernel's workspace holds Lambda^-1.
   Eigen::Matrix<double, 6, 6> storage = Eigen::Matrix<double, 6, 6>::Constant(1e300);
@@ -263,6 +288,33 @@ TEST(SmallSingularValues, KeepTheSmallValuesThatSquaringWouldLose) {
   }
   EXPECT_LT(worst_svd, 1e-8);
   EXPECT_GT(worst_squared, 1e-5);  // the named wrong route: sigma from the eigenvalues of J J^T
+}
+
+// Rank-deficient J (a zero row, a repeated row, a row scaled by 1e-9): the sweeps converge
+// (before, norms carried through the rotations drifted below zero and about half of these ran
+// all 60 sweeps and returned false), and the values are Eigen's to round-off of sigma_max.
+TEST(SmallSingularValues, ConvergeOnRankDeficientJacobians) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int cases = 0;
+  for (int kind = 0; kind < 3; ++kind)
+    for (int rep = 0; rep < 200; ++rep) {
+      Eigen::MatrixXd J(6, 7);
+      for (int i = 0; i < J.size(); ++i) J(i) = u(rng);
+      const int r = rep % 6, o = (rep + 1) % 6;
+      if (kind == 0) J.row(r).setZero();
+      if (kind == 1) J.row(r) = J.row(o);
+      if (kind == 2) J.row(r) *= 1e-9;
+      double out[6];
+      ASSERT_TRUE(kSvd(J, out)) << "kind " << kind << " rep " << rep;
+      const Eigen::VectorXd ref = Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues();
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(out[i], ref(i), 1e-14 * ref(0)) << "kind " << kind << " rep " << rep;
+      ++cases;
+    }
+  EXPECT_EQ(cases, 600);
+  double zeros[6];
+  ASSERT_TRUE(kSvd(Eigen::MatrixXd::Zero(3, 5), zeros));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(zeros[i], 0.0);
 }
 
 TEST(SmallSingularValues, AnalyzeJacobianValuesAgreesWithTheFullSvd) {

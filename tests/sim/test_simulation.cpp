@@ -331,7 +331,9 @@ TEST(Integrators, ArkodeKeepsItsStepSizeAcrossServoTicks) {
   const double per_tick = static_cast<double>(ark.stats.rhs_evaluations) / static_cast<double>(ark.servo_ticks);
   EXPECT_LT(per_tick, 12.0) << ark.stats.rhs_evaluations << " RHS evaluations in " << ark.servo_ticks << " ticks";
   EXPECT_EQ(ark.stats.reinitializations, 299);  // every tick but the first and the end restarts it
-  EXPECT_LE(ark.stats.steps, 3 * ark.servo_ticks) << "the step counter runs on through the restarts";
+  // The step counter runs on through the restarts: at least one step per tick, counted once.
+  EXPECT_GE(ark.stats.steps, ark.servo_ticks);
+  EXPECT_LE(ark.stats.steps, 3 * ark.servo_ticks);
   ASSERT_EQ(q_ark.size(), q_ref.size());
   double worst = 0;
   for (size_t i = 0; i < q_ark.size(); ++i) worst = std::max(worst, (q_ark[i] - q_ref[i]).cwiseAbs().maxCoeff());

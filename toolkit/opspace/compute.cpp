@@ -12,7 +12,7 @@ namespace opspace {
 
 struct Data::Impl {
   Model model;
-  // Kernel route, one workspace per point, with the smallest bound that holds the model:
+  // Kernel route, one workspace per point, with the bound that holds the model:
   // up to 16 joints in `workspaces`, up to 64 in `workspaces_max` (sized once, here).
   std::vector<std::unique_ptr<KernelWorkspace<kKernelLargeDof>>> workspaces;
   std::vector<std::unique_ptr<KernelWorkspace<kKernelMaxDof>>> workspaces_max;
@@ -24,8 +24,10 @@ struct Data::Impl {
 Data::Data(const Model& model) : impl_(std::make_unique<Impl>(Impl{model, {}, {}, {}, {}, 0})) {
   impl_->results.resize(static_cast<size_t>(model.pointCount()));
   if (model.route() == ModelRoute::Kernel) {
+    // One bound for the model: every point's kernel has the model's joint count.
+    const bool large = model.kernel(0).dof() > kKernelLargeDof;
     for (int i = 0; i < model.pointCount(); ++i) {
-      if (model.kernel(i).dof() <= kKernelLargeDof) {
+      if (!large) {
         auto ws = std::make_unique<KernelWorkspace<kKernelLargeDof>>();
         model.kernel(i).prepare(*ws);
         impl_->workspaces.push_back(std::move(ws));

@@ -2,8 +2,11 @@
 // opspace::Data: the per-thread half of the Model/Data split: the workspace of the route the
 // model uses (kernel workspaces, or a Simbody state) and the outputs of the last compute(). One
 // Data per thread; a Data works only with the Model it was made for (compute() checks).
-// After the first compute() nothing is allocated on the kernel route's workspace; the report
-// matrices keep their storage from call to call.
+// Workspaces are sized once, here: a kernel workspace of the 16-joint bound, or of the 64-joint
+// bound for a larger model. After the first compute() the kernel route allocates nothing: the
+// report keeps its storage from call to call (test_kernel_allocations). A state where Lambda^-1
+// is singular takes the policy path, which empties the optional results (Lambda, Jbar, ...);
+// the next regular state allocates them once again.
 
 #include <memory>
 #include <vector>

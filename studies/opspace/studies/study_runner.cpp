@@ -238,7 +238,12 @@ class SamplesStream {
 
   void offer(long chunk, std::string rows) {
     if (!active_) return;
-    held_.emplace(chunk, std::move(rows));
+    // Held in memory while an earlier chunk is still being computed, up to kMaxHeld chunks;
+    // beyond that the rows are dropped and read back from the chunk's file (already renamed
+    // and synced) when their turn comes, so a slow chunk never makes the whole study wait in
+    // memory.
+    if (held_.size() < kMaxHeld) held_.emplace(chunk, std::move(rows));
+    else on_disk_.insert(chunk);
     drain();
   }
   void finish() {
@@ -260,7 +265,7 @@ class SamplesStream {
       if (it != held_.end()) {
         out_.write(it->second.data(), static_cast<std::streamsize>(it->second.size()));
         held_.erase(it);
-      } else if (!computed_now_.count(k)) {  // resumed: its file was checked whole before the run
+      } else if (!computed_now_.count(k) || on_disk_.count(k)) {  // resumed, or not held: from its file
         const fs::path f = folder_ / "chunks" / chunkName(k);
         std::string why;
         const std::string text = readAll(f);
@@ -280,7 +285,9 @@ class SamplesStream {
   std::ofstream out_;
   std::vector<long> order_;
   std::set<long> computed_now_;
+  static constexpr size_t kMaxHeld = 64;
   std::map<long, std::string> held_;
+  std::set<long> on_disk_;
   size_t next_ = 0;
   long total_ = 0, C_ = 1;
 };
@@ -368,6 +375,10 @@ StudyRunResult runStudy(const StudySpec& spec_in, const StudyRunOptions& o) {
     throw UsageError("run folder " + res.folder.string() + " has different columns; give another --run-id");
   for (const auto& e : fs::directory_iterator(res.folder / "chunks"))  // leftovers of a killed write
     if (e.path().filename().string().rfind(".", 0) == 0) fs::remove(e.path());
+  for (const auto& e : fs::directory_iterator(res.folder)) {  // a killed run's partial samples.csv
+    const std::string f = e.path().filename().string();
+    if (f.rfind(".samples.csv.", 0) == 0 && f.size() > 4 && f.substr(f.size() - 4) == ".tmp") fs::remove(e.path());
+  }
   const std::string started = utcStamp();
   std::vector<long> pending;
   long my_samples = 0;

@@ -245,7 +245,7 @@ void reportKernelUpdate(const OperationalSpaceKernel& kernel, const KernelWorksp
 /// up to 16 with MaxDof = 16, and up to 64 with MaxDof = 64 (#21: humanoids, dual-arm torsos,
 /// macro/mini systems). A workspace's storage is inline and sized once (a KernelWorkspace<64>
 /// is about 150 KB: allocate it once, with make_unique, at prepare time); an update makes no
-/// allocation at any size. opspace::Data picks the smallest bound that holds the model.
+/// allocation at any size. opspace::Data uses the 16 bound up to 16 joints, the 64 bound beyond.
 inline constexpr int kKernelSmallDof = 8;
 inline constexpr int kKernelLargeDof = 16;
 inline constexpr int kKernelMaxDof = 64;

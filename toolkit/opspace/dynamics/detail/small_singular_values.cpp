@@ -36,23 +36,23 @@ bool smallSingularValues(const double* J, int ldj, int m, int n, double* out) {
     }
   }
   // One-sided Jacobi on the columns g_i of R^T (g_i = row i of R, m long): rotate pairs until
-  // they are orthogonal to working precision; then sigma_i = |g_i|. The squared norms are
-  // carried through each rotation (a' = a - t gamma, b' = b + t gamma) and recomputed at the end.
+  // they are orthogonal to working precision; then sigma_i = |g_i|.
   double G[kSmallSingularRowsMax][kSmallSingularRowsMax];
   for (int i = 0; i < m; ++i)
     for (int j = 0; j < m; ++j) G[i][j] = j >= i ? C[j][i] : 0.0;
-  double norm2[kSmallSingularRowsMax];
-  for (int i = 0; i < m; ++i) {
-    double s = 0;
-    for (int k = 0; k < m; ++k) s += G[i][k] * G[i][k];
-    norm2[i] = s;
-  }
+  // The squared norms are computed afresh for every pair: carried through the rotations
+  // (a' = a - t gamma) they drift below zero on a rank-deficient J (a zero or repeated row), and
+  // the orthogonality test can then never pass. A column below eps^2 |R|_F^2 is negligible: it
+  // takes part in no rotation.
+  double frob2 = 0;
+  for (int i = 0; i < m; ++i)
+    for (int k = 0; k < m; ++k) frob2 += G[i][k] * G[i][k];
   constexpr double kEps2 = std::numeric_limits<double>::epsilon() * std::numeric_limits<double>::epsilon();
+  const double negligible = kEps2 * frob2;
   // The pairs in round-robin order: each round is m/2 disjoint pairs, whose rotations do not
-  // depend on each other, so the processor overlaps their divisions and roots (about 15 % faster
-  // than the row-cyclic order, by measurement, at the same sweeps).
+  // depend on each other, so the processor overlaps their divisions and roots.
   const int players = m + (m & 1);  // with a bye when m is odd
-  bool converged = false;
+  bool converged = frob2 == 0;
   for (int sweep = 0; sweep < 60 && !converged; ++sweep) {
     converged = true;
     int ring[kSmallSingularRowsMax + 1];
@@ -61,20 +61,23 @@ bool smallSingularValues(const double* J, int ldj, int m, int n, double* out) {
       for (int k = 0; k < players / 2; ++k) {
         const int p = ring[k], q = ring[players - 1 - k];
         if (p >= m || q >= m) continue;  // the bye
-        double gamma = 0;
-        for (int t = 0; t < m; ++t) gamma += G[p][t] * G[q][t];
-        if (gamma * gamma <= kEps2 * norm2[p] * norm2[q]) continue;  // orthogonal to working precision
+        double a = 0, b = 0, gamma = 0;
+        for (int t = 0; t < m; ++t) {
+          a += G[p][t] * G[p][t];
+          b += G[q][t] * G[q][t];
+          gamma += G[p][t] * G[q][t];
+        }
+        if (std::min(a, b) <= negligible) continue;
+        if (gamma * gamma <= kEps2 * a * b) continue;  // orthogonal to working precision
         converged = false;
-        const double zeta = (norm2[q] - norm2[p]) / (2 * gamma);
+        const double zeta = (b - a) / (2 * gamma);
         const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1 + zeta * zeta));
         const double c = 1 / std::sqrt(1 + t * t), s = c * t;
         for (int u = 0; u < m; ++u) {
-          const double a = G[p][u], b = G[q][u];
-          G[p][u] = c * a - s * b;
-          G[q][u] = s * a + c * b;
+          const double x = G[p][u], y = G[q][u];
+          G[p][u] = c * x - s * y;
+          G[q][u] = s * x + c * y;
         }
-        norm2[p] -= t * gamma;
-        norm2[q] += t * gamma;
       }
       // Next round: every player but the first moves one place round the ring.
       const int last = ring[players - 1];

@@ -15,7 +15,8 @@ inline constexpr int kSmallSingularColsMax = 64;
 
 /// The singular values of the m x n matrix at `J` (column-major, leading dimension `ldj`),
 /// descending, into `out[0..m)`. Requires 1 <= m <= 6 and m <= n <= 64. Returns false when
-/// the sweeps did not converge (never seen) or an entry is not finite.
+/// the 60 sweeps did not converge or an entry is not finite; the tests, rank-deficient J included
+/// (zero, repeated and 1e-9-scaled rows), never saw the former.
 bool smallSingularValues(const double* J, int ldj, int m, int n, double* out);
 
 }  // namespace opspace::detail

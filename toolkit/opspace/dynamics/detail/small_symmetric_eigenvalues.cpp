@@ -54,9 +54,24 @@ void tridiagonalize(double (&a)[kSmallSymmetricMax][kSmallSymmetricMax], int m, 
 }  // namespace
 
 bool smallSymmetricEigenvalues(const double* A, int lda, int m, double* out) {
+  // Scaled by a power of two near 1 / max|A_ij| (exact), so that neither the squares of the
+  // tridiagonal's couplings nor the shift's root overflow or underflow: without it, entries
+  // beyond about 1e154 gave Inf and entries below about 1e-138 stalled the deflation test.
+  double largest = 0;
+  for (int j = 0; j < m; ++j)
+    for (int i = j; i < m; ++i) largest = std::max(largest, std::abs(A[i + j * lda]));
+  if (!std::isfinite(largest)) return false;  // NaN or Inf entries (a NaN also fails every compare below)
+  for (int j = 0; j < m; ++j)
+    for (int i = j; i < m; ++i)
+      if (std::isnan(A[i + j * lda])) return false;
+  if (largest == 0) {
+    for (int i = 0; i < m; ++i) out[i] = 0;
+    return true;
+  }
+  const int exponent = std::ilogb(largest);
   double a[kSmallSymmetricMax][kSmallSymmetricMax];  // a[j][i] = A(i, j), lower triangle
   for (int j = 0; j < m; ++j)
-    for (int i = j; i < m; ++i) a[j][i] = A[i + j * lda];
+    for (int i = j; i < m; ++i) a[j][i] = std::scalbn(A[i + j * lda], -exponent);
   double* d = out;
   double e[kSmallSymmetricMax] = {};
   tridiagonalize(a, m, d, e);
@@ -117,6 +132,7 @@ bool smallSymmetricEigenvalues(const double* A, int lda, int m, double* out) {
     e2[l] = s * p;
     d[l] = sigma + gamma;
   }
+  for (int i = 0; i < m; ++i) d[i] = std::scalbn(d[i], exponent);
   std::sort(d, d + m);
   return converged;
 }

@@ -14,8 +14,9 @@ inline constexpr int kSmallSymmetricMax = 6;
 
 /// The eigenvalues of the symmetric m x m matrix at `A` (column-major, leading dimension
 /// `lda`; only the lower triangle is read), ascending, into `out[0..m)`. 1 <= m <= 6.
-/// Returns false when the iteration did not converge in 30 m sweeps (never seen; the values
-/// are then the current diagonal, and callers must not use them).
+/// Returns false for a NaN or infinite entry, and when the iteration did not converge in 30 m
+/// sweeps (not seen in the tests, whose spectra span 1e-300 to 1e300 and cond 1e16); the values
+/// are then not to be used.
 bool smallSymmetricEigenvalues(const double* A, int lda, int m, double* out);
 
 }  // namespace opspace::detail

@@ -12,15 +12,17 @@
 //     #21: the report path's "0 allocations" was such a blind spot).
 //   * the global operator new (all forms) is replaced and allocates with malloc, so a C++
 //     allocation counts once.
-// Under AddressSanitizer (which owns malloc) only operator new is counted: kCountsMalloc says
-// which, and the tests that need the C layer check it.
+// Under AddressSanitizer, ThreadSanitizer or HWASan (which own malloc) only operator new is
+// counted: kCountsMalloc says which, and the tests that need the C layer skip without it. A
+// -static link would clash with glibc's own malloc: link these binaries dynamically.
 
 #include <atomic>
+#include <cerrno>
 #include <cstddef>
 #include <cstdlib>
 #include <new>
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(__SANITIZE_HWADDRESS__)
 #define OPSPACE_ALLOCATION_COUNTER_MALLOC 0
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || __has_feature(thread_sanitizer)
@@ -81,9 +83,10 @@ void* aligned_alloc(std::size_t align, std::size_t size) noexcept {
   return __libc_memalign(align, size);
 }
 int posix_memalign(void** out, std::size_t align, std::size_t size) noexcept {
+  if (align < sizeof(void*) || (align & (align - 1)) != 0) return EINVAL;
   opspace::allocation_counter::note();
   void* p = __libc_memalign(align, size);
-  if (!p) return 12;  // ENOMEM
+  if (!p) return ENOMEM;
   *out = p;
   return 0;
 }
