@@ -188,7 +188,7 @@ endif()
 # The commit named in manifests and --version is the one built (regenerated at every build).
 find_package(Git QUIET)
 if(GIT_FOUND)
-  add_test(NAME build_git_describe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build/test_git_describe.sh
+  add_test(NAME build_git_describe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance/test_git_describe.sh
     ${PROJECT_SOURCE_DIR}/cmake/OpspaceGitDescribe.cmake)
 else()
   opspace_skipped_test(build_git_describe "git not found")
