@@ -258,21 +258,32 @@ TEST(PlatformP2, ToolkitCvodeAndSimbodyCpodesInOneBinary) {
   EXPECT_TRUE(matricesNear(model.q(cpodes.getState()), q_cvode, 0, 1e-6));
 }
 
-TEST(JointPd, HoldsTheArmAtTheTargetWithGravityCompensation) {
-  const RobotModel model = shippedModel("puma560");
-  Eigen::VectorXd qd(6), q0(6);
-  qd << 0.3, -0.6, 0.9, 0.4, 0.7, -0.2;
-  q0 = qd + Eigen::VectorXd::Constant(6, 0.1);
-  // Gains from the joint inertias at the target: omega = 20 rad/s, critically damped. (Equal
-  // gains on every joint would make the light wrist's sampled loop unstable at 1 kHz:
-  // kd T / A_ii must stay well below 2.)
+// The PUMA held by joint PD at a target, starting 0.1 rad off on every joint. Gains from the
+// joint inertias at the target: omega = 20 rad/s, critically damped. (Equal gains on every
+// joint would make the light wrist's sampled loop unstable at 1 kHz: kd T / A_ii must stay well
+// below 2.)
+struct PumaPd {
+  Eigen::VectorXd qd, q0, kp, kd;
+};
+PumaPd pumaPd(const RobotModel& model) {
+  PumaPd pd;
+  pd.qd.resize(6);
+  pd.qd << 0.3, -0.6, 0.9, 0.4, 0.7, -0.2;
+  pd.q0 = pd.qd + Eigen::VectorXd::Constant(6, 0.1);
   SimTK::State at_target = model.defaultState();
-  model.setState(at_target, qd, Eigen::VectorXd::Zero(6));
+  model.setState(at_target, pd.qd, Eigen::VectorXd::Zero(6));
   JointSpaceDynamics jsd;
   computeJointSpaceDynamics(model, at_target, jsd);
-  const Eigen::VectorXd Aii = jsd.A.diagonal();
   const double w = 20.0;
-  const Eigen::VectorXd kp = w * w * Aii, kd = 2 * w * Aii;
+  pd.kp = w * w * jsd.A.diagonal();
+  pd.kd = 2 * w * jsd.A.diagonal();
+  return pd;
+}
+
+TEST(JointPd, HoldsTheArmAtTheTargetWithGravityCompensation) {
+  const RobotModel model = shippedModel("puma560");
+  const PumaPd pd = pumaPd(model);
+  const Eigen::VectorXd &qd = pd.qd, &q0 = pd.q0, &kp = pd.kp, &kd = pd.kd;
   for (IntegratorKind kind : kAll) {
     SimulationOptions options;
     options.duration = 1.5;
@@ -297,18 +308,12 @@ TEST(JointPd, HoldsTheArmAtTheTargetWithGravityCompensation) {
 // At each 1 kHz tick the held torque changes and the integrator restarts (#21). ARKODE's
 // explicit method has no history to lose, so its restart keeps the step size (ARKStepReset):
 // a handful of RHS evaluations per tick, where a restart that estimates a new step size
-// (ARKStepReInit, the named wrong restart) took about 27 on this run's twin in
-// docs/simulation.md. The trajectory is the one of a tight CVODE run.
+// (ARKStepReInit, the named wrong restart) took 28 per tick on this run when put back. The
+// trajectory is the one of a tight CVODE run.
 TEST(Integrators, ArkodeKeepsItsStepSizeAcrossServoTicks) {
   const RobotModel model = shippedModel("puma560");
-  Eigen::VectorXd qd(6), q0(6);
-  qd << 0.3, -0.6, 0.9, 0.4, 0.7, -0.2;
-  q0 = qd + Eigen::VectorXd::Constant(6, 0.1);
-  SimTK::State at_target = model.defaultState();
-  model.setState(at_target, qd, Eigen::VectorXd::Zero(6));
-  JointSpaceDynamics jsd;
-  computeJointSpaceDynamics(model, at_target, jsd);
-  const Eigen::VectorXd kp = 400.0 * jsd.A.diagonal(), kd = 40.0 * jsd.A.diagonal();
+  const PumaPd pd = pumaPd(model);
+  const Eigen::VectorXd &qd = pd.qd, &q0 = pd.q0, &kp = pd.kp, &kd = pd.kd;
   auto run = [&](IntegratorKind kind, double rtol, SimulationResult& result) {
     SimulationOptions options;
     options.duration = 0.3;
