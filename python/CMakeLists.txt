@@ -24,7 +24,7 @@ set(OPSPACE_PYTHON_EXECUTABLE ${Python_EXECUTABLE} PARENT_SCOPE)
 pybind11_add_module(opspace_python MODULE
   src/module.cpp src/convert.cpp src/bind_errors.cpp src/bind_model.cpp src/bind_batch.cpp
   src/bind_orientation.cpp src/bind_systems.cpp src/bind_simulation.cpp src/bind_studies.cpp
-  src/bind_benchmark.cpp)
+  src/bind_benchmark.cpp src/bind_view.cpp)
 target_link_libraries(opspace_python PRIVATE opspace::opspace opspace_compile_options)
 set(py_build_dir ${CMAKE_BINARY_DIR}/python/opspace)
 set_target_properties(opspace_python PROPERTIES OUTPUT_NAME _opspace
@@ -32,7 +32,7 @@ set_target_properties(opspace_python PROPERTIES OUTPUT_NAME _opspace
 
 # The pure-Python part and the type stubs: links in the build tree (an edit is seen at once).
 file(MAKE_DIRECTORY ${py_build_dir})
-set(OPSPACE_PYTHON_FILES __init__.py _runs.py _toml.py _opspace.pyi py.typed)
+set(OPSPACE_PYTHON_FILES __init__.py _runs.py _toml.py _view.py _opspace.pyi py.typed)
 foreach(f ${OPSPACE_PYTHON_FILES})
   if(NOT EXISTS ${py_build_dir}/${f})
     file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/opspace/${f} ${py_build_dir}/${f} SYMBOLIC)
@@ -71,3 +71,6 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/systems/models DESTINATION opspace/share
   COMPONENT python_wheel EXCLUDE_FROM_ALL)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/studies/specs ${PROJECT_SOURCE_DIR}/studies/scenarios ${PROJECT_SOURCE_DIR}/studies/plots
   DESTINATION opspace/share/opspace/studies COMPONENT python_wheel EXCLUDE_FROM_ALL PATTERN "__pycache__" EXCLUDE)
+if(OPSPACE_HAVE_VIEWER)  # the 3-D viewer's bundle (studies/CMakeLists.txt), for opspace.view
+  install(FILES ${OPSPACE_VIEWER_BUNDLE} DESTINATION opspace/share/opspace/viewer COMPONENT python_wheel EXCLUDE_FROM_ALL)
+endif()

@@ -84,6 +84,7 @@ target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opsp
 add_dependencies(test_simulate opspace)
 
 opspace_test(test_study cli/test_study.cpp)
+opspace_test(test_view studies/test_view_scene.cpp)
 # The paper's claims and their mutations (issue #19).
 opspace_test(test_paper_claims studies/test_paper_claims.cpp studies/test_paper_control_claims.cpp
   studies/test_paper_figures.cpp)
@@ -130,6 +131,24 @@ if(OPSPACE_JUPYTER)
 else()
   message(STATUS "opspace: jupyter not found; the notebooks test is not registered")
 endif()
+
+# The 3-D viewer in a real browser (tests/viewer, docs/viewer.md): Debian's headless Chromium
+# loads the pages `opspace view` writes; the pixels are checked against predictions made
+# without three.js. Needs the viewer's bundle (node and `npm ci` in studies/viewer), chromium
+# and python3-pil, which .ci/install-deps installs.
+find_program(OPSPACE_CHROMIUM NAMES chromium chromium-browser)
+foreach(t view_robot view_run)
+  if(NOT OPSPACE_HAVE_VIEWER)
+    opspace_skipped_test(viewer_${t} "needs the viewer's bundle: node and npm ci in studies/viewer (.ci/install-deps)")
+  elseif(NOT OPSPACE_CHROMIUM OR NOT OPSPACE_DEBIAN_PYTHON)
+    opspace_skipped_test(viewer_${t} "needs Debian's chromium and python3 with pytest, numpy and PIL (.ci/install-deps)")
+  else()
+    add_test(NAME viewer_${t} COMMAND ${OPSPACE_DEBIAN_PYTHON} -m pytest -q -p no:cacheprovider
+      ${CMAKE_CURRENT_SOURCE_DIR}/viewer/test_${t}.py)
+    set_tests_properties(viewer_${t} PROPERTIES TIMEOUT 900 ENVIRONMENT
+      "OPSPACE_CLI=$<TARGET_FILE:opspace>;OPSPACE_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;OPSPACE_SCENARIOS=${PROJECT_SOURCE_DIR}/studies/scenarios")
+  endif()
+endforeach()
 
 # The Python module's pytest suite (python/tests, Debian python3-pytest), one ctest entry per
 # file, against the module in the build tree and the command line of the same build.

@@ -53,6 +53,7 @@ from ._opspace import (  # noqa: F401  (the compiled module)
     resolve_study_spec,
 )
 from ._runs import Run, ScenarioRun, load_run, run_study, simulate  # noqa: F401
+from ._view import View, view, view_run  # noqa: F401
 
 __version__ = "0.2.0"
 
@@ -64,5 +65,5 @@ __all__ = [
     "ScenarioRun", "Simulation", "Singular", "SingularityFactor", "SingularityFactors", "TaskCoordinates", "Trajectory",
     "Unsupported", "VirtualLinkage", "analyze_jacobian", "builtin_studies", "check_dynamic_consistency",
     "check_reduced_inertia", "compute", "effective_mass", "internal_wrenches", "load_run",
-    "minimum_effort_distribution", "resolve_study_spec", "run_study", "simulate",
+    "minimum_effort_distribution", "resolve_study_spec", "run_study", "simulate", "View", "view", "view_run",
 ]

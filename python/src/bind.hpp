@@ -68,5 +68,6 @@ void bindSystems(py::module_& m);
 void bindSimulation(py::module_& m);
 void bindStudies(py::module_& m);
 void bindBenchmark(py::module_& m);
+void bindView(py::module_& m);
 
 }  // namespace opspace::python

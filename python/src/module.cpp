@@ -13,4 +13,5 @@ PYBIND11_MODULE(_opspace, m) {
   opspace::python::bindSimulation(m);
   opspace::python::bindStudies(m);
   opspace::python::bindBenchmark(m);
+  opspace::python::bindView(m);
 }

@@ -24,6 +24,7 @@ std::unique_ptr<CliApp> makeCliApp() {
                    {"theorem2", addTheorem2Command(app)},
                    {"theorem3", addTheorem3Command(app)},
                    {"study", addStudyCommand(app)},
+                   {"view", addViewCommand(app)},
                    {"paper", addPaperCommand(app)}};
   return cli;
 }

@@ -157,6 +157,7 @@ int runInspect(const InspectArgs& a) {
     j["joint_names"] = model.speedNames();
     j["q"] = toJson(q);
     j["qdot"] = toJson(qdot);
+    j["x"] = toJson(Eigen::VectorXd(osm.task.p_BP));  // the point in the base frame
     j["A"] = toJson(osm.joint.A);
     j["b"] = toJson(osm.joint.b);
     j["g"] = toJson(osm.joint.g);

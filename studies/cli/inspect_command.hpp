@@ -23,6 +23,8 @@ std::function<int()> addSingularitiesCommand(CLI::App& app);
 std::function<int()> addRobotsCommand(CLI::App& app);
 /// `opspace study list | run | merge` (study_command.cpp).
 std::function<int()> addStudyCommand(CLI::App& app);
+/// `opspace view` (view_command.cpp): a 3-D view in one HTML file.
+std::function<int()> addViewCommand(CLI::App& app);
 /// `opspace paper` (paper_command.cpp): the main job.
 std::function<int()> addPaperCommand(CLI::App& app);
 }  // namespace opspace::studies::cli

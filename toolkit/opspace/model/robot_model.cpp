@@ -752,3 +752,87 @@ void RobotModel::setLinkWrench(SimTK::State& s, const std::string& link, const E
 void RobotModel::clearLinkWrenches(SimTK::State& s) const { impl_->applied->clearAllBodyForces(s); }
 
 }  // namespace opspace
+
+namespace opspace {
+
+std::vector<LinkVisual> RobotModel::visuals() const {
+  std::vector<LinkVisual> out;
+  const urdf::ModelInterface& U = *impl_->parsed->urdf;
+  for (const std::string& name : impl_->link_order) {
+    const urdf::LinkConstSharedPtr link = U.getLink(name);
+    if (!link) continue;
+    for (const urdf::VisualSharedPtr& v : link->visual_array) {
+      if (!v || !v->geometry) continue;
+      LinkVisual lv;
+      lv.link = name;
+      const Eigen::Isometry3d X = toIsometry(v->origin);
+      lv.R_LV = X.linear();
+      lv.p_LV = X.translation();
+      switch (v->geometry->type) {
+        case urdf::Geometry::BOX: {
+          const auto& b = static_cast<const urdf::Box&>(*v->geometry);
+          lv.shape = LinkVisual::Shape::Box;
+          lv.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto& c = static_cast<const urdf::Cylinder&>(*v->geometry);
+          lv.shape = LinkVisual::Shape::Cylinder;
+          lv.size = Eigen::Vector3d(c.radius, c.length, 0);
+          break;
+        }
+        case urdf::Geometry::SPHERE: {
+          const auto& sp = static_cast<const urdf::Sphere&>(*v->geometry);
+          lv.shape = LinkVisual::Shape::Sphere;
+          lv.size = Eigen::Vector3d(sp.radius, 0, 0);
+          break;
+        }
+        case urdf::Geometry::MESH: {
+          const auto& m = static_cast<const urdf::Mesh&>(*v->geometry);
+          lv.shape = LinkVisual::Shape::Mesh;
+          lv.mesh = m.filename;
+          lv.scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+          break;
+        }
+        default: continue;
+      }
+      if (v->material) {
+        const urdf::Color& c = v->material->color;
+        lv.rgba = Eigen::Vector4d(c.r, c.g, c.b, c.a);
+      }
+      out.push_back(std::move(lv));
+    }
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> RobotModel::jointOrigins() const {
+  std::vector<Eigen::Vector3d> out;
+  const urdf::ModelInterface& U = *impl_->parsed->urdf;
+  for (const JointInfo& j : impl_->joints) {
+    const urdf::JointConstSharedPtr uj = U.getJoint(j.name);
+    out.push_back(uj ? Eigen::Vector3d(toIsometry(uj->parent_to_joint_origin_transform).translation()) : Eigen::Vector3d::Zero());
+  }
+  return out;
+}
+
+std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> RobotModel::linkPoses(const Eigen::VectorXd& q) const {
+  const Eigen::VectorXd qn = normalizedQ(q);  // throws BadInput for a wrong size or a non-finite value
+  SimTK::State s = defaultState();
+  setState(s, qn, Eigen::VectorXd::Zero(nv()));
+  impl_->system.realize(s, SimTK::Stage::Position);
+  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> out;
+  out.reserve(impl_->link_order.size());
+  for (const std::string& name : impl_->link_order) {
+    const LinkFrame& f = impl_->links.at(name);
+    const SimTK::Transform& X_GB = impl_->matter.getMobilizedBody(SimTK::MobilizedBodyIndex(f.body)).getBodyTransform(s);
+    Eigen::Matrix3d R_GB;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R_GB(r, c) = X_GB.R()[r][c];
+    const Eigen::Vector3d p_GB(X_GB.p()[0], X_GB.p()[1], X_GB.p()[2]);
+    out.emplace_back(R_GB * f.R_BL, p_GB + R_GB * f.p_BL);
+  }
+  return out;
+}
+
+}  // namespace opspace

@@ -106,6 +106,21 @@ struct LinkFrame {
   Eigen::Vector3d p_BL = Eigen::Vector3d::Zero();
 };
 
+/// A URDF <visual> element of a link: what a viewer draws (docs/viewer.md). Meshes keep the
+/// filename as the URDF writes it (package://, file:// or a path relative to the URDF file).
+struct LinkVisual {
+  enum class Shape { Box, Cylinder, Sphere, Mesh };
+  std::string link;
+  Shape shape = Shape::Box;
+  /// box: the three edge lengths; cylinder: radius, length (along its z), 0; sphere: radius, 0, 0
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  std::string mesh;                                  ///< mesh: the filename as written
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();   ///< mesh: the scale per axis
+  Eigen::Matrix3d R_LV = Eigen::Matrix3d::Identity();  ///< the geometry's frame in the link frame
+  Eigen::Vector3d p_LV = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector4d> rgba;               ///< the material's colour, when the URDF gives one
+};
+
 class RobotModel {
  public:
   /// Loads a URDF file. Throws ModelError naming the file, element and problem.
@@ -152,6 +167,15 @@ class RobotModel {
   bool hasLink(const std::string& link) const;
   LinkFrame linkFrame(const std::string& link) const;  ///< throws std::invalid_argument
   std::vector<std::string> linkNames() const;          ///< document order
+  /// Every link's <visual> elements, links in document order (empty for a URDF without any).
+  std::vector<LinkVisual> visuals() const;
+  /// The origin of each URDF joint's frame in its parent link's frame, by joint (document order
+  /// as joints()): what a viewer draws between links when they have no visual geometry.
+  std::vector<Eigen::Vector3d> jointOrigins() const;
+  /// Each link's frame in the base frame at q (nq values, quaternions normalised as
+  /// normalizedQ does), in linkNames() order: rotation R_GL in .first, origin p_GL in .second.
+  /// Throws BadInput for a wrong size or a non-finite value.
+  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> linkPoses(const Eigen::VectorXd& q) const;
 
   /// S maps independent speeds to Simbody speeds: u = S v (identity without mimic joints).
   const Eigen::MatrixXd& speedMap() const;

@@ -90,6 +90,12 @@ void UrdfComposer::freeBox(const std::string& link, double mass, const Eigen::Ve
   I->SetAttribute("ixy", 0.0);
   I->SetAttribute("ixz", 0.0);
   I->SetAttribute("iyz", 0.0);
+  auto* visual = obj->InsertNewChildElement("visual");  // what a viewer draws (docs/viewer.md)
+  const std::string dims = std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c);
+  visual->InsertNewChildElement("geometry")->InsertNewChildElement("box")->SetAttribute("size", dims.c_str());
+  auto* material = visual->InsertNewChildElement("material");
+  material->SetAttribute("name", "held_object");
+  material->InsertNewChildElement("color")->SetAttribute("rgba", "0.85 0.55 0.2 1");
   robot()->InsertEndChild(obj);
   auto* j = doc_->NewElement("joint");
   j->SetAttribute("name", joint.c_str());

@@ -1,0 +1,135 @@
+// `opspace view`: one self-contained HTML page with a 3-D view (docs/viewer.md) of a robot at a
+// configuration, with its operational point's inertia ellipsoids, or of a simulation run folder.
+
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <iostream>
+#include <memory>
+
+#include "cli_common.hpp"
+#include "inspect_command.hpp"
+#include <opspace/errors.hpp>
+#include <opspace/io/number_list.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/usage_error.hpp>
+#include <opspace/studies/view/scene.hpp>
+
+namespace opspace::studies::cli {
+namespace {
+namespace fs = std::filesystem;
+
+struct ViewArgs {
+  RobotArgs robot;
+  PointArgs point;
+  std::string q, run, out, size = "720x480";
+  std::vector<std::string> package_paths;
+  bool frames = false, no_rotational = false;
+  double scale = 0, rotational_scale = 0, eta = 0.05;
+  int max_frames = 1500;
+};
+
+void parseSize(const std::string& text, SceneOptions& o) {
+  const std::size_t x = text.find('x');
+  try {
+    if (x == std::string::npos) throw std::invalid_argument("");
+    std::size_t used = 0;
+    o.width = std::stoi(text.substr(0, x), &used);
+    if (used != x) throw std::invalid_argument("");
+    o.height = std::stoi(text.substr(x + 1), &used);
+    if (used != text.size() - x - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw UsageError("--size: expected WIDTHxHEIGHT in pixels (e.g. 720x480), got '" + text + "'");
+  }
+}
+
+int runView(const ViewArgs& a) {
+  if (a.out.empty()) throw UsageError("--out: give the HTML file to write");
+  const fs::path out(a.out);
+  {
+    std::error_code ec;
+    const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+    if (!fs::is_directory(dir, ec)) throw UsageError("--out: the folder '" + dir.string() + "' does not exist");
+    if (fs::is_directory(out, ec)) throw UsageError("--out: '" + a.out + "' is a folder; give a file name");
+  }
+  if (a.run.empty() == a.robot.robot.empty())
+    throw UsageError("give a robot (a shipped name, a --systems name or a URDF path) or --run FOLDER, not both");
+  SceneOptions o;
+  o.package_paths = a.package_paths;
+  o.joint_frames = a.frames;
+  o.translational_scale = a.scale;
+  o.rotational_scale = a.rotational_scale;
+  o.rotational = !a.no_rotational;
+  o.eta = a.eta;
+  parseSize(a.size, o);
+  validate(o);
+  (void)viewerBundle();  // a missing bundle fails before any work
+
+  nlohmann::json scene;
+  std::string title;
+  if (!a.run.empty()) {
+    if (!a.point.tip.empty() || !a.q.empty()) throw UsageError("--tip and --q belong to a robot view, not to --run");
+    scene = runScene(a.run, o, a.max_frames);
+    title = scene.value("title", "opspace run");
+  } else {
+    if (a.max_frames != 1500) throw UsageError("--max-frames belongs to --run");
+    std::string path;
+    auto robot = std::make_shared<const RobotModel>(loadRobot(a.robot, path));
+    Eigen::VectorXd q;
+    if (a.q.empty()) {  // the zero configuration, moved into the joint limits
+      q = robot->normalizedQ(Eigen::VectorXd::Zero(robot->nq()).cwiseMax(robot->lowerLimits()).cwiseMin(robot->upperLimits()));
+    } else {
+      q = parseNumberList(a.q, "--q");
+      if (q.size() != robot->nq())
+        throw UsageError("--q has " + std::to_string(q.size()) + " values; " + robot->name() + " has " +
+                         std::to_string(robot->nq()) + " coordinates");
+      q = robot->normalizedQ(q);
+    }
+    std::vector<OperationalPoint> points;
+    if (!a.point.tip.empty()) points.push_back(parsePoint(*robot, path, a.point));
+    RobotScene rs(robot, o);
+    rs.addConfiguration(q, points);
+    std::string qs;
+    for (Eigen::Index i = 0; i < q.size(); ++i) {
+      std::ostringstream os;
+      os << std::setprecision(6) << q(i);
+      qs += (i ? ", " : "") + os.str();
+    }
+    title = robot->name() + (points.empty() ? "" : " with the inertia ellipsoids at '" + points[0].link + "'");
+    scene = rs.json(title, "q = [" + qs + "]" + (points.empty() ? "" : ", task " + points[0].task.describe()), robot->name());
+  }
+  for (const auto& n : scene["notices"]) std::cerr << "opspace: notice: " << n.get<std::string>() << "\n";
+  const std::string html = viewerPage({scene}, title);
+  writeFileAtomically(out, html);
+  std::cout << "wrote " << out.string() << " (" << scene["frames"].size() << (scene["frames"].size() == 1 ? " frame, " : " frames, ")
+            << (html.size() + 1023) / 1024 << " KiB); open it in a browser\n";
+  return 0;
+}
+
+}  // namespace
+
+std::function<int()> addViewCommand(CLI::App& app) {
+  auto args = std::make_shared<ViewArgs>();
+  CLI::App* sub = app.add_subcommand("view", "A 3-D view in one self-contained HTML file: a robot with its ellipsoids, or a run");
+  sub->add_option("robot", args->robot.robot, "Shipped robot name, a --systems robot's name, or URDF path");
+  addSystemsOption(*sub, args->robot.systems_files);
+  sub->add_option("--run", args->run, "A simulation run folder (opspace simulate's output) to play instead of a robot");
+  sub->add_option("--out", args->out, "The HTML file to write")->required();
+  sub->add_option("--tip", args->point.tip, "Link carrying the operational point (its ellipsoids are drawn)");
+  sub->add_option("--point", args->point.point, "Point in the tip link frame: x,y,z (m)");
+  sub->add_option("--task", args->point.task, "full | position | orientation | planar | rows such as vx,vy,wz");
+  sub->add_option("--q", args->q, "Joint coordinates (default: zero, moved into the joint limits)");
+  sub->add_option("--gravity", args->robot.gravity, "Gravity gx,gy,gz in the base frame (m/s^2)");
+  sub->add_option("--package-path", args->package_paths,
+                  "Where package://NAME/... meshes are: NAME=DIR, or DIR holding the package (repeatable)");
+  sub->add_flag("--frames", args->frames, "Show the link frames from the start");
+  sub->add_option("--ellipsoid-scale", args->scale, "Translational ellipsoid: semi-axis s sqrt(m), s in m/sqrt(kg) (0: chosen)");
+  sub->add_option("--rotational-scale", args->rotational_scale, "Rotational ellipsoid's s in m/sqrt(kg m^2) (0: chosen)");
+  sub->add_flag("--no-rotational", args->no_rotational, "Do not draw the rotational ellipsoid");
+  sub->add_option("--eta", args->eta, "Half-width of the singularity neighbourhoods D_s (eq. 28)");
+  sub->add_option("--size", args->size, "The drawing's size in pixels, WIDTHxHEIGHT");
+  sub->add_option("--max-frames", args->max_frames, "--run: at most this many frames, evenly spaced");
+  return [sub, args]() { return sub->parsed() ? runView(*args) : -1; };
+}
+
+}  // namespace opspace::studies::cli

@@ -1,0 +1,208 @@
+// The scene of a simulation run folder (scene.hpp: runScene).
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <unistd.h>
+
+#include <opspace/errors.hpp>
+#include <opspace/studies/csv_table.hpp>
+#include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/studies/scenario.hpp>
+#include <opspace/studies/scenario_simulation.hpp>
+#include <opspace/studies/view/scene.hpp>
+#include <opspace/systems/system_registry.hpp>
+
+namespace opspace::studies {
+namespace fs = std::filesystem;
+namespace {
+
+/// The scenario a run was made from: its file when it is unchanged, else the manifest's copy of
+/// its text, written beside where the file was (so relative robot paths still resolve).
+Scenario runScenario(const fs::path& manifest_path, const nlohmann::json& m, std::vector<std::string>& notices) {
+  const std::string where = manifest_path.string();
+  if (!m.contains("scenario") || !m["scenario"].is_object())
+    throw BadInput(where + ": no \"scenario\" object; the viewer rebuilds the system from it");
+  const nlohmann::json& s = m["scenario"];
+  const std::string file = s.value("file", ""), hash = s.value("fnv1a64", ""), text = s.value("text", "");
+  std::vector<std::string> systems_files;
+  if (m.contains("system") && m["system"].contains("systems_files"))
+    for (const auto& f : m["system"]["systems_files"]) systems_files.push_back(f.value("file", ""));
+  const SystemRegistry registry = SystemRegistry::withFiles(systems_files);
+  std::error_code ec;
+  if (!file.empty() && fs::is_regular_file(file, ec) && fileHash(file) == hash) return loadScenario(file, registry);
+  if (text.empty())
+    throw BadInput(where + ": the scenario file '" + file + "' is gone or changed since the run, and the manifest holds no copy of its text");
+  fs::path dir = fs::path(file).parent_path();
+  if (dir.empty() || !fs::is_directory(dir, ec)) dir = fs::temp_directory_path();
+  fs::path copy = dir / (".opspace-view-" + std::to_string(::getpid()) + "-" + fs::path(file).filename().string());
+  {
+    std::ofstream out(copy, std::ios::binary);
+    out << text;
+    if (!out) {  // a read-only folder: the temporary folder (relative robot paths may then fail)
+      copy = fs::temp_directory_path() / copy.filename();
+      std::ofstream again(copy, std::ios::binary);
+      again << text;
+    }
+  }
+  struct Remove {
+    fs::path p;
+    ~Remove() {
+      std::error_code e;
+      fs::remove(p, e);
+    }
+  } remove{copy};
+  notices.push_back("the scenario file '" + file + "' is gone or changed since the run: the system is rebuilt from the manifest's copy");
+  return loadScenario(copy.string(), registry);
+}
+
+std::string fmtSeconds(double s) {
+  std::ostringstream os;
+  os << std::setprecision(4) << s << " s";
+  return os.str();
+}
+
+double hypot3(double a, double b, double c) { return std::sqrt(a * a + b * b + c * c); }
+
+}  // namespace
+
+nlohmann::json runScene(const fs::path& folder, const SceneOptions& options, int max_frames) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw BadInput("run folder '" + folder.string() + "' does not exist or is not a folder");
+  const fs::path manifest_path = folder / "manifest.json", trajectory_path = folder / "trajectory.csv";
+  if (!fs::is_regular_file(manifest_path, ec))
+    throw BadInput("run folder '" + folder.string() + "' has no manifest.json; is it a folder `opspace simulate` wrote?");
+  if (!fs::is_regular_file(trajectory_path, ec))
+    throw BadInput("run folder '" + folder.string() + "' has no trajectory.csv; is it a folder `opspace simulate` wrote?");
+  if (max_frames < 2) throw BadInput("--max-frames: must be at least 2, got " + std::to_string(max_frames));
+  nlohmann::json m;
+  {
+    std::ifstream in(manifest_path);
+    try {
+      m = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw BadInput(manifest_path.string() + ": not JSON (" + e.what() + ")");
+    }
+  }
+  if (!m.is_object() || m.value("study", "") != "simulate")
+    throw BadInput(manifest_path.string() + ": not a simulation run (\"study\" is not \"simulate\"); opspace view --run shows the "
+                   "folders `opspace simulate` writes");
+  std::vector<std::string> notices;
+  Scenario sc = runScenario(manifest_path, m, notices);
+  auto sim = std::make_shared<ScenarioSimulation>(sc);
+  std::shared_ptr<const RobotModel> robot(sim, &sim->model());
+  CsvTable t;
+  try {
+    t = readCsvTable(trajectory_path.string());
+  } catch (const std::exception& e) {
+    throw BadInput(e.what());
+  }
+  for (const std::string& c : {std::string("t")})
+    if (!t.has(c)) throw BadInput(trajectory_path.string() + ": no column '" + c + "'");
+  std::vector<std::size_t> qcol;
+  for (const std::string& n : robot->coordinateNames()) {
+    if (!t.has("q_" + n))
+      throw BadInput(trajectory_path.string() + ": no column 'q_" + n + "': it was not written for " + sim->label() +
+                     " (the scenario changed since the run?)");
+    qcol.push_back(t.column("q_" + n));
+  }
+  if (t.rows.empty()) throw BadInput(trajectory_path.string() + ": no rows");
+
+  RobotScene scene(robot, options);
+  for (const auto& n : notices) scene.addNotice(n);
+  // The point whose ellipsoid is drawn: the recorded one, else the controller's. A closed chain
+  // (loop welds) has no tree ellipsoid of its own: its point is marked and its path drawn.
+  std::optional<OperationalPoint> point = sc.record_point;
+  if (!point && sc.osc) point = OperationalPoint{sc.osc->tip, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), TaskSelection::full()};
+  const bool closed = robot->loopWeldCount() > 0;
+  if (closed && point)
+    scene.addNotice("a closed chain (" + std::to_string(robot->loopWeldCount()) +
+                    " loop welds): the point's path and forces are drawn; its ellipsoid is the augmented object's (opspace view --system)");
+  const std::size_t rows = t.rows.size();
+  const std::size_t want = std::min<std::size_t>(rows, static_cast<std::size_t>(max_frames));
+  std::vector<std::size_t> picked;
+  for (std::size_t k = 0; k < want; ++k)
+    picked.push_back(want == 1 ? 0 : static_cast<std::size_t>(std::llround(static_cast<double>(k) * (rows - 1) / (want - 1))));
+  if (rows > want)
+    scene.addNotice("trajectory.csv has " + std::to_string(rows) + " rows: " + std::to_string(want) + " frames are shown, evenly spaced");
+  const bool has_x = t.has("x") && t.has("y") && t.has("z");
+  const bool has_f = has_x && t.has("fx") && t.has("fy") && t.has("fz");
+  const bool has_d = t.has("ctrl_x_d") && t.has("ctrl_y_d") && t.has("ctrl_z_d");
+  double f_max = 0;
+  if (has_f)
+    for (std::size_t r : picked) f_max = std::max(f_max, hypot3(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz")));
+  const auto origins = robot->jointOrigins();
+  double reach = 0;
+  for (const auto& o : origins) reach += o.norm();
+  reach = std::max(reach, 0.2);
+  const double f_scale = f_max > 0 ? 0.3 * reach / f_max : 0;  // m per N
+  for (std::size_t r : picked) {
+    Eigen::VectorXd q(static_cast<Eigen::Index>(qcol.size()));
+    for (std::size_t k = 0; k < qcol.size(); ++k) q(static_cast<Eigen::Index>(k)) = t.rows[r][qcol[k]];
+    if (!q.allFinite()) throw BadInput(trajectory_path.string() + ": row " + std::to_string(r + 1) + " has a non-finite q");
+    const double time = t.rows[r][t.column("t")];
+    const int f = point && !closed ? scene.addConfiguration(q, {*point}, time) : scene.addPoses(q, time);
+    if (has_x) {
+      const Eigen::Vector3d x(t.at(r, "x"), t.at(r, "y"), t.at(r, "z"));
+      if (closed || !point) scene.addMarker(f, x, 0.012 * reach, "#e07010");
+      if (has_f) {
+        const Eigen::Vector3d force(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz"));
+        scene.addArrow(f, x, f_scale * force, "#c03030", "measured force");
+      }
+    }
+    if (has_d) scene.addMarker(f, Eigen::Vector3d(t.at(r, "ctrl_x_d"), t.at(r, "ctrl_y_d"), t.at(r, "ctrl_z_d")), 0.008 * reach, "#20a040");
+  }
+  if (has_f && f_max > 0)
+    scene.addKey("measured force (red arrow, at the recorded point): 1 m is " + std::to_string(static_cast<int>(std::lround(1.0 / f_scale))) +
+                 " N; the largest is " + std::to_string(f_max) + " N");
+  if (has_d) scene.addKey("green: the controller's desired position x_d");
+  for (const ContactSurface& s : sc.surfaces) {
+    if (s.shape != ContactSurface::Shape::Plane) continue;
+    // A thin square plate on the plane, centred at the foot of the base origin's perpendicular.
+    const Eigen::Vector3d n = s.normal.normalized();
+    Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
+    Eigen::Matrix3d R;
+    R << a, b, n;
+    const double side = 1.2 * reach, thick = 0.004 * reach;
+    scene.addStaticBox(R, n * (s.offset - 0.5 * thick), Eigen::Vector3d(side, side, thick), "#8fb8de", 0.45);
+    scene.addKey("contact surface '" + s.name + "' (blue plate): the plane n.x = " + std::to_string(s.offset) + " m");
+  }
+  // The time plots.
+  std::vector<double> time;
+  for (std::size_t r = 0; r < rows; ++r) time.push_back(t.rows[r][t.column("t")]);
+  if (t.has("ctrl_e_norm"))
+    scene.addPlot("tracking error |e|", "m", time, {{"|e|", t.values("ctrl_e_norm")}});
+  else if (t.has("ctrl_e_x") && t.has("ctrl_e_y") && t.has("ctrl_e_z")) {
+    std::vector<double> e;
+    for (std::size_t r = 0; r < rows; ++r) e.push_back(hypot3(t.at(r, "ctrl_e_x"), t.at(r, "ctrl_e_y"), t.at(r, "ctrl_e_z")));
+    scene.addPlot("position error |e|", "m", time, {{"|e|", e}});
+  }
+  {
+    std::vector<std::pair<std::string, std::vector<double>>> tau;
+    for (const std::string& n : robot->speedNames())
+      if (t.has("tau_" + n) && tau.size() < 7) tau.emplace_back(n, t.values("tau_" + n));
+    if (!tau.empty())
+      scene.addPlot(robot->nv() > 7 ? "joint torques (the first 7)" : "joint torques", "N m", time, tau);
+  }
+  if (has_f) scene.addPlot("measured force", "N", time, {{"fx", t.values("fx")}, {"fy", t.values("fy")}, {"fz", t.values("fz")}});
+  if (t.has("ctrl_tension_measured") && t.has("ctrl_tension_command"))
+    scene.addPlot("internal tension", "N", time,
+                  {{"measured", t.values("ctrl_tension_measured")}, {"command", t.values("ctrl_tension_command")}});
+  if (closed && t.has("position_constraint_error"))
+    scene.addPlot("constraint error", "m", time, {{"position", t.values("position_constraint_error")}});
+  if (t.has("kinetic_energy")) scene.addPlot("kinetic energy", "J", time, {{"T", t.values("kinetic_energy")}});
+  const std::string name = m["scenario"].value("name", "run");
+  std::string subtitle = sim->label() + ", " + sc.controller + " controller, " + toString(sc.integrator.kind) + "; " +
+                         std::to_string(rows) + " rows over " + fmtSeconds(time.back() - time.front());
+  if (m.contains("complete") && m["complete"] == false)
+    subtitle += " (the run is INCOMPLETE: " + (m["failure"].is_string() ? m["failure"].get<std::string>() : std::string("?")) + ")";
+  nlohmann::json j = scene.json("run " + name + " (" + folder.filename().string() + ")", subtitle, name);
+  j["timed"] = true;
+  j["run"] = {{"folder", fs::absolute(folder).string()}, {"scenario", name}, {"rows", rows}};
+  return j;
+}
+
+}  // namespace opspace::studies
