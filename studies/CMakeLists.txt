@@ -31,7 +31,7 @@ add_library(opspace_studies opspace/studies/run_folder.cpp opspace/studies/study
   opspace/studies/paper/anisotropy_claim.cpp opspace/studies/paper/panda_lambda_claim.cpp
   opspace/studies/paper/control_claims.cpp opspace/studies/paper/leakage_claim.cpp
   opspace/studies/paper/figure_data.cpp opspace/studies/view/scene.cpp opspace/studies/view/page.cpp
-  opspace/studies/view/run_scene.cpp ${OPSPACE_GIT_DESCRIBE_SOURCE})
+  opspace/studies/view/run_scene.cpp opspace/studies/view/system_scene.cpp ${OPSPACE_GIT_DESCRIBE_SOURCE})
 add_dependencies(opspace_studies opspace_git_describe)
 add_library(opspace::studies ALIAS opspace_studies)
 set_target_properties(opspace_studies PROPERTIES EXPORT_NAME studies POSITION_INDEPENDENT_CODE ON)
@@ -40,9 +40,8 @@ target_include_directories(opspace_studies PUBLIC
 target_compile_definitions(opspace_studies PRIVATE OPSPACE_VERSION="${PROJECT_VERSION}"
   OPSPACE_URDFDOM_VERSION="${OPSPACE_URDFDOM_VERSION}")
 find_package(Threads REQUIRED)
-# nlohmann_json is public: the viewer's scenes (<opspace/studies/view/scene.hpp>) are JSON.
-target_link_libraries(opspace_studies PUBLIC opspace_analysis opspace_systems Threads::Threads nlohmann_json::nlohmann_json
-  PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus ZLIB::ZLIB
+target_link_libraries(opspace_studies PUBLIC opspace_analysis opspace_systems Threads::Threads
+  PRIVATE $<BUILD_INTERFACE:opspace_compile_options> tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB
   urdfdom::urdfdom_model)
 opspace_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/opspace)
 install(TARGETS opspace_studies EXPORT opspaceTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

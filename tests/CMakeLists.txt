@@ -137,7 +137,7 @@ endif()
 # without three.js. Needs the viewer's bundle (node and `npm ci` in studies/viewer), chromium
 # and python3-pil, which .ci/install-deps installs.
 find_program(OPSPACE_CHROMIUM NAMES chromium chromium-browser)
-foreach(t view_robot view_run)
+foreach(t view_robot view_run view_report)
   if(NOT OPSPACE_HAVE_VIEWER)
     opspace_skipped_test(viewer_${t} "needs the viewer's bundle: node and npm ci in studies/viewer (.ci/install-deps)")
   elseif(NOT OPSPACE_CHROMIUM OR NOT OPSPACE_DEBIAN_PYTHON)

@@ -52,9 +52,16 @@ def _options(package_path, frames, ellipsoid_scale, rotational_scale, rotational
         width, height = (int(size[0]), int(size[1]))
     except (TypeError, ValueError, IndexError):
         raise _opspace.BadInput("size: expected (width, height) in pixels, got %r" % (size,)) from None
+    if not (64 <= width <= 8192 and 64 <= height <= 8192):
+        raise _opspace.BadInput("size: width and height must be in [64, 8192] pixels, got %r" % (size,))
     for name, value in (("ellipsoid_scale", ellipsoid_scale), ("rotational_scale", rotational_scale), ("eta", eta)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise _opspace.BadInput("%s: expected a number, got %r" % (name, value))
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value or abs(value) == float("inf"):
+            raise _opspace.BadInput("%s: expected a finite number, got %r" % (name, value))
+        if value < 0 or (name == "eta" and value == 0):
+            raise _opspace.BadInput("%s: must be %s, got %r" % (name, "positive" if name == "eta" else ">= 0 (0: chosen)", value))
+    for p in paths:
+        if not p or p.startswith("=") or p.endswith("="):
+            raise _opspace.BadInput("package_path: expected 'NAME=DIR' or 'DIR', got %r" % p)
     return paths, bool(frames), float(ellipsoid_scale), float(rotational_scale), bool(rotational), float(eta), width, height
 
 

@@ -2,6 +2,8 @@
 // opspace.view / opspace.view_run (python/opspace/_view.py) wrap it for Jupyter.
 #include <pybind11/stl.h>
 
+#include <nlohmann/json.hpp>
+
 #include <opspace/errors.hpp>
 #include <opspace/studies/view/scene.hpp>
 
@@ -42,8 +44,7 @@ void bindView(py::module_& m) {
         studies::RobotScene scene(model.sharedRobot(), o);
         scene.addConfiguration(q, points ? model.points() : std::vector<OperationalPoint>{});
         const std::string t = title.empty() ? model.name() : title;
-        const nlohmann::json j = scene.json(t, "", model.name());
-        return py::make_tuple(studies::viewerPage({j}, t), j["notices"].get<std::vector<std::string>>());
+        return py::make_tuple(studies::viewerPage({scene.json(t, "", model.name())}, t), scene.notices());
       },
       py::arg("model"), py::arg("q"), py::arg("points"), py::arg("title"), py::arg("package_paths"), py::arg("frames"),
       py::arg("ellipsoid_scale"), py::arg("rotational_scale"), py::arg("rotational"), py::arg("eta"), py::arg("width"),
@@ -54,13 +55,14 @@ void bindView(py::module_& m) {
          double rotational_scale, bool rotational, double eta, int width, int height, int max_frames) {
         const studies::SceneOptions o =
             sceneOptions(package_paths, frames, scale, rotational_scale, rotational, eta, width, height);
-        nlohmann::json j;
+        std::string j;
         {
           py::gil_scoped_release release;
           j = studies::runScene(folder, o, max_frames);
         }
-        const std::string title = j.value("title", "run");
-        return py::make_tuple(studies::viewerPage({j}, title), j["notices"].get<std::vector<std::string>>());
+        const nlohmann::json parsed = nlohmann::json::parse(j);
+        return py::make_tuple(studies::viewerPage({j}, parsed.value("title", "run")),
+                              parsed["notices"].get<std::vector<std::string>>());
       },
       py::arg("folder"), py::arg("package_paths"), py::arg("frames"), py::arg("ellipsoid_scale"),
       py::arg("rotational_scale"), py::arg("rotational"), py::arg("eta"), py::arg("width"), py::arg("height"),

@@ -41,6 +41,10 @@
 #include <opspace/studies/study_runner.hpp>
 #include <opspace/studies/study_spec.hpp>
 #include <opspace/studies/usage_error.hpp>
+#include <opspace/studies/view/scene.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/systems/shipped_robots.hpp>
 
 namespace opspace::studies::cli {
 namespace {
@@ -203,7 +207,15 @@ std::string base64(const std::string& bytes) {
 
 /// report.html: the report as one self-contained page (figures embedded as data URIs, no
 /// external file, script or font), so that it opens offline and can be mailed as it is.
-std::string reportHtml(const std::vector<Claim>& claims, const nlohmann::json& manifest, const fs::path& folder) {
+/// The 3-D views the report embeds (docs/viewer.md), by claim: scene JSON texts; `missing` says
+/// why there are none (the viewer's bundle not built).
+struct ReportViews {
+  std::map<std::string, std::vector<std::string>> by_claim;
+  std::string missing;
+};
+
+std::string reportHtml(const std::vector<Claim>& claims, const nlohmann::json& manifest, const fs::path& folder,
+                       const ReportViews& views) {
   std::ostringstream h;
   const long passed = std::count_if(claims.begin(), claims.end(), [](const Claim& c) { return c.pass; });
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>opspace: the paper's claims, reproduced</title>\n"
@@ -250,7 +262,13 @@ std::string reportHtml(const std::vector<Claim>& claims, const nlohmann::json& m
       h << "<figure><img alt=\"" << htmlEscape(c.id) << "\" src=\"data:image/png;base64," << base64(bytes) << "\"><figcaption>" << htmlEscape(f)
         << "</figcaption></figure>\n";
     }
+    const auto v = views.by_claim.find(c.id);
+    if (v != views.by_claim.end())
+      for (const std::string& scene : v->second)
+        h << "<p>3-D view (drag to orbit, scroll to zoom; views/" << htmlEscape(c.id) << "*.json):</p>\n" << viewerElements(scene);
   }
+  if (!views.missing.empty()) h << "<p>3-D views: not in this report (" << htmlEscape(views.missing) << ").</p>\n";
+  if (!views.by_claim.empty()) h << "<script>\n" << viewerBundle() << "\n</script>\n";
   h << "</body>\n</html>\n";
   return h.str();
 }
@@ -546,7 +564,52 @@ int runPaper(const PaperArgs& a) {
   folder.write("claims.json", cj.dump(2) + "\n");
   folder.write("manifest.json", manifest.dump(2) + "\n");
   folder.write("report.md", reportMarkdown(claims, manifest));
-  folder.write("report.html", reportHtml(claims, manifest, folder.staging()));
+  // The 3-D views (docs/viewer.md): the Panda's ellipsoid flattening as the elbow stretches
+  // (claim ellipses), a macro/mini and the mini alone (theorem2), the two Pandas' augmented
+  // object and its parts (theorem3), and the dual-arm carry run of claim augmented, played.
+  ReportViews views;
+  try {
+    (void)viewerBundle();
+    p.progress("the 3-D views");
+    fs::create_directories(p.path("views"));
+    const ShippedRobot panda = findShippedRobot("panda");
+    auto robot = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(panda.urdf_path));
+    OperationalPoint tip;
+    tip.link = panda.tip;
+    tip.p_L = panda.point;
+    tip.task = TaskSelection::parse(panda.task);
+    RobotScene stretch(robot);
+    const int steps = 13;
+    const Eigen::VectorXd q0 = panda.nominal_q;
+    const double elbow_end = robot->upperLimits()(3) - 0.01;
+    for (int k = 0; k < steps; ++k) {
+      Eigen::VectorXd q = q0;
+      q(3) = q0(3) + (elbow_end - q0(3)) * k / (steps - 1);
+      stretch.addConfiguration(q, {tip}, std::nullopt, "q4 = " + fixed(q(3), 3) + " rad");
+    }
+    const std::string panda_view = stretch.json("Panda: the inertia ellipsoids at the flange as the elbow stretches",
+                                                "scrub through 13 configurations from the nominal one to the elbow's limit", "panda_ellipsoids");
+    views.by_claim["ellipses"].push_back(panda_view);
+    folder.write("views/ellipses_panda.json", panda_view + "\n");
+    const ShippedMacroMini mm = findShippedMacroMini("spatial_3r_on_puma");
+    const std::string mm_view = macroMiniScene(mm.spec, mm.operationalPoint(), mm.miniPoint(), mm.nominal_q, {}, mm.name);
+    views.by_claim["theorem2"].push_back(mm_view);
+    folder.write("views/theorem2_spatial_3r_on_puma.json", mm_view + "\n");
+    const ShippedMultiArm ma = findShippedMultiArm("two_panda");
+    const std::string ma_view = multiArmScene(ma.spec, ma.task, ma.R_WO, ma.p_WO, ma.gravity, {}, ma.name);
+    views.by_claim["theorem3"].push_back(ma_view);
+    folder.write("views/theorem3_two_panda.json", ma_view + "\n");
+    const fs::path carry = p.path("scenarios") / "augmented";
+    if (fs::exists(carry / "manifest.json")) {
+      const std::string run_view = runScene(carry, {}, 400);
+      views.by_claim["augmented"].push_back(run_view);
+      folder.write("views/augmented_run.json", run_view + "\n");
+    }
+  } catch (const std::exception& e) {
+    views.by_claim.clear();
+    views.missing = e.what();
+  }
+  folder.write("report.html", reportHtml(claims, manifest, folder.staging(), views));
   folder.write("tables.tex", tablesTex(claims, manifest));
   folder.commit();
   const long passed = std::count_if(claims.begin(), claims.end(), [](const Claim& c) { return c.pass; });

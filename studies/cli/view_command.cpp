@@ -14,6 +14,9 @@
 #include <opspace/studies/detail/run_folder.hpp>
 #include <opspace/studies/usage_error.hpp>
 #include <opspace/studies/view/scene.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
+#include <opspace/systems/system_registry.hpp>
 
 namespace opspace::studies::cli {
 namespace {
@@ -22,7 +25,7 @@ namespace fs = std::filesystem;
 struct ViewArgs {
   RobotArgs robot;
   PointArgs point;
-  std::string q, run, out, size = "720x480";
+  std::string q, run, system, out, size = "720x480";
   std::vector<std::string> package_paths;
   bool frames = false, no_rotational = false;
   double scale = 0, rotational_scale = 0, eta = 0.05;
@@ -52,8 +55,8 @@ int runView(const ViewArgs& a) {
     if (!fs::is_directory(dir, ec)) throw UsageError("--out: the folder '" + dir.string() + "' does not exist");
     if (fs::is_directory(out, ec)) throw UsageError("--out: '" + a.out + "' is a folder; give a file name");
   }
-  if (a.run.empty() == a.robot.robot.empty())
-    throw UsageError("give a robot (a shipped name, a --systems name or a URDF path) or --run FOLDER, not both");
+  if ((a.run.empty() ? 0 : 1) + (a.robot.robot.empty() ? 0 : 1) + (a.system.empty() ? 0 : 1) != 1)
+    throw UsageError("give one of: a robot (a shipped name, a --systems name or a URDF path), --run FOLDER, or --system NAME");
   SceneOptions o;
   o.package_paths = a.package_paths;
   o.joint_frames = a.frames;
@@ -67,9 +70,28 @@ int runView(const ViewArgs& a) {
 
   nlohmann::json scene;
   std::string title;
-  if (!a.run.empty()) {
+  if (!a.system.empty()) {
+    if (!a.point.tip.empty() || a.max_frames != 1500) throw UsageError("--tip and --max-frames do not apply to --system");
+    const SystemRegistry registry = SystemRegistry::withFiles(a.robot.systems_files);
+    std::string names;
+    for (const auto& m : registry.macroMiniSystems()) {
+      names += (names.empty() ? "" : ", ") + m.name;
+      if (m.name != a.system) continue;
+      Eigen::VectorXd q = m.nominal_q;
+      if (!a.q.empty()) q = parseNumberList(a.q, "--q");
+      scene = nlohmann::json::parse(macroMiniScene(m.spec, m.operationalPoint(), m.miniPoint(), q, o, m.name));
+    }
+    for (const auto& m : registry.multiArmSystems()) {
+      names += (names.empty() ? "" : ", ") + m.name;
+      if (m.name != a.system) continue;
+      if (!a.q.empty()) throw UsageError("--q does not apply to a multi-arm system: it is assembled at its nominal object pose");
+      scene = nlohmann::json::parse(multiArmScene(m.spec, m.task, m.R_WO, m.p_WO, m.gravity, o, m.name));
+    }
+    if (scene.is_null()) throw UsageError("--system: no macro/mini or multi-arm system '" + a.system + "' (known: " + names + ")");
+    title = scene.value("title", a.system);
+  } else if (!a.run.empty()) {
     if (!a.point.tip.empty() || !a.q.empty()) throw UsageError("--tip and --q belong to a robot view, not to --run");
-    scene = runScene(a.run, o, a.max_frames);
+    scene = nlohmann::json::parse(runScene(a.run, o, a.max_frames));
     title = scene.value("title", "opspace run");
   } else {
     if (a.max_frames != 1500) throw UsageError("--max-frames belongs to --run");
@@ -96,10 +118,10 @@ int runView(const ViewArgs& a) {
       qs += (i ? ", " : "") + os.str();
     }
     title = robot->name() + (points.empty() ? "" : " with the inertia ellipsoids at '" + points[0].link + "'");
-    scene = rs.json(title, "q = [" + qs + "]" + (points.empty() ? "" : ", task " + points[0].task.describe()), robot->name());
+    scene = nlohmann::json::parse(rs.json(title, "q = [" + qs + "]" + (points.empty() ? "" : ", task " + points[0].task.describe()), robot->name()));
   }
   for (const auto& n : scene["notices"]) std::cerr << "opspace: notice: " << n.get<std::string>() << "\n";
-  const std::string html = viewerPage({scene}, title);
+  const std::string html = viewerPage({scene.dump()}, title);
   writeFileAtomically(out, html);
   std::cout << "wrote " << out.string() << " (" << scene["frames"].size() << (scene["frames"].size() == 1 ? " frame, " : " frames, ")
             << (html.size() + 1023) / 1024 << " KiB); open it in a browser\n";
@@ -113,6 +135,7 @@ std::function<int()> addViewCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("view", "A 3-D view in one self-contained HTML file: a robot with its ellipsoids, or a run");
   sub->add_option("robot", args->robot.robot, "Shipped robot name, a --systems robot's name, or URDF path");
   addSystemsOption(*sub, args->robot.systems_files);
+  sub->add_option("--system", args->system, "A macro/mini or multi-arm system (shipped or --systems): Theorem 2 or 3 drawn");
   sub->add_option("--run", args->run, "A simulation run folder (opspace simulate's output) to play instead of a robot");
   sub->add_option("--out", args->out, "The HTML file to write")->required();
   sub->add_option("--tip", args->point.tip, "Link carrying the operational point (its ellipsoids are drawn)");

@@ -34,7 +34,7 @@ TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
   const auto j = nlohmann::json::parse(r.out);
   std::vector<std::string> keys;
   for (const auto& [k, v] : j.items()) keys.push_back(k);
-  std::vector<std::string> expected = {"joint_names", "q", "qdot", "A", "b", "g", "J", "Jdot_qdot",
+  std::vector<std::string> expected = {"joint_names", "q", "qdot", "x", "A", "b", "g", "J", "Jdot_qdot",
                                        "Lambda_inv", "Lambda_inv_eigenvalues", "Lambda",
                                        "Lambda_eigenvalues", "Jbar", "N_T", "mu", "p", "det_JJT",
                                        "cond_Lambda_inv", "singular", "rank", "route", "route_detail"};

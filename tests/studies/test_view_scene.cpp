@@ -11,11 +11,18 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include <opspace/compute.hpp>
 #include <opspace/data.hpp>
 #include <opspace/errors.hpp>
 #include <opspace/model.hpp>
 #include <opspace/studies/view/scene.hpp>
+#include <opspace/analysis/augmented_object.hpp>
+#include <opspace/analysis/inertia_ellipsoid.hpp>
+#include <opspace/model/macro_mini.hpp>
+#include <opspace/systems/macro_mini_systems.hpp>
+#include <opspace/systems/multi_arm_systems.hpp>
 #include <opspace/systems/shipped_robots.hpp>
 #include <opspace/systems/shipped_singularities.hpp>
 
@@ -52,8 +59,8 @@ double ellipsoidResidual(const nlohmann::json& e, const Eigen::Matrix3d& B) {
   for (int k = 0; k < 3; ++k) {
     U.col(k) = v3(e["axes"][k]);
     const double quad = U.col(k).dot(B * U.col(k));
-    if (e["infinite"][k].get<bool>())
-      worst = std::max(worst, std::abs(quad) / B.norm());
+    if (e["infinite"][k].get<bool>() || (e["values"][k].is_number() && e["values"][k].get<double>() == 0.0))
+      worst = std::max(worst, std::abs(quad) / B.norm());  // infinite mass, or an axis outside a planar task
     else
       worst = std::max(worst, std::abs(e["values"][k].get<double>() * quad - 1.0));
   }
@@ -82,7 +89,7 @@ TEST(ViewScene, EllipsoidAxesAreTheEffectiveMassesOfSimbodysOperatorsAndPosesAgr
     RobotScene scene(robot);
     std::vector<Eigen::VectorXd> qs = rc.sweep(*robot, 6);
     for (const Eigen::VectorXd& q : qs) scene.addConfiguration(q, {p});
-    const nlohmann::json j = scene.json(name);
+    const nlohmann::json j = nlohmann::json::parse(scene.json(name));
     ASSERT_EQ(j["frames"].size(), qs.size());
     const auto names = robot->linkNames();
     const std::size_t tip = static_cast<std::size_t>(std::find(names.begin(), names.end(), p.link) - names.begin());
@@ -155,7 +162,7 @@ TEST(ViewScene, APlanarTasksEllipsoidIsFlatAndTheScaleAndKeyAreStated) {
   const OperationalPoint p = pointOf("planar_2r");
   RobotScene scene(robot);
   scene.addConfiguration((Eigen::VectorXd(2) << 0.3, 1.1).finished(), {p});
-  const nlohmann::json j = scene.json("2R");
+  const nlohmann::json j = nlohmann::json::parse(scene.json("2R"));
   const nlohmann::json* e = nullptr;
   for (const auto& o : j["frames"][0]["overlays"])
     if (o["type"] == "ellipsoid") e = &o;
@@ -175,7 +182,7 @@ TEST(ViewScene, APlanarTasksEllipsoidIsFlatAndTheScaleAndKeyAreStated) {
   o.translational_scale = 0.125;
   RobotScene fixed(robot, o);
   fixed.addConfiguration((Eigen::VectorXd(2) << 0.3, 1.1).finished(), {p});
-  const nlohmann::json jf = fixed.json("2R");
+  const nlohmann::json jf = nlohmann::json::parse(fixed.json("2R"));
   for (const auto& ov : jf["frames"][0]["overlays"])
     if (ov["type"] == "ellipsoid") {
       EXPECT_NEAR(ov["semi"][0].get<double>(), 0.125 * std::sqrt(ov["values"][0].get<double>()), 1e-14);
@@ -200,7 +207,7 @@ TEST(ViewScene, DsIsMarkedExactlyWhereASingularityFactorIsInsideItsNeighbourhood
     qs.push_back(Eigen::VectorXd::Zero(robot->nq()));
     RobotScene scene(robot);
     for (const auto& q : qs) scene.addConfiguration(q, {p});
-    const nlohmann::json j = scene.json(name);
+    const nlohmann::json j = nlohmann::json::parse(scene.json(name));
     int inside_count = 0;
     for (std::size_t f = 0; f < qs.size(); ++f) {
       bool inside = false;
@@ -216,6 +223,94 @@ TEST(ViewScene, DsIsMarkedExactlyWhereASingularityFactorIsInsideItsNeighbourhood
       inside_count += inside;
     }
     EXPECT_GT(inside_count, 0) << "no configuration of the sweep is inside D_s: the test shows nothing";
+  }
+}
+
+const nlohmann::json* ellipsoidLabelled(const nlohmann::json& frame, const std::string& label) {
+  for (const auto& o : frame["overlays"])
+    if (o["type"] == "ellipsoid" && o["label"] == label) return &o;
+  return nullptr;
+}
+
+Eigen::Matrix3d inverseMass(const nlohmann::json& e) {  // U diag(1/m) U^T, 1/inf = 0, an absent axis 0
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    if (e["infinite"][k].get<bool>()) continue;
+    const double m = e["values"][k].get<double>();
+    if (m > 0) B += v3(e["axes"][k]) * v3(e["axes"][k]).transpose() / m;
+  }
+  return B;
+}
+
+// Theorem 2 drawn: the mini alone's ellipsoid is J_m A_mm^-1 J_m^T of the combined system with
+// the macro locked (Simbody's operators, another route than the mini's own model), and the
+// combined ellipsoid lies inside it (B_combined - B_mini >= 0 for the inverse masses).
+TEST(ViewScene, AMacroMiniSceneDrawsTheMiniAloneAroundTheCombinedSystem) {
+  for (const std::string name : {"spatial_3r_on_puma", "planar_3r_on_3r"}) {
+    SCOPED_TRACE(name);
+    const ShippedMacroMini mm = findShippedMacroMini(name);
+    const nlohmann::json j = nlohmann::json::parse(
+        studies::macroMiniScene(mm.spec, mm.operationalPoint(), mm.miniPoint(), mm.nominal_q, {}, mm.name));
+    const nlohmann::json& f = j["frames"][0];
+    const nlohmann::json* whole = ellipsoidLabelled(f, "translational");
+    const nlohmann::json* mini = ellipsoidLabelled(f, "the mini alone");
+    ASSERT_TRUE(whole && mini);
+    auto robot = std::make_shared<const RobotModel>(RobotModel::fromUrdfString(composeMacroMini(mm.spec).urdf_xml, name));
+    OperationalPoint full = mm.operationalPoint();
+    full.task = TaskSelection::full();
+    const Model m(robot, {full}, ModelRoute::Simbody);
+    Data d(m);
+    compute(m, d, mm.nominal_q, Eigen::VectorXd::Zero(robot->nv()));
+    const CoordinatePartition part = partitionCoordinates(*robot);
+    const auto& osm = d.result(0);
+    const auto n = static_cast<Eigen::Index>(part.mini.size());
+    Eigen::MatrixXd J_m(6, n), A_mm(n, n);
+    for (Eigen::Index a = 0; a < n; ++a) {
+      J_m.col(a) = osm.task.J.col(part.mini[static_cast<std::size_t>(a)]);
+      for (Eigen::Index b = 0; b < n; ++b)
+        A_mm(a, b) = osm.joint.A(part.mini[static_cast<std::size_t>(a)], part.mini[static_cast<std::size_t>(b)]);
+    }
+    Eigen::Matrix3d B_mini = (J_m * A_mm.ldlt().solve(J_m.transpose())).topLeftCorner<3, 3>();
+    std::vector<int> axes;
+    forceRows(mm.miniPoint().task, &axes);
+    for (int r = 0; r < 3; ++r)  // a planar task: only its force rows are drawn
+      if (std::find(axes.begin(), axes.end(), r) == axes.end()) B_mini.row(r).setZero(), B_mini.col(r).setZero();
+    EXPECT_LT(ellipsoidResidual(*mini, B_mini), 1e-8);
+    const Eigen::Matrix3d gap = inverseMass(*whole) - inverseMass(*mini);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(gap).eigenvalues().minCoeff(), -1e-9 * inverseMass(*mini).norm());
+    EXPECT_NE(j["keys"].dump().find("Theorem 2"), std::string::npos);
+  }
+}
+
+// Theorem 3 drawn: the augmented object's ellipsoid (Lambda_+ by addition) against Simbody's
+// closed chain (the constrained route), and one ellipsoid per arm, the object's, the grasp triads.
+TEST(ViewScene, AMultiArmSceneDrawsLambdaPlusAsTheClosedChainHasIt) {
+  for (const std::string name : {"two_panda", "two_planar_3r", "three_planar_3r"}) {
+    SCOPED_TRACE(name);
+    const ShippedMultiArm ma = findShippedMultiArm(name);
+    const nlohmann::json j =
+        nlohmann::json::parse(studies::multiArmScene(ma.spec, ma.task, ma.R_WO, ma.p_WO, ma.gravity, {}, ma.name));
+    const nlohmann::json& f = j["frames"][0];
+    const AugmentedObjectAnalysis an(ma.spec, ma.task, ma.gravity);
+    const Eigen::VectorXd q = assembleMultiArm(an.model(), an.system(), ma.spec, ma.R_WO, ma.p_WO);
+    const AugmentedObjectReport r = an.at(q, Eigen::VectorXd::Zero(an.model().nv()));
+    const Eigen::MatrixXd inv = r.constrained.Lambda.completeOrthogonalDecomposition().pseudoInverse();
+    std::vector<int> axes;
+    const std::vector<int> rows = forceRows(an.objectPoint().task, &axes);
+    Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+    for (std::size_t a = 0; a < rows.size(); ++a)
+      for (std::size_t b = 0; b < rows.size(); ++b) B(axes[a], axes[b]) = inv(rows[a], rows[b]);
+    const nlohmann::json* plus = ellipsoidLabelled(f, "Lambda_+");
+    ASSERT_TRUE(plus);
+    EXPECT_LT(ellipsoidResidual(*plus, B), 1e-7);
+    int arms = 0, triads = 0;
+    for (const auto& o : f["overlays"]) {
+      arms += o["type"] == "ellipsoid" && o["label"].get<std::string>().find("(arm ") != std::string::npos;
+      triads += o["type"] == "triad";
+    }
+    EXPECT_EQ(arms, static_cast<int>(ma.spec.arms.size()));
+    EXPECT_EQ(triads, static_cast<int>(ma.spec.arms.size()));
+    EXPECT_TRUE(ellipsoidLabelled(f, "Lambda_L (the object)"));
   }
 }
 
@@ -262,7 +357,7 @@ TEST(ViewScene, VisualGeometryMeshesByPackagePathAndCapsulesWithANoticeWhenAMesh
     o.package_paths = paths;
     RobotScene scene(robot, o);
     scene.addPoses(Eigen::VectorXd::Zero(2));
-    const nlohmann::json j = scene.json("meshy");
+    const nlohmann::json j = nlohmann::json::parse(scene.json("meshy"));
     const nlohmann::json& links = j["links"];
     ASSERT_EQ(links.size(), 3u);
     EXPECT_EQ(links[0]["shapes"][0]["type"], "box");
@@ -285,7 +380,7 @@ TEST(ViewScene, VisualGeometryMeshesByPackagePathAndCapsulesWithANoticeWhenAMesh
   // Without a package path both meshes fall back, and the notice says how to resolve them.
   RobotScene none(robot);
   none.addPoses(Eigen::VectorXd::Zero(2));
-  const nlohmann::json j = none.json("meshy");
+  const nlohmann::json j = nlohmann::json::parse(none.json("meshy"));
   ASSERT_EQ(j["notices"].size(), 2u);
   EXPECT_NE(j["notices"][0].get<std::string>().find("--package-path"), std::string::npos);
   EXPECT_EQ(j["links"][1]["shapes"][1]["type"], "capsule");  // l1 -> j2's origin
@@ -295,7 +390,7 @@ TEST(ViewScene, VisualGeometryMeshesByPackagePathAndCapsulesWithANoticeWhenAMesh
   std::ofstream(d / "pkgs/my_robot/meshes/l1.obj") << "v 0 0 0\n";
   RobotScene rel(std::make_shared<const RobotModel>(RobotModel::fromUrdfFile((d / "robot2.urdf").string())));
   rel.addPoses(Eigen::VectorXd::Zero(2));
-  const nlohmann::json jr = rel.json("meshy");
+  const nlohmann::json jr = nlohmann::json::parse(rel.json("meshy"));
   EXPECT_EQ(jr["links"][1]["shapes"][0]["type"], "mesh");
   ASSERT_EQ(jr["notices"].size(), 1u);
   EXPECT_NE(jr["notices"][0].get<std::string>().find("format '.obj'"), std::string::npos);

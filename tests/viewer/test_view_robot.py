@@ -154,7 +154,7 @@ def test_a_missing_mesh_falls_back_to_capsules_with_a_visible_notice(tmp_path):
 
 def test_bad_input_writes_no_file(tmp_path):
     out = tmp_path / "x.html"
-    for args, words in [(["view", "--out", str(out)], "give a robot"),
+    for args, words in [(["view", "--out", str(out)], "give one of: a robot"),
                         (["view", "panda", "--tip", "nowhere", "--out", str(out)], "nowhere"),
                         (["view", "--run", str(tmp_path), "--out", str(out)], "has no manifest.json"),
                         (["view", "panda", "--size", "12", "--out", str(out)], "--size")]:

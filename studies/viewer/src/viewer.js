@@ -170,7 +170,7 @@ function ellipsoidObject(e, test) {
             0, 0, 0, 1);
   const mat = test
     ? new THREE.MeshBasicMaterial({ color: TEST_COLOUR, depthTest: false })
-    : new THREE.MeshStandardMaterial({ color: colour(e.colour, 0x2a7fd4), transparent: true, opacity: 0.35,
+    : new THREE.MeshStandardMaterial({ color: colour(e.colour, 0x2a7fd4), transparent: true, opacity: e.opacity || 0.35,
                                        depthWrite: false, roughness: 0.5, side: THREE.DoubleSide });
   const mesh = new THREE.Mesh(new THREE.SphereGeometry(1, 64, 48), mat);
   mesh.matrixAutoUpdate = false;
@@ -255,8 +255,9 @@ function timePlot(plot) {
   };
   add('rect', { x: L, y: T, width: W - L - R, height: H - T - B, fill: 'none', stroke: '#999' });
   add('text', { x: L, y: 12, 'font-size': 11 }, plot.title + (plot.unit ? ' (' + plot.unit + ')' : ''));
-  add('text', { x: L - 4, y: T + 8, 'font-size': 9, 'text-anchor': 'end' }, hi.toPrecision(3));
-  add('text', { x: L - 4, y: H - B, 'font-size': 9, 'text-anchor': 'end' }, lo.toPrecision(3));
+  const num = (v) => (v !== 0 && (Math.abs(v) < 1e-2 || Math.abs(v) >= 1e4) ? v.toExponential(1) : v.toPrecision(3));
+  add('text', { x: L - 4, y: T + 8, 'font-size': 9, 'text-anchor': 'end' }, num(hi));
+  add('text', { x: L - 4, y: H - B, 'font-size': 9, 'text-anchor': 'end' }, num(lo));
   add('text', { x: W - R, y: H - B + 11, 'font-size': 9, 'text-anchor': 'end' }, t1.toPrecision(3) + ' s');
   add('text', { x: L, y: H - B + 11, 'font-size': 9 }, t0.toPrecision(3));
   const palette = ['#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b', '#17becf'];

@@ -54,8 +54,7 @@ const std::string& viewerBundle() {
   return bundle;
 }
 
-std::string viewerElements(const nlohmann::json& scene) {
-  std::string json = scene.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+std::string viewerElements(const std::string& json) {
   // Inside <script>, "</" would end the element: JSON allows "<\/" for it.
   std::string safe;
   safe.reserve(json.size());
@@ -67,7 +66,7 @@ std::string viewerElements(const nlohmann::json& scene) {
          "</script>\n";
 }
 
-std::string viewerPage(const std::vector<nlohmann::json>& scenes, const std::string& title) {
+std::string viewerPage(const std::vector<std::string>& scenes, const std::string& title) {
   const std::string& bundle = viewerBundle();
   std::string html = "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escapeHtml(title) +
                      "</title>\n<meta name=\"generator\" content=\"opspace view\">\n"

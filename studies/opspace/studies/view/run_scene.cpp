@@ -8,6 +8,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include <opspace/errors.hpp>
 #include <opspace/studies/csv_table.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
@@ -69,7 +71,7 @@ double hypot3(double a, double b, double c) { return std::sqrt(a * a + b * b + c
 
 }  // namespace
 
-nlohmann::json runScene(const fs::path& folder, const SceneOptions& options, int max_frames) {
+std::string runScene(const fs::path& folder, const SceneOptions& options, int max_frames) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw BadInput("run folder '" + folder.string() + "' does not exist or is not a folder");
   const fs::path manifest_path = folder / "manifest.json", trajectory_path = folder / "trajectory.csv";
@@ -199,10 +201,10 @@ nlohmann::json runScene(const fs::path& folder, const SceneOptions& options, int
                          std::to_string(rows) + " rows over " + fmtSeconds(time.back() - time.front());
   if (m.contains("complete") && m["complete"] == false)
     subtitle += " (the run is INCOMPLETE: " + (m["failure"].is_string() ? m["failure"].get<std::string>() : std::string("?")) + ")";
-  nlohmann::json j = scene.json("run " + name + " (" + folder.filename().string() + ")", subtitle, name);
+  nlohmann::json j = nlohmann::json::parse(scene.json("run " + name + " (" + folder.filename().string() + ")", subtitle, name));
   j["timed"] = true;
   j["run"] = {{"folder", fs::absolute(folder).string()}, {"scenario", name}, {"rows", rows}};
-  return j;
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace opspace::studies

@@ -8,7 +8,10 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include <opspace/analysis/inertia_ellipsoid.hpp>
 #include <opspace/compute.hpp>
@@ -419,7 +422,7 @@ void RobotScene::addPlot(const std::string& title, const std::string& unit, cons
   impl_->plots.push_back({{"title", title}, {"unit", unit}, {"t", t}, {"series", s}});
 }
 
-nlohmann::json RobotScene::json(const std::string& title, const std::string& subtitle, const std::string& name) const {
+std::string RobotScene::json(const std::string& title, const std::string& subtitle, const std::string& name) const {
   const Impl& I = *impl_;
   if (I.frames.empty()) throw BadInput("scene: no frame to show");
   // One scale per kind: the options', or a quarter of the robot's size for the largest finite
@@ -463,18 +466,22 @@ nlohmann::json RobotScene::json(const std::string& title, const std::string& sub
         see(e.centre - r * e.axes.col(k));
       }
       j["overlays"].push_back({{"type", "ellipsoid"}, {"kind", e.kind}, {"label", e.label}, {"centre", vec(e.centre)},
-                               {"axes", axes}, {"semi", semi}, {"values", values}, {"infinite", inf}, {"colour", e.colour},
+                               {"axes", axes}, {"semi", semi}, {"values", values}, {"infinite", inf}, {"colour", e.colour}, {"opacity", e.opacity},
                                {"scale", s}});
     }
     frames.push_back(std::move(j));
   }
+  std::map<std::string, std::set<std::string>> colours;  // per kind: one colour is named in the key
+  for (const auto& f : I.frames)
+    for (const auto& e : f.ellipsoids) colours[e.kind].insert(e.colour);
   nlohmann::json keys = nlohmann::json::array();
   for (const auto& [kind, s] : scale) {
     const bool rot = kind == "rotational";
     const std::string unit = rot ? "kg m^2" : "kg";
     // A round value whose semi-axis is about a tenth of the robot's size.
     const double ref = niceFloor(std::pow(0.1 * I.reach / s, 2));
-    std::string text = kind + " ellipsoid" + (rot ? " (orange)" : kind == "translational" ? " (blue)" : "") +
+    const bool one = colours[kind].size() == 1;
+    std::string text = kind + (one ? " ellipsoid" : " ellipsoids") + (one && rot ? " (orange)" : one && kind == "translational" ? " (blue)" : "") +
                        ": semi-axis s sqrt(m), s = " + fmt(s) + " m/sqrt(" + unit + "); " + fmt(s * std::sqrt(ref)) +
                        " m is " + fmt(ref) + " " + unit;
     if (capped.count(kind)) text += "; an infinite mass is drawn " + fmt(capped[kind]) + " m long, its axis dashed red";
@@ -518,7 +525,7 @@ nlohmann::json RobotScene::json(const std::string& title, const std::string& sub
                      {"up", {0, 0, 1}},
                      {"target", vec(centre)},
                      {"position", vec(centre + distance * dir)}};
-  return scene;
+  return scene.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace opspace::studies

@@ -7,7 +7,7 @@
 //
 //   opspace::studies::RobotScene scene(robot, options);        // the links' shapes, once
 //   scene.addConfiguration(q, points);                         // a frame: poses + ellipsoids
-//   nlohmann::json j = scene.json("Panda at q");               // the camera from every frame
+//   std::string j = scene.json("Panda at q");                  // JSON text; the camera from every frame
 //   std::string html = viewerPage({j}, "Panda");               // one self-contained page
 //
 // Links are drawn from the URDF's <visual> geometry (box, cylinder, sphere; STL or COLLADA
@@ -27,9 +27,9 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include <opspace/dynamics/operational_point.hpp>
+#include <opspace/model/macro_mini.hpp>
+#include <opspace/model/multi_arm.hpp>
 #include <opspace/model/robot_model.hpp>
 
 namespace opspace::studies {
@@ -59,6 +59,7 @@ struct SceneEllipsoid {
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< column k: the direction of axis k (base frame)
   Eigen::Vector3d values = Eigen::Vector3d::Zero();    ///< the principal masses (inf allowed)
   std::string colour = "#2a7fd4";
+  double opacity = 0.35;  ///< an enclosing ellipsoid is drawn fainter, so that the inner ones show
 };
 
 /// The principal effective masses of a 3 x 3 block of Lambda^-1 (the inverse of an effective
@@ -111,7 +112,8 @@ class RobotScene {
   /// sees every frame's links and overlays. The scales s are fixed here (SceneOptions, or
   /// chosen so that the largest finite semi-axis over all frames is a quarter of the robot's
   /// size) and every ellipsoid's semi-axes are s sqrt(value). `name` names the PNG snapshot.
-  nlohmann::json json(const std::string& title, const std::string& subtitle = "", const std::string& name = "") const;
+  /// JSON text (format "opspace-scene", version 1; docs/viewer.md).
+  std::string json(const std::string& title, const std::string& subtitle = "", const std::string& name = "") const;
 
  private:
   struct Impl;
@@ -123,9 +125,9 @@ class RobotScene {
 const std::string& viewerBundle();
 /// The HTML elements of one view: a container and the scene's JSON (safe inside <script>);
 /// a page holds any number of them and the bundle once (viewerPage, or the report).
-std::string viewerElements(const nlohmann::json& scene);
+std::string viewerElements(const std::string& scene_json);
 /// One self-contained page: the views, then the bundle inline. Opens offline from disk.
-std::string viewerPage(const std::vector<nlohmann::json>& scenes, const std::string& title);
+std::string viewerPage(const std::vector<std::string>& scene_jsons, const std::string& title);
 
 /// The scene of a simulation run folder (trajectory.csv and manifest.json, as `opspace
 /// simulate` writes them): the system rebuilt from the manifest's scenario, one frame per
@@ -134,6 +136,19 @@ std::string viewerPage(const std::vector<nlohmann::json>& scenes, const std::str
 /// time plots of the run (tracking error, torques, constraint errors). Throws BadInput naming
 /// the folder and the problem: no manifest, not a simulation run, a missing or changed
 /// scenario without the text to rebuild it, a trajectory without its q columns.
-nlohmann::json runScene(const std::filesystem::path& folder, const SceneOptions& options = {}, int max_frames = 1500);
+std::string runScene(const std::filesystem::path& folder, const SceneOptions& options = {}, int max_frames = 1500);
+
+/// A macro/mini system at q ([macro; mini]): the combined system with its point's translational
+/// ellipsoid (blue) and, at the same point, the mini alone's (green: its base welded where the
+/// mount frame is at q), so that Theorem 2 (section 6) is seen: the blue one lies inside.
+/// Throws BadInput for a wrong q.
+std::string macroMiniScene(const MacroMiniSpec& spec, const OperationalPoint& point, const OperationalPoint& mini_point,
+                              const Eigen::VectorXd& q, SceneOptions options, const std::string& name);
+/// A multi-arm closed chain with the object at (R_WO, p_WO) (Simbody's Assembler places the
+/// arms): at the object's point, the augmented object's Lambda_+ (blue), each arm's Lambda_i and
+/// the object's Lambda_L (Theorem 3, section 7), and the grasp frames as triads.
+std::string multiArmScene(const MultiArmSpec& spec, const TaskSelection& task, const Eigen::Matrix3d& R_WO,
+                             const Eigen::Vector3d& p_WO, const Eigen::Vector3d& gravity, SceneOptions options,
+                             const std::string& name);
 
 }  // namespace opspace::studies
