@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 struct ViewArgs {
   RobotArgs robot;
   PointArgs point;
-  std::string q, run, system, out, size = "720x480";
+  std::string q, run, system, study, out, size = "720x480";
   std::vector<std::string> package_paths;
   bool frames = false, no_rotational = false;
   double scale = 0, rotational_scale = 0, eta = 0.05;
@@ -55,8 +55,9 @@ int runView(const ViewArgs& a) {
     if (!fs::is_directory(dir, ec)) throw UsageError("--out: the folder '" + dir.string() + "' does not exist");
     if (fs::is_directory(out, ec)) throw UsageError("--out: '" + a.out + "' is a folder; give a file name");
   }
-  if ((a.run.empty() ? 0 : 1) + (a.robot.robot.empty() ? 0 : 1) + (a.system.empty() ? 0 : 1) != 1)
-    throw UsageError("give one of: a robot (a shipped name, a --systems name or a URDF path), --run FOLDER, or --system NAME");
+  if ((a.run.empty() ? 0 : 1) + (a.robot.robot.empty() ? 0 : 1) + (a.system.empty() ? 0 : 1) + (a.study.empty() ? 0 : 1) != 1)
+    throw UsageError("give one of: a robot (a shipped name, a --systems name or a URDF path), --run FOLDER, --study FOLDER "
+                     "or --system NAME");
   SceneOptions o;
   o.package_paths = a.package_paths;
   o.joint_frames = a.frames;
@@ -70,7 +71,11 @@ int runView(const ViewArgs& a) {
 
   nlohmann::json scene;
   std::string title;
-  if (!a.system.empty()) {
+  if (!a.study.empty()) {
+    if (!a.point.tip.empty() || !a.q.empty()) throw UsageError("--tip and --q belong to a robot view, not to --study");
+    scene = nlohmann::json::parse(studyScene(a.study, o, a.max_frames == 1500 ? 400 : a.max_frames));
+    title = scene.value("title", "opspace study");
+  } else if (!a.system.empty()) {
     if (!a.point.tip.empty() || a.max_frames != 1500) throw UsageError("--tip and --max-frames do not apply to --system");
     const SystemRegistry registry = SystemRegistry::withFiles(a.robot.systems_files);
     std::string names;
@@ -136,6 +141,7 @@ std::function<int()> addViewCommand(CLI::App& app) {
   sub->add_option("robot", args->robot.robot, "Shipped robot name, a --systems robot's name, or URDF path");
   addSystemsOption(*sub, args->robot.systems_files);
   sub->add_option("--system", args->system, "A macro/mini or multi-arm system (shipped or --systems): Theorem 2 or 3 drawn");
+  sub->add_option("--study", args->study, "A study run folder (opspace study run's output) to scrub through its samples");
   sub->add_option("--run", args->run, "A simulation run folder (opspace simulate's output) to play instead of a robot");
   sub->add_option("--out", args->out, "The HTML file to write")->required();
   sub->add_option("--tip", args->point.tip, "Link carrying the operational point (its ellipsoids are drawn)");
@@ -151,7 +157,7 @@ std::function<int()> addViewCommand(CLI::App& app) {
   sub->add_flag("--no-rotational", args->no_rotational, "Do not draw the rotational ellipsoid");
   sub->add_option("--eta", args->eta, "Half-width of the singularity neighbourhoods D_s (eq. 28)");
   sub->add_option("--size", args->size, "The drawing's size in pixels, WIDTHxHEIGHT");
-  sub->add_option("--max-frames", args->max_frames, "--run: at most this many frames, evenly spaced");
+  sub->add_option("--max-frames", args->max_frames, "--run (default 1500) or --study (default 400): at most this many frames, evenly spaced");
   return [sub, args]() { return sub->parsed() ? runView(*args) : -1; };
 }
 

@@ -114,12 +114,17 @@ TEST(ViewScene, EllipsoidAxesAreTheEffectiveMassesOfSimbodysOperatorsAndPosesAgr
           ++found;
           EXPECT_LT(ellipsoidResidual(o, B), 1e-8) << "frame " << f;
           EXPECT_LT((v3(o["centre"]) - x).norm(), 1e-12);
-          // semi-axis = s sqrt(m), one s for the whole scene
+          // semi-axis = s sqrt(m), one s for the whole scene, or capped (and flagged) beyond the cap
           const double s = o["scale"].get<double>();
-          for (int k = 0; k < 3; ++k)
-            if (!o["infinite"][k].get<bool>()) {
-              EXPECT_NEAR(o["semi"][k].get<double>(), s * std::sqrt(o["values"][k].get<double>()), 1e-12);
+          for (int k = 0; k < 3; ++k) {
+            if (o["infinite"][k].get<bool>()) continue;
+            const double want = s * std::sqrt(o["values"][k].get<double>());
+            if (o["capped"][k].get<bool>()) {
+              EXPECT_GT(want, o["semi"][k].get<double>());
+            } else {
+              EXPECT_NEAR(o["semi"][k].get<double>(), want, 1e-12);
             }
+          }
         }
       EXPECT_EQ(found, 1) << "frame " << f;
     }

@@ -182,7 +182,7 @@ function ellipsoidObject(e, test) {
       const d = new THREE.Vector3(...a[k]).multiplyScalar(e.semi[k]);
       const c = new THREE.Vector3(...e.centre);
       const geom = new THREE.BufferGeometry().setFromPoints([c.clone().sub(d), c.clone().add(d)]);
-      const inf = e.infinite && e.infinite[k];
+      const inf = (e.infinite && e.infinite[k]) || (e.capped && e.capped[k]);
       const line = new THREE.Line(geom, inf ? new THREE.LineDashedMaterial({ color: 0xd02020, dashSize: 0.02, gapSize: 0.015 })
                                             : new THREE.LineBasicMaterial({ color: colour(e.colour, 0x2a7fd4) }));
       if (inf) line.computeLineDistances();
@@ -507,10 +507,10 @@ const STYLE = `
 .opspace-body{display:flex;gap:10px;align-items:flex-start;flex-wrap:wrap}
 .opspace-stage{position:relative;line-height:0}
 .opspace-stage canvas{display:block;border:1px solid #ccd}
-.opspace-legend{position:absolute;left:8px;bottom:8px;line-height:1.35;background:rgba(255,255,255,.85);padding:4px 6px;font-size:12px}
-.opspace-notices{position:absolute;left:8px;top:8px;line-height:1.35}
+.opspace-legend{position:absolute;left:8px;right:8px;bottom:8px;line-height:1.35;background:rgba(255,255,255,.85);padding:4px 6px;font-size:12px}
+.opspace-notices{position:absolute;left:8px;right:8px;top:8px;line-height:1.35}
 .opspace-notice{background:#fff3cd;border:1px solid #e0b84a;padding:3px 6px;margin-bottom:3px;font-size:12px}
-.opspace-banner{position:absolute;right:8px;top:8px;line-height:1.35;background:#fde2e2;border:1px solid #d04040;padding:3px 6px;font-size:12px}
+.opspace-banner{position:absolute;right:8px;top:8px;max-width:60%;line-height:1.35;background:#fde2e2;border:1px solid #d04040;padding:3px 6px;font-size:12px}
 .opspace-side{display:flex;flex-direction:column;gap:4px}
 .opspace-plot{width:320px;background:#fff;border:1px solid #e0e0e0}
 .opspace-testing .opspace-notices,.opspace-testing .opspace-legend,.opspace-testing .opspace-banner{display:none}

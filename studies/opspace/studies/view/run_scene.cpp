@@ -13,7 +13,9 @@
 #include <opspace/errors.hpp>
 #include <opspace/studies/csv_table.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
+#include <opspace/model/macro_mini.hpp>
 #include <opspace/studies/scenario.hpp>
+#include <opspace/studies/study_spec.hpp>
 #include <opspace/studies/scenario_simulation.hpp>
 #include <opspace/studies/view/scene.hpp>
 #include <opspace/systems/system_registry.hpp>
@@ -204,6 +206,93 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   nlohmann::json j = nlohmann::json::parse(scene.json("run " + name + " (" + folder.filename().string() + ")", subtitle, name));
   j["timed"] = true;
   j["run"] = {{"folder", fs::absolute(folder).string()}, {"scenario", name}, {"rows", rows}};
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+}  // namespace opspace::studies
+
+namespace opspace::studies {
+
+std::string studyScene(const fs::path& folder, const SceneOptions& options, int max_frames) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw BadInput("study folder '" + folder.string() + "' does not exist or is not a folder");
+  const fs::path manifest_path = folder / "manifest.json", samples_path = folder / "samples.csv", spec_path = folder / "spec.toml";
+  for (const fs::path& p : {manifest_path, samples_path, spec_path})
+    if (!fs::is_regular_file(p, ec))
+      throw BadInput("study folder '" + folder.string() + "' has no " + p.filename().string() +
+                     "; is it a folder `opspace study run` wrote?");
+  if (max_frames < 2) throw BadInput("--max-frames: must be at least 2, got " + std::to_string(max_frames));
+  nlohmann::json m;
+  {
+    std::ifstream in(manifest_path);
+    try {
+      m = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw BadInput(manifest_path.string() + ": not JSON (" + e.what() + ")");
+    }
+  }
+  if (!m.is_object() || !m.contains("spec") || !m["spec"].is_object() || m.value("study", "") == "simulate")
+    throw BadInput(manifest_path.string() + ": not a study run (no \"spec\"); opspace view --study shows the folders "
+                   "`opspace study run` writes");
+  std::vector<std::string> systems_files;
+  if (m["spec"].contains("systems_files")) {
+    for (const auto& f : m["spec"]["systems_files"]) {
+      if (f.is_object()) systems_files.push_back(f.value("file", ""));
+      else if (f.is_string()) systems_files.push_back(f.get<std::string>());
+    }
+  }
+  // The folder's copy of the spec, its relative paths from where the original was.
+  const StudySpec spec = parseStudySpec(spec_path.string(), SystemRegistry::withFiles(systems_files), m["spec"].value("base_dir", ""));
+  std::shared_ptr<const RobotModel> robot;
+  OperationalPoint point;
+  ModelOptions mo;
+  mo.gravity = spec.gravity;
+  if (spec.system_type == "arm") {
+    robot = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(spec.robot, mo));
+    point.link = spec.tip;
+    point.p_L = spec.point;
+    point.task = TaskSelection::parse(spec.task);
+  } else if (spec.system_type == "macro-mini") {
+    robot = std::make_shared<const RobotModel>(RobotModel::fromUrdfString(composeMacroMini(spec.macro_mini->spec).urdf_xml,
+                                                                          spec.macro_mini->name, mo));
+    point = spec.macro_mini->operationalPoint();
+  } else {
+    throw Unsupported(spec_path.string() + ": a study of a " + spec.system_type +
+                      " system is not drawn (its samples hold object poses, not the arms' q); view the system itself "
+                      "with opspace view --system " + (spec.multi_arm ? spec.multi_arm->name : std::string("NAME")));
+  }
+  CsvTable t;
+  try {
+    t = readCsvTable(samples_path.string());
+  } catch (const std::exception& e) {
+    throw BadInput(e.what());
+  }
+  if (t.rows.empty()) throw BadInput(samples_path.string() + ": no rows");
+  std::vector<std::size_t> qcol;
+  for (const std::string& n : robot->coordinateNames()) {
+    if (!t.has("q_" + n)) throw BadInput(samples_path.string() + ": no column 'q_" + n + "'");
+    qcol.push_back(t.column("q_" + n));
+  }
+  const std::size_t rows = t.rows.size();
+  const std::size_t want = std::min<std::size_t>(rows, static_cast<std::size_t>(max_frames));
+  RobotScene scene(robot, options);
+  if (rows > want)
+    scene.addNotice("samples.csv has " + std::to_string(rows) + " samples: " + std::to_string(want) + " frames are shown, evenly spaced");
+  if (!spec.parameters.empty())
+    scene.addNotice("the study's [[parameter]] axes (mass scales and the like) are not drawn: each frame is the unedited robot at the sample's q");
+  const bool has_sample = t.has("sample");
+  for (std::size_t k = 0; k < want; ++k) {
+    const std::size_t r = want == 1 ? 0 : static_cast<std::size_t>(std::llround(static_cast<double>(k) * (rows - 1) / (want - 1)));
+    Eigen::VectorXd q(static_cast<Eigen::Index>(qcol.size()));
+    for (std::size_t c = 0; c < qcol.size(); ++c) q(static_cast<Eigen::Index>(c)) = t.rows[r][qcol[c]];
+    if (!q.allFinite()) throw BadInput(samples_path.string() + ": sample row " + std::to_string(r + 1) + " has a non-finite q");
+    const long id = has_sample ? std::lround(t.rows[r][t.column("sample")]) : static_cast<long>(r);
+    scene.addConfiguration(q, {point}, std::nullopt, "sample " + std::to_string(id) + " of " + std::to_string(rows));
+  }
+  nlohmann::json j = nlohmann::json::parse(
+      scene.json("study " + spec.name + " (" + folder.filename().string() + ")",
+                 spec.description + " (" + std::to_string(rows) + " samples; scrub through them)", spec.name));
+  j["timed"] = false;
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

@@ -425,19 +425,30 @@ void RobotScene::addPlot(const std::string& title, const std::string& unit, cons
 std::string RobotScene::json(const std::string& title, const std::string& subtitle, const std::string& name) const {
   const Impl& I = *impl_;
   if (I.frames.empty()) throw BadInput("scene: no frame to show");
-  // One scale per kind: the options', or a quarter of the robot's size for the largest finite
-  // semi-axis over every frame (sqrt of the largest finite mass), rounded down to 1-2-5.
-  std::map<std::string, double> largest;
+  // One scale per kind: the options', or chosen so that the typical ellipsoid (the 70th
+  // percentile of each ellipsoid's largest finite mass over every frame, as the 2-D figures do)
+  // has its largest semi-axis at a quarter of the robot's size, rounded down to 1-2-5. A
+  // semi-axis longer than the robot's size (a mass near a singularity) is drawn at that length,
+  // dashed, as an infinite one is.
+  std::map<std::string, std::vector<double>> largest;
   for (const auto& f : I.frames)
-    for (const auto& e : f.ellipsoids)
+    for (const auto& e : f.ellipsoids) {
+      double m = 0;
       for (int k = 0; k < 3; ++k)
-        if (std::isfinite(e.values(k))) largest[e.kind] = std::max(largest[e.kind], e.values(k));
+        if (std::isfinite(e.values(k))) m = std::max(m, e.values(k));
+      largest[e.kind].push_back(m);
+    }
   std::map<std::string, double> scale;
-  for (const auto& [kind, m] : largest) {
+  for (auto& [kind, ms] : largest) {
     double s = kind == "rotational" ? I.options.rotational_scale : I.options.translational_scale;
-    if (!(s > 0)) s = m > 0 ? niceFloor(0.25 * I.reach / std::sqrt(m)) : 1.0;
+    if (!(s > 0)) {
+      auto at = ms.begin() + static_cast<std::ptrdiff_t>(0.7 * static_cast<double>(ms.size() - 1));
+      std::nth_element(ms.begin(), at, ms.end());
+      s = *at > 0 ? niceFloor(0.25 * I.reach / std::sqrt(*at)) : 1.0;
+    }
     scale[kind] = s;
   }
+  const double cap = 0.5 * I.reach;
   nlohmann::json frames = nlohmann::json::array();
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo;
   auto see = [&](const Eigen::Vector3d& p) {
@@ -451,22 +462,26 @@ std::string RobotScene::json(const std::string& title, const std::string& subtit
     for (const auto& p : f.seen) see(p);
     for (const auto& e : f.ellipsoids) {
       const double s = scale.at(e.kind);
-      const double cap = std::max(1.5 * s * std::sqrt(largest[e.kind]), 0.3 * I.reach);
       nlohmann::json semi = nlohmann::json::array(), values = nlohmann::json::array(), inf = nlohmann::json::array(),
-                     axes = nlohmann::json::array();
+                     axes = nlohmann::json::array(), capped_axes = nlohmann::json::array();
       for (int k = 0; k < 3; ++k) {
         const double m = e.values(k);
-        const double r = std::isinf(m) ? cap : std::max(s * std::sqrt(std::max(m, 0.0)), 0.002 * I.reach);
-        if (std::isinf(m)) capped[e.kind] = cap;
+        const double drawn = s * std::sqrt(std::max(m, 0.0));
+        const bool over = std::isinf(m) || drawn > cap;
+        const double r = over ? cap : std::max(drawn, 0.002 * I.reach);
+        if (over) capped[e.kind] = cap;
         semi.push_back(r);
         values.push_back(std::isinf(m) ? nlohmann::json("inf") : nlohmann::json(m));
         inf.push_back(std::isinf(m));
+        capped_axes.push_back(over);
         axes.push_back(vec(e.axes.col(k)));
-        see(e.centre + r * e.axes.col(k));
-        see(e.centre - r * e.axes.col(k));
+        if (!over) {  // the camera frames the robot and the finite ellipsoids, not the capped axes
+          see(e.centre + r * e.axes.col(k));
+          see(e.centre - r * e.axes.col(k));
+        }
       }
       j["overlays"].push_back({{"type", "ellipsoid"}, {"kind", e.kind}, {"label", e.label}, {"centre", vec(e.centre)},
-                               {"axes", axes}, {"semi", semi}, {"values", values}, {"infinite", inf}, {"colour", e.colour}, {"opacity", e.opacity},
+                               {"axes", axes}, {"semi", semi}, {"values", values}, {"infinite", inf}, {"capped", capped_axes}, {"colour", e.colour}, {"opacity", e.opacity},
                                {"scale", s}});
     }
     frames.push_back(std::move(j));
@@ -484,7 +499,7 @@ std::string RobotScene::json(const std::string& title, const std::string& subtit
     std::string text = kind + (one ? " ellipsoid" : " ellipsoids") + (one && rot ? " (orange)" : one && kind == "translational" ? " (blue)" : "") +
                        ": semi-axis s sqrt(m), s = " + fmt(s) + " m/sqrt(" + unit + "); " + fmt(s * std::sqrt(ref)) +
                        " m is " + fmt(ref) + " " + unit;
-    if (capped.count(kind)) text += "; an infinite mass is drawn " + fmt(capped[kind]) + " m long, its axis dashed red";
+    if (capped.count(kind)) text += "; a semi-axis beyond " + fmt(capped[kind]) + " m (an infinite or near-singular mass) is drawn that long, its axis dashed red";
     keys.push_back({{"kind", kind}, {"scale", s}, {"reference", ref}, {"text", text}});
   }
   for (const std::string& k : I.keys) keys.push_back({{"text", k}});

@@ -138,6 +138,12 @@ std::string viewerPage(const std::vector<std::string>& scene_jsons, const std::s
 /// scenario without the text to rebuild it, a trajectory without its q columns.
 std::string runScene(const std::filesystem::path& folder, const SceneOptions& options = {}, int max_frames = 1500);
 
+/// The scene of a study run folder (samples.csv, spec.toml and manifest.json, as `opspace
+/// study run` writes them) of an arm or a macro/mini: one frame per sample (at most
+/// `max_frames`, evenly picked) with the point's ellipsoids, scrubbed rather than played.
+/// Throws BadInput naming the folder and the problem, Unsupported for a multi-arm study.
+std::string studyScene(const std::filesystem::path& folder, const SceneOptions& options = {}, int max_frames = 400);
+
 /// A macro/mini system at q ([macro; mini]): the combined system with its point's translational
 /// ellipsoid (blue) and, at the same point, the mini alone's (green: its base welded where the
 /// mount frame is at q), so that Theorem 2 (section 6) is seen: the blue one lies inside.
