@@ -79,7 +79,7 @@ def view(model, q, *, points=True, title="", package_path=None, frames=False, el
 
 
 def view_run(folder, *, package_path=None, frames=False, ellipsoid_scale=0.0, rotational_scale=0.0,
-             rotational=True, eta=0.05, size=(720, 480), max_frames=1500):
+             rotational=True, eta=0.05, size=(720, 480), max_frames=600):
     """A simulation run folder (`opspace simulate` or opspace.simulate wrote it) as an animation
     with play/pause/scrub and speed, the recorded point's ellipsoid and forces, and the run's
     time plots beside the view."""

@@ -29,7 +29,7 @@ struct ViewArgs {
   std::vector<std::string> package_paths;
   bool frames = false, no_rotational = false;
   double scale = 0, rotational_scale = 0, eta = 0.05;
-  int max_frames = 1500;
+  int max_frames = 0;  ///< 0: the library's default (runs 600, studies 400)
 };
 
 void parseSize(const std::string& text, SceneOptions& o) {
@@ -73,10 +73,10 @@ int runView(const ViewArgs& a) {
   std::string title;
   if (!a.study.empty()) {
     if (!a.point.tip.empty() || !a.q.empty()) throw UsageError("--tip and --q belong to a robot view, not to --study");
-    scene = nlohmann::json::parse(studyScene(a.study, o, a.max_frames == 1500 ? 400 : a.max_frames));
+    scene = nlohmann::json::parse(studyScene(a.study, o, a.max_frames ? a.max_frames : 400));
     title = scene.value("title", "opspace study");
   } else if (!a.system.empty()) {
-    if (!a.point.tip.empty() || a.max_frames != 1500) throw UsageError("--tip and --max-frames do not apply to --system");
+    if (!a.point.tip.empty() || a.max_frames != 0) throw UsageError("--tip and --max-frames do not apply to --system");
     const SystemRegistry registry = SystemRegistry::withFiles(a.robot.systems_files);
     std::string names;
     for (const auto& m : registry.macroMiniSystems()) {
@@ -96,10 +96,10 @@ int runView(const ViewArgs& a) {
     title = scene.value("title", a.system);
   } else if (!a.run.empty()) {
     if (!a.point.tip.empty() || !a.q.empty()) throw UsageError("--tip and --q belong to a robot view, not to --run");
-    scene = nlohmann::json::parse(runScene(a.run, o, a.max_frames));
+    scene = nlohmann::json::parse(runScene(a.run, o, a.max_frames ? a.max_frames : 600));
     title = scene.value("title", "opspace run");
   } else {
-    if (a.max_frames != 1500) throw UsageError("--max-frames belongs to --run");
+    if (a.max_frames != 0) throw UsageError("--max-frames belongs to --run and --study");
     std::string path;
     auto robot = std::make_shared<const RobotModel>(loadRobot(a.robot, path));
     Eigen::VectorXd q;
@@ -157,7 +157,7 @@ std::function<int()> addViewCommand(CLI::App& app) {
   sub->add_flag("--no-rotational", args->no_rotational, "Do not draw the rotational ellipsoid");
   sub->add_option("--eta", args->eta, "Half-width of the singularity neighbourhoods D_s (eq. 28)");
   sub->add_option("--size", args->size, "The drawing's size in pixels, WIDTHxHEIGHT");
-  sub->add_option("--max-frames", args->max_frames, "--run (default 1500) or --study (default 400): at most this many frames, evenly spaced");
+  sub->add_option("--max-frames", args->max_frames, "--run (default 600) or --study (default 400): at most this many frames, evenly spaced");
   return [sub, args]() { return sub->parsed() ? runView(*args) : -1; };
 }
 

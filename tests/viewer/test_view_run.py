@@ -118,3 +118,25 @@ def test_a_run_folder_without_its_manifest_is_bad_input_and_writes_nothing(carry
     (broken / "manifest.json").write_text(json.dumps(m))
     r = run("view", "--run", str(broken), "--out", str(out), check=False)
     assert r.returncode == 2 and "not a simulation run" in r.stderr and not out.exists(), r.stderr
+
+
+def test_a_force_run_draws_the_commanded_and_measured_forces_where_the_controller_brings_them_together(tmp_path):
+    # panda_press_slide: force control along z pressing a table. The arrows are the force the
+    # effector applies: F_d, and minus the sensor's contact force in the base frame. Once pressing,
+    # the force loop brings them together, so a wrong sign or frame in either would show here.
+    folder = tmp_path / "press"
+    run("simulate", os.path.join(SCENARIOS, "panda_press_slide.toml"), "--duration", "1.2", "--out", str(folder), "--quiet")
+    html = str(tmp_path / "press.html")
+    run("view", "--run", str(folder), "--out", html)
+    scene = browser.scenes(html)[0]
+    last = scene["frames"][-1]
+    arrows = {o["label"]: np.array(o["vector"]) for o in last["overlays"] if o["type"] == "arrow"}
+    assert set(arrows) >= {"measured force", "commanded force"}, arrows.keys()
+    f_d, f_m = arrows["commanded force"], arrows["measured force"]
+    assert f_d[2] < 0 and abs(f_d[0]) < 1e-12 and abs(f_d[1]) < 1e-12  # pressing down
+    # z is the force-controlled axis (force_axes = "fz"); x and y carry the slide's friction.
+    assert abs(f_m[2] - f_d[2]) < 0.05 * abs(f_d[2]), (f_m, f_d)
+    assert any(o["type"] == "sphere" and o["colour"] == "#202020" for o in last["overlays"])  # contact points
+    assert any(s["type"] == "box" for s in scene["static"])  # the table
+    st, _ = browser.status(html)
+    assert st["errors"] == []

@@ -301,9 +301,10 @@ class View {
     stage.appendChild(notices);
     this.legend = el('div', { class: 'opspace-legend' });
     for (const k of scene.keys || []) this.legend.appendChild(el('div', { text: k.text }));
-    stage.appendChild(this.legend);
+    container.appendChild(this.legend);  // below the view, not over it
 
     const width = scene.width || 720, height = scene.height || 480;
+    this.legend.style.maxWidth = width + 'px';
     this.renderer = new THREE.WebGLRenderer({ antialias: !testing, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(1);
     this.renderer.setSize(width, height);
@@ -423,6 +424,7 @@ class View {
     switch (o.type) {
       case 'ellipsoid': return ellipsoidObject(o, this.testEllipsoid || this.testFlat);
       case 'arrow': return arrowObject(o);
+      case 'box': return shapeObject(o, false, this);  // a static plate (a contact surface)
       case 'triad': {
         const t = triad(o.size || 0.08);
         t.matrixAutoUpdate = false;
@@ -507,7 +509,7 @@ const STYLE = `
 .opspace-body{display:flex;gap:10px;align-items:flex-start;flex-wrap:wrap}
 .opspace-stage{position:relative;line-height:0}
 .opspace-stage canvas{display:block;border:1px solid #ccd}
-.opspace-legend{position:absolute;left:8px;right:8px;bottom:8px;line-height:1.35;background:rgba(255,255,255,.85);padding:4px 6px;font-size:12px}
+.opspace-legend{max-width:720px;line-height:1.35;color:#333;padding:4px 2px;font-size:12px}
 .opspace-notices{position:absolute;left:8px;right:8px;top:8px;line-height:1.35}
 .opspace-notice{background:#fff3cd;border:1px solid #e0b84a;padding:3px 6px;margin-bottom:3px;font-size:12px}
 .opspace-banner{position:absolute;right:8px;top:8px;max-width:60%;line-height:1.35;background:#fde2e2;border:1px solid #d04040;padding:3px 6px;font-size:12px}

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <opspace/analysis/augmented_object.hpp>
+#include <opspace/analysis/inertia_ellipsoid.hpp>
 #include <opspace/errors.hpp>
 #include <opspace/studies/csv_table.hpp>
 #include <opspace/studies/detail/run_folder.hpp>
@@ -61,6 +63,12 @@ Scenario runScenario(const fs::path& manifest_path, const nlohmann::json& m, std
   } remove{copy};
   notices.push_back("the scenario file '" + file + "' is gone or changed since the run: the system is rebuilt from the manifest's copy");
   return loadScenario(copy.string(), registry);
+}
+
+std::string fmtNumber(double v) {
+  std::ostringstream os;
+  os << std::setprecision(3) << v;
+  return os.str();
 }
 
 std::string fmtSeconds(double s) {
@@ -122,9 +130,9 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   std::optional<OperationalPoint> point = sc.record_point;
   if (!point && sc.osc) point = OperationalPoint{sc.osc->tip, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), TaskSelection::full()};
   const bool closed = robot->loopWeldCount() > 0;
-  if (closed && point)
+  if (closed && point && !sc.multi_arm)
     scene.addNotice("a closed chain (" + std::to_string(robot->loopWeldCount()) +
-                    " loop welds): the point's path and forces are drawn; its ellipsoid is the augmented object's (opspace view --system)");
+                    " loop welds) that is not a multi-arm system: the point's path and forces are drawn, not its ellipsoid");
   const std::size_t rows = t.rows.size();
   const std::size_t want = std::min<std::size_t>(rows, static_cast<std::size_t>(max_frames));
   std::vector<std::size_t> picked;
@@ -133,11 +141,40 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   if (rows > want)
     scene.addNotice("trajectory.csv has " + std::to_string(rows) + " rows: " + std::to_string(want) + " frames are shown, evenly spaced");
   const bool has_x = t.has("x") && t.has("y") && t.has("z");
-  const bool has_f = has_x && t.has("fx") && t.has("fy") && t.has("fz");
+  const bool has_f = sc.sensor && t.has("fx") && t.has("fy") && t.has("fz");
+  // The commanded force (operational-space force control): F_d, the force the effector applies,
+  // base frame; a step after force_step_time.
+  const bool commanded = sc.osc && sc.osc->force_axes != "all-motion" &&
+                         (sc.osc->desired_force.head<3>().norm() > 0 || (sc.osc->force_step && sc.osc->force_step->head<3>().norm() > 0));
+  auto desiredForce = [&](double time) -> Eigen::Vector3d {
+    if (sc.osc->force_step && time >= sc.osc->force_step_time) return sc.osc->force_step->head<3>();
+    return sc.osc->desired_force.head<3>();
+  };
+  // The augmented object of a multi-arm run, frame by frame (Theorem 3): Lambda_+ and each
+  // arm's Lambda_i at the object's point, and the grasp frames.
+  std::shared_ptr<AugmentedObjectAnalysis> augmented;
+  if (sc.multi_arm) {
+    try {
+      augmented = std::make_shared<AugmentedObjectAnalysis>(sc.multi_arm->spec, sc.multi_arm->task, sc.gravity);
+      if (augmented->model().coordinateNames() != robot->coordinateNames()) {
+        augmented.reset();
+        scene.addNotice("the run's system has other coordinates than its multi-arm spec's: Lambda_+ is not drawn");
+      }
+    } catch (const std::exception& e) {
+      augmented.reset();
+      scene.addNotice(std::string("Lambda_+ is not drawn: ") + e.what());
+    }
+  }
   const bool has_d = t.has("ctrl_x_d") && t.has("ctrl_y_d") && t.has("ctrl_z_d");
   double f_max = 0;
   if (has_f)
     for (std::size_t r : picked) f_max = std::max(f_max, hypot3(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz")));
+  if (commanded)
+    for (std::size_t r : picked) f_max = std::max(f_max, desiredForce(t.rows[r][t.column("t")]).norm());
+  const auto names = robot->linkNames();
+  auto linkIndex = [&](const std::string& link) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), link) - names.begin());
+  };
   const auto origins = robot->jointOrigins();
   double reach = 0;
   for (const auto& o : origins) reach += o.norm();
@@ -149,19 +186,68 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
     if (!q.allFinite()) throw BadInput(trajectory_path.string() + ": row " + std::to_string(r + 1) + " has a non-finite q");
     const double time = t.rows[r][t.column("t")];
     const int f = point && !closed ? scene.addConfiguration(q, {*point}, time) : scene.addPoses(q, time);
+    const bool need_poses = has_f || commanded || !sc.contacts.empty() || augmented;
+    const auto poses = need_poses ? robot->linkPoses(q) : std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>>{};
     if (has_x) {
       const Eigen::Vector3d x(t.at(r, "x"), t.at(r, "y"), t.at(r, "z"));
       if (closed || !point) scene.addMarker(f, x, 0.012 * reach, "#e07010");
+    }
+    if (has_f || commanded) {  // at the sensor's point (the force-controlled point), base frame
+      const std::string& link = sc.sensor ? sc.sensor->link : sc.osc->tip;
+      const Eigen::Vector3d p_L = sc.sensor ? sc.sensor->point : sc.osc->point;
+      const auto& [R, p] = poses.at(linkIndex(link));
+      const Eigen::Vector3d at = p + R * p_L;
       if (has_f) {
-        const Eigen::Vector3d force(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz"));
-        scene.addArrow(f, x, f_scale * force, "#c03030", "measured force");
+        // The sensor reads the contact wrench on the link; the effector applies minus that.
+        Eigen::Vector3d contact(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz"));
+        if (sc.sensor->in_link_frame) contact = R * contact;
+        scene.addArrow(f, at, -f_scale * contact, "#c03030", "measured force");
+      }
+      if (commanded) scene.addArrow(f, at, f_scale * desiredForce(time), "#1f9e89", "commanded force");
+    }
+    for (const ContactPoints& c : sc.contacts) {  // the points that can touch the surfaces
+      const auto& [R, p] = poses.at(linkIndex(c.link));
+      for (const Eigen::Vector3d& pt : c.points) scene.addMarker(f, p + R * pt, 0.006 * reach, "#202020");
+    }
+    if (augmented && f < 600) {
+      const AugmentedObjectReport rep = augmented->at(q, Eigen::VectorXd::Zero(robot->nv()));
+      const OperationalPoint op = augmented->objectPoint();
+      const auto& [R_O, p_O] = poses.at(linkIndex(op.link));
+      const Eigen::Vector3d x = R_O * op.p_L + p_O;
+      auto inverseOf = [](const Eigen::MatrixXd& L) { return Eigen::MatrixXd(L.completeOrthogonalDecomposition().pseudoInverse()); };
+      auto block = [&](const Eigen::MatrixXd& inv) {
+        std::vector<int> axes;
+        const std::vector<int> frows = forceRows(op.task, &axes);
+        Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+        for (std::size_t a = 0; a < frows.size(); ++a)
+          for (std::size_t b = 0; b < frows.size(); ++b) B(axes[a], axes[b]) = inv(frows[a], frows[b]);
+        return Eigen::Matrix3d(op.R_BT * B * op.R_BT.transpose());
+      };
+      SceneEllipsoid plus = ellipsoidFromInverse(block(inverseOf(rep.additive.Lambda)), x, "translational");
+      plus.label = "Lambda_+";
+      plus.opacity = 0.2;
+      scene.addEllipsoid(f, plus);
+      const char* const palette[] = {"#2ca02c", "#9467bd", "#8c564b", "#17becf"};
+      for (std::size_t i = 0; i < rep.arms.size(); ++i) {
+        SceneEllipsoid e = ellipsoidFromInverse(block(inverseOf(rep.arms[i].Lambda)), x, "translational");
+        e.label = "Lambda_" + std::to_string(i + 1);
+        e.colour = palette[i % 4];
+        scene.addEllipsoid(f, e);
+      }
+      for (const std::string& tip : augmented->system().tip_links) {
+        const auto& [R, p] = poses.at(linkIndex(tip));
+        scene.addTriad(f, R, p, 0.06 * reach);
       }
     }
     if (has_d) scene.addMarker(f, Eigen::Vector3d(t.at(r, "ctrl_x_d"), t.at(r, "ctrl_y_d"), t.at(r, "ctrl_z_d")), 0.008 * reach, "#20a040");
   }
-  if (has_f && f_max > 0)
-    scene.addKey("measured force (red arrow, at the recorded point): 1 m is " + std::to_string(static_cast<int>(std::lround(1.0 / f_scale))) +
-                 " N; the largest is " + std::to_string(f_max) + " N");
+  if ((has_f || commanded) && f_max > 0)
+    scene.addKey(std::string("forces the effector applies, at the sensor's point: ") + (has_f ? "measured (red)" : "") +
+                 (has_f && commanded ? ", " : "") + (commanded ? "commanded F_d (teal)" : "") + "; 1 m is " +
+                 fmtNumber(1.0 / f_scale) + " N, the largest " + fmtNumber(f_max) + " N");
+  if (!sc.contacts.empty()) scene.addKey("black dots: the link points that can touch the contact surfaces");
+  if (augmented)
+    scene.addKey("Theorem 3 along the run: Lambda_+ (blue, faint) and each arm's Lambda_i at the object's point; triads: the grasp frames");
   if (has_d) scene.addKey("green: the controller's desired position x_d");
   for (const ContactSurface& s : sc.surfaces) {
     if (s.shape != ContactSurface::Shape::Plane) continue;
@@ -170,9 +256,9 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
     Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
     Eigen::Matrix3d R;
     R << a, b, n;
-    const double side = 1.2 * reach, thick = 0.004 * reach;
+    const double side = 0.8 * reach, thick = 0.004 * reach;
     scene.addStaticBox(R, n * (s.offset - 0.5 * thick), Eigen::Vector3d(side, side, thick), "#8fb8de", 0.45);
-    scene.addKey("contact surface '" + s.name + "' (blue plate): the plane n.x = " + std::to_string(s.offset) + " m");
+    scene.addKey("contact surface '" + s.name + "' (blue plate): the plane n.x = " + fmtNumber(s.offset) + " m");
   }
   // The time plots.
   std::vector<double> time;
@@ -191,7 +277,9 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
     if (!tau.empty())
       scene.addPlot(robot->nv() > 7 ? "joint torques (the first 7)" : "joint torques", "N m", time, tau);
   }
-  if (has_f) scene.addPlot("measured force", "N", time, {{"fx", t.values("fx")}, {"fy", t.values("fy")}, {"fz", t.values("fz")}});
+  if (has_f)
+    scene.addPlot(std::string("the sensor's reading (the contact force on the link") + (sc.sensor->in_link_frame ? ", link frame)" : ")"), "N",
+                  time, {{"fx", t.values("fx")}, {"fy", t.values("fy")}, {"fz", t.values("fz")}});
   if (t.has("ctrl_tension_measured") && t.has("ctrl_tension_command"))
     scene.addPlot("internal tension", "N", time,
                   {{"measured", t.values("ctrl_tension_measured")}, {"command", t.values("ctrl_tension_command")}});
@@ -199,7 +287,8 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
     scene.addPlot("constraint error", "m", time, {{"position", t.values("position_constraint_error")}});
   if (t.has("kinetic_energy")) scene.addPlot("kinetic energy", "J", time, {{"T", t.values("kinetic_energy")}});
   const std::string name = m["scenario"].value("name", "run");
-  std::string subtitle = sim->label() + ", " + sc.controller + " controller, " + toString(sc.integrator.kind) + "; " +
+  const std::string label = fs::path(sim->label()).extension() == ".urdf" ? robot->name() : sim->label();
+  std::string subtitle = label + ", " + sc.controller + " controller, " + toString(sc.integrator.kind) + "; " +
                          std::to_string(rows) + " rows over " + fmtSeconds(time.back() - time.front());
   if (m.contains("complete") && m["complete"] == false)
     subtitle += " (the run is INCOMPLETE: " + (m["failure"].is_string() ? m["failure"].get<std::string>() : std::string("?")) + ")";

@@ -137,6 +137,7 @@ struct RobotScene::Impl {
     nlohmann::json overlays = nlohmann::json::array();
     std::vector<SceneEllipsoid> ellipsoids;
     std::vector<Eigen::Vector3d> seen;      ///< points the camera must see
+    std::vector<Eigen::Vector3d> origins;   ///< the link origins (the view's direction follows them)
   };
   std::vector<Frame> frames;
   nlohmann::json statics = nlohmann::json::array();
@@ -286,6 +287,7 @@ int RobotScene::addPoses(const Eigen::VectorXd& q, std::optional<double> t, cons
   for (const auto& [R, p] : poses) {
     f.head["poses"].push_back(pose(R, p));
     f.seen.push_back(p);
+    f.origins.push_back(p);
   }
   if (t) f.head["t"] = *t;
   if (!label.empty()) f.head["label"] = label;
@@ -456,6 +458,12 @@ std::string RobotScene::json(const std::string& title, const std::string& subtit
     hi = hi.cwiseMax(p);
   };
   std::map<std::string, double> capped;  // the drawn length of an infinite axis, per kind
+  Eigen::Vector3d links_lo = Eigen::Vector3d::Constant(kInf), links_hi = -links_lo;
+  for (const auto& f : I.frames)
+    for (const auto& p : f.origins) {
+      links_lo = links_lo.cwiseMin(p);
+      links_hi = links_hi.cwiseMax(p);
+    }
   for (const auto& f : I.frames) {
     nlohmann::json j = f.head;
     j["overlays"] = f.overlays;
@@ -507,7 +515,7 @@ std::string RobotScene::json(const std::string& title, const std::string& subtit
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   const double radius = std::max(0.5 * (hi - lo).norm(), 0.1);
   const double fov = 40.0;
-  const Eigen::Vector3d extent = hi - lo;
+  const Eigen::Vector3d extent = links_hi - links_lo;
   const bool flat = extent.z() < 0.08 * extent.head<2>().maxCoeff();  // a planar robot: look from above
   // Looking across the longer horizontal extent, so that side-by-side arms do not hide each other.
   const Eigen::Vector3d side = extent.y() > extent.x() ? Eigen::Vector3d(1.5, -0.55, 0.75) : Eigen::Vector3d(0.55, -1.5, 0.75);

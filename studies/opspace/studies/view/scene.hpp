@@ -136,7 +136,7 @@ std::string viewerPage(const std::vector<std::string>& scene_jsons, const std::s
 /// time plots of the run (tracking error, torques, constraint errors). Throws BadInput naming
 /// the folder and the problem: no manifest, not a simulation run, a missing or changed
 /// scenario without the text to rebuild it, a trajectory without its q columns.
-std::string runScene(const std::filesystem::path& folder, const SceneOptions& options = {}, int max_frames = 1500);
+std::string runScene(const std::filesystem::path& folder, const SceneOptions& options = {}, int max_frames = 600);
 
 /// The scene of a study run folder (samples.csv, spec.toml and manifest.json, as `opspace
 /// study run` writes them) of an arm or a macro/mini: one frame per sample (at most
