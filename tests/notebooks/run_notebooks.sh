@@ -26,7 +26,7 @@ if [ -n "$module" ]; then
     PYTHONPATH="$module" OPSPACE_NOTEBOOK_HEADLESS=1 jupyter nbconvert --to notebook --execute --output "$tmp/out_$nb" "$nb"
   done
   for f in python_planar_2r_ellipses.png python_panda_ellipsoids.png python_theorem2_margin_map.png \
-           python_theorem2_mass_scale.png python_controller_run.png; do
+           python_theorem2_mass_scale.png python_controller_run.png python_panda_view.html; do
     test -s "$tmp/figures/$f" || { echo "run_notebooks: $f was not drawn" >&2; exit 1; }
   done
   echo "run_notebooks: the three Python-module notebooks ran; figures drawn"

@@ -162,3 +162,36 @@ def test_bad_input_writes_no_file(tmp_path):
         assert r.returncode == 2, (args, r.returncode, r.stderr)
         assert words in r.stderr, (words, r.stderr)
         assert not out.exists()
+
+
+def test_stl_and_collada_meshes_found_by_package_path_are_drawn(tmp_path):
+    html = str(tmp_path / "meshes.html")
+    r = run("view", os.path.join(DATA, "viewer", "mesh_robot.urdf"), "--package-path", os.path.join(DATA, "viewer"),
+            "--q", "0.3,-0.6", "--out", html)
+    assert "notice" not in r.stderr, r.stderr
+    scene = browser.scenes(html)[0]
+    formats = sorted(s["format"] for link in scene["links"] for s in link["shapes"] if s["type"] == "mesh")
+    assert formats == ["dae", "stl"], formats
+    st, _ = browser.status(html)
+    assert st["errors"] == [] and st["notices"] == [], st
+    view = st["views"][0]
+    mask = browser.magenta(browser.crop(browser.screenshot(html, str(tmp_path / "meshes.png"), test="flat"), view["canvas"]))
+    cam = browser.Camera(scene["camera"], view["width"], view["height"])
+    names = [link["name"] for link in scene["links"]]
+
+    def world(link, p):
+        pose = scene["frames"][0]["poses"][names.index(link)]
+        R = np.array(pose[:9]).reshape(3, 3)
+        return R @ np.array(p) + np.array(pose[9:12])
+
+    # the cube's centre (the base's mesh, offset -0.05 in x and y, 0.1 m edges) and the plate's
+    for link, p in [("base", [0.0, 0.0, 0.05]), ("tool", [0.0, 0.0, 0.0])]:
+        u, v = cam.pixel(world(link, p))
+        assert mask[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2].all(), (link, u, v)
+
+
+def test_the_png_button_saves_what_the_view_shows(panda_page, tmp_path):
+    d, html = panda_page
+    st, _ = browser.status(html, snapshot=True)
+    png = st["views"][0]["png"]
+    assert png["prefix"] == "data:image/png;base64," and png["bytes"] > 10000, png

@@ -10,7 +10,7 @@
 //
 // Page options come from the URL's hash, e.g. page.html#test=ellipsoid&frame=last:
 //   frame=N|last   show frame N (or the last) and stop;   play   start playing at once (speed=K
-//   times real time);   test=ellipsoid   the first view's
+//   times real time);   snapshot   make the PNG the button saves and report its size;   test=ellipsoid   the first view's
 //   translucent ellipsoids of one kind (kind=translational by default, or rotational) drawn
 //   opaque, unlit, in the test colour, over everything, and nothing else (the headless-browser
 //   tests count their pixels);   test=flat   the links and ellipsoids so, without the grid.
@@ -84,10 +84,11 @@ function colour(c, fallback) {
 }
 
 function material(c, opacity, flat) {
-  if (flat) return new THREE.MeshBasicMaterial({ color: TEST_COLOUR });
+  // Double-sided: a mesh's open surfaces (a plate, a shell) show from either side.
+  if (flat) return new THREE.MeshBasicMaterial({ color: TEST_COLOUR, side: THREE.DoubleSide });
   return new THREE.MeshStandardMaterial({
     color: colour(c, 0xb0b4bb), metalness: 0.1, roughness: 0.6,
-    transparent: opacity < 1, opacity,
+    transparent: opacity < 1, opacity, side: THREE.DoubleSide,
   });
 }
 
@@ -404,6 +405,10 @@ class View {
       title: scene.title, frames: n, frame: this.frameIndex, links: scene.links.length,
       canvas: this.canvasRect(), width, height,
     };
+    if (options.snapshot !== undefined && index === 0) {  // what the PNG button saves: its size and a pixel count
+      const url = this.snapshotUrl();
+      this.record.png = { bytes: Math.round((url.length - 22) * 3 / 4), prefix: url.slice(0, 22) };
+    }
     status.views.push(this.record);
     if (n > 1 && options.play !== undefined && index === 0) {
       const k = Number(options.speed);
@@ -490,11 +495,15 @@ class View {
     this.renderer.render(this.world, this.camera);
   }
 
-  snapshot() {
+  snapshotUrl() {
     this.render();
+    return this.canvas.toDataURL('image/png');
+  }
+
+  snapshot() {
     const a = document.createElement('a');
     a.download = (this.scene.name || 'opspace-view') + '.png';
-    a.href = this.canvas.toDataURL('image/png');
+    a.href = this.snapshotUrl();
     a.click();
   }
 }
