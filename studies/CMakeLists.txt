@@ -81,6 +81,7 @@ if(NODE_EXECUTABLE AND EXISTS ${OPSPACE_VIEWER_DIR}/node_modules/three/package.j
     WORKING_DIRECTORY ${OPSPACE_VIEWER_DIR}
     COMMENT "Bundling the 3-D viewer (three.js) into share/opspace/viewer" VERBATIM)
   add_custom_target(opspace_viewer ALL DEPENDS ${OPSPACE_VIEWER_BUNDLE})
+  add_dependencies(opspace opspace_viewer)  # a build of the command (any target list) has its viewer
   install(FILES ${OPSPACE_VIEWER_BUNDLE} DESTINATION ${OPSPACE_INSTALL_DATADIR}/viewer)
   set(OPSPACE_HAVE_VIEWER ON)
   message(STATUS "opspace: building the 3-D viewer's bundle (node ${NODE_EXECUTABLE})")

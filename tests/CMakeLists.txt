@@ -84,6 +84,12 @@ target_compile_definitions(test_simulate PRIVATE OPSPACE_CLI="$<TARGET_FILE:opsp
 add_dependencies(test_simulate opspace)
 
 opspace_test(test_study cli/test_study.cpp)
+# The paper report's 3-D views exist only when the viewer's bundle is built (studies/CMakeLists.txt).
+if(OPSPACE_HAVE_VIEWER)
+  target_compile_definitions(test_study PRIVATE OPSPACE_HAVE_VIEWER=1)
+else()
+  target_compile_definitions(test_study PRIVATE OPSPACE_HAVE_VIEWER=0)
+endif()
 opspace_test(test_view studies/test_view_scene.cpp)
 # The paper's claims and their mutations (issue #19).
 opspace_test(test_paper_claims studies/test_paper_claims.cpp studies/test_paper_control_claims.cpp

@@ -47,7 +47,7 @@ class View:
 def _options(package_path, frames, ellipsoid_scale, rotational_scale, rotational, eta, size):
     if isinstance(package_path, (str, bytes, _os.PathLike)):
         package_path = [package_path]
-    paths = [_os.fspath(p) for p in (package_path or [])]
+    paths = [_os.path.expanduser(_os.fspath(p)) for p in (package_path or [])]
     try:
         width, height = (int(size[0]), int(size[1]))
     except (TypeError, ValueError, IndexError):

@@ -14,6 +14,11 @@ from conftest import run_cli
 
 Q = np.array([0.3, -0.4, 0.2, -2.0, 0.1, 1.9, 0.6])
 
+try:  # without the viewer's bundle (no Node.js or npm ci at build time) there is nothing to test
+    opspace.view(opspace.Model.shipped("planar_2r"), np.zeros(2))
+except opspace.IoError as e:
+    pytest.skip(str(e), allow_module_level=True)
+
 
 def scene_of(page):
     m = re.search(r'<script type="application/json" class="opspace-scene">(.*?)</script>', page, re.S)

@@ -27,6 +27,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -568,10 +569,15 @@ int runPaper(const PaperArgs& a) {
   // (claim ellipses), a macro/mini and the mini alone (theorem2), the two Pandas' augmented
   // object and its parts (theorem3), and the dual-arm carry run of claim augmented, played.
   ReportViews views;
+  bool have_bundle = true;
   try {
     (void)viewerBundle();
+  } catch (const IoError& e) {  // not built: the report says so; any other failure is the job's
+    have_bundle = false;
+    views.missing = e.what();
+  }
+  if (have_bundle) {
     p.progress("the 3-D views");
-    fs::create_directories(p.path("views"));
     const ShippedRobot panda = findShippedRobot("panda");
     auto robot = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(panda.urdf_path));
     OperationalPoint tip;
@@ -587,27 +593,25 @@ int runPaper(const PaperArgs& a) {
       q(3) = q0(3) + (elbow_end - q0(3)) * k / (steps - 1);
       stretch.addConfiguration(q, {tip}, std::nullopt, "q4 = " + fixed(q(3), 3) + " rad");
     }
-    const std::string panda_view = stretch.json("Panda: the inertia ellipsoids at the flange as the elbow stretches",
-                                                "scrub through 13 configurations from the nominal one to the elbow's limit", "panda_ellipsoids");
-    views.by_claim["ellipses"].push_back(panda_view);
-    folder.write("views/ellipses_panda.json", panda_view + "\n");
+    std::vector<std::tuple<std::string, std::string, std::string>> made;  // claim, file, scene
+    made.emplace_back("ellipses", "views/ellipses_panda.json",
+                      stretch.json("Panda: the inertia ellipsoids at the flange as the elbow stretches",
+                                   "scrub through 13 configurations from the nominal one to the elbow's limit", "panda_ellipsoids"));
     const ShippedMacroMini mm = findShippedMacroMini("spatial_3r_on_puma");
-    const std::string mm_view = macroMiniScene(mm.spec, mm.operationalPoint(), mm.miniPoint(), mm.nominal_q, {}, mm.name);
-    views.by_claim["theorem2"].push_back(mm_view);
-    folder.write("views/theorem2_spatial_3r_on_puma.json", mm_view + "\n");
+    made.emplace_back("theorem2", "views/theorem2_spatial_3r_on_puma.json",
+                      macroMiniScene(mm.spec, mm.operationalPoint(), mm.miniPoint(), mm.nominal_q, {}, mm.name));
     const ShippedMultiArm ma = findShippedMultiArm("two_panda");
-    const std::string ma_view = multiArmScene(ma.spec, ma.task, ma.R_WO, ma.p_WO, ma.gravity, {}, ma.name);
-    views.by_claim["theorem3"].push_back(ma_view);
-    folder.write("views/theorem3_two_panda.json", ma_view + "\n");
+    made.emplace_back("theorem3", "views/theorem3_two_panda.json",
+                      multiArmScene(ma.spec, ma.task, ma.R_WO, ma.p_WO, ma.gravity, {}, ma.name));
     const fs::path carry = p.path("scenarios") / "augmented";
-    if (fs::exists(carry / "manifest.json")) {
-      const std::string run_view = runScene(carry, {}, 400);
-      views.by_claim["augmented"].push_back(run_view);
-      folder.write("views/augmented_run.json", run_view + "\n");
+    if (fs::exists(carry / "manifest.json"))
+      made.emplace_back("augmented", "views/augmented_run.json", runScene(carry, {}, 400));
+    // Written once every view is made: the folder holds all of them or none.
+    fs::create_directories(p.path("views"));
+    for (const auto& [claim, file, scene] : made) {
+      folder.write(file, scene + "\n");
+      views.by_claim[claim].push_back(scene);
     }
-  } catch (const std::exception& e) {
-    views.by_claim.clear();
-    views.missing = e.what();
   }
   folder.write("report.html", reportHtml(claims, manifest, folder.staging(), views));
   folder.write("tables.tex", tablesTex(claims, manifest));

@@ -58,6 +58,9 @@ int runView(const ViewArgs& a) {
   if ((a.run.empty() ? 0 : 1) + (a.robot.robot.empty() ? 0 : 1) + (a.system.empty() ? 0 : 1) + (a.study.empty() ? 0 : 1) != 1)
     throw UsageError("give one of: a robot (a shipped name, a --systems name or a URDF path), --run FOLDER, --study FOLDER "
                      "or --system NAME");
+  if (a.robot.robot.empty() && (a.point.point != "0,0,0" || a.point.task != "full" || a.robot.gravity != "0,0,-9.81"))
+    throw UsageError("--point, --task and --gravity belong to a robot view; --run, --study and --system take them from "
+                     "the run's scenario, the study's spec or the system's registry");
   SceneOptions o;
   o.package_paths = a.package_paths;
   o.joint_frames = a.frames;
@@ -67,7 +70,6 @@ int runView(const ViewArgs& a) {
   o.eta = a.eta;
   parseSize(a.size, o);
   validate(o);
-  (void)viewerBundle();  // a missing bundle fails before any work
 
   nlohmann::json scene;
   std::string title;
@@ -103,8 +105,11 @@ int runView(const ViewArgs& a) {
     std::string path;
     auto robot = std::make_shared<const RobotModel>(loadRobot(a.robot, path));
     Eigen::VectorXd q;
-    if (a.q.empty()) {  // the zero configuration, moved into the joint limits
-      q = robot->normalizedQ(Eigen::VectorXd::Zero(robot->nq()).cwiseMax(robot->lowerLimits()).cwiseMin(robot->upperLimits()));
+    if (a.q.empty()) {  // the zero configuration (unit quaternions), moved into the joint limits
+      q = Eigen::VectorXd::Zero(robot->nq());
+      for (const JointInfo& j : robot->joints())  // a floating joint's coordinates: qw, qx, qy, qz, x, y, z
+        if (j.type == JointType::Floating && j.q_index >= 0) q(j.q_index) = 1.0;
+      q = robot->normalizedQ(q.cwiseMax(robot->lowerLimits()).cwiseMin(robot->upperLimits()));
     } else {
       q = parseNumberList(a.q, "--q");
       if (q.size() != robot->nq())
@@ -125,8 +130,9 @@ int runView(const ViewArgs& a) {
     title = robot->name() + (points.empty() ? "" : " with the inertia ellipsoids at '" + points[0].link + "'");
     scene = nlohmann::json::parse(rs.json(title, "q = [" + qs + "]" + (points.empty() ? "" : ", task " + points[0].task.describe()), robot->name()));
   }
-  for (const auto& n : scene["notices"]) std::cerr << "opspace: notice: " << n.get<std::string>() << "\n";
+  // The bundle is read after the input is checked: bad input is exit 2 with or without it.
   const std::string html = viewerPage({scene.dump()}, title);
+  for (const auto& n : scene["notices"]) std::cerr << "opspace: notice: " << n.get<std::string>() << "\n";
   writeFileAtomically(out, html);
   std::cout << "wrote " << out.string() << " (" << scene["frames"].size() << (scene["frames"].size() == 1 ? " frame, " : " frames, ")
             << (html.size() + 1023) / 1024 << " KiB); open it in a browser\n";

@@ -759,12 +759,18 @@ TEST_F(Study, PaperJobReportsEveryClaimWithItsFigures) {
   EXPECT_EQ(count(html, "src=\"http"), 0);
   // The 3-D views (docs/viewer.md): four scenes and the viewer's bundle once, inline; each scene's
   // JSON is also in views/ (tests/viewer/test_view_report.py loads the page in Chromium).
-  EXPECT_EQ(count(html, "<script type=\"application/json\" class=\"opspace-scene\">"), 4);
-  EXPECT_EQ(count(html, "<script"), 5);
   EXPECT_EQ(count(html, "<script src"), 0);
-  for (const char* v : {"views/ellipses_panda.json", "views/theorem2_spatial_3r_on_puma.json", "views/theorem3_two_panda.json",
-                        "views/augmented_run.json"})
-    EXPECT_TRUE(fs::exists(folder / v)) << v;
+  const std::vector<std::string> views = {"views/ellipses_panda.json", "views/theorem2_spatial_3r_on_puma.json",
+                                          "views/theorem3_two_panda.json", "views/augmented_run.json"};
+  if (OPSPACE_HAVE_VIEWER) {
+    EXPECT_EQ(count(html, "<script type=\"application/json\" class=\"opspace-scene\">"), 4);
+    EXPECT_EQ(count(html, "<script"), 5);
+    for (const auto& v : views) EXPECT_TRUE(fs::exists(folder / v)) << v;
+  } else {  // without the bundle: no view, no views/ folder, and one line that says why
+    EXPECT_EQ(count(html, "<script"), 0);
+    EXPECT_FALSE(fs::exists(folder / "views"));
+    EXPECT_NE(html.find("3-D views: not in this report"), std::string::npos);
+  }
   EXPECT_EQ(count(html, "<link"), 0);
   {  // the first embedded image decodes to the bytes of its PNG file
     const std::string first = claims[0]["figures"][0].get<std::string>();

@@ -70,6 +70,13 @@ grep -q 'Lambda (eq. 17)' out.txt && grep -q 'route kernel' out.txt || { cat out
 "$prefix/bin/opspace" --version | grep -q 'opspace' || fail "opspace --version"
 "$prefix/bin/opspace" inspect panda --tip panda_link8 --q 0,-0.785,0,-2.356,0,1.571,0.785 --json > out.json || fail "the installed opspace cannot inspect a shipped robot"
 grep -q '"Lambda"' out.json || fail "inspect --json printed no Lambda"
+# The 3-D viewer from the prefix (its bundle in share/opspace/viewer, when the build made it).
+if [ -f "$build/share/opspace/viewer/opspace-viewer.js" ]; then
+  [ -s "$prefix/share/opspace/viewer/opspace-viewer.js" ] || fail "not installed: share/opspace/viewer/opspace-viewer.js"
+  "$prefix/bin/opspace" view panda --tip panda_link8 --out view.html > /dev/null || fail "the installed opspace cannot write a 3-D view"
+  grep -q 'class="opspace-scene"' view.html || fail "the installed opspace wrote a view without its scene"
+  grep -qF "$(head -c 200 "$prefix/share/opspace/viewer/opspace-viewer.js")" view.html || fail "the view does not inline the installed bundle"
+fi
 # OPSPACE_DATA_DIR: a user's own copy of the data, with one robot renamed.
 cp -r "$prefix/share/opspace" "$tmp/mydata"
 sed -i 's/^\[panda\]/[my_panda]/' "$tmp/mydata/systems/robots.toml"

@@ -26,6 +26,10 @@ m = opspace.Model.shipped('puma560')
 assert m.source.startswith('$tmp/site/opspace/share/opspace/'), m.source
 r = m.compute(numpy.array([0.3, -0.5, 0.8, 0.2, 0.7, -0.4]))
 print('pip_install: Lambda[0, 0] =', r.Lambda[0, 0])
-" || fail "the pip-installed module does not import, find its data or compute"
+import os
+if os.path.exists('$build/share/opspace/viewer/opspace-viewer.js'):  # the 3-D viewer's bundle travels with it
+    v = opspace.view(m, numpy.zeros(6))
+    assert 'class=\"opspace-scene\"' in v.html and len(v.html) > 100000, len(v.html)
+" || fail "the pip-installed module does not import, find its data, compute or view"
 if ldd "$tmp"/site/opspace/_opspace*.so | grep -F "$build" ; then fail "the pip-installed module loads a library of the build tree"; fi
 echo "pip_install: self-contained package installed with pip and used from outside both trees"

@@ -26,9 +26,13 @@ if [ -n "$module" ]; then
     PYTHONPATH="$module" OPSPACE_NOTEBOOK_HEADLESS=1 jupyter nbconvert --to notebook --execute --output "$tmp/out_$nb" "$nb"
   done
   for f in python_planar_2r_ellipses.png python_panda_ellipsoids.png python_theorem2_margin_map.png \
-           python_theorem2_mass_scale.png python_controller_run.png python_panda_view.html; do
+           python_theorem2_mass_scale.png python_controller_run.png; do
     test -s "$tmp/figures/$f" || { echo "run_notebooks: $f was not drawn" >&2; exit 1; }
   done
+  # The 3-D view (opspace.view), where the build made the viewer's bundle.
+  if [ -f "$module/../share/opspace/viewer/opspace-viewer.js" ]; then
+    test -s "$tmp/figures/python_panda_view.html" || { echo "run_notebooks: python_panda_view.html was not written" >&2; exit 1; }
+  fi
   echo "run_notebooks: the three Python-module notebooks ran; figures drawn"
 fi
 echo "run_notebooks: both notebooks ran; figures redrawn"

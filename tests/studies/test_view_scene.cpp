@@ -68,8 +68,9 @@ double ellipsoidResidual(const nlohmann::json& e, const Eigen::Matrix3d& B) {
   return worst;
 }
 
-/// Simbody's operators at q: the translational block of J A^-1 J^T in base axes.
-Eigen::Matrix3d simbodyBlock(const std::shared_ptr<const RobotModel>& robot, const OperationalPoint& p, const Eigen::VectorXd& q) {
+/// Simbody's operators at q: the translational (or rotational) block of J A^-1 J^T in base axes.
+Eigen::Matrix3d simbodyBlock(const std::shared_ptr<const RobotModel>& robot, const OperationalPoint& p, const Eigen::VectorXd& q,
+                             bool rotational = false) {
   OperationalPoint full = p;
   full.task = TaskSelection::full();
   const Model m(robot, {full}, ModelRoute::Simbody);
@@ -77,7 +78,8 @@ Eigen::Matrix3d simbodyBlock(const std::shared_ptr<const RobotModel>& robot, con
   compute(m, d, q, Eigen::VectorXd::Zero(robot->nv()));
   const auto& osm = d.result(0);
   const Eigen::MatrixXd Ainv_JT = osm.joint.A.ldlt().solve(osm.task.J.transpose());
-  return (osm.task.J * Ainv_JT).topLeftCorner<3, 3>();
+  const Eigen::MatrixXd full_inverse = osm.task.J * Ainv_JT;
+  return rotational ? Eigen::Matrix3d(full_inverse.bottomRightCorner<3, 3>()) : Eigen::Matrix3d(full_inverse.topLeftCorner<3, 3>());
 }
 
 TEST(ViewScene, EllipsoidAxesAreTheEffectiveMassesOfSimbodysOperatorsAndPosesAgreeWithTheKernel) {
@@ -108,7 +110,14 @@ TEST(ViewScene, EllipsoidAxesAreTheEffectiveMassesOfSimbodysOperatorsAndPosesAgr
       EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
       // The translational ellipsoid, axis by axis, against Simbody's J A^-1 J^T.
       const Eigen::Matrix3d B = simbodyBlock(robot, p, qs[f]);
-      int found = 0;
+      int found = 0, rotational = 0;
+      const Eigen::Matrix3d B_rot = simbodyBlock(robot, p, qs[f], true);
+      for (const auto& o : fr["overlays"])
+        if (o["type"] == "ellipsoid" && o["kind"] == "rotational") {  // kg m^2 about the rotation axes
+          ++rotational;
+          EXPECT_LT(ellipsoidResidual(o, B_rot), 1e-8) << "frame " << f;
+        }
+      EXPECT_EQ(rotational, p.task.size() == 6 ? 1 : 0) << "frame " << f;
       for (const auto& o : fr["overlays"])
         if (o["type"] == "ellipsoid" && o["kind"] == "translational") {
           ++found;
@@ -173,15 +182,17 @@ TEST(ViewScene, APlanarTasksEllipsoidIsFlatAndTheScaleAndKeyAreStated) {
     if (o["type"] == "ellipsoid") e = &o;
   ASSERT_NE(e, nullptr);
   EXPECT_EQ((*e)["values"][2].get<double>(), 0.0);       // z: no force row, no mass
-  EXPECT_LT(std::abs(v3((*e)["axes"][2]).z()), 1 + 1e-12);
   EXPECT_NEAR(std::abs(v3((*e)["axes"][2]).z()), 1.0, 1e-12);
   EXPECT_GT((*e)["values"][1].get<double>(), 0.0);
   ASSERT_FALSE(j["keys"].empty());
   const std::string key = j["keys"][0]["text"];
   EXPECT_NE(key.find("m/sqrt(kg)"), std::string::npos) << key;
-  // The chosen scale puts the largest finite semi-axis at about a quarter of the robot's size
-  // (at most, after rounding down to 1-2-5).
-  EXPECT_LE((*e)["semi"][0].get<double>(), 0.25 * 2.0 + 1e-12);  // planar_2r: two 1 m links
+  // With one ellipsoid, the chosen scale puts its largest semi-axis at a quarter of the robot's
+  // size (the sum of its joint offsets), rounded down to 1-2-5: within a factor 2.5 below.
+  double reach = 0;
+  for (const auto& o : robot->jointOrigins()) reach += o.norm();
+  EXPECT_LE((*e)["semi"][0].get<double>(), 0.25 * reach + 1e-12);
+  EXPECT_GE((*e)["semi"][0].get<double>(), 0.25 * reach / 2.5 - 1e-12);
   // A given scale is used as given.
   SceneOptions o;
   o.translational_scale = 0.125;

@@ -35,6 +35,13 @@ def test_the_report_shows_its_four_views_without_errors(report):
     assert [s["title"] for s in scenes] == titles
     run = next(v for v in st["views"] if v["title"].startswith("run "))
     assert run["frames"] > 100
+    # The planar carry's Lambda_+ and Lambda_i: flat (no mass off the plane), never an infinite
+    # mass there, in every frame.
+    carry = next(s for s in scenes if s["title"].startswith("run "))
+    ellipsoids = [o for f in carry["frames"] for o in f["overlays"] if o["type"] == "ellipsoid"]
+    assert len(ellipsoids) >= 3 * len(carry["frames"])
+    for e in ellipsoids:
+        assert e["values"][2] == 0 and not any(e["infinite"]), e
 
 
 def test_the_embedded_run_plays_to_its_end(report):

@@ -184,10 +184,28 @@ def test_stl_and_collada_meshes_found_by_package_path_are_drawn(tmp_path):
         R = np.array(pose[:9]).reshape(3, 3)
         return R @ np.array(p) + np.array(pose[9:12])
 
-    # the cube's centre (the base's mesh, offset -0.05 in x and y, 0.1 m edges) and the plate's
-    for link, p in [("base", [0.0, 0.0, 0.05]), ("tool", [0.0, 0.0, 0.0])]:
+    # the cube's centre (the base's mesh, offset -0.05 in x and y, 0.1 m edges), the plate's
+    # centre and a point near its corner (0.3 m square in the tool's x-y plane: a Z_UP file turned
+    # to y-up, as three's loader does by itself, would put the plate in the x-z plane instead)
+    for link, p in [("base", [0.0, 0.0, 0.05]), ("tool", [0.0, 0.0, 0.0]), ("tool", [0.11, 0.11, 0.0])]:
         u, v = cam.pixel(world(link, p))
-        assert mask[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2].all(), (link, u, v)
+        assert mask[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2].all(), (link, p, u, v)
+    u, v = cam.pixel(world("tool", [0.0, 0.0, 0.12]))  # where the plate would be if it were not turned back
+    assert not mask[int(v) - 1:int(v) + 2, int(u) - 1:int(u) + 2].any(), (u, v)
+
+
+def test_a_floating_base_robot_is_viewed_at_its_zero_configuration(tmp_path):
+    urdf = tmp_path / "floating.urdf"
+    urdf.write_text("""<robot name="floating">
+  <link name="world"/>
+  <link name="body"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><box size="0.2 0.1 0.05"/></geometry></visual></link>
+  <joint name="free" type="floating"><parent link="world"/><child link="body"/></joint>
+</robot>""")
+    html = str(tmp_path / "floating.html")
+    run("view", str(urdf), "--out", html)
+    scene = browser.scenes(html)[0]
+    assert scene["frames"][0]["poses"][1] == [1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0]
 
 
 def test_the_png_button_saves_what_the_view_shows(panda_page, tmp_path):

@@ -53,7 +53,11 @@ function hashOptions() {
   for (const part of window.location.hash.replace(/^#/, '').split('&')) {
     if (!part) continue;
     const [k, v] = part.split('=');
-    out[decodeURIComponent(k)] = v === undefined ? '1' : decodeURIComponent(v);
+    try {
+      out[decodeURIComponent(k)] = v === undefined ? '1' : decodeURIComponent(v);
+    } catch (e) {
+      recordError('the page address: ' + part + ' is not a valid option');
+    }
   }
   return out;
 }
@@ -78,7 +82,7 @@ function poseMatrix(pose) {
 }
 
 function colour(c, fallback) {
-  if (Array.isArray(c)) return new THREE.Color(c[0], c[1], c[2]);
+  if (Array.isArray(c)) return new THREE.Color().setRGB(c[0], c[1], c[2], THREE.SRGBColorSpace);  // URDF rgba: sRGB
   if (typeof c === 'string') return new THREE.Color(c);
   return new THREE.Color(fallback);
 }
@@ -103,7 +107,7 @@ function capsule(a, b, radius, mat) {
   return mesh;
 }
 
-function shapeObject(shape, flat, view) {
+function shapeObject(shape, flat) {
   const mat = material(shape.colour, shape.opacity === undefined ? 1 : shape.opacity, flat);
   let obj;
   switch (shape.type) {
@@ -129,10 +133,18 @@ function shapeObject(shape, flat, view) {
         geom.computeVertexNormals();
         obj = new THREE.Mesh(geom, mat);
       } else if (shape.format === 'dae') {
-        const text = new TextDecoder().decode(bytes);
+        // Textures are not embedded: the images a COLLADA file names are dropped, so that the
+        // page loads nothing (the material colours stay).
+        const text = new TextDecoder().decode(bytes).replace(/<library_images>[\s\S]*?<\/library_images>/g, '');
         const dae = new ColladaLoader().parse(text, '');
-        obj = dae.scene;
-        if (flat) obj.traverse((o) => { if (o.isMesh) o.material = mat; });
+        const model = dae.scene;
+        // The loader turns a Z_UP asset to three's y-up; this world is z-up (as URDF): undo
+        // that, and turn a Y_UP asset up. Its unit scale (asset.unit) stays on the model.
+        const up = (/<up_axis>\s*([XYZ])_UP\s*<\/up_axis>/.exec(text) || [null, 'Y'])[1];
+        model.rotation.set(up === 'Y' ? Math.PI / 2 : 0, up === 'X' ? -Math.PI / 2 : 0, 0);  // y -> z, x -> z
+        if (flat) model.traverse((o) => { if (o.isMesh) o.material = mat; });
+        obj = new THREE.Group();  // the URDF's scale, on top of the file's unit
+        obj.add(model);
       } else {
         throw new Error('mesh format ' + shape.format + ' is not supported');
       }
@@ -329,7 +341,7 @@ class View {
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
     sun.position.set(2, -3, 4);
     this.world.add(sun);
-    if (!testing && scene.grid !== false) {
+    if (!testing) {
       const grid = new THREE.GridHelper(scene.grid_size || 2, 20, 0xc8c8c8, 0xe2e2e2);
       grid.rotation.x = Math.PI / 2;  // the base's x-y plane (z up)
       this.world.add(grid);
@@ -342,7 +354,7 @@ class View {
       g.matrixAutoUpdate = false;
       g.name = link.name;
       if (!this.testEllipsoid)
-        for (const s of link.shapes) g.add(shapeObject(s, this.testFlat, this));
+        for (const s of link.shapes) g.add(shapeObject(s, this.testFlat));
       const tri = triad(scene.frame_size || 0.06);
       tri.visible = false;
       g.add(tri);
@@ -399,7 +411,7 @@ class View {
 
     let start = 0;
     if (options.frame === 'last') start = n - 1;
-    else if (options.frame !== undefined && Number.isFinite(Number(options.frame))) start = Math.max(0, Math.min(n - 1, Number(options.frame)));
+    else if (options.frame !== undefined && Number.isFinite(Number(options.frame))) start = Math.max(0, Math.min(n - 1, Math.round(Number(options.frame))));
     this.show(start);
     this.record = {
       title: scene.title, frames: n, frame: this.frameIndex, links: scene.links.length,
@@ -429,7 +441,7 @@ class View {
     switch (o.type) {
       case 'ellipsoid': return ellipsoidObject(o, this.testEllipsoid || this.testFlat);
       case 'arrow': return arrowObject(o);
-      case 'box': return shapeObject(o, false, this);  // a static plate (a contact surface)
+      case 'box': return shapeObject(o, false);  // a static plate (a contact surface)
       case 'triad': {
         const t = triad(o.size || 0.08);
         t.matrixAutoUpdate = false;
@@ -454,30 +466,35 @@ class View {
     }
     if (f.banner) { this.banner.textContent = f.banner; this.banner.hidden = false; } else this.banner.hidden = true;
     if (this.slider) this.slider.value = i;
-    if (this.timeLabel) this.timeLabel.textContent = f.label || ('t = ' + (f.t !== undefined ? f.t.toFixed(3) + ' s' : i));
-    for (const p of this.plots) if (f.t !== undefined) p.setTime(f.t);
+    const timed = typeof f.t === 'number' && Number.isFinite(f.t);
+    if (this.timeLabel) this.timeLabel.textContent = f.label || (timed ? 't = ' + f.t.toFixed(3) + ' s' : 'frame ' + i);
+    for (const p of this.plots) if (timed) p.setTime(f.t);
     this.render();
   }
 
   setPlaying(on) {
     this.playing = on;
+    this.generation = (this.generation || 0) + 1;  // a loop of an earlier Play stops at its next step
     if (!this.playButton) return;
     this.playButton.textContent = on ? 'Pause' : 'Play';
     if (!on) return;
     const frames = this.scene.frames;
     if (this.frameIndex >= frames.length - 1) this.show(0);
     const timed = this.scene.timed !== false && frames[0].t !== undefined;
-    const t0 = timed ? frames[this.frameIndex].t : this.frameIndex;
-    const wall0 = performance.now();
+    const generation = this.generation;
+    // Played time advances by the speed of each wall-clock step, so a speed change does not jump.
+    let played = timed ? frames[this.frameIndex].t : this.frameIndex / 4;
+    let wall = performance.now();
     const step = () => {
-      if (!this.playing) return;
-      const elapsed = (performance.now() - wall0) / 1000 * this.speed;
+      if (!this.playing || generation !== this.generation) return;
+      const now = performance.now();
+      played += (now - wall) / 1000 * this.speed;
+      wall = now;
       let i = this.frameIndex;
       if (timed) {
-        const target = t0 + elapsed;
-        while (i + 1 < frames.length && frames[i + 1].t <= target) ++i;
+        while (i + 1 < frames.length && frames[i + 1].t <= played) ++i;
       } else {
-        i = Math.min(frames.length - 1, Math.floor(t0 + elapsed * 4));
+        i = Math.min(frames.length - 1, Math.floor(played * 4));  // untimed (a study): 4 frames a second
       }
       if (i !== this.frameIndex) this.show(i);
       if (i >= frames.length - 1) {

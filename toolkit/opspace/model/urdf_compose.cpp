@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <opspace/model/detail/urdf_compose.hpp>
 #include <opspace/errors.hpp>
 
@@ -91,8 +92,9 @@ void UrdfComposer::freeBox(const std::string& link, double mass, const Eigen::Ve
   I->SetAttribute("ixz", 0.0);
   I->SetAttribute("iyz", 0.0);
   auto* visual = obj->InsertNewChildElement("visual");  // what a viewer draws (docs/viewer.md)
-  const std::string dims = std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c);
-  visual->InsertNewChildElement("geometry")->InsertNewChildElement("box")->SetAttribute("size", dims.c_str());
+  char dims[96];
+  std::snprintf(dims, sizeof dims, "%.17g %.17g %.17g", a, b, c);
+  visual->InsertNewChildElement("geometry")->InsertNewChildElement("box")->SetAttribute("size", dims);
   auto* material = visual->InsertNewChildElement("material");
   material->SetAttribute("name", "held_object");
   material->InsertNewChildElement("color")->SetAttribute("rgba", "0.85 0.55 0.2 1");

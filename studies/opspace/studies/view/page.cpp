@@ -55,12 +55,15 @@ const std::string& viewerBundle() {
 }
 
 std::string viewerElements(const std::string& json) {
-  // Inside <script>, "</" would end the element: JSON allows "<\/" for it.
+  // Inside <script>, "</script" would end the element and "<!--" would change how the HTML
+  // parser reads the rest: every '<' (it occurs only inside JSON strings) is written "\u003c".
   std::string safe;
   safe.reserve(json.size());
-  for (std::size_t i = 0; i < json.size(); ++i) {
-    safe += json[i];
-    if (json[i] == '<' && i + 1 < json.size() && json[i + 1] == '/') safe += '\\';
+  for (char c : json) {
+    if (c == '<')
+      safe += "\\u003c";
+    else
+      safe += c;
   }
   return "<div class=\"opspace-view\"></div>\n<script type=\"application/json\" class=\"opspace-scene\">" + safe +
          "</script>\n";

@@ -112,8 +112,7 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   } catch (const std::exception& e) {
     throw BadInput(e.what());
   }
-  for (const std::string& c : {std::string("t")})
-    if (!t.has(c)) throw BadInput(trajectory_path.string() + ": no column '" + c + "'");
+  if (!t.has("t")) throw BadInput(trajectory_path.string() + ": no column 't'");
   std::vector<std::size_t> qcol;
   for (const std::string& n : robot->coordinateNames()) {
     if (!t.has("q_" + n))
@@ -128,7 +127,7 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   // The point whose ellipsoid is drawn: the recorded one, else the controller's. A closed chain
   // (loop welds) has no tree ellipsoid of its own: its point is marked and its path drawn.
   std::optional<OperationalPoint> point = sc.record_point;
-  if (!point && sc.osc) point = OperationalPoint{sc.osc->tip, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), TaskSelection::full()};
+  if (!point && sc.osc) point = OperationalPoint{sc.osc->tip, sc.osc->point, Eigen::Matrix3d::Identity(), TaskSelection::full()};
   const bool closed = robot->loopWeldCount() > 0;
   if (closed && point && !sc.multi_arm)
     scene.addNotice("a closed chain (" + std::to_string(robot->loopWeldCount()) +
@@ -168,7 +167,10 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   const bool has_d = t.has("ctrl_x_d") && t.has("ctrl_y_d") && t.has("ctrl_z_d");
   double f_max = 0;
   if (has_f)
-    for (std::size_t r : picked) f_max = std::max(f_max, hypot3(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz")));
+    for (std::size_t r : picked) {
+      const double n = hypot3(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz"));
+      if (std::isfinite(n)) f_max = std::max(f_max, n);
+    }
   if (commanded)
     for (std::size_t r : picked) f_max = std::max(f_max, desiredForce(t.rows[r][t.column("t")]).norm());
   const auto names = robot->linkNames();
@@ -183,14 +185,15 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   for (std::size_t r : picked) {
     Eigen::VectorXd q(static_cast<Eigen::Index>(qcol.size()));
     for (std::size_t k = 0; k < qcol.size(); ++k) q(static_cast<Eigen::Index>(k)) = t.rows[r][qcol[k]];
-    if (!q.allFinite()) throw BadInput(trajectory_path.string() + ": row " + std::to_string(r + 1) + " has a non-finite q");
     const double time = t.rows[r][t.column("t")];
+    if (!q.allFinite() || !std::isfinite(time))
+      throw BadInput(trajectory_path.string() + ": row " + std::to_string(r + 1) + " has a non-finite t or q");
     const int f = point && !closed ? scene.addConfiguration(q, {*point}, time) : scene.addPoses(q, time);
     const bool need_poses = has_f || commanded || !sc.contacts.empty() || augmented;
     const auto poses = need_poses ? robot->linkPoses(q) : std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>>{};
-    if (has_x) {
+    if (has_x) {  // a non-finite recorded value draws nothing (the plots show it as a gap)
       const Eigen::Vector3d x(t.at(r, "x"), t.at(r, "y"), t.at(r, "z"));
-      if (closed || !point) scene.addMarker(f, x, 0.012 * reach, "#e07010");
+      if ((closed || !point) && x.allFinite()) scene.addMarker(f, x, 0.012 * reach, "#e07010");
     }
     if (has_f || commanded) {  // at the sensor's point (the force-controlled point), base frame
       const std::string& link = sc.sensor ? sc.sensor->link : sc.osc->tip;
@@ -201,7 +204,7 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
         // The sensor reads the contact wrench on the link; the effector applies minus that.
         Eigen::Vector3d contact(t.at(r, "fx"), t.at(r, "fy"), t.at(r, "fz"));
         if (sc.sensor->in_link_frame) contact = R * contact;
-        scene.addArrow(f, at, -f_scale * contact, "#c03030", "measured force");
+        if (contact.allFinite()) scene.addArrow(f, at, -f_scale * contact, "#c03030", "measured force");
       }
       if (commanded) scene.addArrow(f, at, f_scale * desiredForce(time), "#1f9e89", "commanded force");
     }
@@ -209,27 +212,19 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
       const auto& [R, p] = poses.at(linkIndex(c.link));
       for (const Eigen::Vector3d& pt : c.points) scene.addMarker(f, p + R * pt, 0.006 * reach, "#202020");
     }
-    if (augmented && f < 600) {
+    if (augmented) {
       const AugmentedObjectReport rep = augmented->at(q, Eigen::VectorXd::Zero(robot->nv()));
       const OperationalPoint op = augmented->objectPoint();
       const auto& [R_O, p_O] = poses.at(linkIndex(op.link));
       const Eigen::Vector3d x = R_O * op.p_L + p_O;
       auto inverseOf = [](const Eigen::MatrixXd& L) { return Eigen::MatrixXd(L.completeOrthogonalDecomposition().pseudoInverse()); };
-      auto block = [&](const Eigen::MatrixXd& inv) {
-        std::vector<int> axes;
-        const std::vector<int> frows = forceRows(op.task, &axes);
-        Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
-        for (std::size_t a = 0; a < frows.size(); ++a)
-          for (std::size_t b = 0; b < frows.size(); ++b) B(axes[a], axes[b]) = inv(frows[a], frows[b]);
-        return Eigen::Matrix3d(op.R_BT * B * op.R_BT.transpose());
-      };
-      SceneEllipsoid plus = ellipsoidFromInverse(block(inverseOf(rep.additive.Lambda)), x, "translational");
+      SceneEllipsoid plus = forceEllipsoid(inverseOf(rep.additive.Lambda), op.task, op.R_BT, x);
       plus.label = "Lambda_+";
       plus.opacity = 0.2;
       scene.addEllipsoid(f, plus);
       const char* const palette[] = {"#2ca02c", "#9467bd", "#8c564b", "#17becf"};
       for (std::size_t i = 0; i < rep.arms.size(); ++i) {
-        SceneEllipsoid e = ellipsoidFromInverse(block(inverseOf(rep.arms[i].Lambda)), x, "translational");
+        SceneEllipsoid e = forceEllipsoid(inverseOf(rep.arms[i].Lambda), op.task, op.R_BT, x);
         e.label = "Lambda_" + std::to_string(i + 1);
         e.colour = palette[i % 4];
         scene.addEllipsoid(f, e);
@@ -239,7 +234,8 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
         scene.addTriad(f, R, p, 0.06 * reach);
       }
     }
-    if (has_d) scene.addMarker(f, Eigen::Vector3d(t.at(r, "ctrl_x_d"), t.at(r, "ctrl_y_d"), t.at(r, "ctrl_z_d")), 0.008 * reach, "#20a040");
+    const Eigen::Vector3d x_d = has_d ? Eigen::Vector3d(t.at(r, "ctrl_x_d"), t.at(r, "ctrl_y_d"), t.at(r, "ctrl_z_d")) : Eigen::Vector3d::Zero();
+    if (has_d && x_d.allFinite()) scene.addMarker(f, x_d, 0.008 * reach, "#20a040");
   }
   if ((has_f || commanded) && f_max > 0)
     scene.addKey(std::string("forces the effector applies, at the sensor's point: ") + (has_f ? "measured (red)" : "") +
@@ -260,32 +256,41 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
     scene.addStaticBox(R, n * (s.offset - 0.5 * thick), Eigen::Vector3d(side, side, thick), "#8fb8de", 0.45);
     scene.addKey("contact surface '" + s.name + "' (blue plate): the plane n.x = " + fmtNumber(s.offset) + " m");
   }
-  // The time plots.
-  std::vector<double> time;
-  for (std::size_t r = 0; r < rows; ++r) time.push_back(t.rows[r][t.column("t")]);
+  // The time plots: every row, or 2000 evenly spaced (the last kept) for a longer run.
+  std::vector<std::size_t> plotted;
+  const std::size_t points = std::min<std::size_t>(rows, 2000);
+  for (std::size_t k = 0; k < points; ++k)
+    plotted.push_back(points == 1 ? 0 : static_cast<std::size_t>(std::llround(static_cast<double>(k) * (rows - 1) / (points - 1))));
+  auto column = [&](const std::string& name) {
+    std::vector<double> v;
+    const std::size_t c = t.column(name);
+    for (std::size_t r : plotted) v.push_back(t.rows[r][c]);
+    return v;
+  };
+  const std::vector<double> time = column("t");
   if (t.has("ctrl_e_norm"))
-    scene.addPlot("tracking error |e|", "m", time, {{"|e|", t.values("ctrl_e_norm")}});
+    scene.addPlot("tracking error |e|", "m", time, {{"|e|", column("ctrl_e_norm")}});
   else if (t.has("ctrl_e_x") && t.has("ctrl_e_y") && t.has("ctrl_e_z")) {
     std::vector<double> e;
-    for (std::size_t r = 0; r < rows; ++r) e.push_back(hypot3(t.at(r, "ctrl_e_x"), t.at(r, "ctrl_e_y"), t.at(r, "ctrl_e_z")));
+    for (std::size_t r : plotted) e.push_back(hypot3(t.at(r, "ctrl_e_x"), t.at(r, "ctrl_e_y"), t.at(r, "ctrl_e_z")));
     scene.addPlot("position error |e|", "m", time, {{"|e|", e}});
   }
   {
     std::vector<std::pair<std::string, std::vector<double>>> tau;
     for (const std::string& n : robot->speedNames())
-      if (t.has("tau_" + n) && tau.size() < 7) tau.emplace_back(n, t.values("tau_" + n));
+      if (t.has("tau_" + n) && tau.size() < 7) tau.emplace_back(n, column("tau_" + n));
     if (!tau.empty())
       scene.addPlot(robot->nv() > 7 ? "joint torques (the first 7)" : "joint torques", "N m", time, tau);
   }
   if (has_f)
     scene.addPlot(std::string("the sensor's reading (the contact force on the link") + (sc.sensor->in_link_frame ? ", link frame)" : ")"), "N",
-                  time, {{"fx", t.values("fx")}, {"fy", t.values("fy")}, {"fz", t.values("fz")}});
+                  time, {{"fx", column("fx")}, {"fy", column("fy")}, {"fz", column("fz")}});
   if (t.has("ctrl_tension_measured") && t.has("ctrl_tension_command"))
     scene.addPlot("internal tension", "N", time,
-                  {{"measured", t.values("ctrl_tension_measured")}, {"command", t.values("ctrl_tension_command")}});
+                  {{"measured", column("ctrl_tension_measured")}, {"command", column("ctrl_tension_command")}});
   if (closed && t.has("position_constraint_error"))
-    scene.addPlot("constraint error", "m", time, {{"position", t.values("position_constraint_error")}});
-  if (t.has("kinetic_energy")) scene.addPlot("kinetic energy", "J", time, {{"T", t.values("kinetic_energy")}});
+    scene.addPlot("constraint error", "m", time, {{"position", column("position_constraint_error")}});
+  if (t.has("kinetic_energy")) scene.addPlot("kinetic energy", "J", time, {{"T", column("kinetic_energy")}});
   const std::string name = m["scenario"].value("name", "run");
   const std::string label = fs::path(sim->label()).extension() == ".urdf" ? robot->name() : sim->label();
   std::string subtitle = label + ", " + sc.controller + " controller, " + toString(sc.integrator.kind) + "; " +
@@ -294,7 +299,7 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
     subtitle += " (the run is INCOMPLETE: " + (m["failure"].is_string() ? m["failure"].get<std::string>() : std::string("?")) + ")";
   nlohmann::json j = nlohmann::json::parse(scene.json("run " + name + " (" + folder.filename().string() + ")", subtitle, name));
   j["timed"] = true;
-  j["run"] = {{"folder", fs::absolute(folder).string()}, {"scenario", name}, {"rows", rows}};
+  j["run"] = {{"folder", folder.filename().string()}, {"scenario", name}, {"rows", rows}};
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

@@ -126,6 +126,38 @@ SceneEllipsoid ellipsoidFromInverse(const Eigen::Matrix3d& B, const Eigen::Vecto
   return e;
 }
 
+SceneEllipsoid forceEllipsoid(const Eigen::MatrixXd& inverse, const TaskSelection& task, const Eigen::Matrix3d& R_BT,
+                              const Eigen::Vector3d& centre, const std::string& kind) {
+  std::vector<int> axes;
+  const std::vector<int> rows = forceRows(task, &axes);
+  if (rows.empty()) throw BadInput("ellipsoid: the task " + task.describe() + " has no force rows");
+  if (inverse.rows() != task.size() || inverse.cols() != task.size())
+    throw BadInput("ellipsoid: the inverse inertia is " + std::to_string(inverse.rows()) + " x " + std::to_string(inverse.cols()) +
+                   "; the task has " + std::to_string(task.size()) + " rows");
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();  // in the task frame's axes; an absent axis: a zero row and column
+  for (std::size_t a = 0; a < rows.size(); ++a)
+    for (std::size_t b = 0; b < rows.size(); ++b) B(axes[a], axes[b]) = inverse(rows[a], rows[b]);
+  SceneEllipsoid e = ellipsoidFromInverse(0.5 * (B + B.transpose()), centre, kind);
+  if (rows.size() < 3) {  // a planar task: an axis outside the force rows carries no mass (drawn flat), last
+    auto missing = [&](int k) {
+      for (int r : axes)
+        if (std::abs(e.axes(r, k)) > 1e-9) return false;
+      return true;
+    };
+    SceneEllipsoid sorted = e;
+    int out = 0;
+    for (int pass = 0; pass < 2; ++pass)
+      for (int k = 0; k < 3; ++k)
+        if ((pass == 1) == missing(k)) {
+          sorted.values(out) = pass == 1 ? 0.0 : e.values(k);
+          sorted.axes.col(out++) = e.axes.col(k);
+        }
+    e = sorted;
+  }
+  e.axes = R_BT * e.axes;  // the task frame's axes into the base frame
+  return e;
+}
+
 struct RobotScene::Impl {
   std::shared_ptr<const RobotModel> robot;
   SceneOptions options;
@@ -219,6 +251,10 @@ void RobotScene::Impl::buildLinks() {
         else if (ext != ".stl" && ext != ".dae")
           why = "format '" + ext + "' is not drawn (STL and COLLADA are)";
         std::string bytes;
+        std::error_code size_error;
+        const auto size = why.empty() ? fs::file_size(*path, size_error) : 0;
+        if (why.empty() && !size_error && mesh_bytes + size > options.max_mesh_bytes)
+          why = "would take the scene's meshes past " + std::to_string(options.max_mesh_bytes >> 20) + " MiB";
         if (why.empty()) {
           std::ifstream in(*path, std::ios::binary);
           std::ostringstream ss;
@@ -226,7 +262,7 @@ void RobotScene::Impl::buildLinks() {
           bytes = ss.str();
           if (!in || bytes.empty()) why = "cannot be read (" + path->string() + ")";
           else if (mesh_bytes + bytes.size() > options.max_mesh_bytes)
-            why = "would take the page's meshes past " + std::to_string(options.max_mesh_bytes >> 20) + " MiB";
+            why = "would take the scene's meshes past " + std::to_string(options.max_mesh_bytes >> 20) + " MiB";
         }
         if (!why.empty()) {
           notices.push_back("link '" + v.link + "': mesh '" + v.mesh + "' " + why + "; drawn as capsules between its joint frames");
@@ -320,34 +356,9 @@ int RobotScene::addConfiguration(const Eigen::VectorXd& q, const std::vector<Ope
     const OperationalSpaceModel& osm = I.data->result(static_cast<int>(i));
     const Eigen::Vector3d x = osm.task.p_BP;
     addMarker(index, x, 0.012 * I.reach, "#e07010");
-    // The force rows' block of Lambda^-1 in base axes (absent axes: no mass, a flat ellipsoid).
-    std::vector<int> axes;
-    const std::vector<int> rows = forceRows(pt.task, &axes);
     std::optional<SceneEllipsoid> trans;
-    if (!rows.empty()) {
-      Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
-      for (std::size_t a = 0; a < rows.size(); ++a)
-        for (std::size_t b = 0; b < rows.size(); ++b)
-          B(axes[a], axes[b]) = osm.Lambda_inv(rows[a], rows[b]);
-      // Rows in the task frame T: M^-1 in base axes is R_BT B R_BT^T (for a full block).
-      SceneEllipsoid e = ellipsoidFromInverse(B, x, "translational");
-      if (rows.size() < 3) {  // a planar task: an axis outside the force rows carries no mass (drawn flat), last
-        auto missing = [&](int k) {
-          for (int r : axes)
-            if (std::abs(e.axes(r, k)) > 1e-9) return false;
-          return true;
-        };
-        SceneEllipsoid sorted = e;
-        int out = 0;
-        for (int pass = 0; pass < 2; ++pass)
-          for (int k = 0; k < 3; ++k)
-            if ((pass == 1) == missing(k)) {
-              sorted.values(out) = pass == 1 ? 0.0 : e.values(k);
-              sorted.axes.col(out++) = e.axes.col(k);
-            }
-        e = sorted;
-      }
-      e.axes = pt.R_BT * e.axes;
+    if (!forceRows(pt.task).empty()) {
+      SceneEllipsoid e = forceEllipsoid(osm.Lambda_inv, pt.task, pt.R_BT, x);
       e.label = "translational";
       trans = e;
       addEllipsoid(index, e);
@@ -430,8 +441,8 @@ std::string RobotScene::json(const std::string& title, const std::string& subtit
   // One scale per kind: the options', or chosen so that the typical ellipsoid (the 70th
   // percentile of each ellipsoid's largest finite mass over every frame, as the 2-D figures do)
   // has its largest semi-axis at a quarter of the robot's size, rounded down to 1-2-5. A
-  // semi-axis longer than the robot's size (a mass near a singularity) is drawn at that length,
-  // dashed, as an infinite one is.
+  // semi-axis longer than half the robot's size (a mass near a singularity) is drawn at that
+  // length, dashed, as an infinite one is.
   std::map<std::string, std::vector<double>> largest;
   for (const auto& f : I.frames)
     for (const auto& e : f.ellipsoids) {

@@ -44,7 +44,7 @@ struct SceneOptions {
   bool rotational = true;          ///< draw the rotational ellipsoid where the task has rotation rows
   double eta = 0.05;               ///< the neighbourhoods' half-width D_s (eq. 28)
   int width = 720, height = 480;   ///< the drawing's size in pixels
-  std::size_t max_mesh_bytes = std::size_t{64} << 20;  ///< meshes embedded in one page, at most
+  std::size_t max_mesh_bytes = std::size_t{64} << 20;  ///< mesh file bytes embedded in one scene, at most
 };
 
 /// Throws BadInput naming the option for a bad value.
@@ -69,6 +69,13 @@ struct SceneEllipsoid {
 SceneEllipsoid ellipsoidFromInverse(const Eigen::Matrix3d& inverse_block, const Eigen::Vector3d& centre,
                                     const std::string& kind);
 
+/// The translational ellipsoid at `centre` of an effective-mass inverse given in the task's rows
+/// (Lambda^-1, or the pseudo-inverse of a Lambda; it is symmetrized): the force rows' block, an
+/// axis outside a planar task's force rows at zero mass (drawn flat, last), the axes turned by
+/// R_BT into the base frame. Throws BadInput for a task without force rows or a wrong size.
+SceneEllipsoid forceEllipsoid(const Eigen::MatrixXd& inverse, const TaskSelection& task, const Eigen::Matrix3d& R_BT,
+                              const Eigen::Vector3d& centre, const std::string& kind = "translational");
+
 class RobotScene {
  public:
   /// The links' shapes (visual geometry or capsules, meshes read and embedded). Throws BadInput
@@ -87,7 +94,7 @@ class RobotScene {
   /// Returns the frame's index.
   int addConfiguration(const Eigen::VectorXd& q, const std::vector<OperationalPoint>& points,
                        std::optional<double> t = std::nullopt, const std::string& label = "");
-  /// A frame at q with no overlays but `extra` (added by the caller, e.g. the run's arrows).
+  /// A frame at q with the links' poses only; the caller adds its overlays (e.g. a run's arrows).
   int addPoses(const Eigen::VectorXd& q, std::optional<double> t = std::nullopt, const std::string& label = "");
 
   /// Overlays on frame `frame` (an index addConfiguration or addPoses returned).
@@ -109,9 +116,10 @@ class RobotScene {
   int frameCount() const;
 
   /// The scene: links, frames, keys (the ellipsoid scales), notices, plots and a camera that
-  /// sees every frame's links and overlays. The scales s are fixed here (SceneOptions, or
-  /// chosen so that the largest finite semi-axis over all frames is a quarter of the robot's
-  /// size) and every ellipsoid's semi-axes are s sqrt(value). `name` names the PNG snapshot.
+  /// sees every frame's links and overlays. The scales s are fixed here (SceneOptions, or chosen
+  /// so that the 70th percentile of the ellipsoids' largest finite masses has its semi-axis at a
+  /// quarter of the robot's size) and every semi-axis is s sqrt(value), capped at half the
+  /// robot's size (flagged "capped"). `name` names the PNG snapshot.
   /// JSON text (format "opspace-scene", version 1; docs/viewer.md).
   std::string json(const std::string& title, const std::string& subtitle = "", const std::string& name = "") const;
 

@@ -21,30 +21,17 @@
 namespace opspace::studies {
 namespace {
 
-/// The force rows' block (base axes) of an effective-mass inverse given in task rows.
-Eigen::Matrix3d forceBlock(const Eigen::MatrixXd& inverse, const TaskSelection& task, const Eigen::Matrix3d& R_BT) {
-  std::vector<int> axes;
-  const std::vector<int> rows = forceRows(task, &axes);
-  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
-  for (std::size_t a = 0; a < rows.size(); ++a)
-    for (std::size_t b = 0; b < rows.size(); ++b) B(axes[a], axes[b]) = inverse(rows[a], rows[b]);
-  return R_BT * B * R_BT.transpose();
-}
-
-/// The ellipsoid of a force block, with an axis outside a planar task's force rows at zero mass.
-SceneEllipsoid ellipsoidOf(const Eigen::Matrix3d& B, const TaskSelection& task, const Eigen::Vector3d& centre,
+SceneEllipsoid ellipsoidOf(const Eigen::MatrixXd& inverse, const OperationalPoint& p, const Eigen::Vector3d& centre,
                            const std::string& label, const std::string& colour) {
-  SceneEllipsoid e = ellipsoidFromInverse(B, centre, "translational");
-  std::vector<int> axes;
-  if (forceRows(task, &axes).size() < 3)
-    for (int k = 0; k < 3; ++k) {
-      bool in = false;
-      for (int a : axes) in = in || std::abs(e.axes(a, k)) > 1e-9;
-      if (!in) e.values(k) = 0;
-    }
+  SceneEllipsoid e = forceEllipsoid(inverse, p.task, p.R_BT, centre);
   e.label = label;
   e.colour = colour;
   return e;
+}
+
+/// The inverse of a Lambda that may be singular (an arm alone near its singularity).
+Eigen::MatrixXd inverseOf(const Eigen::MatrixXd& Lambda) {
+  return Eigen::MatrixXd(Lambda.completeOrthogonalDecomposition().pseudoInverse());
 }
 
 std::string rgbName(const std::string& colour) {
@@ -53,6 +40,8 @@ std::string rgbName(const std::string& colour) {
   if (colour == "#9467bd") return "purple";
   if (colour == "#8c564b") return "brown";
   if (colour == "#7f7f7f") return "grey";
+  if (colour == "#17becf") return "cyan";
+  if (colour == "#bcbd22") return "olive";
   return colour;
 }
 
@@ -89,8 +78,7 @@ std::string macroMiniScene(const MacroMiniSpec& spec, const OperationalPoint& po
   const Eigen::Vector3d x = dw.result(0).task.p_BP, x_alone = da.result(0).task.p_BP;
   if ((x - x_alone).norm() > 1e-9 * std::max(1.0, x.norm()))
     throw std::runtime_error(name + ": the mini alone's point is not where the combined system's is");
-  SceneEllipsoid outer = ellipsoidOf(forceBlock(da.result(0).Lambda_inv, mini_point.task, mini_point.R_BT), mini_point.task, x,
-                                     "the mini alone", "#2ca02c");
+  SceneEllipsoid outer = ellipsoidOf(da.result(0).Lambda_inv, mini_point, x, "the mini alone", "#2ca02c");
   outer.opacity = 0.15;
   scene.addEllipsoid(f, outer);
   scene.addKey("Theorem 2 (section 6): the macro/mini's ellipsoid (blue) lies inside the mini's alone (green, its base "
@@ -119,19 +107,17 @@ std::string multiArmScene(const MultiArmSpec& spec, const TaskSelection& task, c
   const auto& [R_O, p_O] = poseOf(op.link);
   const Eigen::Vector3d x = R_O * op.p_L + p_O;
   scene.addMarker(f, x, 0.012, "#e07010");
-  auto inverseOf = [](const Eigen::MatrixXd& Lambda) { return Eigen::MatrixXd(Lambda.completeOrthogonalDecomposition().pseudoInverse()); };
-  const TaskSelection& t = op.task;
-  SceneEllipsoid plus = ellipsoidOf(forceBlock(inverseOf(r.additive.Lambda), t, op.R_BT), t, x, "Lambda_+", "#2a7fd4");
+  SceneEllipsoid plus = ellipsoidOf(inverseOf(r.additive.Lambda), op, x, "Lambda_+", "#2a7fd4");
   plus.opacity = 0.15;
   scene.addEllipsoid(f, plus);
   std::string parts;
   for (std::size_t i = 0; i < r.arms.size(); ++i) {
     const std::string colour = kPalette[i % 5];
-    scene.addEllipsoid(f, ellipsoidOf(forceBlock(inverseOf(r.arms[i].Lambda), t, op.R_BT), t, x,
+    scene.addEllipsoid(f, ellipsoidOf(inverseOf(r.arms[i].Lambda), op, x,
                                       "Lambda_" + std::to_string(i + 1) + " (arm " + std::to_string(i + 1) + ")", colour));
     parts += ", arm " + std::to_string(i + 1) + "'s Lambda_" + std::to_string(i + 1) + " " + rgbName(colour);
   }
-  scene.addEllipsoid(f, ellipsoidOf(forceBlock(inverseOf(r.object.Lambda), t, op.R_BT), t, x, "Lambda_L (the object)", "#7f7f7f"));
+  scene.addEllipsoid(f, ellipsoidOf(inverseOf(r.object.Lambda), op, x, "Lambda_L (the object)", "#7f7f7f"));
   for (const std::string& tip : analysis->system().tip_links) {  // the grasp frames
     const auto& [R, p] = poseOf(tip);
     scene.addTriad(f, R, p, 0.08);
