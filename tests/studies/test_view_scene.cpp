@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -437,7 +438,7 @@ TEST(ViewScene, BadInputNamesTheOptionOrTheFolder) {
   bad(o, "--package-path");
   RobotScene s(robot);
   EXPECT_THROW(s.addPoses(Eigen::VectorXd::Zero(3)), BadInput);  // planar_2r has 2
-  EXPECT_THROW(s.addPoses((Eigen::VectorXd(2) << 0, NAN).finished()), BadInput);
+  EXPECT_THROW(s.addPoses((Eigen::VectorXd(2) << 0.0, std::numeric_limits<double>::quiet_NaN()).finished()), BadInput);
   EXPECT_THROW(s.json("empty"), BadInput);
   const fs::path d = scratch("runs");
   auto badRun = [&](const fs::path& folder, const std::string& words) {

@@ -798,7 +798,7 @@ std::vector<LinkVisual> RobotModel::visuals() const {
       }
       if (v->material) {
         const urdf::Color& c = v->material->color;
-        lv.rgba = Eigen::Vector4d(c.r, c.g, c.b, c.a);
+        lv.rgba = Eigen::Vector4d(static_cast<double>(c.r), static_cast<double>(c.g), static_cast<double>(c.b), static_cast<double>(c.a));
       }
       out.push_back(std::move(lv));
     }

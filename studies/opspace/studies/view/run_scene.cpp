@@ -77,6 +77,16 @@ std::string fmtSeconds(double s) {
   return os.str();
 }
 
+/// A run or study folder's manifest.json; throws BadInput naming the file when it is not JSON.
+nlohmann::json readManifest(const fs::path& path) {
+  std::ifstream in(path);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw BadInput(path.string() + ": not JSON (" + e.what() + ")");
+  }
+}
+
 double hypot3(double a, double b, double c) { return std::sqrt(a * a + b * b + c * c); }
 
 }  // namespace
@@ -90,15 +100,7 @@ std::string runScene(const fs::path& folder, const SceneOptions& options, int ma
   if (!fs::is_regular_file(trajectory_path, ec))
     throw BadInput("run folder '" + folder.string() + "' has no trajectory.csv; is it a folder `opspace simulate` wrote?");
   if (max_frames < 2) throw BadInput("--max-frames: must be at least 2, got " + std::to_string(max_frames));
-  nlohmann::json m;
-  {
-    std::ifstream in(manifest_path);
-    try {
-      m = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw BadInput(manifest_path.string() + ": not JSON (" + e.what() + ")");
-    }
-  }
+  const nlohmann::json m = readManifest(manifest_path);
   if (!m.is_object() || m.value("study", "") != "simulate")
     throw BadInput(manifest_path.string() + ": not a simulation run (\"study\" is not \"simulate\"); opspace view --run shows the "
                    "folders `opspace simulate` writes");
@@ -316,15 +318,7 @@ std::string studyScene(const fs::path& folder, const SceneOptions& options, int 
       throw BadInput("study folder '" + folder.string() + "' has no " + p.filename().string() +
                      "; is it a folder `opspace study run` wrote?");
   if (max_frames < 2) throw BadInput("--max-frames: must be at least 2, got " + std::to_string(max_frames));
-  nlohmann::json m;
-  {
-    std::ifstream in(manifest_path);
-    try {
-      m = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw BadInput(manifest_path.string() + ": not JSON (" + e.what() + ")");
-    }
-  }
+  const nlohmann::json m = readManifest(manifest_path);
   if (!m.is_object() || !m.contains("spec") || !m["spec"].is_object() || m.value("study", "") == "simulate")
     throw BadInput(manifest_path.string() + ": not a study run (no \"spec\"); opspace view --study shows the folders "
                    "`opspace study run` writes");
